@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.18)
+project(bemfit VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 17)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(BEMFIT_WERROR "Treat warnings as errors" OFF)
+option(BEMFIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(ZLIB REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke lapack)
+find_package(Threads REQUIRED)
+
+set(BEMFIT_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wdouble-promotion
+    -Wstrict-prototypes -Wmissing-prototypes -Wcast-qual -Wformat=2 -Wvla)
+
+add_library(bemfit_options INTERFACE)
+target_compile_options(bemfit_options INTERFACE ${BEMFIT_WARNINGS})
+target_compile_definitions(bemfit_options INTERFACE _POSIX_C_SOURCE=200809L
+  BEMFIT_VERSION="${PROJECT_VERSION}")
+if(BEMFIT_WERROR)
+  target_compile_options(bemfit_options INTERFACE -Werror)
+endif()
+if(BEMFIT_SANITIZE)
+  target_compile_options(bemfit_options INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(bemfit_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# Default data compiled into the library, so that the binary runs anywhere.
+function(bemfit_embed input symbol)
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/embed_${symbol}.c)
+  add_custom_command(OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_CURRENT_SOURCE_DIR}/${input} -DOUT=${out}
+            -DNAME=${symbol} -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/embed.cmake
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${input} ${CMAKE_CURRENT_SOURCE_DIR}/scripts/embed.cmake
+    VERBATIM)
+  set(BEMFIT_EMBEDDED ${BEMFIT_EMBEDDED} ${out} PARENT_SCOPE)
+endfunction()
+bemfit_embed(data/eristalis_wing.csv bem_data_eristalis_wing)
+bemfit_embed(data/hover.csv bem_data_hover)
+
+add_library(bem STATIC
+  src/error.c src/harmonic.c src/rotation.c src/wing.c src/wingbeat.c src/kinematics.c
+  src/blade.c src/csv.c src/table.c src/dataset.c src/fit.c src/model.c src/defaults.c
+  ${BEMFIT_EMBEDDED})
+target_include_directories(bem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(bem PUBLIC PkgConfig::LAPACKE ZLIB::ZLIB m PRIVATE bemfit_options)
+
+add_executable(bemfit
+  src/cli/main.c src/cli/cli.c src/cli/cmd_sums.c src/cli/cmd_fit.c src/cli/cmd_predict.c)
+target_link_libraries(bemfit PRIVATE bem bemfit_options)
+
+include(CTest)
+if(BUILD_TESTING)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,112 @@
+/*
+ * Shared pieces of the bemfit command line: argument parsing, messages,
+ * exit codes, safe output files and CSV/JSON formatting. Only the front end
+ * prints; the library reports through bem_error and callbacks.
+ */
+#ifndef BEMFIT_CLI_H
+#define BEMFIT_CLI_H
+
+#include <stdio.h>
+
+#include "bemfit/blade.h"
+#include "bemfit/dataset.h"
+#include "bemfit/error.h"
+#include "bemfit/wing.h"
+
+/* Exit codes (README "Exit codes"). */
+enum { CLI_OK = 0, CLI_DATA = 1, CLI_USAGE = 2 };
+
+typedef struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+    const char *usage; /* full help text */
+    int model_opts;    /* the command takes the shared model options */
+} cli_command;
+
+const cli_command *cli_find(const char *name);
+void cli_print_help(const cli_command *c, FILE *out);
+
+/* "bemfit CMD: message" on stderr. */
+void cli_msg(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* A usage error: message, then "try 'bemfit CMD --help'"; returns CLI_USAGE. */
+int cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* A library error: its message; returns CLI_DATA. */
+int cli_fail(const char *cmd, const bem_error *err);
+/* Warning callback for the library; ctx is the command name. */
+void cli_warn(void *ctx, const char *msg);
+
+/* Argument scanning. cli_flag matches "--name"; cli_value matches "--name V"
+ * and "--name=V" and stores V; both advance *i past what they consumed. A
+ * missing value is reported and sets *bad. */
+typedef struct {
+    int argc;
+    char **argv;
+    int i;
+    const char *cmd;
+    int bad;
+} cli_args;
+
+int cli_flag(cli_args *a, const char *name);
+int cli_value(cli_args *a, const char *name, const char **value);
+int cli_parse_int(const char *cmd, const char *opt, const char *s, long lo, long hi, long *out);
+int cli_parse_double(const char *cmd, const char *opt, const char *s, double *out);
+
+/* Options shared by every command that evaluates the blade-element model. */
+typedef struct {
+    bem_options opt;
+    const char *wing; /* NULL: built-in Eristalis shape */
+    int any;          /* 1 once any of them was given */
+} cli_model_opts;
+
+void cli_model_opts_init(cli_model_opts *m);
+/* Try to consume one model option at a->i; 1 if consumed, 0 if not, -1 on a bad value. */
+int cli_model_opts_parse(cli_args *a, cli_model_opts *m);
+extern const char cli_model_opts_help[];
+/* Load the wing and build an engine; NULL after printing the error. */
+bem_engine *cli_engine(const char *cmd, const cli_model_opts *m, bem_wing_shape *shape);
+
+/* Output that never leaves a half-written file: a path other than "-" is
+ * written to a temporary file in the same directory and renamed on
+ * cli_out_close(ok = 1); with ok = 0 the temporary is removed. */
+typedef struct {
+    FILE *fp;
+    char *path;
+    char *tmp;
+} cli_out;
+
+int cli_out_open(const char *cmd, const char *path, cli_out *o);
+int cli_out_close(const char *cmd, cli_out *o, int ok);
+
+/* CSV output: numbers that read back exactly, text quoted when needed. */
+void cli_csv_num(FILE *fp, double v);
+void cli_csv_text(FILE *fp, const char *s);
+
+/* Minimal JSON writer with correct escaping; NaN and infinities become null. */
+typedef struct {
+    FILE *fp;
+    int depth;
+    int first[32];
+    char closer[32];
+} cli_json;
+
+void cli_json_begin(cli_json *j, FILE *fp);
+void cli_json_end(cli_json *j);
+void cli_json_object(cli_json *j, const char *key); /* key NULL inside arrays */
+void cli_json_array(cli_json *j, const char *key);
+void cli_json_close(cli_json *j);
+void cli_json_num(cli_json *j, const char *key, double v);
+void cli_json_int(cli_json *j, const char *key, long v);
+void cli_json_bool(cli_json *j, const char *key, int v);
+void cli_json_str(cli_json *j, const char *key, const char *v);
+
+/* Per-wingbeat forces of a data set for coefficients c_pa, c_d0: ids,
+ * measured, model and residual force in lab and body axes (mN), then the
+ * carried-through columns. */
+void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, double c_pa, double c_d0,
+                               int with_added_mass);
+
+/* At exit: flush stdout and report a write error (full disk) as CLI_DATA. */
+int cli_finish_stdout(const char *cmd, int rc);
+
+#endif

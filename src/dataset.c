@@ -1,0 +1,253 @@
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/dataset.h"
+
+/* ---- string pool: strings live until the data set is freed ---- */
+
+struct bem_pool {
+    struct block *head;
+};
+struct block {
+    struct block *next;
+    size_t used, cap;
+    char data[];
+};
+
+static const char *pool_strdup(bem_pool *p, const char *s)
+{
+    size_t n = strlen(s) + 1;
+    if (!p->head || p->head->cap - p->head->used < n) {
+        size_t cap = n > 65536 ? n : 65536;
+        struct block *b = malloc(sizeof *b + cap);
+        if (!b) return NULL;
+        b->next = p->head;
+        b->used = 0;
+        b->cap = cap;
+        p->head = b;
+    }
+    char *dst = p->head->data + p->head->used;
+    memcpy(dst, s, n);
+    p->head->used += n;
+    return dst;
+}
+
+static void pool_free(bem_pool *p)
+{
+    if (!p) return;
+    for (struct block *b = p->head; b;) {
+        struct block *next = b->next;
+        free(b);
+        b = next;
+    }
+    free(p);
+}
+
+/* ---- open-addressing hash of (string, integer) keys ---- */
+
+typedef struct {
+    const char *key;
+    long num;
+    int value;
+} slot;
+
+typedef struct {
+    slot *slots;
+    size_t cap, count;
+} hmap;
+
+static uint64_t hash_key(const char *s, long num)
+{
+    uint64_t h = 1469598103934665603ull ^ (uint64_t)num;
+    for (; *s; s++) h = (h ^ (unsigned char)*s) * 1099511628211ull;
+    return h ^ (h >> 29);
+}
+
+/* Find (key, num); if absent insert it with value `value`. Returns the slot, NULL on OOM. */
+static slot *hmap_get(hmap *m, const char *key, long num, int value, int *inserted)
+{
+    if (2 * (m->count + 1) > m->cap) {
+        size_t cap = m->cap ? 2 * m->cap : 1024;
+        slot *s = calloc(cap, sizeof *s);
+        if (!s) return NULL;
+        for (size_t i = 0; i < m->cap; i++)
+            if (m->slots[i].key) {
+                size_t j = hash_key(m->slots[i].key, m->slots[i].num) & (cap - 1);
+                while (s[j].key) j = (j + 1) & (cap - 1);
+                s[j] = m->slots[i];
+            }
+        free(m->slots);
+        m->slots = s;
+        m->cap = cap;
+    }
+    size_t j = hash_key(key, num) & (m->cap - 1);
+    while (m->slots[j].key) {
+        if (m->slots[j].num == num && strcmp(m->slots[j].key, key) == 0) {
+            *inserted = 0;
+            return &m->slots[j];
+        }
+        j = (j + 1) & (m->cap - 1);
+    }
+    m->slots[j] = (slot){key, num, value};
+    m->count++;
+    *inserted = 1;
+    return &m->slots[j];
+}
+
+/* ---- loading ---- */
+
+typedef struct {
+    bem_dataset *ds;
+    size_t cap;
+    long *line;
+    hmap seqs, insects, keys;
+} loader;
+
+static int grow(loader *ld)
+{
+    bem_dataset *ds = ld->ds;
+    size_t cap = ld->cap ? 2 * ld->cap : 1024;
+#define GROW(ptr)                                                        \
+    do {                                                                 \
+        void *p_ = realloc((void *)(ptr), cap * sizeof *(ptr));          \
+        if (!p_) return 0;                                               \
+        memcpy(&(ptr), &p_, sizeof p_);                                  \
+    } while (0)
+    GROW(ds->sums);
+    GROW(ds->insect);
+    GROW(ds->sequence);
+    GROW(ds->wingbeat);
+    GROW(ds->seq_id);
+    GROW(ds->insect_id);
+    GROW(ld->line);
+#undef GROW
+    if (ds->n_extra) {
+        void *p = realloc((void *)ds->extra, cap * ds->n_extra * sizeof *ds->extra);
+        if (!p) return 0;
+        ds->extra = p;
+    }
+    ld->cap = cap;
+    return 1;
+}
+
+static bem_status add_row(loader *ld, bem_input *in, const bem_row *row, const bem_sums *sums,
+                          bem_error *err)
+{
+    bem_dataset *ds = ld->ds;
+    const char *name = bem_input_name(in);
+    if (ds->n == ld->cap && !grow(ld)) goto nomem;
+    size_t i = ds->n;
+    int ins;
+    slot *sq = hmap_get(&ld->seqs, row->sequence, 0, (int)ds->n_seq, &ins);
+    if (!sq) goto nomem;
+    if (ins) {
+        if (!(sq->key = pool_strdup(ds->pool, row->sequence))) goto nomem;
+        ds->n_seq++;
+    }
+    ds->sequence[i] = sq->key;
+    ds->seq_id[i] = sq->value;
+    slot *it = hmap_get(&ld->insects, row->insect, 0, (int)ds->n_insect, &ins);
+    if (!it) goto nomem;
+    if (ins) {
+        if (!(it->key = pool_strdup(ds->pool, row->insect))) goto nomem;
+        ds->n_insect++;
+    }
+    ds->insect[i] = it->key;
+    ds->insect_id[i] = it->value;
+    slot *k = hmap_get(&ld->keys, ds->sequence[i], row->wingbeat, (int)i, &ins);
+    if (!k) goto nomem;
+    if (!ins)
+        return bem_error_set(err, BEM_ERR_FORMAT,
+                             "%s:%ld: duplicate wingbeat: sequence '%s' wingbeat %ld already "
+                             "appears on line %ld",
+                             name, row->line, row->sequence, row->wingbeat, ld->line[k->value]);
+    ds->wingbeat[i] = row->wingbeat;
+    ld->line[i] = row->line;
+    ds->sums[i] = *sums;
+    for (size_t j = 0; j < ds->n_extra; j++) {
+        const char *v = pool_strdup(ds->pool, bem_input_extra_value(in, j));
+        if (!v) goto nomem;
+        ds->extra[i * ds->n_extra + j] = v;
+    }
+    ds->n++;
+    return BEM_OK;
+nomem:
+    return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows", name, ds->n);
+}
+
+bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn warn, void *warn_ctx,
+                            bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
+                            bem_error *err)
+{
+    memset(ds, 0, sizeof *ds);
+    loader ld = {.ds = ds};
+    bem_status st = BEM_OK;
+    bem_input *in = bem_input_open(path, warn, warn_ctx, err);
+    if (!in) return err ? err->code : BEM_ERR_IO;
+    ds->kind = bem_input_kind_of(in);
+    ds->pool = calloc(1, sizeof *ds->pool);
+    ds->n_extra = bem_input_extra_count(in);
+    ds->extra_name = calloc(ds->n_extra ? ds->n_extra : 1, sizeof *ds->extra_name);
+    if (!ds->pool || !ds->extra_name) {
+        st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
+        goto done;
+    }
+    for (size_t j = 0; j < ds->n_extra; j++)
+        if (!(ds->extra_name[j] = pool_strdup(ds->pool, bem_input_extra_name(in, j)))) {
+            st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
+            goto done;
+        }
+    if (ds->kind == BEM_INPUT_WINGBEATS && !engine) {
+        st = bem_error_set(err, BEM_ERR_RANGE, "%s: a wingbeat table needs a blade-element engine",
+                           bem_input_name(in));
+        goto done;
+    }
+    for (;;) {
+        bem_row row;
+        int got;
+        st = bem_input_next(in, &row, &got, err);
+        if (st != BEM_OK || !got) break;
+        bem_sums sums = row.sums;
+        if (ds->kind == BEM_INPUT_WINGBEATS) {
+            st = bem_engine_sums(engine, &row.wb, &sums, err);
+            if (st != BEM_OK) {
+                if (err) {
+                    char why[BEM_ERROR_MSG_MAX];
+                    memcpy(why, err->msg, sizeof why);
+                    bem_error_set(err, st, "%s:%ld: %s", bem_input_name(in), row.line, why);
+                }
+                break;
+            }
+        }
+        st = add_row(&ld, in, &row, &sums, err);
+        if (st != BEM_OK) break;
+        if (progress && ds->n % 4096 == 0) progress(progress_ctx, ds->n);
+    }
+    if (st == BEM_OK && ds->n == 0)
+        st = bem_error_set(err, BEM_ERR_FORMAT, "%s: no data rows after the header",
+                           bem_input_name(in));
+done:
+    free(ld.line);
+    free(ld.seqs.slots);
+    free(ld.insects.slots);
+    free(ld.keys.slots);
+    bem_input_close(in);
+    if (st != BEM_OK) bem_dataset_free(ds);
+    return st;
+}
+
+void bem_dataset_free(bem_dataset *ds)
+{
+    if (!ds) return;
+    free(ds->sums);
+    free((void *)ds->insect);
+    free((void *)ds->sequence);
+    free(ds->wingbeat);
+    free(ds->seq_id);
+    free(ds->insect_id);
+    free((void *)ds->extra_name);
+    free((void *)ds->extra);
+    pool_free(ds->pool);
+    memset(ds, 0, sizeof *ds);
+}

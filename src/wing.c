@@ -1,0 +1,137 @@
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/csv.h"
+#include "bemfit/defaults.h"
+#include "bemfit/wing.h"
+
+void bem_wing_shape_free(bem_wing_shape *shape)
+{
+    if (!shape) return;
+    free(shape->r_hat);
+    free(shape->c_hat);
+    free(shape->xle_hat);
+    memset(shape, 0, sizeof *shape);
+}
+
+bem_status bem_wing_shape_check(const bem_wing_shape *s, const char *where, bem_error *err)
+{
+    if (s->n < 2)
+        return bem_error_set(err, BEM_ERR_FORMAT, "%s: expected at least 2 stations, got %zu",
+                             where, s->n);
+    if (s->r_hat[0] != 0.0 || s->r_hat[s->n - 1] != 1.0)
+        return bem_error_set(err, BEM_ERR_FORMAT,
+                             "%s: r_hat must run from 0 to 1, got %g to %g", where, s->r_hat[0],
+                             s->r_hat[s->n - 1]);
+    for (size_t i = 0; i < s->n; i++) {
+        if (i > 0 && !(s->r_hat[i] > s->r_hat[i - 1]))
+            return bem_error_set(err, BEM_ERR_FORMAT,
+                                 "%s: station %zu: r_hat must be strictly ascending, got %g "
+                                 "after %g",
+                                 where, i + 1, s->r_hat[i], s->r_hat[i - 1]);
+        if (!(s->c_hat[i] >= 0.0))
+            return bem_error_set(err, BEM_ERR_FORMAT,
+                                 "%s: station %zu: c_hat must be >= 0, got %g", where, i + 1,
+                                 s->c_hat[i]);
+    }
+    return BEM_OK;
+}
+
+static bem_status load_csv(bem_csv *c, bem_wing_shape *shape, bem_error *err)
+{
+    static const char *const names[3] = {"r_hat", "c_hat", "xle_hat"};
+    size_t idx[3], cap = 0, nf = 0;
+    int got;
+    bem_status st = bem_csv_next(c, &got, err);
+    if (st == BEM_OK && !got)
+        st = bem_error_set(err, BEM_ERR_FORMAT, "%s: empty file, expected a header row",
+                           bem_csv_name(c));
+    if (st == BEM_OK) {
+        nf = bem_csv_nfields(c);
+        for (int k = 0; k < 3 && st == BEM_OK; k++) {
+            idx[k] = nf;
+            for (size_t i = 0; i < nf; i++)
+                if (strcmp(bem_csv_field(c, i, NULL), names[k]) == 0) idx[k] = i;
+            if (idx[k] == nf)
+                st = bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld: missing required column '%s'",
+                                   bem_csv_name(c), bem_csv_line(c), names[k]);
+        }
+    }
+    while (st == BEM_OK) {
+        st = bem_csv_next(c, &got, err);
+        if (st != BEM_OK || !got) break;
+        if (bem_csv_nfields(c) != nf) {
+            st = bem_error_set(err, BEM_ERR_FORMAT,
+                               "%s:%ld: expected %zu fields as in the header, got %zu",
+                               bem_csv_name(c), bem_csv_line(c), nf, bem_csv_nfields(c));
+            break;
+        }
+        if (shape->n == cap) {
+            cap = cap ? 2 * cap : 64;
+            double *r = realloc(shape->r_hat, cap * sizeof *r);
+            if (r) shape->r_hat = r;
+            double *ch = realloc(shape->c_hat, cap * sizeof *ch);
+            if (ch) shape->c_hat = ch;
+            double *x = realloc(shape->xle_hat, cap * sizeof *x);
+            if (x) shape->xle_hat = x;
+            if (!r || !ch || !x) {
+                st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_csv_name(c));
+                break;
+            }
+        }
+        double *dst[3] = {shape->r_hat, shape->c_hat, shape->xle_hat};
+        for (int k = 0; k < 3 && st == BEM_OK; k++) {
+            size_t len;
+            const char *f = bem_csv_field(c, idx[k], &len);
+            bem_status ps = bem_parse_double(f, len, &dst[k][shape->n]);
+            if (ps != BEM_OK)
+                st = bem_error_set(err, BEM_ERR_FORMAT,
+                                   "%s:%ld:%ld: column '%s': expected a finite number, got "
+                                   "\"%.40s\"",
+                                   bem_csv_name(c), bem_csv_line(c), bem_csv_column(c, idx[k]),
+                                   names[k], f);
+        }
+        if (st == BEM_OK) shape->n++;
+    }
+    if (st == BEM_OK) st = bem_wing_shape_check(shape, bem_csv_name(c), err);
+    bem_csv_close(c);
+    if (st != BEM_OK) bem_wing_shape_free(shape);
+    return st;
+}
+
+bem_status bem_wing_shape_load(const char *path, bem_wing_shape *shape, bem_error *err)
+{
+    memset(shape, 0, sizeof *shape);
+    bem_csv *c = bem_csv_open(path, err);
+    return c ? load_csv(c, shape, err) : err ? err->code : BEM_ERR_IO;
+}
+
+bem_status bem_wing_shape_load_mem(const char *name, const char *text, size_t len,
+                                   bem_wing_shape *shape, bem_error *err)
+{
+    memset(shape, 0, sizeof *shape);
+    bem_csv *c = bem_csv_open_mem(name, text, len, err);
+    return c ? load_csv(c, shape, err) : err ? err->code : BEM_ERR_IO;
+}
+
+void bem_wing_shape_at(const bem_wing_shape *s, double r_hat, double *c_hat, double *xle_hat)
+{
+    /* Binary search for the interval [r_j, r_j+1] holding r_hat. */
+    size_t lo = 0, hi = s->n - 1;
+    while (hi - lo > 1) {
+        size_t mid = (lo + hi) / 2;
+        if (s->r_hat[mid] <= r_hat) lo = mid;
+        else hi = mid;
+    }
+    double t = (r_hat - s->r_hat[lo]) / (s->r_hat[hi] - s->r_hat[lo]);
+    *c_hat = s->c_hat[lo] + t * (s->c_hat[hi] - s->c_hat[lo]);
+    *xle_hat = s->xle_hat[lo] + t * (s->xle_hat[hi] - s->xle_hat[lo]);
+}
+
+double bem_wing_shape_mean_chord(const bem_wing_shape *s)
+{
+    double area = 0.0;
+    for (size_t i = 1; i < s->n; i++)
+        area += 0.5 * (s->c_hat[i] + s->c_hat[i - 1]) * (s->r_hat[i] - s->r_hat[i - 1]);
+    return area;
+}

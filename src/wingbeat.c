@@ -1,0 +1,26 @@
+#include <string.h>
+
+#include "bemfit/wingbeat.h"
+
+static const struct {
+    const char *name;
+    int order;
+} var_table[BEM_NVAR] = {
+    [BEM_VAR_X] = {"x", 1},           [BEM_VAR_Y] = {"y", 1},
+    [BEM_VAR_Z] = {"z", 1},           [BEM_VAR_YAW] = {"yaw", 1},
+    [BEM_VAR_PITCH] = {"pitch", 1},   [BEM_VAR_ROLL] = {"roll", 1},
+    [BEM_VAR_PHI_R] = {"phiR", 4},    [BEM_VAR_THETA_R] = {"thetaR", 4},
+    [BEM_VAR_PHI_L] = {"phiL", 4},    [BEM_VAR_THETA_L] = {"thetaL", 4},
+    [BEM_VAR_OMEGA0_R] = {"omega0R", 6}, [BEM_VAR_OMEGAR_R] = {"omegarR", 6},
+    [BEM_VAR_OMEGA0_L] = {"omega0L", 6}, [BEM_VAR_OMEGAR_L] = {"omegarL", 6},
+};
+
+const char *bem_var_name(bem_var v) { return var_table[v].name; }
+int bem_var_default_order(bem_var v) { return var_table[v].order; }
+
+int bem_var_lookup(const char *s, size_t len)
+{
+    for (int v = 0; v < BEM_NVAR; v++)
+        if (strlen(var_table[v].name) == len && memcmp(var_table[v].name, s, len) == 0) return v;
+    return -1;
+}
