@@ -48,9 +48,9 @@ bemfit_embed(data/hover.csv bem_data_hover)
 add_library(bem STATIC
   src/error.c src/harmonic.c src/rotation.c src/wing.c src/wingbeat.c src/kinematics.c
   src/blade.c src/csv.c src/table.c src/dataset.c src/fit.c src/model.c src/defaults.c
-  ${BEMFIT_EMBEDDED})
+  src/parallel.c ${BEMFIT_EMBEDDED})
 target_include_directories(bem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(bem PUBLIC PkgConfig::LAPACKE ZLIB::ZLIB m PRIVATE bemfit_options)
+target_link_libraries(bem PUBLIC PkgConfig::LAPACKE ZLIB::ZLIB Threads::Threads m PRIVATE bemfit_options)
 
 add_executable(bemfit
   src/cli/main.c src/cli/cli.c src/cli/cmd_sums.c src/cli/cmd_fit.c src/cli/cmd_predict.c)

@@ -132,14 +132,24 @@ static bem_status fill(bem_csv *c, bem_error *err)
         c->buf_len = n;
     } else if (c->gz) {
         int n = gzread(c->gz, c->buf, CHUNK);
+        int code;
+        const char *msg = gzerror(c->gz, &code);
         if (n < 0) {
-            int code;
-            const char *msg = gzerror(c->gz, &code);
             if (code == Z_ERRNO) msg = strerror(errno);
+            /* zlib prefixes its own name for the descriptor, "<fd:3>: ". */
+            const char *colon = msg[0] == '<' ? strstr(msg, ">: ") : NULL;
+            if (colon) msg = colon + 3;
             return bem_error_set(err, code == Z_ERRNO ? BEM_ERR_IO : BEM_ERR_FORMAT,
-                                 "%s:%ld: corrupt or truncated gzip data (%s)", c->name,
-                                 c->line_no + 1, msg);
+                                 "%s:%ld: %s (%s)", c->name, c->line_no + 1,
+                                 code == Z_ERRNO ? "read error" : "corrupt gzip data", msg);
         }
+        /* gzread returns what it has when the file ends inside a gzip
+         * stream and reports that only as Z_BUF_ERROR (zlib.h, gzread). */
+        if (code == Z_BUF_ERROR)
+            return bem_error_set(err, BEM_ERR_FORMAT,
+                                 "%s:%ld: truncated gzip data (the file ends inside the "
+                                 "compressed stream)",
+                                 c->name, c->line_no + 1);
         c->buf_len = (size_t)n;
     }
     if (c->buf_len == 0) c->eof = 1;
@@ -190,6 +200,14 @@ static bem_status read_line(bem_csv *c, int *got, bem_error *err)
         return bem_error_set(err, BEM_ERR_FORMAT,
                              "%s:%ld: binary data (NUL byte), expected comma-separated text",
                              c->name, c->line_no);
+    /* Old Mac spreadsheets end lines with a bare CR: the whole file would be
+     * one line, and its messages unreadable. */
+    const char *cr = memchr(c->line, '\r', c->line_len);
+    if (cr)
+        return bem_error_set(err, BEM_ERR_FORMAT,
+                             "%s:%ld:%ld: carriage return inside a line (classic Mac line "
+                             "ends?); expected LF or CRLF line ends",
+                             c->name, c->line_no, (long)(cr - c->line) + 1);
     return BEM_OK;
 }
 

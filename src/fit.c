@@ -101,7 +101,7 @@ static bem_status solve_free(const bem_fit_problem *pb, const int *free_col, bem
     for (int j = 0; j < pb->p; j++)
         if (free_col[j]) idx[q++] = j;
     double *x = malloc(nr * (size_t)q * sizeof *x);
-    if (!x) return bem_error_set(err, BEM_ERR_NOMEM, "fit: out of memory");
+    if (!x) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
     for (int k = 0; k < q; k++)
         for (size_t i = 0; i < nr; i++) x[(size_t)k * nr + i] = pb->x[i * (size_t)pb->p + (size_t)idx[k]];
     double beta[BEM_MAX_REG], inv[BEM_MAX_REG * BEM_MAX_REG], rss;
@@ -117,11 +117,11 @@ static bem_status solve_free(const bem_fit_problem *pb, const int *free_col, bem
                 len += (size_t)snprintf(list + len, sizeof list - len, "%s%s", len ? ", " : "",
                                         pb->names[idx[k]]);
         bem_error_set(err, BEM_ERR_RANK,
-                      "fit: the regressors are collinear (condition number %.3g): %s; the data "
+                      "the regressors are collinear (condition number %.3g): %s; the data "
                       "cannot separate their coefficients",
                       info.cond, list);
     } else if (st == BEM_ERR_RANK && pb->names) {
-        bem_error_set(err, BEM_ERR_RANK, "fit: every regressor is zero: nothing to fit");
+        bem_error_set(err, BEM_ERR_RANK, "every regressor is zero: nothing to fit");
     }
     if (st != BEM_OK) return st;
     memset(res->beta, 0, sizeof res->beta);
@@ -157,13 +157,13 @@ bem_status bem_fit_solve(const bem_fit_problem *pb, bem_fit_result *res, bem_err
         res->clamped[worst] = 1;
         if (res->p_free == 1)
             return bem_error_set(err, BEM_ERR_RANK,
-                                 "fit: every coefficient is held at its bound: nothing to fit");
+                                 "every coefficient is held at its bound: nothing to fit");
     }
     /* The recomputed RSS from residuals is used for everything below so that
      * the sandwich and the naive variance see the same residuals. */
     const size_t nr = res->n_obs;
     double *e = malloc(nr * sizeof *e);
-    if (!e) return bem_error_set(err, BEM_ERR_NOMEM, "fit: out of memory");
+    if (!e) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
     double rss = 0.0;
     for (size_t i = 0; i < nr; i++) {
         double f = 0.0;
@@ -188,7 +188,7 @@ bem_status bem_fit_solve(const bem_fit_problem *pb, bem_fit_result *res, bem_err
         double *score = calloc(pb->n_clusters * (size_t)p, sizeof *score);
         if (!score) {
             free(e);
-            return bem_error_set(err, BEM_ERR_NOMEM, "fit: out of memory");
+            return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
         }
         for (size_t w = 0; w < pb->n; w++)
             for (size_t ax = 0; ax < 3; ax++) {
@@ -227,18 +227,27 @@ void bem_line_fit_compute(size_t n, const double *x, const double *y, size_t str
     }
     mx /= (double)n;
     my /= (double)n;
-    double sxx = 0.0, syy = 0.0, sxy = 0.0;
+    double sxx = 0.0, syy = 0.0, sxy = 0.0, xmax = 0.0, ymax = 0.0;
     for (size_t i = 0; i < n; i++) {
         double dx = x[i * stride] - mx, dy = y[i * stride] - my;
         sxx += dx * dx;
         syy += dy * dy;
         sxy += dx * dy;
+        xmax = fmax(xmax, fabs(x[i * stride]));
+        ymax = fmax(ymax, fabs(y[i * stride]));
     }
+    /* A constant series is not exactly constant after the mean is taken:
+     * spreads at rounding level of the values are treated as zero, so that
+     * "no variation" gives an undefined line (NaN) rather than a slope of
+     * noise. */
+    const double tol = 64.0 * DBL_EPSILON;
+    const int x_var = sqrt(sxx / (double)n) > tol * xmax;
+    const int y_var = sqrt(syy / (double)n) > tol * ymax;
     out->x_mean = mx;
     out->y_mean = my;
-    out->x_sd = sqrt(sxx / (double)n);
-    out->y_sd = sqrt(syy / (double)n);
-    out->slope = sxx > 0.0 ? sxy / sxx : (double)NAN;
+    out->x_sd = x_var ? sqrt(sxx / (double)n) : 0.0;
+    out->y_sd = y_var ? sqrt(syy / (double)n) : 0.0;
+    out->slope = !x_var ? (double)NAN : y_var ? sxy / sxx : 0.0;
     out->intercept = my - out->slope * mx;
-    out->r2 = sxx > 0.0 && syy > 0.0 ? sxy * sxy / (sxx * syy) : (double)NAN;
+    out->r2 = x_var && y_var ? sxy * sxy / (sxx * syy) : (double)NAN;
 }

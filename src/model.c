@@ -24,13 +24,18 @@ bem_status bem_model_fit_run(const bem_dataset *ds, const bem_model_spec *spec,
     out->n_insect = ds->n_insect;
     const int p = spec->no_drag_offset ? 1 : 2;
     const size_t n = ds->n;
+    if (n < (size_t)p)
+        return bem_error_set(err, BEM_ERR_RANK,
+                             "%zu wingbeat%s for %d coefficients (%s): need at least %d "
+                             "wingbeats",
+                             n, n == 1 ? "" : "s", p, p == 1 ? "C_Pa" : "C_Pa, C_D0", p);
     double *x = malloc(3 * n * (size_t)p * sizeof *x);
     double *y = malloc(3 * n * sizeof *y);
     double *meas = malloc(3 * n * sizeof *meas);
     double *fitted = malloc(3 * n * sizeof *fitted);
     bem_status st = BEM_OK;
     if (!x || !y || !meas || !fitted) {
-        st = bem_error_set(err, BEM_ERR_NOMEM, "fit: out of memory for %zu wingbeats", n);
+        st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %zu wingbeats", n);
         goto done;
     }
     for (size_t i = 0; i < n; i++) {
@@ -41,6 +46,21 @@ bem_status bem_model_fit_run(const bem_dataset *ds, const bem_model_spec *spec,
             if (p == 2) x[r * 2 + 1] = s->d0[0][ax] + s->d0[1][ax];
             y[r] = s->fmeas[ax] - (spec->no_added_mass ? 0.0 : s->am[0][ax] + s->am[1][ax]);
         }
+    }
+    /* Identical design rows in every wingbeat make each term constant across
+     * wingbeats: the coefficients would rest on one wingbeat's three axes and
+     * the per-axis goodness of fit would be undefined. Real recordings never
+     * do this; an export that repeats one row does. */
+    size_t differ = 1;
+    while (differ < n && memcmp(x, x + 3 * differ * (size_t)p, 3 * (size_t)p * sizeof *x) == 0)
+        differ++;
+    if (n > 1 && differ == n) {
+        st = bem_error_set(err, BEM_ERR_RANK,
+                           "rank deficient across wingbeats: all %zu wingbeats have the "
+                           "same blade-element sums, so %s constant across wingbeats and the "
+                           "fit would rest on one wingbeat (rows repeated in the export?)",
+                           n, p == 1 ? "the term of C_Pa is" : "the terms of C_Pa and C_D0 are");
+        goto done;
     }
     const int nonneg[2] = {0, 1};
     bem_fit_problem pb = {.n = n, .p = p, .x = x, .y = y, .cluster = ds->seq_id,

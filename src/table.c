@@ -1,5 +1,7 @@
+#include <ctype.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -104,9 +106,20 @@ static int name_index(const char *const *names, size_t n, const char *s)
     return -1;
 }
 
+static int sums_index(const char *s)
+{
+    for (size_t j = 0; j < N_SUMS_COLS; j++)
+        if (strcmp(sums_cols[j].name, s) == 0) return (int)j;
+    return -1;
+}
+
+#define COEF_INVALID (-1000)
+#define COEF_ORDER_TOO_HIGH (-2000)
+
 /* Parse the coefficient name of "<var>_<coef>" (FORMAT.md): c0 -> 0, ak -> 2k-1,
  * bk -> 2k, pj -> 2K+j (resolved once the order K is known; here -(j)),
- * returning -1000 when it is not a valid coefficient. *k receives the harmonic. */
+ * returning COEF_INVALID when it is not a valid coefficient and
+ * COEF_ORDER_TOO_HIGH when k > BEM_MAX_ORDER. *k receives the harmonic. */
 static int coef_code(const char *s, int *k)
 {
     *k = 0;
@@ -114,14 +127,15 @@ static int coef_code(const char *s, int *k)
     if ((s[0] == 'a' || s[0] == 'b') && s[1] >= '1' && s[1] <= '9') {
         long v = 0;
         for (const char *p = s + 1; *p; p++) {
-            if (*p < '0' || *p > '9' || v > 100000) return -1000;
-            v = 10 * v + (*p - '0');
+            if (*p < '0' || *p > '9') return COEF_INVALID;
+            if (v <= BEM_MAX_ORDER) v = 10 * v + (*p - '0');
         }
+        if (v > BEM_MAX_ORDER) return COEF_ORDER_TOO_HIGH;
         *k = (int)v;
         return s[0] == 'a' ? 1 : 2;
     }
     if (s[0] == 'p' && s[1] >= '1' && s[1] <= '3' && s[2] == '\0') return -(s[1] - '0');
-    return -1000;
+    return COEF_INVALID;
 }
 
 static bem_status header_error(bem_input *in, size_t i, bem_error *err, const char *what)
@@ -143,6 +157,64 @@ static void warnf(bem_input *in, const char *fmt, ...)
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
     in->warn(in->warn_ctx, msg);
+}
+
+/* Levenshtein distance between s[0..n) and t, ignoring case (phir is phiR
+ * typed in lower case); SIZE_MAX for names too long to be a variable. */
+static size_t edit_distance(const char *s, size_t n, const char *t)
+{
+    enum { MAXN = 32 };
+    const size_t m = strlen(t);
+    if (n > MAXN || m > MAXN) return SIZE_MAX;
+    size_t row[MAXN + 1];
+    for (size_t j = 0; j <= m; j++) row[j] = j;
+    for (size_t i = 1; i <= n; i++) {
+        size_t diag = row[0];
+        row[0] = i;
+        for (size_t j = 1; j <= m; j++) {
+            const size_t up = row[j];
+            size_t best = diag + (tolower((unsigned char)s[i - 1]) !=
+                                  tolower((unsigned char)t[j - 1]));
+            if (up + 1 < best) best = up + 1;
+            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+            row[j] = best;
+            diag = up;
+        }
+    }
+    return row[m];
+}
+
+/* Column i is "<prefix>_<valid coefficient>" with an unknown prefix of n
+ * bytes. FORMAT.md carries unknown columns through, but one that differs from
+ * a variable by a typo or a missing side letter (phiRR_a1, phir_a1,
+ * omega0_c0) is almost certainly a lost coefficient: name the close ones. */
+static void warn_close_variable(bem_input *in, size_t i, size_t n)
+{
+    const char *s = in->cols[i].name;
+    size_t dist[BEM_NVAR], best = SIZE_MAX;
+    for (int v = 0; v < BEM_NVAR; v++) {
+        const char *known = bem_var_name((bem_var)v);
+        const size_t limit = strlen(known) <= 2 ? 1 : 2;
+        dist[v] = edit_distance(s, n, known);
+        if (dist[v] > limit) dist[v] = SIZE_MAX;
+        if (dist[v] < best) best = dist[v];
+    }
+    if (best == SIZE_MAX) return;
+    int count = 0, seen = 0;
+    for (int v = 0; v < BEM_NVAR; v++) count += dist[v] == best;
+    char list[256];
+    size_t len = 0;
+    for (int v = 0; v < BEM_NVAR && len < sizeof list; v++) {
+        if (dist[v] != best) continue;
+        seen++;
+        const char *sep = seen == 1 ? "" : seen == count ? " or " : ", ";
+        int w = snprintf(list + len, sizeof list - len, "%s'%s'", sep, bem_var_name((bem_var)v));
+        if (w > 0) len += (size_t)w;
+    }
+    warnf(in, "%s:%ld:%ld: column '%s': '%.*s' is not a harmonic variable; did you mean %s? "
+              "(the column is carried through unused)",
+          bem_csv_name(in->csv), bem_csv_line(in->csv), bem_csv_column(in->csv, i), s, (int)n, s,
+          list);
 }
 
 static bem_status read_header(bem_input *in, bem_error *err)
@@ -173,7 +245,8 @@ static bem_status read_header(bem_input *in, bem_error *err)
                 return header_error(in, i, err, "duplicated column name");
         if (strcmp(s, "SPa_R_X") == 0) has_sums = 1;
         const char *us = strchr(s, '_');
-        if (us && bem_var_lookup(s, (size_t)(us - s)) >= 0) n_coef_cols++;
+        /* yaw_mean_deg and friends of a sums table start like a variable. */
+        if (us && sums_index(s) < 0 && bem_var_lookup(s, (size_t)(us - s)) >= 0) n_coef_cols++;
     }
     in->kind = has_sums && n_coef_cols == 0 ? BEM_INPUT_SUMS : BEM_INPUT_WINGBEATS;
     for (int v = 0; v < BEM_NVAR; v++) in->order[v] = -1;
@@ -204,15 +277,23 @@ static bem_status read_header(bem_input *in, bem_error *err)
             int v = us ? bem_var_lookup(s, (size_t)(us - s)) : -1;
             if (v >= 0) {
                 int code = coef_code(us + 1, &k);
-                if (code == -1000)
+                if (code == COEF_INVALID)
                     return header_error(in, i, err,
                                         "not a coefficient of a harmonic variable (expected "
                                         "_c0, _aK, _bK with K >= 1, or _p1.._p3)");
+                if (code == COEF_ORDER_TOO_HIGH) {
+                    char what[64];
+                    snprintf(what, sizeof what, "harmonic order above the limit of %d",
+                             BEM_MAX_ORDER);
+                    return header_error(in, i, err, what);
+                }
                 col->kind = COL_COEF;
                 col->var = v;
                 col->index = code == 0 ? 0 : code > 0 ? 2 * k - (code == 1) : code;
                 if (k > in->order[v]) in->order[v] = k;
                 if (code == 0 && in->order[v] < 0) in->order[v] = 0;
+            } else if (us && coef_code(us + 1, &k) != COEF_INVALID) {
+                warn_close_variable(in, i, (size_t)(us - s));
             }
         }
         if (col->kind == COL_EXTRA) in->extra[in->nextra++] = i;
@@ -338,6 +419,25 @@ int bem_input_order(const bem_input *in, bem_var v) { return in->order[v]; }
 
 /* ---- rows ---- */
 
+/* The first bytes of s for a message: control characters (a stray escape
+ * sequence, a tab) written as \xNN, cut at a UTF-8 character boundary. */
+static void quote_for_message(const char *s, size_t len, char out[200])
+{
+    size_t o = 0, i = 0;
+    for (; i < len && i < 40 && o < 190; i++) {
+        unsigned char ch = (unsigned char)s[i];
+        if (ch < 0x20 || ch == 0x7f) o += (size_t)snprintf(out + o, 8, "\\x%02x", ch);
+        else out[o++] = (char)ch;
+    }
+    if (i < len) {
+        while (o > 0 && ((unsigned char)out[o - 1] & 0xC0) == 0x80) o--;
+        if (o > 0 && (unsigned char)out[o - 1] >= 0xC0) o--;
+        memcpy(out + o, "...", 3);
+        o += 3;
+    }
+    out[o] = '\0';
+}
+
 static bem_status field_error(bem_input *in, size_t i, bem_error *err, const char *expected)
 {
     size_t len;
@@ -347,9 +447,11 @@ static bem_status field_error(bem_input *in, size_t i, bem_error *err, const cha
                                                   "empty field",
                              bem_csv_name(in->csv), bem_csv_line(in->csv),
                              bem_csv_column(in->csv, i), in->cols[i].name, expected);
-    return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld:%ld: column '%s': expected %s, got \"%.40s%s\"",
+    char text[200];
+    quote_for_message(s, len, text);
+    return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld:%ld: column '%s': expected %s, got \"%s\"",
                          bem_csv_name(in->csv), bem_csv_line(in->csv), bem_csv_column(in->csv, i),
-                         in->cols[i].name, expected, s, len > 40 ? "..." : "");
+                         in->cols[i].name, expected, text);
 }
 
 static bem_status number_at(bem_input *in, size_t i, double *v, bem_error *err)
@@ -418,7 +520,8 @@ static void plausibility(bem_input *in, const bem_row *row)
         const bem_series *phi = &wb->q[BEM_VAR_PHI_R];
         double amp = 0.0;
         for (int k = 1; k <= phi->order; k++) amp += hypot(phi->coef[2 * k - 1], phi->coef[2 * k]);
-        if (phi->order >= 1 && amp < 3.5) {
+        /* A still wing (amplitude 0) is odd, but not a sign of radians. */
+        if (phi->order >= 1 && amp > 0.0 && amp < 3.5) {
             in->warned_radians = 1;
             warnf(in, "%s:%ld: the stroke amplitude of phiR is %.3g deg, which looks like "
                       "radians; angles must be in degrees (multiply by 57.2958?)",

@@ -1,3 +1,4 @@
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -37,10 +38,26 @@ bem_status bem_wing_shape_check(const bem_wing_shape *s, const char *where, bem_
     return BEM_OK;
 }
 
+static const char *const shape_names[3] = {"r_hat", "c_hat", "xle_hat"};
+
+/* "FILE:LINE:COLUMN: column 'NAME': expected ..., got "..."" for field i of
+ * the current record, which holds shape column k. */
+static bem_status station_error(bem_csv *c, size_t i, int k, const char *expected,
+                                bem_error *err)
+{
+    size_t len;
+    const char *f = bem_csv_field(c, i, &len);
+    return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld:%ld: column '%s': expected %s, got %s%.40s%s",
+                         bem_csv_name(c), bem_csv_line(c), bem_csv_column(c, i), shape_names[k],
+                         expected, len ? "\"" : "an empty field", f,
+                         len > 40 ? "...\"" : len ? "\"" : "");
+}
+
 static bem_status load_csv(bem_csv *c, bem_wing_shape *shape, bem_error *err)
 {
-    static const char *const names[3] = {"r_hat", "c_hat", "xle_hat"};
+    const char *const *names = shape_names;
     size_t idx[3], cap = 0, nf = 0;
+    long last_line = 0;
     int got;
     bem_status st = bem_csv_next(c, &got, err);
     if (st == BEM_OK && !got)
@@ -50,9 +67,16 @@ static bem_status load_csv(bem_csv *c, bem_wing_shape *shape, bem_error *err)
         nf = bem_csv_nfields(c);
         for (int k = 0; k < 3 && st == BEM_OK; k++) {
             idx[k] = nf;
-            for (size_t i = 0; i < nf; i++)
-                if (strcmp(bem_csv_field(c, i, NULL), names[k]) == 0) idx[k] = i;
-            if (idx[k] == nf)
+            for (size_t i = 0; i < nf && st == BEM_OK; i++)
+                if (strcmp(bem_csv_field(c, i, NULL), names[k]) == 0) {
+                    if (idx[k] != nf)
+                        st = bem_error_set(err, BEM_ERR_FORMAT,
+                                           "%s:%ld:%ld: column '%s': duplicated column name",
+                                           bem_csv_name(c), bem_csv_line(c),
+                                           bem_csv_column(c, i), names[k]);
+                    idx[k] = i;
+                }
+            if (st == BEM_OK && idx[k] == nf)
                 st = bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld: missing required column '%s'",
                                    bem_csv_name(c), bem_csv_line(c), names[k]);
         }
@@ -83,16 +107,37 @@ static bem_status load_csv(bem_csv *c, bem_wing_shape *shape, bem_error *err)
         for (int k = 0; k < 3 && st == BEM_OK; k++) {
             size_t len;
             const char *f = bem_csv_field(c, idx[k], &len);
-            bem_status ps = bem_parse_double(f, len, &dst[k][shape->n]);
-            if (ps != BEM_OK)
-                st = bem_error_set(err, BEM_ERR_FORMAT,
-                                   "%s:%ld:%ld: column '%s': expected a finite number, got "
-                                   "\"%.40s\"",
-                                   bem_csv_name(c), bem_csv_line(c), bem_csv_column(c, idx[k]),
-                                   names[k], f);
+            if (bem_parse_double(f, len, &dst[k][shape->n]) != BEM_OK)
+                st = station_error(c, idx[k], k, "a finite number", err);
         }
-        if (st == BEM_OK) shape->n++;
+        /* The invariants of bem_wing_shape_check, tested here as well so that
+         * the message can point at the offending line. */
+        const size_t n = shape->n;
+        if (st == BEM_OK && n == 0 && shape->r_hat[0] != 0.0)
+            st = station_error(c, idx[0], 0, "0 in the first station (the hinge)", err);
+        if (st == BEM_OK && n > 0 && !(shape->r_hat[n] > shape->r_hat[n - 1])) {
+            char what[96];
+            snprintf(what, sizeof what, "a value above the previous station's %g (strictly "
+                                        "ascending)", shape->r_hat[n - 1]);
+            st = station_error(c, idx[0], 0, what, err);
+        }
+        if (st == BEM_OK && shape->r_hat[n] > 1.0)
+            st = station_error(c, idx[0], 0, "a span station in [0, 1]", err);
+        if (st == BEM_OK && !(shape->c_hat[n] >= 0.0))
+            st = station_error(c, idx[1], 1, "a chord >= 0", err);
+        if (st == BEM_OK) {
+            shape->n++;
+            last_line = bem_csv_line(c);
+        }
     }
+    if (st == BEM_OK && shape->n == 0)
+        st = bem_error_set(err, BEM_ERR_FORMAT, "%s: no stations after the header",
+                           bem_csv_name(c));
+    else if (st == BEM_OK && shape->r_hat[shape->n - 1] != 1.0)
+        st = bem_error_set(err, BEM_ERR_FORMAT,
+                           "%s:%ld: column 'r_hat': the last station must be the wing tip, "
+                           "r_hat = 1, got %g",
+                           bem_csv_name(c), last_line, shape->r_hat[shape->n - 1]);
     if (st == BEM_OK) st = bem_wing_shape_check(shape, bem_csv_name(c), err);
     bem_csv_close(c);
     if (st != BEM_OK) bem_wing_shape_free(shape);

@@ -24,3 +24,21 @@ int bem_var_lookup(const char *s, size_t len)
         if (strlen(var_table[v].name) == len && memcmp(var_table[v].name, s, len) == 0) return v;
     return -1;
 }
+
+size_t bem_wingbeat_ncoef(const bem_wingbeat *wb)
+{
+    size_t n = 0;
+    for (int v = 0; v < BEM_NVAR; v++) n += (size_t)bem_series_ncoef(wb->q[v].order);
+    return n;
+}
+
+void bem_wingbeat_copy(bem_wingbeat *dst, double *coef, const bem_wingbeat *src)
+{
+    *dst = *src;
+    for (int v = 0; v < BEM_NVAR; v++) {
+        size_t m = (size_t)bem_series_ncoef(src->q[v].order);
+        memcpy(coef, src->q[v].coef, m * sizeof *coef);
+        dst->q[v].coef = coef;
+        coef += m;
+    }
+}

@@ -4,7 +4,8 @@
  * A bem_engine holds everything that does not change from one wingbeat to
  * the next (options, elements, sampling tables) plus its scratch space, so
  * evaluating a wingbeat allocates nothing. An engine is not thread safe; use
- * one per thread. Create with bem_engine_new, release with bem_engine_free.
+ * one per thread (bem_engine_sums_batch does so internally). Create with
+ * bem_engine_new, release with bem_engine_free.
  *
  * Units of every output: mN for forces, lab axes unless stated.
  */
@@ -25,12 +26,27 @@ extern "C" {
 #define BEM_ADDED_MASS_CHORD 0.5   /* f_a, fixed by MODEL.md §4 */
 #define BEM_G0 9.81                /* m s^-2, MODEL.md §1 */
 
+/* How the engine evaluates the elements; both give the same sums up to
+ * rounding (a few 1e-15 relative). */
+typedef enum {
+    /* Rotations shared by all elements of a time step, the flow resolved in
+     * the wing's own frame, the twist through an angle-addition recurrence. */
+    BEM_KERNEL_FAST = 0,
+    /* Every element point through bem_point_kinematics, the plain reading of
+     * MODEL.md §5; an order of magnitude slower, kept as the reference that
+     * tests and the benchmark compare against. */
+    BEM_KERNEL_REFERENCE = 1
+} bem_kernel;
+
 typedef struct {
     int n_t;            /* time steps per wingbeat, >= 1 */
     int n_e;            /* blade elements per wing, >= 1 */
     double f_q;         /* chord fraction of the quasi-steady reference point, [0, 1] */
     int flat_plate;     /* mid-span pitch at every element (MODEL.md §2) */
     int no_body_motion; /* hinge held still (MODEL.md §5) */
+    bem_kernel kernel;  /* default BEM_KERNEL_FAST */
+    int threads;        /* threads of bem_engine_sums_batch, 1..BEM_MAX_THREADS
+                         * (parallel.h); default 1. Results do not depend on it. */
 } bem_options;
 
 void bem_options_default(bem_options *o);
@@ -56,6 +72,16 @@ const bem_options *bem_engine_options(const bem_engine *e);
 
 /* Sums and measured force of one wingbeat. BEM_ERR_NUMERIC if anything is not finite. */
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err);
+
+/* out[i] = the sums of wb[i], i < n, on the engine's options.threads threads
+ * (the engine starts them, and one helper engine per thread, on first use and
+ * keeps them until bem_engine_free). Each wingbeat is evaluated whole by one
+ * engine with the code of bem_engine_sums, so out is bitwise the same for any
+ * thread count. On failure the status and message are those of the first
+ * failing wingbeat in input order, whose index goes to *failed (may be NULL);
+ * the other entries of out are unspecified. */
+bem_status bem_engine_sums_batch(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
+                                 size_t *failed, bem_error *err);
 
 /* One time step of a force history (MODEL.md §6, "time histories"). */
 typedef struct {

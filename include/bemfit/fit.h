@@ -70,7 +70,10 @@ typedef struct {
  * constrained optimum), repeating while any constrained coefficient is negative. */
 bem_status bem_fit_solve(const bem_fit_problem *pb, bem_fit_result *res, bem_error *err);
 
-/* Ordinary least squares of y on x with an intercept (MODEL.md §7 goodness of fit). */
+/* Ordinary least squares of y on x with an intercept (MODEL.md §7 goodness of
+ * fit). When x does not vary (spread at rounding level) slope, intercept and
+ * r2 are NaN: the line is undefined; when only y is constant the slope is 0
+ * and r2 NaN. */
 typedef struct {
     double slope, intercept, r2;
     double x_mean, x_sd, y_mean, y_sd; /* sd with the n divisor (population), as the

@@ -57,6 +57,11 @@ size_t bem_input_extra_count(const bem_input *in);
 const char *bem_input_extra_name(const bem_input *in, size_t i);
 const char *bem_input_extra_value(const bem_input *in, size_t i); /* current row */
 
+/* Highest harmonic order K a table may carry: harmonics above N_t/2 alias at
+ * any practical number of time steps, and the limit keeps a typo such as
+ * phiR_a40000 from costing minutes per row. */
+#define BEM_MAX_ORDER 1000
+
 /* The order K that the header gives variable v (-1 before a header is read
  * or for sums tables). */
 int bem_input_order(const bem_input *in, bem_var v);

@@ -46,6 +46,13 @@ typedef struct {
     double force[3];    /* that force, lab axes, N */
 } bem_wingbeat;
 
+/* Coefficients of all the series of wb together. */
+size_t bem_wingbeat_ncoef(const bem_wingbeat *wb);
+/* Deep copy, for keeping a wingbeat beyond the life of its source (a table
+ * row): *dst = *src with series that view coef, which must have room for
+ * bem_wingbeat_ncoef(src) values. */
+void bem_wingbeat_copy(bem_wingbeat *dst, double *coef, const bem_wingbeat *src);
+
 #ifdef __cplusplus
 }
 #endif

@@ -34,10 +34,21 @@ static void progress(void *ctx, size_t done)
     fprintf(stderr, "\rbemfit %s: %zu wingbeats...", (const char *)ctx, done);
 }
 
+/* A number of the summary, or "-" where it is undefined (clustered errors
+ * of a single flight sequence, the line fit of an axis whose measured force
+ * does not vary), so that the text never shows "nan". */
+static const char *num(char buf[32], int prec, double v, const char *unit)
+{
+    if (!isfinite(v)) return "-";
+    snprintf(buf, 32, "%.*f%s", prec, v, unit);
+    return buf;
+}
+
 static void print_summary(const char *data, const bem_dataset *ds, const cli_model_opts *mo,
                           const bem_model_fit *m)
 {
     const bem_fit_result *f = &m->fit;
+    char b[4][32];
     printf("bemfit fit: %s (%s)\n", strcmp(data, "-") ? data : "<stdin>",
            ds->kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table");
     printf("  %zu wingbeats, %zu flight sequences, %zu insects\n", m->n, m->n_seq, m->n_insect);
@@ -48,25 +59,33 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
                mo->opt.n_t, mo->opt.n_e, mo->opt.f_q, mo->opt.flat_plate ? ", flat plate" : "",
                mo->opt.no_body_motion ? ", no body motion" : "");
     printf("\n  %-6s %12s %14s %12s\n", "", "estimate", "s.e. cluster", "s.e. naive");
-    printf("  %-6s %12.5f %14.5f %12.5f\n", "C_Pa", m->c_pa, f->se_cluster[0], f->se[0]);
+    printf("  %-6s %12.5f %14s %12s\n", "C_Pa", m->c_pa, num(b[0], 5, f->se_cluster[0], ""),
+           num(b[1], 5, f->se[0], ""));
     if (!m->spec.no_drag_offset) {
         if (m->c_d0_constrained)
             printf("  %-6s %12.5f %14s %12s   (held at its bound: the unconstrained fit "
                    "gave C_D0 < 0)\n",
                    "C_D0", 0.0, "-", "-");
         else
-            printf("  %-6s %12.5f %14.5f %12.5f\n", "C_D0", m->c_d0, f->se_cluster[1], f->se[1]);
+            printf("  %-6s %12.5f %14s %12s\n", "C_D0", m->c_d0,
+                   num(b[0], 5, f->se_cluster[1], ""), num(b[1], 5, f->se[1], ""));
     }
     printf("\n  MSE %.6g mN^2 (RMS error %.4g mN over %zu axis-wingbeats)\n", f->mse, sqrt(f->mse),
            f->n_obs);
     printf("\n  fitted on measured force, body axes (mean attitude):\n");
     printf("  %-5s %8s %14s %8s %18s %18s\n", "axis", "slope", "intercept/mN", "R^2",
            "measured mean sd", "fitted mean sd");
+    int undefined = 0;
     for (int ax = 0; ax < 3; ax++) {
         const bem_line_fit *l = &m->axis[ax];
-        printf("  %-5s %8.4f %14.4f %7.1f%% %9.4f %8.4f %9.4f %8.4f\n", axis_names[ax], l->slope,
-               l->intercept, 100.0 * l->r2, l->x_mean, l->x_sd, l->y_mean, l->y_sd);
+        undefined |= !isfinite(l->r2);
+        printf("  %-5s %8s %14s %8s %9.4f %8.4f %9.4f %8.4f\n", axis_names[ax],
+               num(b[0], 4, l->slope, ""), num(b[1], 4, l->intercept, ""),
+               num(b[2], 1, 100.0 * l->r2, "%"), l->x_mean, l->x_sd, l->y_mean, l->y_sd);
     }
+    if (undefined)
+        printf("\n  note: '-': slope or R^2 undefined, the measured or the fitted force does "
+               "not vary on that axis.\n");
     if (m->n_seq < 30)
         printf("\n  note: only %zu flight sequences; clustered standard errors need many "
                "sequences to be reliable.\n",
@@ -151,6 +170,9 @@ int cmd_fit(int argc, char **argv)
         }
     }
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
+    if (cli_same_file(residuals, data) || cli_same_file(residuals, mo.wing))
+        return cli_usage_error(cmd, "--residuals '%s' is an input file; it would be replaced",
+                               residuals);
 
     bem_wing_shape shape;
     bem_engine *eng = cli_engine(cmd, &mo, &shape);

@@ -119,17 +119,29 @@ static int run_history(const char *cmd, bem_engine *eng, const bem_wingbeat *wb,
             mode = b;
         }
     }
+    /* Shares of a zero total (a wing that does not move) are undefined:
+     * print "-", not "nan". */
+    char pct[5][16];
+    const double share[5] = {vert[0] / vert[3], vert[1] / vert[3], vert[2] / vert[3],
+                             below / hist.total, 1.0 - below / hist.total};
+    for (int k = 0; k < 5; k++) {
+        if (isfinite(share[k])) snprintf(pct[k], sizeof pct[k], "%.1f%%", 100.0 * share[k]);
+        else snprintf(pct[k], sizeof pct[k], "-");
+    }
     FILE *sf = po->summary ? fp : stderr;
     const double weight = wb->mass * BEM_G0 * 1e3;
     fprintf(sf, "# C_Pa %.4g, C_D0 %.4g; %d steps, %d elements\n", po->c_pa, po->c_d0, n_t,
             bem_engine_options(eng)->n_e);
     fprintf(sf, "# mean vertical force %.4f mN, weight %.4f mN (%.1f%% of weight)\n", vert[3],
             weight, 100.0 * vert[3] / weight);
-    fprintf(sf, "# shares of the vertical force: lift %.1f%%, drag %.1f%%, added mass %.1f%%\n",
-            100.0 * vert[0] / vert[3], 100.0 * vert[1] / vert[3], 100.0 * vert[2] / vert[3]);
-    fprintf(sf, "# quasi-steady force |L+D| below 45 deg: %.1f%%, above: %.1f%%; mode alpha "
-                "%d-%d deg\n",
-            100.0 * below / hist.total, 100.0 * (1.0 - below / hist.total), mode, mode + 1);
+    fprintf(sf, "# shares of the vertical force: lift %s, drag %s, added mass %s\n", pct[0],
+            pct[1], pct[2]);
+    if (hist.total > 0.0)
+        fprintf(sf, "# quasi-steady force |L+D| below 45 deg: %s, above: %s; mode alpha %d-%d "
+                    "deg\n",
+                pct[3], pct[4], mode, mode + 1);
+    else
+        fprintf(sf, "# quasi-steady force |L+D| is zero: no angle-of-attack distribution\n");
     fprintf(sf, "# time mean of |L+D+A| (both wings): %.6f mN\n", mag);
     rc = CLI_OK;
 done:
@@ -213,6 +225,8 @@ int cmd_predict(int argc, char **argv)
     if (hover == !!data)
         return cli_usage_error(cmd, "give either --hover or a DATA file");
     if (history && !data) return cli_usage_error(cmd, "--history needs a DATA file");
+    if (cli_same_file(output, data) || cli_same_file(output, mo.wing))
+        return cli_usage_error(cmd, "--output '%s' is an input file; it would be replaced", output);
 
     bem_wing_shape shape;
     bem_engine *eng = cli_engine(cmd, &mo, &shape);

@@ -43,6 +43,8 @@ int cmd_sums(int argc, char **argv)
         }
     }
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat table, or '-' for stdin)");
+    if (cli_same_file(output, data) || cli_same_file(output, mo.wing))
+        return cli_usage_error(cmd, "--output '%s' is an input file; it would be replaced", output);
 
     bem_wing_shape shape;
     bem_engine *eng = cli_engine(cmd, &mo, &shape);
@@ -106,6 +108,7 @@ int cmd_sums(int argc, char **argv)
             cli_csv_text(fp, bem_input_extra_value(in, k));
         }
         fputc('\n', fp);
+        if (ferror(fp)) break; /* full disk: cli_out_close or cli_finish_stdout says so */
     }
     if (!ok && err.msg[0]) cli_fail(cmd, &err);
     rc = cli_out_close(cmd, &out, ok) && ok ? CLI_OK : CLI_DATA;

@@ -1,0 +1,253 @@
+/*
+ * The golden vectors of shared/golden (copied to tests/data/golden_*): sums,
+ * ablations, another chord point, other N_t and N_e, the fit and a time
+ * history, all computed by an independent implementation of MODEL.md. Every
+ * number must agree to 1e-9 relative (1e-12 mN absolute near zero).
+ */
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/csv.h"
+#include "bemfit/dataset.h"
+#include "bemfit/model.h"
+#include "bemfit/table.h"
+#include "check.h"
+
+#define REL 1e-9
+#define ABS 1e-12
+
+static char dir[4096];
+
+static const char *path(const char *name)
+{
+    static char buf[8192];
+    snprintf(buf, sizeof buf, "%s/%s", dir, name);
+    return buf;
+}
+
+static bem_engine *engine(const bem_options *o, bem_wing_shape *shape)
+{
+    bem_error err = {0};
+    if (bem_wing_shape_load(path("golden_wing.csv"), shape, &err) != BEM_OK) {
+        fprintf(stderr, "%s\n", err.msg);
+        exit(2);
+    }
+    bem_engine *e = bem_engine_new(o, shape, &err);
+    if (!e) {
+        fprintf(stderr, "%s\n", err.msg);
+        exit(2);
+    }
+    return e;
+}
+
+/* Index of a column of the current header of c, or -1. */
+static long column(const bem_csv *c, const char *name)
+{
+    for (size_t i = 0; i < bem_csv_nfields(c); i++)
+        if (strcmp(bem_csv_field(c, i, NULL), name) == 0) return (long)i;
+    return -1;
+}
+
+static double field_num(const bem_csv *c, long i)
+{
+    double v = (double)NAN;
+    size_t len;
+    const char *s = bem_csv_field(c, (size_t)i, &len);
+    bem_parse_double(s, len, &v);
+    return v;
+}
+
+static void golden_sums(const char *file, const bem_options *o)
+{
+    bem_wing_shape shape;
+    bem_engine *e = engine(o, &shape);
+    bem_error err = {0};
+    bem_input *in = bem_input_open(path("golden_wingbeats.csv"), NULL, NULL, &err);
+    bem_csv *g = bem_csv_open(path(file), &err);
+    CHECK(in && g, "%s: %s", file, err.msg);
+    if (!in || !g) return;
+    int got, gg;
+    bem_csv_next(g, &gg, &err); /* header */
+    long idx[64];
+    const size_t nc = bem_sums_ncolumns();
+    for (size_t k = 0; k < nc; k++) {
+        idx[k] = column(g, bem_sums_column(k));
+        CHECK(idx[k] >= 0, "%s: golden file lacks column %s", file, bem_sums_column(k));
+    }
+    long wb_col = column(g, "wingbeat");
+    int rows = 0;
+    for (;;) {
+        bem_row row;
+        CHECK(bem_input_next(in, &row, &got, &err) == BEM_OK, "%s", err.msg);
+        bem_csv_next(g, &gg, &err);
+        CHECK(got == gg, "%s: row counts differ", file);
+        if (!got || !gg) break;
+        rows++;
+        bem_sums s;
+        CHECK(bem_engine_sums(e, &row.wb, &s, &err) == BEM_OK, "%s", err.msg);
+        CHECK(row.wingbeat == (long)field_num(g, wb_col), "%s: row order", file);
+        for (size_t k = 0; k < nc; k++) {
+            if (idx[k] < 0) continue;
+            char what[128];
+            snprintf(what, sizeof what, "%s row %d %s", file, rows, bem_sums_column(k));
+            if (strcmp(bem_sums_column(k), "Fmeas_source") == 0) {
+                CHECK(strcmp(bem_csv_field(g, (size_t)idx[k], NULL), bem_sums_source(&s)) == 0,
+                      "%s", what);
+                continue;
+            }
+            CHECK_CLOSE(bem_sums_value(&s, k), field_num(g, idx[k]), REL, ABS, what);
+        }
+    }
+    CHECK(rows == 24, "%s: %d rows, expected 24", file, rows);
+    bem_csv_close(g);
+    bem_input_close(in);
+    bem_engine_free(e);
+    bem_wing_shape_free(&shape);
+}
+
+/* Number after the key path (each key searched after the previous one). */
+static double json_at(const char *text, const char *k1, const char *k2, const char *k3)
+{
+    const char *keys[3] = {k1, k2, k3}, *p = text;
+    for (int i = 0; i < 3 && keys[i]; i++) {
+        char pat[128];
+        snprintf(pat, sizeof pat, "\"%s\"", keys[i]);
+        p = strstr(p, pat);
+        if (!p) return (double)NAN;
+        p += strlen(pat);
+    }
+    p = strchr(p, ':');
+    return p ? strtod(p + 1, NULL) : (double)NAN;
+}
+
+static char *slurp(const char *file)
+{
+    FILE *f = fopen(file, "rb");
+    if (!f) return NULL;
+    static char buf[1 << 16];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    buf[n] = '\0';
+    fclose(f);
+    return buf;
+}
+
+static void golden_fit(void)
+{
+    bem_options o;
+    bem_options_default(&o);
+    bem_wing_shape shape;
+    bem_engine *e = engine(&o, &shape);
+    bem_error err = {0};
+    bem_dataset ds;
+    CHECK(bem_dataset_load(path("golden_wingbeats.csv"), e, NULL, NULL, NULL, NULL, &ds, &err) ==
+              BEM_OK, "%s", err.msg);
+    bem_model_spec spec = {0};
+    bem_model_fit m;
+    CHECK(bem_model_fit_run(&ds, &spec, &m, &err) == BEM_OK, "%s", err.msg);
+    const char *j = slurp(path("golden_fit.json"));
+    CHECK(j != NULL, "golden_fit.json missing");
+    if (!j) return;
+    CHECK_CLOSE(m.c_pa, json_at(j, "C_Pa", NULL, NULL), REL, 0, "C_Pa");
+    CHECK_CLOSE(m.c_d0, json_at(j, "C_D0", NULL, NULL), REL, 0, "C_D0");
+    CHECK(!m.c_d0_constrained, "C_D0 unexpectedly constrained");
+    CHECK_CLOSE(m.fit.mse, json_at(j, "MSE_mN2", NULL, NULL), REL, 0, "MSE");
+    CHECK_CLOSE(m.fit.se[0], json_at(j, "se_naive", "C_Pa", NULL), REL, 0, "se C_Pa");
+    CHECK_CLOSE(m.fit.se[1], json_at(j, "se_naive", "C_D0", NULL), REL, 0, "se C_D0");
+    CHECK(m.n == 24 && m.n_seq == 4 && m.n_insect == 2, "counts %zu %zu %zu", m.n, m.n_seq,
+          m.n_insect);
+    static const char *const ax[3] = {"x_b", "y_b", "z_b"};
+    for (int a = 0; a < 3; a++) {
+        const bem_line_fit *l = &m.axis[a];
+        const double got[7] = {l->slope, l->intercept, l->r2, l->x_mean, l->x_sd, l->y_mean, l->y_sd};
+        static const char *const key[7] = {"slope", "intercept_mN", "R2", "measured_mean_mN",
+                                           "measured_sd_mN", "fitted_mean_mN", "fitted_sd_mN"};
+        for (int k = 0; k < 7; k++) {
+            char what[64];
+            snprintf(what, sizeof what, "%s %s", ax[a], key[k]);
+            CHECK_CLOSE(got[k], json_at(j, "body_axes", ax[a], key[k]), REL, ABS, what);
+        }
+    }
+    bem_dataset_free(&ds);
+    bem_engine_free(e);
+    bem_wing_shape_free(&shape);
+}
+
+static void golden_history(void)
+{
+    bem_options o;
+    bem_options_default(&o);
+    bem_wing_shape shape;
+    bem_engine *e = engine(&o, &shape);
+    bem_error err = {0};
+    bem_input *in = bem_input_open(path("golden_wingbeats.csv"), NULL, NULL, &err);
+    bem_csv *g = bem_csv_open(path("golden_history_row1.csv"), &err);
+    CHECK(in && g, "%s", err.msg);
+    if (!in || !g) return;
+    bem_row row;
+    int got;
+    bem_input_next(in, &row, &got, &err);
+    bem_history_step st[BEM_DEFAULT_STEPS];
+    CHECK(bem_engine_history(e, &row.wb, 2.70, 0.15, 1, st, NULL, &err) == BEM_OK, "%s", err.msg);
+    bem_csv_next(g, &got, &err);
+    static const char *const kinds[3] = {"lift", "drag", "am"};
+    long col[2][3][3], alpha[2], tot[3], scol = column(g, "s"), tcol = column(g, "t_ms");
+    for (int w = 0; w < 2; w++) {
+        char name[64];
+        for (int k = 0; k < 3; k++)
+            for (int i = 0; i < 3; i++) {
+                snprintf(name, sizeof name, "%s_%c_%c", kinds[k], w ? 'L' : 'R', "xyz"[i]);
+                col[w][k][i] = column(g, name);
+                CHECK(col[w][k][i] >= 0, "history lacks %s", name);
+            }
+        snprintf(name, sizeof name, "alpha_mid_%c_deg", w ? 'L' : 'R');
+        alpha[w] = column(g, name);
+    }
+    for (int i = 0; i < 3; i++) {
+        char name[32];
+        snprintf(name, sizeof name, "total_%c", "xyz"[i]);
+        tot[i] = column(g, name);
+    }
+    int t = 0;
+    for (; t < BEM_DEFAULT_STEPS; t++) {
+        bem_csv_next(g, &got, &err);
+        if (!got) break;
+        CHECK_CLOSE(st[t].s, field_num(g, scol), REL, ABS, "s");
+        CHECK_CLOSE(st[t].t * 1e3, field_num(g, tcol), REL, ABS, "t_ms");
+        for (int w = 0; w < 2; w++) {
+            const double *v[3] = {st[t].lift[w], st[t].drag[w], st[t].am[w]};
+            for (int k = 0; k < 3; k++)
+                for (int i = 0; i < 3; i++)
+                    CHECK_CLOSE(v[k][i], field_num(g, col[w][k][i]), REL, ABS, "history force");
+            CHECK_CLOSE(st[t].alpha_mid[w], field_num(g, alpha[w]), REL, ABS, "alpha_mid");
+        }
+        for (int i = 0; i < 3; i++) CHECK_CLOSE(st[t].total[i], field_num(g, tot[i]), REL, ABS, "total");
+    }
+    CHECK(t == BEM_DEFAULT_STEPS, "history has %d steps", t);
+    bem_csv_close(g);
+    bem_input_close(in);
+    bem_engine_free(e);
+    bem_wing_shape_free(&shape);
+}
+
+int main(int argc, char **argv)
+{
+    snprintf(dir, sizeof dir, "%s", argc > 1 ? argv[1] : "tests/data");
+    bem_options o;
+    bem_options_default(&o);
+    golden_sums("golden_sums.csv", &o);
+    o.flat_plate = 1;
+    golden_sums("golden_sums_flat_plate.csv", &o);
+    o.flat_plate = 0;
+    o.no_body_motion = 1;
+    golden_sums("golden_sums_no_body_motion.csv", &o);
+    o.no_body_motion = 0;
+    o.f_q = 0.6;
+    golden_sums("golden_sums_chord_0.6.csv", &o);
+    bem_options_default(&o);
+    o.n_t = 37;
+    o.n_e = 11;
+    golden_sums("golden_sums_steps37_elements11.csv", &o);
+    golden_fit();
+    golden_history();
+    return check_summary("test_golden");
+}
