@@ -52,10 +52,9 @@ static void test_closed_form(void)
 {
     const int n_e = 20, n_t = 64;
     const double T = 5e-3, R = 0.011, rho = 1.2, omega_deg = 30.0, c_hat = 0.25, xle_hat = 0.05;
-    double zero[10] = {0}, pitch0[10] = {0}, phi[10] = {0}, om0[10] = {0};
+    double zero[10] = {0}, phi[10] = {0}, om0[10] = {0};
     phi[3] = 360.0; /* order 1: [c0, a1, b1, p1, p2, p3] */
     om0[0] = omega_deg;
-    (void)pitch0;
     bem_wingbeat wb = {0};
     wb.period = T, wb.mass = 1.4e-4, wb.rho = rho, wb.length = R;
     for (int v = 0; v < BEM_NVAR; v++) wb.q[v] = (bem_series){1, zero};
@@ -90,14 +89,11 @@ static void test_closed_form(void)
 
     /* Per step: |drag| = sum 1/2 rho c dr U^2 (C_D0 = 1), |lift| = that x sin w cos w (C_Pa = 1),
      * and the lift is vertical: along the body z axis. */
-    bem_history_step st[64];
     const double d_mag = 0.5 * rho * ch * dr * rate * rate * sum_r2 * 1e3;
-    CHECK(bem_engine_history(e, &wb, 0.0, 1.0, 1, st, NULL, &err) == BEM_OK, "%s", err.msg);
-    CHECK(bem_engine_history(e, &wb, 1.0, 0.0, 1, st + 32, NULL, &err) == BEM_OK, "%s", err.msg);
     double dmax = 0, lmax = 0, lxy = 0;
     bem_history_step drag_h[64], lift_h[64];
-    bem_engine_history(e, &wb, 0.0, 1.0, 1, drag_h, NULL, &err);
-    bem_engine_history(e, &wb, 1.0, 0.0, 1, lift_h, NULL, &err);
+    CHECK(bem_engine_history(e, &wb, 0.0, 1.0, 1, drag_h, NULL, &err) == BEM_OK, "%s", err.msg);
+    CHECK(bem_engine_history(e, &wb, 1.0, 0.0, 1, lift_h, NULL, &err) == BEM_OK, "%s", err.msg);
     for (int t = 0; t < n_t; t++)
         for (int side = 0; side < 2; side++) {
             const double *d = drag_h[t].drag[side], *l = lift_h[t].lift[side];
@@ -127,9 +123,8 @@ static void zero_series(test_wingbeat *t, int v, double c0)
 /* Both wings' total of a per-wing [2][3] array, given its first element. */
 static double lr(const double *a, int axis) { return a[axis] + a[3 + axis]; }
 
-static void test_symmetry(uint64_t *rng, const bem_engine *e_const, bem_engine *e)
+static void test_symmetry(uint64_t *rng, bem_engine *e)
 {
-    (void)e_const;
     double worst_sym = 0, worst_swap = 0;
     for (int trial = 0; trial < 20; trial++) {
         test_wingbeat t;
@@ -369,7 +364,7 @@ int main(void)
     bem_options o;
     bem_options_default(&o);
     bem_engine *e = make_engine(&o, &shape);
-    test_symmetry(&rng, e, e);
+    test_symmetry(&rng, e);
     test_invariance_and_recovery(&rng, e);
     bem_engine_free(e);
     bem_wing_shape_free(&shape);
