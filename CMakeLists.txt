@@ -47,8 +47,10 @@ bemfit_embed(data/hover.csv bem_data_hover)
 
 add_library(bem STATIC
   src/error.c src/harmonic.c src/rotation.c src/wing.c src/wingbeat.c src/kinematics.c
-  src/blade.c src/csv.c src/table.c src/dataset.c src/fit.c src/model.c src/defaults.c
-  src/parallel.c ${BEMFIT_EMBEDDED})
+  src/blade.c src/csv.c src/table.c src/dataset.c src/fit.c src/model.c src/defaults.c src/expr.c
+  src/parallel.c src/effects.c src/terms.c src/diagnose.c src/covariates.c
+  src/wbset.c src/subsample.c src/chordscan.c src/ablate.c src/hover.c src/plot.c
+  ${BEMFIT_EMBEDDED})
 target_include_directories(bem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bem PUBLIC PkgConfig::LAPACKE ZLIB::ZLIB Threads::Threads m PRIVATE bemfit_options)
 

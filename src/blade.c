@@ -1,4 +1,5 @@
 #include <math.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -44,13 +45,18 @@ struct bem_engine {
     double *kq;      /* 1/2 rho c dr: sigma_Pa = kq U w_n n, sigma_D0 = kq U u */
     double *ka;      /* -(pi/4) rho c^2 dr: sigma_A = ka (a.n) n */
     /* per element of the current chunk, step and wing */
-    double *cs, *sn, *msn, *zero; /* cos, sin, -sin of the local pitch; zeros */
+    double *cs, *sn;              /* cos and sin of the local pitch */
     double *wc, *wn, *an;         /* w.e_c, w.n (m/s) and a(f_a).n (m/s^2) */
     double *ec_ref[3], *n_ref[3]; /* reference kernel: e_c and n, lab */
     double pitch_step;            /* r_hat spacing of the pitch: 1/n_e, 0 for the flat plate */
     /* bem_engine_sums_batch, started on first use */
     bem_workers *workers;
     batch_slot *slots;            /* one per thread; slot 0 is this engine */
+    /* extra regressors (terms.h), evaluated when n_effects > 0 */
+    int n_effects;
+    int element_effects;          /* some of them are per element (the rest per wingbeat) */
+    bem_term terms[BEM_MAX_EXTRA];/* shallow copies: user expressions stay the caller's */
+    double mean_chord_hat;        /* mean chord / R of the shape, for the tip separation */
 };
 
 void bem_options_default(bem_options *o)
@@ -105,7 +111,7 @@ static bem_engine *engine_alloc(const bem_options *o)
     const size_t n = (size_t)o->n_e;
     e->n = n;
     e->sampler = bem_sampler_new(o->n_t);
-    e->mem = malloc((9 * n + 13 * CHUNK) * sizeof *e->mem);
+    e->mem = malloc((9 * n + 11 * CHUNK) * sizeof *e->mem);
     if (!e->sampler || !e->mem) {
         bem_engine_free(e);
         return NULL;
@@ -115,13 +121,11 @@ static bem_engine *engine_alloc(const bem_options *o)
                               &e->xq,    &e->xa,    &e->kq,      &e->ka};
     for (size_t k = 0; k < sizeof per_element / sizeof *per_element; k++, p += n)
         *per_element[k] = p;
-    double **per_chunk[] = {&e->cs,        &e->sn,        &e->msn,       &e->zero,
-                            &e->wc,        &e->wn,        &e->an,        &e->ec_ref[0],
-                            &e->ec_ref[1], &e->ec_ref[2], &e->n_ref[0],  &e->n_ref[1],
-                            &e->n_ref[2]};
+    double **per_chunk[] = {&e->cs,        &e->sn,       &e->wc,       &e->wn,
+                            &e->an,        &e->ec_ref[0], &e->ec_ref[1], &e->ec_ref[2],
+                            &e->n_ref[0],  &e->n_ref[1],  &e->n_ref[2]};
     for (size_t k = 0; k < sizeof per_chunk / sizeof *per_chunk; k++, p += CHUNK)
         *per_chunk[k] = p;
-    for (size_t k = 0; k < CHUNK; k++) e->zero[k] = 0.0;
     for (size_t i = 0; i < n; i++) {
         e->r_hat[i] = ((double)i + 0.5) / (double)n;
         e->rh[i] = o->flat_plate ? 0.5 : e->r_hat[i];
@@ -141,6 +145,7 @@ bem_engine *bem_engine_new(const bem_options *o, const bem_wing_shape *shape, be
     }
     for (size_t i = 0; i < e->n; i++)
         bem_wing_shape_at(shape, e->r_hat[i], &e->c_hat[i], &e->xle_hat[i]);
+    e->mean_chord_hat = bem_wing_shape_mean_chord(shape);
     return e;
 }
 
@@ -173,22 +178,53 @@ static void engine_begin(bem_engine *e, const bem_wingbeat *wb)
 
 typedef struct {
     bem_side side;
-    bem_wing_state w;
+    bem_wing_state w;   /* reference kernel: all of it; fast kernel: the pitch only */
     double frame[9];
-    /* fast kernel: see flow_fast */
+    /* fast kernel: see step_prepare */
     double h0[2], h2[2];
     double g1[2][3], g2[2][3];
-    double alpha, beta; /* twist recurrence: 2 sin^2(delta/2), sin(delta) */
+    double alpha[5], beta[5]; /* twist recurrence for q = 1..4 steps: 1 - cos(q delta), sin(q delta) */
 } wing_step;
 
 typedef struct {
-    const double *ec[3], *n[3];
+    int planar;                 /* e_c = (c, 0, -s), n = (s, 0, c) from the pitch */
+    const double *cs, *sn;      /* planar: c and s */
+    const double *ec[3], *n[3]; /* otherwise: the axes' components */
     const double *wc, *wn, *an;
 } wing_flow;
+
+static void flow_axes(const wing_flow *fl, size_t k, double ec[3], double n[3])
+{
+    if (fl->planar) {
+        ec[0] = fl->cs[k], ec[1] = 0.0, ec[2] = -fl->sn[k];
+        n[0] = fl->sn[k], n[1] = 0.0, n[2] = fl->cs[k];
+        return;
+    }
+    for (int i = 0; i < 3; i++) {
+        ec[i] = fl->ec[i][k];
+        n[i] = fl->n[i][k];
+    }
+}
 
 static double col_dot(const double m[9], int col, const double x[3])
 {
     return m[col] * x[0] + m[3 + col] * x[1] + m[6 + col] * x[2];
+}
+
+/* 1 - cos and sin of q delta, q = 1..4, from the half angle, by double- and
+ * sum-angle identities that keep full relative precision for small delta. */
+static void twist_steps(double delta, double alpha[5], double beta[5])
+{
+    const double sh = sin(0.5 * delta), ch = cos(0.5 * delta);
+    alpha[0] = beta[0] = 0.0;
+    alpha[1] = 2.0 * sh * sh;
+    beta[1] = 2.0 * sh * ch;
+    alpha[2] = 2.0 * beta[1] * beta[1];
+    beta[2] = 2.0 * beta[1] * (1.0 - alpha[1]);
+    alpha[3] = alpha[1] + alpha[2] - alpha[1] * alpha[2] + beta[1] * beta[2];
+    beta[3] = beta[2] * (1.0 - alpha[1]) + (1.0 - alpha[2]) * beta[1];
+    alpha[4] = 2.0 * beta[2] * beta[2];
+    beta[4] = 2.0 * beta[2] * (1.0 - alpha[2]);
 }
 
 /*
@@ -211,24 +247,34 @@ static void step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_
                          const bem_body_state *b, bem_side side, wing_step *ws)
 {
     ws->side = side;
-    bem_wing_state_from(k, side, &ws->w);
     if (e->opt.kernel == BEM_KERNEL_REFERENCE) {
+        bem_wing_state_from(k, side, &ws->w);
         for (int m = 0; m < 9; m++) ws->frame[m] = m % 4 == 0 ? 1.0 : 0.0;
         return;
     }
-    const double sy = side == BEM_WING_R ? 1.0 : -1.0;
-    bem_rot bs = b->rb, g;
+    const int right = side == BEM_WING_R;
+    const double *phi = k->q[right ? BEM_VAR_PHI_R : BEM_VAR_PHI_L];
+    const double *theta = k->q[right ? BEM_VAR_THETA_R : BEM_VAR_THETA_L];
+    const double *om0 = k->q[right ? BEM_VAR_OMEGA0_R : BEM_VAR_OMEGA0_L];
+    const double *omr = k->q[right ? BEM_VAR_OMEGAR_R : BEM_VAR_OMEGAR_L];
     for (int i = 0; i < 3; i++) {
-        bs.r[3 * i + 1] *= sy;
-        bs.d1[3 * i + 1] *= sy;
-        bs.d2[3 * i + 1] *= sy;
+        ws->w.omega0[i] = om0[i];
+        ws->w.omegar[i] = omr[i];
     }
-    bem_rot_mul(&bs, &ws->w.stroke, &g);
+    const double sy = right ? 1.0 : -1.0;
+    bem_rot g = b->rb;
+    for (int i = 0; i < 3; i++) {
+        g.r[3 * i + 1] *= sy;
+        g.d1[3 * i + 1] *= sy;
+        g.d2[3 * i + 1] *= sy;
+    }
     double vh[3], ah[3], t[3];
-    bem_mat3_vec(bs.d1, wb->hinge, t);
+    bem_mat3_vec(g.d1, wb->hinge, t);
     for (int i = 0; i < 3; i++) vh[i] = b->dx[i] + t[i];
-    bem_mat3_vec(bs.d2, wb->hinge, t);
+    bem_mat3_vec(g.d2, wb->hinge, t);
     for (int i = 0; i < 3; i++) ah[i] = b->ddx[i] + t[i];
+    bem_rot_mul_axis(&g, BEM_AXIS_Z, -phi[0], -phi[1], -phi[2], &g);
+    bem_rot_mul_axis(&g, BEM_AXIS_X, -theta[0], -theta[1], -theta[2], &g);
     memcpy(ws->frame, g.r, sizeof ws->frame);
     for (int row = 0; row < 2; row++) {
         const int c = 2 * row; /* local x, then z */
@@ -241,42 +287,44 @@ static void step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_
             ws->g2[row][m] = col_dot(g.r, c, d2);
         }
     }
-    const double half = 0.5 * ws->w.omegar[0] * e->pitch_step, sh = sin(half);
-    ws->alpha = 2.0 * sh * sh;
-    ws->beta = 2.0 * sh * cos(half);
+    twist_steps(omr[0] * e->pitch_step, ws->alpha, ws->beta);
 }
 
-/* cos and sin of omega(r_hat) = omega0 + omegar r_hat at elements j0..j0+m-1.
- * Between anchors: cos/sin(x + delta) = cos/sin x - (alpha cos/sin x
- * -/+ beta sin/cos x), the form that loses least to rounding when delta is
- * small (Press et al., Numerical Recipes, §5.4). */
-static void pitch_cos_sin(bem_engine *e, const wing_step *ws, size_t j0, size_t m)
+/* cos and sin of omega(r_hat) = omega0 + omegar r_hat at elements j0..j0+m-1
+ * (j0 a multiple of PITCH_ANCHOR). Exact at each anchor; in between,
+ * cos/sin(x + q delta) = cos/sin x - (alpha_q cos/sin x -/+ beta_q sin/cos x),
+ * the form that loses least to rounding when delta is small (Press et al.,
+ * Numerical Recipes, §5.4), as four interleaved chains of steps 4 delta so
+ * that the recurrence does not serialise the loop. */
+static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, double *restrict cs,
+                          double *restrict sn)
 {
     const double om0 = ws->w.omega0[0], omr = ws->w.omegar[0];
-    const double alpha = ws->alpha, beta = ws->beta;
-    double c = 0.0, s = 0.0;
-    for (size_t k = 0; k < m; k++) {
-        if ((j0 + k) % PITCH_ANCHOR == 0) {
-            const double om = om0 + omr * e->rh[j0 + k];
-            c = cos(om);
-            s = sin(om);
-        } else {
-            const double cn = c - (alpha * c + beta * s);
-            s = s - (alpha * s - beta * c);
-            c = cn;
+    const double a4 = ws->alpha[4], b4 = ws->beta[4];
+    for (size_t a = 0; a < m; a += PITCH_ANCHOR) {
+        const size_t end = m - a < PITCH_ANCHOR ? m : a + PITCH_ANCHOR;
+        const double om = om0 + omr * rh[a], c = cos(om), s = sin(om);
+        cs[a] = c;
+        sn[a] = s;
+        for (size_t q = 1; q < 4 && a + q < end; q++) {
+            cs[a + q] = c - (ws->alpha[q] * c + ws->beta[q] * s);
+            sn[a + q] = s - (ws->alpha[q] * s - ws->beta[q] * c);
         }
-        e->cs[k] = c;
-        e->sn[k] = s;
-        e->msn[k] = -s;
+        for (size_t k = a + 4; k < end; k++) {
+            const double cp = cs[k - 4], sp = sn[k - 4];
+            cs[k] = cp - (a4 * cp + b4 * sp);
+            sn[k] = sp - (a4 * sp - b4 * cp);
+        }
     }
 }
 
-static void flow_fast(bem_engine *e, const wing_step *ws, size_t j0, size_t m, wing_flow *fl)
+/* w_c, w_n and a.n of MODEL.md §6 from the frame-resolved kinematics above. */
+static void flow_fast_elements(const wing_step *ws, size_t m, const double *restrict cs,
+                               const double *restrict sn, const double *restrict rh,
+                               const double *restrict r, const double *restrict xq,
+                               const double *restrict xa, double *restrict wc,
+                               double *restrict wn, double *restrict an)
 {
-    pitch_cos_sin(e, ws, j0, m);
-    const double *restrict cs = e->cs, *restrict sn = e->sn, *restrict rh = e->rh + j0;
-    const double *restrict r = e->r + j0, *restrict xq = e->xq + j0, *restrict xa = e->xa + j0;
-    double *restrict wc = e->wc, *restrict wn = e->wn, *restrict an = e->an;
     const double h0x = ws->h0[0], h0z = ws->h0[1], h2x = ws->h2[0], h2z = ws->h2[1];
     const double g1x0 = ws->g1[0][0], g1x1 = ws->g1[0][1], g1x2 = ws->g1[0][2];
     const double g1z0 = ws->g1[1][0], g1z1 = ws->g1[1][1], g1z2 = ws->g1[1][2];
@@ -299,7 +347,14 @@ static void flow_fast(bem_engine *e, const wing_step *ws, size_t j0, size_t m, w
         wn[k] = -(s * vx + c * vz);
         an[k] = s * ax + c * az;
     }
-    *fl = (wing_flow){{e->cs, e->zero, e->msn}, {e->sn, e->zero, e->cs}, e->wc, e->wn, e->an};
+}
+
+static void flow_fast(bem_engine *e, const wing_step *ws, size_t j0, size_t m, wing_flow *fl)
+{
+    pitch_cos_sin(ws, e->rh + j0, m, e->cs, e->sn);
+    flow_fast_elements(ws, m, e->cs, e->sn, e->rh + j0, e->r + j0, e->xq + j0, e->xa + j0, e->wc,
+                       e->wn, e->an);
+    *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};
 }
 
 /* The reference kernel: every point through the public, generic path. */
@@ -322,11 +377,11 @@ static void flow_reference(bem_engine *e, const bem_wingbeat *wb, const bem_body
             e->n_ref[i][k] = n[i];
         }
     }
-    *fl = (wing_flow){{e->ec_ref[0], e->ec_ref[1], e->ec_ref[2]},
-                      {e->n_ref[0], e->n_ref[1], e->n_ref[2]},
-                      e->wc,
-                      e->wn,
-                      e->an};
+    *fl = (wing_flow){.ec = {e->ec_ref[0], e->ec_ref[1], e->ec_ref[2]},
+                      .n = {e->n_ref[0], e->n_ref[1], e->n_ref[2]},
+                      .wc = e->wc,
+                      .wn = e->wn,
+                      .an = e->an};
 }
 
 static void flow_eval(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
@@ -348,20 +403,67 @@ static void frame_add(const double frame[9], double x[3][3], double *acc[3])
 
 /* ---- stroke averages (MODEL.md §6-§7) ---- */
 
-/* Sums of sigma_Pa, sigma_D0, sigma_A over elements j0..j0+m-1, frame axes. */
+/* sigma_Pa = q w_n n, sigma_D0 = q u = q (w_c e_c + w_n n), sigma_A = ka (a.n) n
+ * with q = 1/2 rho c dr U (MODEL.md §6), summed over the m elements of a
+ * planar flow into x (frame axes). Even and odd elements go to two partial
+ * sums, added at the end: a fixed order, the same on every run and for any
+ * thread count, that the compiler can keep in vector registers. */
+static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
+                       const double *restrict wc, const double *restrict wn,
+                       const double *restrict an, const double *restrict cs,
+                       const double *restrict sn, double x[3][3])
+{
+    double px[2] = {0}, pz[2] = {0}, dx[2] = {0}, dz[2] = {0}, ax[2] = {0}, az[2] = {0};
+    size_t k = 0;
+    for (; k + 2 <= m; k += 2)
+        for (size_t l = 0; l < 2; l++) {
+            const double c = cs[k + l], s = sn[k + l], w_c = wc[k + l], w_n = wn[k + l];
+            const double q = kq[k + l] * sqrt(w_c * w_c + w_n * w_n);
+            const double qn = q * w_n, a = ka[k + l] * an[k + l];
+            px[l] += qn * s;
+            pz[l] += qn * c;
+            dx[l] += q * (w_c * c + w_n * s);
+            dz[l] += q * (w_n * c - w_c * s);
+            ax[l] += a * s;
+            az[l] += a * c;
+        }
+    if (k < m) {
+        const double c = cs[k], s = sn[k], w_c = wc[k], w_n = wn[k];
+        const double q = kq[k] * sqrt(w_c * w_c + w_n * w_n);
+        const double qn = q * w_n, a = ka[k] * an[k];
+        px[0] += qn * s;
+        pz[0] += qn * c;
+        dx[0] += q * (w_c * c + w_n * s);
+        dz[0] += q * (w_n * c - w_c * s);
+        ax[0] += a * s;
+        az[0] += a * c;
+    }
+    x[0][0] += px[0] + px[1];
+    x[0][2] += pz[0] + pz[1];
+    x[1][0] += dx[0] + dx[1];
+    x[1][2] += dz[0] + dz[1];
+    x[2][0] += ax[0] + ax[1];
+    x[2][2] += az[0] + az[1];
+}
+
+/* The same for any flow, one element at a time. */
 static void sum_elements(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
                          double x[3][3])
 {
-    const double *restrict kq = e->kq + j0, *restrict ka = e->ka + j0;
+    if (fl->planar) {
+        sum_planar(m, e->kq + j0, e->ka + j0, fl->wc, fl->wn, fl->an, fl->cs, fl->sn, x);
+        return;
+    }
     for (size_t k = 0; k < m; k++) {
-        const double wc = fl->wc[k], wn = fl->wn[k];
-        const double q = kq[k] * sqrt(wc * wc + wn * wn); /* 1/2 rho c dr U */
-        const double qn = q * wn, am = ka[k] * fl->an[k];
+        const double w_c = fl->wc[k], w_n = fl->wn[k];
+        const double q = e->kq[j0 + k] * sqrt(w_c * w_c + w_n * w_n);
+        const double qn = q * w_n, a = e->ka[j0 + k] * fl->an[k];
+        double ec[3], n[3];
+        flow_axes(fl, k, ec, n);
         for (int i = 0; i < 3; i++) {
-            const double ec = fl->ec[i][k], n = fl->n[i][k];
-            x[0][i] += qn * n;                  /* sigma_Pa = q w_n n */
-            x[1][i] += q * (wc * ec + wn * n);  /* sigma_D0 = q u */
-            x[2][i] += am * n;                  /* sigma_A */
+            x[0][i] += qn * n[i];
+            x[1][i] += q * (w_c * ec[i] + w_n * n[i]);
+            x[2][i] += a * n[i];
         }
     }
 }
@@ -373,30 +475,139 @@ static int all_finite(const double *x, size_t n)
     return 1;
 }
 
+/* ---- hidden-effect regressors (effects.h) ---- */
+
+static void copy_effects(bem_engine *to, const bem_engine *from)
+{
+    to->n_effects = from->n_effects;
+    to->element_effects = from->element_effects;
+    memcpy(to->terms, from->terms, sizeof to->terms);
+    to->mean_chord_hat = from->mean_chord_hat;
+}
+
+bem_status bem_engine_set_terms(bem_engine *e, const bem_term *terms, int n, bem_error *err)
+{
+    if (n < 0 || n > BEM_MAX_EXTRA)
+        return bem_error_set(err, BEM_ERR_RANGE, "terms: expected 0..%d of them, got %d",
+                             BEM_MAX_EXTRA, n);
+    for (int q = 0; q < n; q++) {
+        if (terms[q].catalogue && !bem_effect_info_of(terms[q].effect))
+            return bem_error_set(err, BEM_ERR_RANGE, "terms: unknown effect id %d",
+                                 (int)terms[q].effect);
+        for (int p = 0; p < q; p++)
+            if (strcmp(terms[p].name, terms[q].name) == 0)
+                return bem_error_set(err, BEM_ERR_RANGE, "terms: '%s' given twice", terms[q].name);
+    }
+    e->n_effects = n;
+    e->element_effects = 0;
+    memset(e->terms, 0, sizeof e->terms);
+    for (int q = 0; q < n; q++) {
+        e->terms[q] = terms[q];
+        if (!bem_term_is_wingbeat(&terms[q])) e->element_effects = 1;
+    }
+    if (e->slots)
+        for (int i = 1; i < e->opt.threads; i++) copy_effects(e->slots[i].eng, e);
+    return BEM_OK;
+}
+
+bem_status bem_engine_set_effects(bem_engine *e, const bem_effect_id *ids, int n, bem_error *err)
+{
+    if (n < 0 || n > BEM_MAX_EFFECTS)
+        return bem_error_set(err, BEM_ERR_RANGE, "effects: expected 0..%d of them, got %d",
+                             BEM_MAX_EFFECTS, n);
+    bem_term t[BEM_MAX_EFFECTS];
+    memset(t, 0, sizeof t);
+    for (int q = 0; q < n; q++) {
+        const bem_effect_info *info = bem_effect_info_of(ids[q]);
+        if (!info)
+            return bem_error_set(err, BEM_ERR_RANGE, "effects: unknown effect id %d", (int)ids[q]);
+        t[q].catalogue = 1;
+        t[q].effect = ids[q];
+        snprintf(t[q].name, sizeof t[q].name, "%s", info->name);
+    }
+    return bem_engine_set_terms(e, t, n, err);
+}
+
+int bem_engine_terms(const bem_engine *e, const bem_term **terms)
+{
+    if (terms) *terms = e->terms;
+    return e->n_effects;
+}
+
+/* Regressors of elements j0..j0+m-1, added to acc[effect][axis] in lab axes
+ * (N): the element layer of the state is formed from what the kernel
+ * computed, so the effects cost no second pass over the kinematics. */
+static void effect_elements(const bem_engine *e, const wing_step *ws, const wing_flow *fl,
+                            size_t j0, size_t m, double dr, bem_element_state *st,
+                            double acc[][3])
+{
+    for (size_t k = 0; k < m; k++) {
+        const size_t j = j0 + k;
+        double ec_f[3], n_f[3], ec[3], n[3], omega[3];
+        flow_axes(fl, k, ec_f, n_f);
+        bem_mat3_vec(ws->frame, ec_f, ec);
+        bem_mat3_vec(ws->frame, n_f, n);
+        for (int i = 0; i < 3; i++) omega[i] = ws->w.omega0[i] + ws->w.omegar[i] * e->rh[j];
+        bem_element_state_element(st, e->r_hat[j], e->c_hat[j], dr, omega, ec, n, fl->wc[k],
+                                  fl->wn[k], fl->an[k]);
+        for (int q = 0; q < e->n_effects; q++) {
+            double f[3];
+            bem_term_element(&e->terms[q], st, f);
+            for (int i = 0; i < 3; i++) acc[q][i] += f[i];
+        }
+    }
+}
+
+/* Stroke averages of the regressors into out (mN); wingbeat-level effects
+ * add their force once, half to each wing. */
+static void effect_finish(const bem_engine *e, const bem_element_state *st, const bem_wingbeat *wb,
+                          double acc[][2][3], double scale, bem_sums *out)
+{
+    out->n_extra = e->n_effects;
+    for (int q = 0; q < BEM_MAX_EXTRA; q++) {
+        const int on = q < e->n_effects;
+        double f[3] = {0.0, 0.0, 0.0};
+        if (on) bem_term_wingbeat(&e->terms[q], st, wb, f);
+        out->extra_id[q] = on && e->terms[q].catalogue ? e->terms[q].effect : (bem_effect_id)0;
+        for (int side = 0; side < 2; side++)
+            for (int i = 0; i < 3; i++)
+                out->extra[q][side][i] = on ? acc[q][side][i] * scale + 0.5 * f[i] * MN : 0.0;
+    }
+}
+
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err)
 {
     const int n_t = e->opt.n_t;
     double pa[2][3] = {{0}}, d0[2][3] = {{0}}, am[2][3] = {{0}}, acc[3] = {0}, att[3] = {0};
+    double extra[BEM_MAX_EXTRA][2][3] = {{{0}}};
+    const double dr = wb->length / e->opt.n_e;
+    bem_element_state est;
+    if (e->n_effects) bem_element_state_wingbeat(&est, wb, e->mean_chord_hat, n_t);
     engine_begin(e, wb);
     for (int tau = 0; tau < n_t; tau++) {
         bem_kin k;
         bem_body_state b;
         bem_kin_sample(wb, e->sampler, tau, &k);
         bem_body_state_from(&k, e->opt.no_body_motion, &b);
+        if (e->element_effects) bem_element_state_step(&est, &b, (double)tau / n_t);
         for (int i = 0; i < 3; i++) {
             acc[i] += k.q[BEM_VAR_X + i][2];
             att[i] += k.q[BEM_VAR_YAW + i][0];
         }
         for (int side = 0; side < 2; side++) {
             wing_step ws;
-            double x[3][3] = {{0}};
+            double x[3][3] = {{0}}, xe[BEM_MAX_EXTRA][3] = {{0}};
             step_prepare(e, wb, &k, &b, (bem_side)side, &ws);
+            if (e->element_effects) bem_element_state_wing(&est, &k, &b, (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;
                 flow_eval(e, wb, &b, &ws, j0, m, &fl);
                 sum_elements(e, &fl, j0, m, x);
+                if (e->element_effects) effect_elements(e, &ws, &fl, j0, m, dr, &est, xe);
             }
+            for (int q = 0; q < e->n_effects; q++)
+                for (int i = 0; i < 3; i++) extra[q][side][i] += xe[q][i];
             frame_add(ws.frame, x, (double *[3]){pa[side], d0[side], am[side]});
         }
     }
@@ -417,7 +628,9 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
         out->fmeas[i] = f * MN;
         out->att_mean[i] = att[i] / n_t / DEG;
     }
-    if (!all_finite(&out->pa[0][0], 18) || !all_finite(out->fmeas, 3))
+    effect_finish(e, &est, wb, extra, scale, out);
+    if (!all_finite(&out->pa[0][0], 18) || !all_finite(out->fmeas, 3) ||
+        !all_finite(&out->extra[0][0][0], 6 * (size_t)BEM_MAX_EXTRA))
         return bem_error_set(err, BEM_ERR_NUMERIC, "blade-element sums are not finite");
     return BEM_OK;
 }
@@ -460,6 +673,7 @@ static bem_status batch_start(bem_engine *e, bem_error *err)
         }
         memcpy(h->c_hat, e->c_hat, e->n * sizeof *h->c_hat);
         memcpy(h->xle_hat, e->xle_hat, e->n * sizeof *h->xle_hat);
+        copy_effects(h, e);
     }
     if (st == BEM_OK && !(e->workers = bem_workers_new(nt, err)))
         st = err ? err->code : BEM_ERR_NOMEM;
@@ -512,12 +726,13 @@ static void history_elements(const bem_engine *e, const wing_flow *fl, size_t j0
         const double wc = fl->wc[k], wn = fl->wn[k];
         const double U = sqrt(wc * wc + wn * wn), q = e->kq[j0 + k] * U;
         const double alpha = atan2(fabs(wn), fabs(wc));
-        double pa[3], u[3], d0[3], amv[3], qs[3];
+        double ec[3], n[3], pa[3], u[3], d0[3], amv[3], qs[3];
+        flow_axes(fl, k, ec, n);
         for (int i = 0; i < 3; i++) {
-            u[i] = wc * fl->ec[i][k] + wn * fl->n[i][k];
-            pa[i] = q * wn * fl->n[i][k];
+            u[i] = wc * ec[i] + wn * n[i];
+            pa[i] = q * wn * n[i];
             d0[i] = q * u[i];
-            amv[i] = e->ka[j0 + k] * fl->an[k] * fl->n[i][k];
+            amv[i] = e->ka[j0 + k] * fl->an[k] * n[i];
         }
         /* The pressure term splits along u^ = u / U (u^ = 0 where U = 0). */
         double kd = 0.0;
@@ -596,6 +811,50 @@ bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa
         if (!all_finite(st->total, 3))
             return bem_error_set(err, BEM_ERR_NUMERIC, "force history is not finite at step %d",
                                  tau + 1);
+    }
+    return BEM_OK;
+}
+
+/* ---- single elements (spanwise distributions, chord scan) ---- */
+
+bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
+                           bem_element *out, bem_error *err)
+{
+    bem_body_state b;
+    const double dr = wb->length / e->opt.n_e;
+    engine_begin(e, wb);
+    bem_body_state_from(k, e->opt.no_body_motion, &b);
+    for (int side = 0; side < 2; side++) {
+        wing_step ws;
+        step_prepare(e, wb, k, &b, (bem_side)side, &ws);
+        for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
+            const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
+            wing_flow fl;
+            flow_eval(e, wb, &b, &ws, j0, m, &fl);
+            for (size_t i = 0; i < m; i++) {
+                const size_t j = j0 + i;
+                bem_element *o = &out[(size_t)side * e->n + j];
+                const double wc = fl.wc[i], wn = fl.wn[i];
+                const double q = e->kq[j] * sqrt(wc * wc + wn * wn) * MN;
+                const double ec[3] = {fl.ec[0][i], fl.ec[1][i], fl.ec[2][i]};
+                const double nv[3] = {fl.n[0][i], fl.n[1][i], fl.n[2][i]};
+                bem_mat3_vec(ws.frame, ec, o->e_c);
+                bem_mat3_vec(ws.frame, nv, o->n);
+                o->r = e->r[j];
+                o->c = e->c_hat[j] * wb->length;
+                o->dr = dr;
+                o->w_c = wc;
+                o->w_n = wn;
+                for (int a = 0; a < 3; a++) {
+                    o->pa[a] = q * wn * o->n[a];
+                    o->d0[a] = q * (wc * o->e_c[a] + wn * o->n[a]);
+                    o->am[a] = e->ka[j] * fl.an[i] * o->n[a] * MN;
+                }
+                if (!all_finite(o->pa, 3) || !all_finite(o->d0, 3) || !all_finite(o->am, 3))
+                    return bem_error_set(err, BEM_ERR_NUMERIC, "element %zu of the %s wing is "
+                                         "not finite", j + 1, side ? "left" : "right");
+            }
+        }
     }
     return BEM_OK;
 }

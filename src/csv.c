@@ -1,7 +1,10 @@
 #include <errno.h>
 #include <fcntl.h>
+#include <float.h>
 #include <limits.h>
 #include <math.h>
+#include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -263,10 +266,13 @@ static bem_status split(bem_csv *c, const char *text, bem_error *err)
                 c->fbuf[out++] = text[i++];
             }
             while (i < n && is_blank(text[i])) i++;
-            if (i < n && text[i] != ',')
+            if (i < n && text[i] != ',') {
+                char got[BEM_CSV_QUOTE_MAX];
                 return bem_error_set(err, BEM_ERR_FORMAT,
-                                     "%s:%ld:%ld: expected ',' after a quoted field, got '%c'",
-                                     c->name, c->line_no, col0 + (long)i, text[i]);
+                                     "%s:%ld:%ld: expected ',' after a quoted field, got '%s'",
+                                     c->name, c->line_no, col0 + (long)i,
+                                     bem_csv_quote(text + i, 1, got));
+            }
         } else {
             while (i < n && text[i] != ',') {
                 if (text[i] == '"')
@@ -313,25 +319,149 @@ bem_status bem_csv_next(bem_csv *c, int *got, bem_error *err)
     }
 }
 
+/* ---- decimal to double, correctly rounded ----
+ *
+ * Most numbers in a data file have at most 19 significant digits and a
+ * small decimal exponent; for them the value m 10^e (m < 2^64) is rounded
+ * here exactly, without strtod's multiple-precision arithmetic:
+ *   - m <= 2^53, |e| <= 22: m and 10^|e| are exact doubles, so one IEEE
+ *     multiplication or division is the correctly rounded result (Clinger
+ *     1990, "How to read floating point numbers accurately");
+ *   - 0 <= e <= 19: m 10^e is an exact 128-bit integer, rounded once;
+ *   - -27 <= e < 0: m 10^e = m / 5^|e| 2^-|e| with 5^|e| < 2^63, a 128-bit
+ *     division whose quotient carries 55+ bits and whose remainder is the
+ *     sticky bit, rounded once.
+ * Everything else (more digits, larger exponents) goes to strtod. The test
+ * suite checks the result bitwise against strtod. */
+
+static const double exact_pow10[23] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,
+                                       1e8,  1e9,  1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
+                                       1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+#if defined(__SIZEOF_INT128__)
+__extension__ typedef unsigned __int128 u128;
+
+/* 2^e for a normal result, from its bits. */
+static double pow2(int e)
+{
+    uint64_t bits = (uint64_t)(1023 + e) << 52;
+    double d;
+    memcpy(&d, &bits, sizeof d);
+    return d;
+}
+
+static int bit_length(u128 x)
+{
+    uint64_t hi = (uint64_t)(x >> 64), lo = (uint64_t)x;
+    return hi ? 128 - __builtin_clzll(hi) : lo ? 64 - __builtin_clzll(lo) : 0;
+}
+
+/* q 2^e2 rounded to nearest, ties to even; `sticky` says that the exact
+ * value is a little more than q (nonzero bits below q's last). q > 0 and,
+ * when sticky, q has at least 55 bits, so the rounding bit lies within q. */
+static double round_u128(u128 q, int sticky, int e2)
+{
+    const int nb = bit_length(q);
+    if (nb <= 53) return (double)(uint64_t)q * pow2(e2);
+    const int sh = nb - 53;
+    uint64_t m = (uint64_t)(q >> sh);
+    const u128 rem = q & (((u128)1 << sh) - 1), half = (u128)1 << (sh - 1);
+    if (rem > half || (rem == half && (sticky || (m & 1)))) m++;
+    return (double)m * pow2(e2 + sh);
+}
+#endif
+
+/* The correctly rounded m 10^e if one of the fast cases applies. */
+static int decimal_fast(uint64_t m, long e, double *out)
+{
+#if FLT_EVAL_METHOD == 0
+    if (m <= (UINT64_C(1) << 53) && e >= -22 && e <= 22) {
+        *out = e < 0 ? (double)m / exact_pow10[-e] : (double)m * exact_pow10[e];
+        return 1;
+    }
+#endif
+#if defined(__SIZEOF_INT128__)
+    if (e >= 0 && e <= 19) {
+        u128 p = 1;
+        for (long k = 0; k < e; k++) p *= 10;
+        *out = round_u128((u128)m * p, 0, 0);
+        return 1;
+    }
+    if (e < 0 && e >= -27) {
+        const int k = (int)-e;
+        uint64_t d = 1;
+        for (int j = 0; j < k; j++) d *= 5;
+        int sh = 56 - bit_length(m) + bit_length(d);
+        if (sh < 0) sh = 0;
+        const u128 num = (u128)m << sh;
+        const u128 q = num / d;
+        *out = round_u128(q, num % d != 0, -sh - k);
+        return 1;
+    }
+#endif
+    return 0;
+}
+
+static int is_digit(char ch) { return ch >= '0' && ch <= '9'; }
+
 bem_status bem_parse_double(const char *s, size_t len, double *out)
 {
     /* Check the grammar first: strtod would also take "nan", "inf", hex
      * floats and leading blanks, none of which FORMAT.md allows. */
-    size_t i = 0, digits = 0;
-    if (i < len && (s[i] == '+' || s[i] == '-')) i++;
-    while (i < len && s[i] >= '0' && s[i] <= '9') i++, digits++;
+    size_t i = 0;
+    int neg = 0;
+    if (i < len && (s[i] == '+' || s[i] == '-')) neg = s[i++] == '-';
+    const size_t int0 = i;
+    while (i < len && is_digit(s[i])) i++;
+    const size_t int1 = i;
+    size_t frac0 = i, frac1 = i;
     if (i < len && s[i] == '.') {
-        i++;
-        while (i < len && s[i] >= '0' && s[i] <= '9') i++, digits++;
+        frac0 = ++i;
+        while (i < len && is_digit(s[i])) i++;
+        frac1 = i;
     }
-    if (digits == 0) return BEM_ERR_FORMAT;
+    if (int1 == int0 && frac1 == frac0) return BEM_ERR_FORMAT;
+    long e10 = 0;
     if (i < len && (s[i] == 'e' || s[i] == 'E')) {
         size_t e = ++i;
-        if (i < len && (s[i] == '+' || s[i] == '-')) i++, e++;
-        while (i < len && s[i] >= '0' && s[i] <= '9') i++;
+        int eneg = 0;
+        if (i < len && (s[i] == '+' || s[i] == '-')) eneg = s[i++] == '-', e++;
+        for (; i < len && is_digit(s[i]); i++)
+            if (e10 < 100000) e10 = 10 * e10 + (s[i] - '0');
         if (i == e) return BEM_ERR_FORMAT;
+        if (eneg) e10 = -e10;
     }
     if (i != len) return BEM_ERR_FORMAT;
+
+    /* The value is m 10^e10 with m the first 19 significant digits, exactly
+     * so when the digits after them are zeros. */
+    uint64_t m = 0;
+    int nsig = 0, exact = 1;
+    const size_t from[2] = {int0, frac0}, to[2] = {int1, frac1};
+    for (int part = 0; part < 2; part++) {
+        size_t p = from[part];
+        if (nsig == 0) {
+            for (; p < to[part] && s[p] == '0'; p++) e10 -= part; /* leading zeros */
+            if (p == to[part]) continue;
+        }
+        size_t take = to[part] - p;
+        if (take > (size_t)(19 - nsig)) take = (size_t)(19 - nsig);
+        for (size_t k = 0; k < take; k++) m = 10 * m + (uint64_t)(s[p + k] - '0');
+        nsig += (int)take;
+        p += take;
+        e10 += part ? -(long)take : (long)(to[part] - p);
+        for (; p < to[part]; p++)
+            if (s[p] != '0') exact = 0; /* a 20th significant digit: strtod's job */
+    }
+    if (exact && m == 0) {
+        *out = neg ? -0.0 : 0.0;
+        return BEM_OK;
+    }
+    double v;
+    if (exact && decimal_fast(m, e10, &v)) {
+        *out = neg ? -v : v;
+        return BEM_OK;
+    }
     char tmp[128], *end;
     const char *src = s;
     if (s[len] != '\0') { /* strtod needs a terminated string */
@@ -341,7 +471,7 @@ bem_status bem_parse_double(const char *s, size_t len, double *out)
         src = tmp;
     }
     errno = 0;
-    double v = strtod(src, &end);
+    v = strtod(src, &end);
     if (!isfinite(v)) return BEM_ERR_RANGE;
     *out = v;
     return BEM_OK;
@@ -362,4 +492,28 @@ bem_status bem_parse_long(const char *s, size_t len, long *out)
     }
     *out = neg ? -v : v;
     return BEM_OK;
+}
+
+const char *bem_csv_quote(const char *s, size_t len, char *out)
+{
+    size_t o = 0, i = 0;
+    for (; i < len && i < 40; i++) {
+        unsigned char ch = (unsigned char)s[i];
+        if (ch < 0x20 || ch == 0x7f) o += (size_t)snprintf(out + o, 5, "\\x%02x", ch);
+        else out[o++] = (char)ch;
+    }
+    if (i < len) {
+        /* Drop a multi-byte character the cut went through. */
+        size_t k = o;
+        while (k > 0 && ((unsigned char)out[k - 1] & 0xC0) == 0x80) k--;
+        if (k > 0 && (unsigned char)out[k - 1] >= 0xC0) {
+            unsigned char lead = (unsigned char)out[k - 1];
+            size_t need = lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : 2;
+            if (o - (k - 1) < need) o = k - 1;
+        }
+        memcpy(out + o, "...", 3);
+        o += 3;
+    }
+    out[o] = '\0';
+    return out;
 }

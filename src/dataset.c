@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bemfit/csv.h"
 #include "bemfit/dataset.h"
 
 /* ---- string pool: strings live until the data set is freed ---- */
@@ -157,11 +158,15 @@ static bem_status add_row(loader *ld, bem_input *in, const bem_row *row, const b
     ds->insect_id[i] = it->value;
     slot *k = hmap_get(&ld->keys, ds->sequence[i], row->wingbeat, (int)i, &ins);
     if (!k) goto nomem;
-    if (!ins)
+    if (!ins) {
+        char seq[BEM_CSV_QUOTE_MAX];
         return bem_error_set(err, BEM_ERR_FORMAT,
                              "%s:%ld: duplicate wingbeat: sequence '%s' wingbeat %ld already "
                              "appears on line %ld",
-                             name, row->line, row->sequence, row->wingbeat, ld->line[k->value]);
+                             name, row->line,
+                             bem_csv_quote(row->sequence, strlen(row->sequence), seq),
+                             row->wingbeat, ld->line[k->value]);
+    }
     ds->wingbeat[i] = row->wingbeat;
     ld->line[i] = row->line;
     ds->sums[i] = *sums;
@@ -174,6 +179,113 @@ static bem_status add_row(loader *ld, bem_input *in, const bem_row *row, const b
     return BEM_OK;
 nomem:
     return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows", name, ds->n);
+}
+
+static bem_status load_sums(loader *ld, bem_input *in, bem_progress_fn progress,
+                           void *progress_ctx, bem_error *err)
+{
+    for (;;) {
+        bem_row row;
+        int got;
+        bem_status st = bem_input_next(in, &row, &got, err);
+        if (st != BEM_OK || !got) return st;
+        st = add_row(ld, in, &row, &row.sums, err);
+        if (st != BEM_OK) return st;
+        if (progress && ld->ds->n % 4096 == 0) progress(progress_ctx, ld->ds->n);
+    }
+}
+
+/* Rows are read LOAD_BATCH at a time and their sums computed together on
+ * the engine's threads (bem_engine_sums_batch). A row's coefficients live
+ * only until the next row is read, so the batch keeps copies. */
+#define LOAD_BATCH 1024
+
+typedef struct {
+    bem_wingbeat *wb;
+    long *line;
+    bem_sums *out;
+    double *coef;
+    size_t stride; /* coefficients per wingbeat */
+} batch;
+
+static void batch_free(batch *b)
+{
+    free(b->wb);
+    free(b->line);
+    free(b->out);
+    free(b->coef);
+}
+
+static int batch_push(batch *b, size_t i, const bem_row *row)
+{
+    size_t nc = bem_wingbeat_ncoef(&row->wb);
+    if (!b->wb) {
+        b->wb = malloc(LOAD_BATCH * sizeof *b->wb);
+        b->line = malloc(LOAD_BATCH * sizeof *b->line);
+        b->out = malloc(LOAD_BATCH * sizeof *b->out);
+        if (!b->wb || !b->line || !b->out) return 0;
+    }
+    if (nc > b->stride) { /* the header fixes the orders, so this happens once */
+        double *p = malloc(LOAD_BATCH * nc * sizeof *p);
+        if (!p) return 0;
+        for (size_t k = 0; k < i; k++) {
+            const bem_wingbeat old = b->wb[k];
+            bem_wingbeat_copy(&b->wb[k], p + k * nc, &old);
+        }
+        free(b->coef);
+        b->coef = p;
+        b->stride = nc;
+    }
+    bem_wingbeat_copy(&b->wb[i], b->coef + i * b->stride, &row->wb);
+    b->line[i] = row->line;
+    return 1;
+}
+
+/* The order of errors is that of reading one row at a time: a row whose sums
+ * fail is reported before any later row's format error or duplicate key,
+ * and a row's own failing sums before its duplicate key. */
+static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
+                                 bem_progress_fn progress, void *progress_ctx, bem_error *err)
+{
+    bem_dataset *ds = ld->ds;
+    batch b = {0};
+    bem_status st = BEM_OK;
+    for (int eof = 0; st == BEM_OK && !eof;) {
+        const size_t base = ds->n;
+        size_t nb = 0, added = 0;
+        while (nb < LOAD_BATCH) {
+            bem_row row;
+            int got;
+            st = bem_input_next(in, &row, &got, err);
+            if (st != BEM_OK || !got) {
+                eof = !got;
+                break;
+            }
+            if (!batch_push(&b, nb, &row)) {
+                st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows",
+                                   bem_input_name(in), ds->n);
+                break;
+            }
+            nb++;
+            st = add_row(ld, in, &row, &row.sums, err);
+            if (st != BEM_OK) break;
+            added++;
+        }
+        if (nb > 0 && st != BEM_ERR_NOMEM) {
+            size_t failed = 0;
+            bem_error cerr = {0};
+            bem_status cst = bem_engine_sums_batch(engine, nb, b.wb, b.out, &failed, &cerr);
+            if (cst != BEM_OK) {
+                st = bem_error_set(err, cst, "%s:%ld: %s", bem_input_name(in), b.line[failed],
+                                   cerr.msg);
+                break;
+            }
+            memcpy(ds->sums + base, b.out, added * sizeof *b.out);
+        }
+        if (st == BEM_OK && progress && added) progress(progress_ctx, ds->n);
+    }
+    batch_free(&b);
+    return st;
 }
 
 bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn warn, void *warn_ctx,
@@ -203,27 +315,8 @@ bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn war
                            bem_input_name(in));
         goto done;
     }
-    for (;;) {
-        bem_row row;
-        int got;
-        st = bem_input_next(in, &row, &got, err);
-        if (st != BEM_OK || !got) break;
-        bem_sums sums = row.sums;
-        if (ds->kind == BEM_INPUT_WINGBEATS) {
-            st = bem_engine_sums(engine, &row.wb, &sums, err);
-            if (st != BEM_OK) {
-                if (err) {
-                    char why[BEM_ERROR_MSG_MAX];
-                    memcpy(why, err->msg, sizeof why);
-                    bem_error_set(err, st, "%s:%ld: %s", bem_input_name(in), row.line, why);
-                }
-                break;
-            }
-        }
-        st = add_row(&ld, in, &row, &sums, err);
-        if (st != BEM_OK) break;
-        if (progress && ds->n % 4096 == 0) progress(progress_ctx, ds->n);
-    }
+    st = ds->kind == BEM_INPUT_WINGBEATS ? load_wingbeats(&ld, in, engine, progress, progress_ctx, err)
+                                         : load_sums(&ld, in, progress, progress_ctx, err);
     if (st == BEM_OK && ds->n == 0)
         st = bem_error_set(err, BEM_ERR_FORMAT, "%s: no data rows after the header",
                            bem_input_name(in));

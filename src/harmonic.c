@@ -76,10 +76,11 @@ void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, doubl
     double s = (double)tau / n, v, a1, a2;
     poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
     v += c[0];
-    int j = 0; /* (k tau) mod n, advanced incrementally */
+    const int step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
+    int j = 0; /* (k tau) mod n, advanced incrementally without a division */
     for (int k = 1; k <= q->order; k++) {
-        j += tau;
-        if (j >= n) j %= n;
+        j += step;
+        if (j >= n) j -= n;
         double w = TWO_PI * k, ck = sm->cos_tab[j], sk = sm->sin_tab[j];
         double ak = c[2 * k - 1], bk = c[2 * k];
         double f = ak * ck + bk * sk;

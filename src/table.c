@@ -140,9 +140,11 @@ static int coef_code(const char *s, int *k)
 
 static bem_status header_error(bem_input *in, size_t i, bem_error *err, const char *what)
 {
+    char name[BEM_CSV_QUOTE_MAX];
+    bem_csv_quote(in->cols[i].name, strlen(in->cols[i].name), name);
     return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld:%ld: column '%s': %s",
                          bem_csv_name(in->csv), bem_csv_line(in->csv),
-                         bem_csv_column(in->csv, i), in->cols[i].name, what);
+                         bem_csv_column(in->csv, i), name, what);
 }
 
 #if defined(__GNUC__)
@@ -211,10 +213,11 @@ static void warn_close_variable(bem_input *in, size_t i, size_t n)
         int w = snprintf(list + len, sizeof list - len, "%s'%s'", sep, bem_var_name((bem_var)v));
         if (w > 0) len += (size_t)w;
     }
-    warnf(in, "%s:%ld:%ld: column '%s': '%.*s' is not a harmonic variable; did you mean %s? "
+    char name[BEM_CSV_QUOTE_MAX], prefix[BEM_CSV_QUOTE_MAX];
+    warnf(in, "%s:%ld:%ld: column '%s': '%s' is not a harmonic variable; did you mean %s? "
               "(the column is carried through unused)",
-          bem_csv_name(in->csv), bem_csv_line(in->csv), bem_csv_column(in->csv, i), s, (int)n, s,
-          list);
+          bem_csv_name(in->csv), bem_csv_line(in->csv), bem_csv_column(in->csv, i),
+          bem_csv_quote(s, strlen(s), name), bem_csv_quote(s, n, prefix), list);
 }
 
 static bem_status read_header(bem_input *in, bem_error *err)
@@ -419,25 +422,6 @@ int bem_input_order(const bem_input *in, bem_var v) { return in->order[v]; }
 
 /* ---- rows ---- */
 
-/* The first bytes of s for a message: control characters (a stray escape
- * sequence, a tab) written as \xNN, cut at a UTF-8 character boundary. */
-static void quote_for_message(const char *s, size_t len, char out[200])
-{
-    size_t o = 0, i = 0;
-    for (; i < len && i < 40 && o < 190; i++) {
-        unsigned char ch = (unsigned char)s[i];
-        if (ch < 0x20 || ch == 0x7f) o += (size_t)snprintf(out + o, 8, "\\x%02x", ch);
-        else out[o++] = (char)ch;
-    }
-    if (i < len) {
-        while (o > 0 && ((unsigned char)out[o - 1] & 0xC0) == 0x80) o--;
-        if (o > 0 && (unsigned char)out[o - 1] >= 0xC0) o--;
-        memcpy(out + o, "...", 3);
-        o += 3;
-    }
-    out[o] = '\0';
-}
-
 static bem_status field_error(bem_input *in, size_t i, bem_error *err, const char *expected)
 {
     size_t len;
@@ -447,8 +431,8 @@ static bem_status field_error(bem_input *in, size_t i, bem_error *err, const cha
                                                   "empty field",
                              bem_csv_name(in->csv), bem_csv_line(in->csv),
                              bem_csv_column(in->csv, i), in->cols[i].name, expected);
-    char text[200];
-    quote_for_message(s, len, text);
+    char text[BEM_CSV_QUOTE_MAX];
+    bem_csv_quote(s, len, text);
     return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld:%ld: column '%s': expected %s, got \"%s\"",
                          bem_csv_name(in->csv), bem_csv_line(in->csv), bem_csv_column(in->csv, i),
                          in->cols[i].name, expected, text);

@@ -47,10 +47,11 @@ static bem_status station_error(bem_csv *c, size_t i, int k, const char *expecte
 {
     size_t len;
     const char *f = bem_csv_field(c, i, &len);
-    return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld:%ld: column '%s': expected %s, got %s%.40s%s",
+    char text[BEM_CSV_QUOTE_MAX];
+    bem_csv_quote(f, len, text);
+    return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld:%ld: column '%s': expected %s, got %s%s%s",
                          bem_csv_name(c), bem_csv_line(c), bem_csv_column(c, i), shape_names[k],
-                         expected, len ? "\"" : "an empty field", f,
-                         len > 40 ? "...\"" : len ? "\"" : "");
+                         expected, len ? "\"" : "an empty field", text, len ? "\"" : "");
 }
 
 static bem_status load_csv(bem_csv *c, bem_wing_shape *shape, bem_error *err)
@@ -114,7 +115,7 @@ static bem_status load_csv(bem_csv *c, bem_wing_shape *shape, bem_error *err)
          * the message can point at the offending line. */
         const size_t n = shape->n;
         if (st == BEM_OK && n == 0 && shape->r_hat[0] != 0.0)
-            st = station_error(c, idx[0], 0, "0 in the first station (the hinge)", err);
+            st = station_error(c, idx[0], 0, "0 at the first station (the hinge)", err);
         if (st == BEM_OK && n > 0 && !(shape->r_hat[n] > shape->r_hat[n - 1])) {
             char what[96];
             snprintf(what, sizeof what, "a value above the previous station's %g (strictly "

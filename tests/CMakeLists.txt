@@ -12,5 +12,18 @@ bemfit_unit_test(test_golden ${BEMFIT_TEST_DATA})
 bemfit_unit_test(test_kinematics)
 bemfit_unit_test(test_model)
 bemfit_unit_test(test_table)
+bemfit_unit_test(test_expr)
 add_test(NAME cli_core COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_core.sh $<TARGET_FILE:bemfit>
          ${BEMFIT_TEST_DATA})
+
+# Issue 7: bad input gets a clear error and nothing is lost (tests/cli), and
+# every input the fuzzers once crashed on, with the seed corpus, replayed
+# through the harnesses by the normal compiler (tests/fuzz; run.sh fuzzes).
+add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run.sh $<TARGET_FILE:bemfit>)
+foreach(harness fuzz_table fuzz_wing)
+  add_executable(${harness}_replay fuzz/${harness}.c fuzz/replay.c)
+  target_link_libraries(${harness}_replay PRIVATE bem bemfit_options)
+  add_test(NAME ${harness}_regressions COMMAND ${harness}_replay
+           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${harness}
+           ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${harness})
+endforeach()

@@ -12,7 +12,10 @@
 #ifndef BEMFIT_BLADE_H
 #define BEMFIT_BLADE_H
 
+#include "bemfit/effects.h"
+#include "bemfit/terms.h"
 #include "bemfit/error.h"
+#include "bemfit/kinematics.h"
 #include "bemfit/wing.h"
 #include "bemfit/wingbeat.h"
 
@@ -53,6 +56,9 @@ void bem_options_default(bem_options *o);
 /* BEM_ERR_RANGE with a message naming the option when o is out of range. */
 bem_status bem_options_check(const bem_options *o, bem_error *err);
 
+/* Extra regressors one engine evaluates: every catalogue effect plus user terms. */
+#define BEM_MAX_EXTRA (BEM_EFFECT_COUNT + BEM_MAX_TERMS)
+
 /* Stroke-averaged blade-element sums of one wingbeat (MODEL.md §6) and its
  * measured force (§7). Index [side][axis], side BEM_WING_R or BEM_WING_L. */
 typedef struct {
@@ -62,6 +68,14 @@ typedef struct {
     double fmeas[3];      /* F_meas */
     int fmeas_from_file;  /* 1: supplied by the file; 0: m (mean acceleration - g) */
     double att_mean[3];   /* mean yaw, pitch, roll over the N_t samples, deg */
+    /* Regressors of the engine's extra terms (bem_engine_set_effects or
+     * bem_engine_set_terms), in its order: Sigma_T per unit strength,
+     * stroke-averaged like pa. A wingbeat-level term's force is split equally
+     * between the wings. Zero beyond n_extra (and n_extra = 0) when the
+     * engine has no terms. extra_id is the effect of a catalogue term. */
+    int n_extra;
+    bem_effect_id extra_id[BEM_MAX_EXTRA];
+    double extra[BEM_MAX_EXTRA][2][3];
 } bem_sums;
 
 typedef struct bem_engine bem_engine;
@@ -69,6 +83,20 @@ typedef struct bem_engine bem_engine;
 bem_engine *bem_engine_new(const bem_options *o, const bem_wing_shape *shape, bem_error *err);
 void bem_engine_free(bem_engine *e); /* accepts NULL */
 const bem_options *bem_engine_options(const bem_engine *e);
+
+/* Evaluate the regressors of these hidden effects (effects.h) in every later
+ * bem_engine_sums and bem_engine_sums_batch, inside the element loop; n = 0
+ * switches them off. The sums without effects are bitwise those of an engine
+ * that never had any. BEM_ERR_RANGE for an unknown or repeated id, or n out
+ * of 0..BEM_MAX_EFFECTS. */
+bem_status bem_engine_set_effects(bem_engine *e, const bem_effect_id *ids, int n, bem_error *err);
+/* The same for any terms (terms.h): catalogue effects and user expressions,
+ * at most BEM_MAX_EXTRA. The engine keeps shallow copies: the terms' compiled
+ * expressions must outlive their use by the engine. */
+bem_status bem_engine_set_terms(bem_engine *e, const bem_term *terms, int n, bem_error *err);
+/* The terms set on e (effects appear as catalogue terms); *terms (may be
+ * NULL) receives the list. */
+int bem_engine_terms(const bem_engine *e, const bem_term **terms);
 
 /* Sums and measured force of one wingbeat. BEM_ERR_NUMERIC if anything is not finite. */
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err);
@@ -108,6 +136,21 @@ typedef struct {
 bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa, double c_d0,
                               int body_axes, bem_history_step *steps, bem_alpha_hist *hist,
                               bem_error *err);
+
+/* One blade element at one instant (MODEL.md §4, §6), lab axes: the terms
+ * that the stroke averages sum, for spanwise distributions and the chord scan. */
+typedef struct {
+    double r, c, dr;            /* span position of the centre, chord, width; m */
+    double e_c[3], n[3];        /* chord axis and normal */
+    double w_c, w_n;            /* relative air velocity w = -v(f_q) along e_c and n, m/s */
+    double pa[3], d0[3], am[3]; /* sigma_Pa, sigma_D0, sigma_A, mN */
+} bem_element;
+
+/* The n_e elements of each wing, out[side n_e + j], at the instant whose
+ * kinematics are k (bem_kin_eval at any phase, bem_kin_sample on the grid),
+ * evaluated by the engine's kernel. */
+bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
+                           bem_element *out, bem_error *err);
 
 /* Body-axis resolution of a stroke-averaged lab vector: R_b(mean attitude)^T f
  * (MODEL.md §7), attitude in degrees (yaw, pitch, roll). */

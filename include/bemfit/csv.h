@@ -39,6 +39,12 @@ long bem_csv_column(const bem_csv *c, size_t i);
 /* The name given at open ("-" is reported as "<stdin>"). */
 const char *bem_csv_name(const bem_csv *c);
 
+/* Text of the input fit for a one-line message: the first 40 bytes of
+ * s[0..len), control bytes written as \xNN, "..." when cut (at a UTF-8
+ * character boundary). out must hold BEM_CSV_QUOTE_MAX bytes; returns out. */
+#define BEM_CSV_QUOTE_MAX 200
+const char *bem_csv_quote(const char *s, size_t len, char *out);
+
 /* Strict decimal number (FORMAT.md: plain or exponent notation; no nan, inf,
  * hex or trailing text). BEM_ERR_FORMAT or BEM_ERR_RANGE (overflow). */
 bem_status bem_parse_double(const char *s, size_t len, double *out);

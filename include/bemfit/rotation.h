@@ -27,6 +27,12 @@ void bem_rot_axis(bem_axis axis, double a, double da, double dda, bem_rot *out);
 /* out = A * B with derivatives by the product rule. out may not alias. */
 void bem_rot_mul(const bem_rot *a, const bem_rot *b, bem_rot *out);
 
+/* out = A * R_axis(a) with derivatives, R_axis as in bem_rot_axis: the same
+ * as bem_rot_mul with that rotation, in a third of the operations, because
+ * an axis rotation mixes only two columns. out may alias A. */
+void bem_rot_mul_axis(const bem_rot *a, bem_axis axis, double angle, double rate, double accel,
+                      bem_rot *out);
+
 /* Body to lab, R_b = F Rz(psi) Ry(chi) Rx(eta), F = diag(1,-1,-1) (MODEL.md §1).
  * Angles in rad, each with its first and second time derivative. */
 void bem_rot_body(const double psi[3], const double chi[3], const double eta[3], bem_rot *out);

@@ -13,6 +13,7 @@
 #include "bemfit/csv.h"
 #include "bemfit/defaults.h"
 #include "bemfit/model.h"
+#include "bemfit/parallel.h"
 #include "cli.h"
 
 void cli_msg(const char *cmd, const char *fmt, ...)
@@ -103,11 +104,32 @@ const char cli_model_opts_help[] =
     "  --elements N       blade elements per wing [default: 20]\n"
     "  --chord F          chord fraction of the quasi-steady reference point [default: 0.75]\n"
     "  --flat-plate       mid-span pitch at every element (ablation)\n"
-    "  --no-body-motion   hinge held still: wing motion relative to the body only (ablation)\n";
+    "  --no-body-motion   hinge held still: wing motion relative to the body only (ablation)\n"
+    "  --kernel NAME      'fast', or 'reference': every element through the plain point\n"
+    "                     kinematics of MODEL.md section 5, slow, for checks [default: fast]\n"
+    "  --threads N        threads over wingbeats, 1..256; results do not depend on it\n"
+    "                     [default: OMP_NUM_THREADS if set, else the number of online cores]\n";
+
+/* The thread count when --threads is not given: OMP_NUM_THREADS (its first
+ * entry, as OpenMP reads a nested list), else the online cores. */
+static int default_threads(void)
+{
+    const char *env = getenv("OMP_NUM_THREADS");
+    if (env && *env) {
+        long n;
+        size_t len = strcspn(env, ",");
+        if (bem_parse_long(env, len, &n) == BEM_OK && n >= 1)
+            return n > BEM_MAX_THREADS ? BEM_MAX_THREADS : (int)n;
+    }
+    long cores = sysconf(_SC_NPROCESSORS_ONLN);
+    if (cores < 1) return 1;
+    return cores > BEM_MAX_THREADS ? BEM_MAX_THREADS : (int)cores;
+}
 
 void cli_model_opts_init(cli_model_opts *m)
 {
     bem_options_default(&m->opt);
+    m->opt.threads = default_threads();
     m->wing = NULL;
     m->any = 0;
 }
@@ -136,6 +158,21 @@ int cli_model_opts_parse(cli_args *a, cli_model_opts *m)
         m->opt.flat_plate = 1;
     } else if (cli_flag(a, "--no-body-motion")) {
         m->opt.no_body_motion = 1;
+    } else if (cli_value(a, "--kernel", &v)) {
+        if (a->bad) return -1;
+        if (strcmp(v, "fast") == 0) {
+            m->opt.kernel = BEM_KERNEL_FAST;
+        } else if (strcmp(v, "reference") == 0) {
+            m->opt.kernel = BEM_KERNEL_REFERENCE;
+        } else {
+            cli_usage_error(a->cmd, "--kernel: expected 'fast' or 'reference', got '%s'", v);
+            return -1;
+        }
+    } else if (cli_value(a, "--threads", &v)) {
+        /* How, not what: it does not count as a model option in m->any. */
+        if (a->bad || !cli_parse_int(a->cmd, "--threads", v, 1, BEM_MAX_THREADS, &n)) return -1;
+        m->opt.threads = (int)n;
+        return 1;
     } else {
         used = 0;
     }
@@ -423,12 +460,17 @@ void cli_json_str(cli_json *j, const char *key, const char *v)
 
 int cli_finish_stdout(const char *cmd, int rc)
 {
-    if (fflush(stdout) != 0 || ferror(stdout)) {
-        if (errno == EPIPE) return rc;
-        cli_msg(cmd, "error writing to standard output: %s", strerror(errno));
-        return CLI_DATA;
+    /* fclose too: on some file systems (NFS) a write error shows only there. */
+    errno = 0;
+    int bad = fflush(stdout) != 0 || ferror(stdout);
+    int e = errno;
+    if (fclose(stdout) != 0 && !bad) {
+        bad = 1;
+        e = errno;
     }
-    return rc;
+    if (!bad || e == EPIPE) return rc;
+    cli_msg(cmd, "error writing to standard output%s%s", e ? ": " : "", e ? strerror(e) : "");
+    return CLI_DATA;
 }
 
 void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, double c_pa, double c_d0,

@@ -40,6 +40,7 @@ run_bemfit() { timeout -k 5 "$TIME_LIMIT" "$BEMFIT" "$@"; }
 #   --stdout-empty       nothing on standard output
 #   --stdout-same FILE   standard output identical to FILE
 #   --stdout-regex RE    a line of standard output matches RE
+#   --stdout-min BYTES   standard output holds at least BYTES bytes
 #   --no-file PATH       PATH does not exist afterwards
 #   --intact PATH        PATH is byte-identical to PATH.orig afterwards
 #   --no-tmp             no temporary output (*.tmp??????) is left behind
@@ -47,7 +48,7 @@ run_bemfit() { timeout -k 5 "$TIME_LIMIT" "$BEMFIT" "$@"; }
 check() {
     local name=$1 want=$2 re=$3
     shift 3
-    local stdin=/dev/null stdout_empty=0 same="" out_re="" no_tmp=0 accepted=0
+    local stdin=/dev/null stdout_empty=0 same="" out_re="" out_min=0 no_tmp=0 accepted=0
     local -a no_file=() intact=()
     while [ $# -gt 0 ] && [ "$1" != "--" ]; do
         case $1 in
@@ -55,6 +56,7 @@ check() {
         --stdout-empty) stdout_empty=1 ;;
         --stdout-same) same=$2; shift ;;
         --stdout-regex) out_re=$2; shift ;;
+        --stdout-min) out_min=$2; shift ;;
         --no-file) no_file+=("$2"); shift ;;
         --intact) intact+=("$2"); shift ;;
         --no-tmp) no_tmp=1 ;;
@@ -101,6 +103,9 @@ check() {
     fi
     if [ -n "$out_re" ] && ! grep -Eq -- "$out_re" out; then
         problems+=("standard output does not match: $out_re")
+    fi
+    if [ "$(wc -c <out)" -lt "$out_min" ]; then
+        problems+=("standard output shorter than $out_min bytes")
     fi
     local p
     for p in "${no_file[@]+"${no_file[@]}"}"; do

@@ -1,0 +1,154 @@
+/* bemfit ablate: the ablation table of Walker & Taylor (2021), table 1. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "commands.h"
+#include "figures.h"
+#include "study.h"
+
+const char cmd_ablate_usage[] =
+    "Usage: bemfit ablate [OPTIONS] DATA\n"
+    "\n"
+    "The rows of Walker & Taylor's table 1 on DATA: the full model; no drag offset\n"
+    "(C_D0 = 0); no drag offset or added mass; a flat-plate wing (mid-span pitch at every\n"
+    "element); no body motion (hinge held still); and the chordwise reference point\n"
+    "optimised under C_D0 >= 0 (by a chord scan, as 'bemfit chordscan'). Each row gives\n"
+    "the reference point, the number of fitted parameters, C_Pa and C_D0 +/- their s.d.\n"
+    "over subsamples of the flight sequences, the MSE, its change from the full model\n"
+    "and R^2 per body axis. The last three rows recompute the blade-element sums and need\n"
+    "a wingbeat table; for a sums table they are reported as unavailable.\n"
+    "\n"
+    "Options:\n"
+    "  --json             one JSON object on standard output instead of the table\n"
+    "  --svg DIR          the figure: DIR/ablation.svg and DIR/ablation.csv\n"
+    "  --chord-opt F      take the optimised reference point as F instead of scanning\n"
+    "  -q, --quiet        no progress or warnings on standard error\n"
+    "\n"
+    "Subsampling options (for the s.d.):\n"
+    "  --draws R          subsamples [default: 100000]\n"
+    "  --fraction F       share of the flight sequences in each subsample [default: 0.1]\n"
+    "  --seed S           seed of the draws [default: 20210103]\n";
+
+static void print_text(const char *data, const cli_study *s, const bem_subsample_opts *so,
+                       const bem_ablation_row *rows)
+{
+    char b[2][64];
+    printf("bemfit ablate: %s (%s), %zu wingbeats, %zu flight sequences\n",
+           strcmp(data, "-") ? data : "<stdin>",
+           s->ds.kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table", s->ds.n, s->ds.n_seq);
+    printf("  +/- : s.d. over %ld subsamples of %.3g %% of the flight sequences (seed %llu)\n\n",
+           so->draws, 100.0 * so->fraction, (unsigned long long)so->seed);
+    printf("  %-29s %7s %6s %17s %17s %11s %8s   %s\n", "model", "ref.pt", "param", "C_Pa",
+           "C_D0", "MSE (mN^2)", "change", "R^2 x_b   y_b   z_b");
+    for (int k = 0; k < BEM_ABL_COUNT; k++) {
+        const bem_ablation_row *r = &rows[k];
+        printf("  %-29s", bem_ablation_name(r->kind));
+        if (!r->available) {
+            printf(" %7s  needs the kinematics of a wingbeat table\n", "-");
+            continue;
+        }
+        char ch[32];
+        if (k == BEM_ABL_FULL) snprintf(ch, sizeof ch, "-");
+        else snprintf(ch, sizeof ch, "%+.1f%%", r->mse_change_pct);
+        const int d0 = k != BEM_ABL_NO_D0 && k != BEM_ABL_NO_D0_AM;
+        printf(" %6.1f%% %6d %17s %17s %11.6f %8s   %5.1f %5.1f %5.1f%s\n", 100.0 * r->f_q,
+               r->n_param, cli_pm(b[0], r->c_pa, r->sd_pa, 3),
+               d0 ? cli_pm(b[1], r->c_d0, r->sd_d0, 3) : "-", r->mse, ch, 100.0 * r->r2[0],
+               100.0 * r->r2[1], 100.0 * r->r2[2], r->c_d0_constrained ? "  (C_D0 at its bound)" : "");
+    }
+}
+
+static void print_json(const bem_ablation_row *rows)
+{
+    cli_json j;
+    cli_json_begin(&j, stdout);
+    cli_json_array(&j, "rows");
+    for (int k = 0; k < BEM_ABL_COUNT; k++) {
+        const bem_ablation_row *r = &rows[k];
+        cli_json_object(&j, NULL);
+        cli_json_str(&j, "model", bem_ablation_name(r->kind));
+        cli_json_bool(&j, "available", r->available);
+        cli_json_num(&j, "reference_point", r->f_q);
+        cli_json_int(&j, "parameters", r->n_param);
+        cli_json_num(&j, "C_Pa", r->c_pa);
+        cli_json_num(&j, "C_Pa_sd", r->sd_pa);
+        cli_json_num(&j, "C_D0", r->c_d0);
+        cli_json_num(&j, "C_D0_sd", r->sd_d0);
+        cli_json_bool(&j, "C_D0_constrained", r->c_d0_constrained);
+        cli_json_num(&j, "MSE_mN2", r->mse);
+        cli_json_num(&j, "MSE_change_pct", r->mse_change_pct);
+        cli_json_array(&j, "R2_body");
+        for (int ax = 0; ax < 3; ax++) cli_json_num(&j, NULL, r->r2[ax]);
+        cli_json_close(&j);
+        cli_json_close(&j);
+    }
+    cli_json_close(&j);
+    cli_json_end(&j);
+}
+
+int cmd_ablate(int argc, char **argv)
+{
+    static char cmd[] = "ablate";
+    const char *data = NULL, *svg = NULL, *v;
+    int json = 0, quiet = 0;
+    bem_ablation_opts ao;
+    memset(&ao, 0, sizeof ao);
+    ao.chord_opt = (double)NAN;
+    bem_subsample_opts_default(&ao.sub);
+    cli_model_opts mo;
+    cli_model_opts_init(&mo);
+    cli_args a = {argc, argv, 1, cmd, 0};
+    while (a.i < argc) {
+        const char *arg = argv[a.i];
+        int r = cli_model_opts_parse(&a, &mo);
+        if (r == 0) r = cli_subsample_opts_parse(&a, &ao.sub);
+        if (r < 0) return CLI_USAGE;
+        if (r > 0) continue;
+        if (cli_flag(&a, "--json")) json = 1;
+        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
+        else if (cli_value(&a, "--svg", &svg)) {
+            if (a.bad) return CLI_USAGE;
+        } else if (cli_value(&a, "--chord-opt", &v)) {
+            if (a.bad || !cli_parse_double(cmd, "--chord-opt", v, &ao.chord_opt)) return CLI_USAGE;
+            if (!(ao.chord_opt >= 0.0 && ao.chord_opt <= 1.0))
+                return cli_usage_error(cmd, "--chord-opt: expected a chord fraction in [0, 1], "
+                                            "got '%s'", v);
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            return cli_usage_error(cmd, "unknown option '%s'", arg);
+        } else if (!data) {
+            data = arg;
+            a.i++;
+        } else {
+            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        }
+    }
+    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
+
+    cli_study s;
+    if (cli_study_load(cmd, data, &mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    ao.base = s.mo.opt;
+    ao.shape = &s.shape;
+    bem_error err = {0};
+    int rc = CLI_DATA;
+    bem_ablation_row rows[BEM_ABL_COUNT];
+    cli_progress pr = {cmd, "recomputing the sums for the kinematic ablations", 0, isatty(2), quiet};
+    if (cli_study_has_kinematics(&s))
+        cli_progress_stage(&pr, pr.stage, 3 * s.ds.n);
+    bem_status st = bem_ablation_run(&s.ds, cli_study_has_kinematics(&s) ? s.set.wb : NULL, &ao,
+                                     cli_progress_cb, &pr, rows, &err);
+    cli_progress_done(&pr);
+    if (st != BEM_OK) {
+        cli_fail(cmd, &err);
+        goto done;
+    }
+    if (svg && (!cli_mkdir(cmd, svg) || !cli_write_figure(cmd, svg, fig_ablation(rows))))
+        goto done;
+    if (json) print_json(rows);
+    else print_text(data, &s, &ao.sub, rows);
+    rc = CLI_OK;
+done:
+    cli_study_free(&s);
+    return rc;
+}

@@ -1,0 +1,606 @@
+/* The figures of the analysis commands (figures.h). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "figures.h"
+
+static const char *const body_axis[3] = {"x_{b}", "y_{b}", "z_{b}"};
+static const char *const part_name[BEM_NPART] = {"lift", "drag", "added mass", "total"};
+static const int part_colour[BEM_NPART] = {BEM_C_BLUE, BEM_C_VERMILLION, BEM_C_GREEN, BEM_C_GREY};
+
+static void mean_sd(size_t n, const double *x, size_t stride, double *m, double *sd)
+{
+    double s = 0.0, ss = 0.0;
+    size_t k = 0;
+    for (size_t i = 0; i < n; i++) {
+        const double v = x[i * stride];
+        if (!isfinite(v)) continue;
+        s += v;
+        k++;
+    }
+    *m = k ? s / (double)k : (double)NAN;
+    for (size_t i = 0; i < n; i++) {
+        const double v = x[i * stride];
+        if (isfinite(v)) ss += (v - *m) * (v - *m);
+    }
+    *sd = k > 1 ? sqrt(ss / (double)(k - 1)) : (double)NAN;
+}
+
+/* Histogram of x (stride) as bars in panel i, with "mean ± s.d." noted. */
+static void hist_panel(bem_plot *p, int i, const char *name, size_t n, const double *x,
+                       size_t stride, int colour, const char *unit, int prec)
+{
+    bem_hist h;
+    if (bem_hist_make(n, x, stride, (double)NAN, (double)NAN, 0, &h, NULL) != BEM_OK) return;
+    bem_style st = bem_style_of(colour);
+    bem_plot_bars(p, i, name, h.n, h.edges, h.count, &st);
+    double m, sd;
+    mean_sd(n, x, stride, &m, &sd);
+    char note[128];
+    snprintf(note, sizeof note, "%.*f \xc2\xb1 %.*f %s%s", prec, m, prec, sd, unit,
+             h.outside ? " (tails clipped)" : "");
+    bem_plot_note(p, i, note);
+    bem_hist_free(&h);
+}
+
+bem_plot *fig_forces(const cli_study *s)
+{
+    const bem_dataset *ds = &s->ds;
+    const int kin = cli_study_has_kinematics(s);
+    bem_plot *p = bem_plot_new(FIG_FORCES, kin ? "Measured force and body acceleration per body axis"
+                                               : "Measured force per body axis",
+                               kin ? 2 : 1, 3);
+    double *v = malloc(3 * ds->n * sizeof *v);
+    if (!p || !v) {
+        free(v);
+        bem_plot_free(p);
+        return NULL;
+    }
+    for (size_t i = 0; i < ds->n; i++)
+        bem_lab_to_body(ds->sums[i].att_mean, ds->sums[i].fmeas, &v[3 * i]);
+    char t[96], xl[96];
+    for (int ax = 0; ax < 3; ax++) {
+        snprintf(t, sizeof t, "Force, %s", body_axis[ax]);
+        snprintf(xl, sizeof xl, "Measured force %s (mN)", body_axis[ax]);
+        bem_plot_panel(p, ax, t, xl, "Wingbeats");
+        hist_panel(p, ax, "measured force", ds->n, v + ax, 3, BEM_C_BLUE, "mN", 2);
+    }
+    if (kin) {
+        for (size_t i = 0; i < ds->n; i++) {
+            bem_wingbeat_stats w;
+            bem_wingbeat_describe(&s->set.wb[i], s->mo.opt.n_t, &w);
+            memcpy(&v[3 * i], w.acc_body, sizeof w.acc_body);
+        }
+        for (int ax = 0; ax < 3; ax++) {
+            snprintf(t, sizeof t, "Acceleration, %s", body_axis[ax]);
+            snprintf(xl, sizeof xl, "Body acceleration %s (m s^{\xe2\x88\x922})", body_axis[ax]);
+            bem_plot_panel(p, 3 + ax, t, xl, "Wingbeats");
+            hist_panel(p, 3 + ax, "body acceleration", ds->n, v + ax, 3, BEM_C_GREEN,
+                       "m s^{\xe2\x88\x922}", 2);
+        }
+    }
+    free(v);
+    return p;
+}
+
+typedef struct {
+    double m, sd;
+    size_t id;
+} indiv;
+
+static int cmp_indiv(const void *a, const void *b)
+{
+    const double x = ((const indiv *)a)->m, y = ((const indiv *)b)->m;
+    return (x > y) - (x < y);
+}
+
+bem_plot *fig_individuals(const cli_study *s)
+{
+    const bem_dataset *ds = &s->ds;
+    if (!cli_study_has_kinematics(s)) return NULL;
+    const size_t n = ds->n, ni = ds->n_insect;
+    bem_plot *p = bem_plot_new(FIG_INDIVIDUALS, "Wingbeat frequency and stroke amplitude", 2, 2);
+    double *v = malloc(2 * n * sizeof *v), *acc = calloc(4 * ni, sizeof *acc);
+    size_t *cnt = calloc(ni, sizeof *cnt);
+    indiv *iv = malloc(ni * sizeof *iv);
+    double *x = malloc(4 * ni * sizeof *x);
+    if (!p || !v || !acc || !cnt || !iv || !x) {
+        bem_plot_free(p);
+        p = NULL;
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++) {
+        bem_wingbeat_stats w;
+        bem_wingbeat_describe(&s->set.wb[i], s->mo.opt.n_t, &w);
+        v[2 * i] = w.freq;
+        v[2 * i + 1] = 0.5 * (w.amplitude[0] + w.amplitude[1]);
+        const size_t k = (size_t)ds->insect_id[i];
+        for (int q = 0; q < 2; q++) {
+            acc[4 * k + 2 * (size_t)q] += v[2 * i + (size_t)q];
+            acc[4 * k + 2 * (size_t)q + 1] += v[2 * i + (size_t)q] * v[2 * i + (size_t)q];
+        }
+        cnt[k]++;
+    }
+    static const char *const what[2] = {"Wingbeat frequency (Hz)", "Stroke amplitude (deg)"};
+    static const char *const unit[2] = {"Hz", "deg"};
+    for (int q = 0; q < 2; q++) {
+        bem_plot_panel(p, q, q ? "Stroke amplitude, all wingbeats" : "Frequency, all wingbeats",
+                       what[q], "Wingbeats");
+        hist_panel(p, q, "all wingbeats", n, v + q, 2, q ? BEM_C_ORANGE : BEM_C_PURPLE, unit[q], 1);
+        /* Individuals sorted by their mean, each with +/- 1 s.d. over its
+         * wingbeats: the spread between individuals against that within. */
+        for (size_t k = 0; k < ni; k++) {
+            const double c = (double)cnt[k], m = acc[4 * k + 2 * (size_t)q] / c;
+            const double var = c > 1 ? (acc[4 * k + 2 * (size_t)q + 1] - c * m * m) / (c - 1) : 0.0;
+            iv[k] = (indiv){m, var > 0 ? sqrt(var) : 0.0, k};
+        }
+        qsort(iv, ni, sizeof *iv, cmp_indiv);
+        for (size_t k = 0; k < ni; k++) {
+            x[k] = (double)(k + 1);
+            x[ni + k] = iv[k].m;
+            x[2 * ni + k] = iv[k].m - iv[k].sd;
+            x[3 * ni + k] = iv[k].m + iv[k].sd;
+        }
+        bem_plot_panel(p, 2 + q, q ? "Stroke amplitude per individual" : "Frequency per individual",
+                       "Individual (sorted by its mean)", what[q]);
+        bem_style st = bem_style_of(q ? BEM_C_ORANGE : BEM_C_PURPLE);
+        st.marker = BEM_MARK_CIRCLE;
+        bem_plot_errorbars(p, 2 + q, "individual mean \xc2\xb1 s.d.", ni, x, x + ni, x + 2 * ni,
+                           x + 3 * ni, &st);
+    }
+done:
+    free(v);
+    free(acc);
+    free(cnt);
+    free(iv);
+    free(x);
+    return p;
+}
+
+bem_plot *fig_fit(const bem_dataset *ds, const bem_model_fit *m)
+{
+    const size_t n = ds->n;
+    bem_plot *p = bem_plot_new(FIG_FIT, "Fitted against measured force, body axes", 1, 3);
+    double *meas = malloc(3 * n * sizeof *meas), *fit = malloc(3 * n * sizeof *fit);
+    if (!p || !meas || !fit) {
+        bem_plot_free(p);
+        p = NULL;
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++) {
+        double f[3];
+        bem_model_force(&ds->sums[i], m->c_pa, m->c_d0, !m->spec.no_added_mass, f);
+        bem_lab_to_body(ds->sums[i].att_mean, f, &fit[3 * i]);
+        bem_lab_to_body(ds->sums[i].att_mean, ds->sums[i].fmeas, &meas[3 * i]);
+    }
+    for (int ax = 0; ax < 3; ax++) {
+        char t[64], xl[64], yl[64], note[96];
+        snprintf(t, sizeof t, "%s", body_axis[ax]);
+        snprintf(xl, sizeof xl, "Measured force %s (mN)", body_axis[ax]);
+        snprintf(yl, sizeof yl, "Fitted force %s (mN)", body_axis[ax]);
+        bem_plot_panel(p, ax, t, xl, yl);
+        bem_hist2 h;
+        if (bem_hist2_make(n, meas + ax, fit + ax, 3, 0, &h, NULL) == BEM_OK) {
+            bem_plot_heatmap(p, ax, "wingbeats", h.nx, h.ny, h.xedges, h.yedges, h.z, "Wingbeats per cell");
+            bem_plot_limits(p, ax, h.xedges[0], h.xedges[h.nx], h.yedges[0], h.yedges[h.ny]);
+            const bem_line_fit *l = &m->axis[ax];
+            if (isfinite(l->slope)) {
+                const double xs[2] = {h.xedges[0], h.xedges[h.nx]};
+                const double ys[2] = {l->intercept + l->slope * xs[0], l->intercept + l->slope * xs[1]};
+                bem_style st = bem_style_of(BEM_C_VERMILLION);
+                st.width = 1.8;
+                bem_plot_line(p, ax, "least-squares line", 2, xs, ys, &st);
+            }
+            bem_hist2_free(&h);
+        }
+        bem_plot_ref(p, ax, BEM_REF_DIAGONAL, 0.0, "1:1", NULL);
+        snprintf(note, sizeof note, "R\xc2\xb2 = %.1f %%, slope %.2f", 100.0 * m->axis[ax].r2,
+                 m->axis[ax].slope);
+        bem_plot_note(p, ax, note);
+    }
+done:
+    free(meas);
+    free(fit);
+    return p;
+}
+
+size_t fig_longest_sequence(const bem_dataset *ds)
+{
+    size_t *len = calloc(ds->n_seq ? ds->n_seq : 1, sizeof *len), best = 0;
+    if (!len) return 0;
+    for (size_t i = 0; i < ds->n; i++) len[ds->seq_id[i]]++;
+    for (size_t g = 1; g < ds->n_seq; g++)
+        if (len[g] > len[best]) best = g;
+    free(len);
+    return best;
+}
+
+bem_plot *fig_sequence(const cli_study *s, const bem_model_fit *m, const char *seq,
+                       size_t *chosen)
+{
+    const bem_dataset *ds = &s->ds;
+    size_t g = fig_longest_sequence(ds);
+    if (seq) {
+        size_t i = 0;
+        while (i < ds->n && strcmp(ds->sequence[i], seq) != 0) i++;
+        if (i == ds->n) return NULL;
+        g = (size_t)ds->seq_id[i];
+    }
+    if (chosen) *chosen = g;
+    size_t n = 0;
+    for (size_t i = 0; i < ds->n; i++) n += (size_t)ds->seq_id[i] == g;
+    const int kin = cli_study_has_kinematics(s);
+    char title[256];
+    const char *name = NULL;
+    for (size_t i = 0; i < ds->n && !name; i++)
+        if ((size_t)ds->seq_id[i] == g) name = ds->sequence[i];
+    snprintf(title, sizeof title, "Measured and fitted force through sequence %s (%zu wingbeats)",
+             name ? name : "?", n);
+    bem_plot *p = bem_plot_new(FIG_SEQUENCE, title, 1, 3);
+    double *t = malloc(n * sizeof *t), *meas = malloc(3 * n * sizeof *meas),
+           *fit = malloc(3 * n * sizeof *fit);
+    if (!p || !t || !meas || !fit) {
+        bem_plot_free(p);
+        p = NULL;
+        goto done;
+    }
+    double clock = 0.0;
+    size_t k = 0;
+    for (size_t i = 0; i < ds->n; i++) {
+        if ((size_t)ds->seq_id[i] != g) continue;
+        /* Wingbeats at their mid-times when the periods are known. */
+        const double T = kin ? s->set.wb[i].period * 1e3 : 1.0;
+        t[k] = kin ? clock + 0.5 * T : (double)ds->wingbeat[i];
+        clock += T;
+        double f[3];
+        bem_model_force(&ds->sums[i], m->c_pa, m->c_d0, !m->spec.no_added_mass, f);
+        bem_lab_to_body(ds->sums[i].att_mean, f, &fit[3 * k]);
+        bem_lab_to_body(ds->sums[i].att_mean, ds->sums[i].fmeas, &meas[3 * k]);
+        k++;
+    }
+    double *col = malloc(2 * n * sizeof *col);
+    for (int ax = 0; ax < 3 && col; ax++) {
+        char pt[64], yl[64];
+        snprintf(pt, sizeof pt, "%s", body_axis[ax]);
+        snprintf(yl, sizeof yl, "Force %s (mN)", body_axis[ax]);
+        bem_plot_panel(p, ax, pt, kin ? "Time in the sequence (ms)" : "Wingbeat", yl);
+        for (size_t i = 0; i < n; i++) {
+            col[i] = meas[3 * i + (size_t)ax];
+            col[n + i] = fit[3 * i + (size_t)ax];
+        }
+        bem_style sm = bem_style_of(BEM_C_GREY);
+        sm.width = 1.0;
+        sm.no_legend = 1;
+        bem_plot_line(p, ax, "measured", n, t, col, &sm);
+        sm.no_legend = 0;
+        sm.size = 3.2;
+        bem_plot_points(p, ax, "measured", n, t, col, &sm);
+        bem_style sf = bem_style_of(BEM_C_BLUE);
+        sf.width = 2.2;
+        bem_plot_line(p, ax, "fitted model", n, t, col + n, &sf);
+    }
+    free(col);
+done:
+    free(t);
+    free(meas);
+    free(fit);
+    return p;
+}
+
+bem_plot *fig_subsample(const bem_subsample_result *r, const bem_model_fit *m)
+{
+    const int p2 = r->p;
+    char title[160];
+    snprintf(title, sizeof title,
+             "Coefficients over %ld subsamples of %zu of the %zu flight sequences", r->draws, r->k,
+             r->n_groups);
+    bem_plot *p = bem_plot_new(FIG_SUBSAMPLE, title, 1, p2);
+    if (!p) return NULL;
+    static const char *const coef[2] = {"C_{Pa}", "C_{D0}"};
+    static const char *const label[2] = {"C_{Pa} (pressure coefficient)", "C_{D0} (drag offset)"};
+    const double full[2] = {m->c_pa, m->c_d0};
+    for (int j = 0; j < p2; j++) {
+        bem_plot_panel(p, j, coef[j], label[j], "Subsamples");
+        hist_panel(p, j, "subsamples", (size_t)r->draws, r->draw + j, (size_t)p2,
+                   j ? BEM_C_ORANGE : BEM_C_BLUE, "", 3);
+        bem_plot_ref(p, j, BEM_REF_X, full[j], "all data", NULL);
+    }
+    return p;
+}
+
+bem_plot *fig_ablation(const bem_ablation_row rows[BEM_ABL_COUNT])
+{
+    bem_plot *p = bem_plot_new(FIG_ABLATION, "Error of the model and its ablations (table 1)", 1, 1);
+    if (!p) return NULL;
+    const char *cat[BEM_ABL_COUNT];
+    char lab[BEM_ABL_COUNT][64];
+    const char *labp[BEM_ABL_COUNT];
+    double v[BEM_ABL_COUNT];
+    for (int k = 0; k < BEM_ABL_COUNT; k++) {
+        cat[k] = bem_ablation_name((bem_ablation)k);
+        v[k] = rows[k].available ? rows[k].mse : (double)NAN;
+        if (!rows[k].available) snprintf(lab[k], sizeof lab[k], "needs kinematics");
+        else if (k == BEM_ABL_FULL) snprintf(lab[k], sizeof lab[k], "%.4f", rows[k].mse);
+        else snprintf(lab[k], sizeof lab[k], "%.4f (%+.1f %%)", rows[k].mse, rows[k].mse_change_pct);
+        labp[k] = lab[k];
+    }
+    bem_plot_left_margin(p, 200);
+    bem_plot_panel(p, 0, NULL, "Mean squared error (mN\xc2\xb2)", NULL);
+    bem_style st = bem_style_of(BEM_C_SKY);
+    st.no_legend = 1;
+    bem_plot_hbars(p, 0, "MSE", BEM_ABL_COUNT, cat, v, labp, &st);
+    /* Room for the value labels right of the longest bar. */
+    double hi = 0.0;
+    for (int k = 0; k < BEM_ABL_COUNT; k++)
+        if (isfinite(v[k])) hi = fmax(hi, v[k]);
+    bem_plot_limits(p, 0, 0.0, hi > 0 ? 1.45 * hi : 1.0, (double)NAN, (double)NAN);
+    if (rows[BEM_ABL_FULL].available)
+        bem_plot_ref(p, 0, BEM_REF_X, rows[BEM_ABL_FULL].mse, NULL, NULL);
+    return p;
+}
+
+bem_plot *fig_chordscan(const bem_chordscan_result *r)
+{
+    bem_plot *p = bem_plot_new(FIG_CHORDSCAN, "Chordwise position of the quasi-steady reference point", 1, 3);
+    const size_t n = r->n;
+    double *v = malloc(9 * n * sizeof *v);
+    if (!p || !v) {
+        free(v);
+        bem_plot_free(p);
+        return NULL;
+    }
+    double *x = v, *a = v + n, *b = v + 2 * n, *c = v + 3 * n, *d = v + 4 * n, *e = v + 5 * n,
+           *m1 = v + 6 * n, *m2 = v + 7 * n, *m3 = v + 8 * n;
+    for (size_t i = 0; i < n; i++) {
+        const bem_chord_point *q = &r->pt[i];
+        x[i] = 100.0 * q->f;
+        a[i] = q->c_pa;
+        b[i] = q->c_pa_c;
+        c[i] = q->c_pa_1;
+        d[i] = q->c_d0;
+        e[i] = q->c_d0_c;
+        m1[i] = q->mse;
+        m2[i] = q->mse_c;
+        m3[i] = q->mse_1;
+    }
+    const char *xl = "Reference point (% chord from the leading edge)";
+    bem_plot_panel(p, 0, "Pressure coefficient", xl, "C_{Pa}");
+    bem_plot_panel(p, 1, "Drag offset", xl, "C_{D0}");
+    bem_plot_panel(p, 2, "Error", xl, "MSE (mN\xc2\xb2)");
+    bem_style s1 = bem_style_of(BEM_C_BLUE), s2 = bem_style_of(BEM_C_ORANGE),
+              s3 = bem_style_of(BEM_C_VERMILLION);
+    s2.dash = BEM_DASH_DASHED;
+    s2.width = 2.4;
+    const char *n1 = "C_{Pa}, C_{D0} free", *n2 = "C_{D0} \xe2\x89\xa5 0", *n3 = "no drag offset";
+    bem_plot_line(p, 0, n1, n, x, a, &s1);
+    bem_plot_line(p, 0, n2, n, x, b, &s2);
+    bem_plot_line(p, 0, n3, n, x, c, &s3);
+    bem_plot_line(p, 1, n1, n, x, d, &s1);
+    bem_plot_line(p, 1, n2, n, x, e, &s2);
+    bem_plot_line(p, 2, n1, n, x, m1, &s1);
+    bem_plot_line(p, 2, n2, n, x, m2, &s2);
+    bem_plot_line(p, 2, n3, n, x, m3, &s3);
+    bem_plot_limits(p, 0, 0, 100, (double)NAN, (double)NAN);
+    bem_plot_limits(p, 1, 0, 100, (double)NAN, (double)NAN);
+    bem_plot_limits(p, 2, 0, 100, (double)NAN, (double)NAN);
+    bem_plot_ref(p, 1, BEM_REF_Y, 0.0, NULL, NULL);
+    char lab[64];
+    snprintf(lab, sizeof lab, "optimum %.1f %%", 100.0 * r->opt.f);
+    for (int k = 0; k < 3; k++) bem_plot_ref(p, k, BEM_REF_X, 100.0 * r->opt.f, k == 2 ? lab : NULL, NULL);
+    free(v);
+    return p;
+}
+
+bem_plot *fig_convergence(const bem_conv_point *el, size_t n_el, const bem_conv_point *st,
+                          size_t n_st)
+{
+    bem_plot *p = bem_plot_new(FIG_CONVERGENCE, "Discretisation: mean |F| of the hovering wingbeat", 1, 2);
+    double *v = malloc(2 * (n_el + n_st) * sizeof *v);
+    if (!p || !v) {
+        free(v);
+        bem_plot_free(p);
+        return NULL;
+    }
+    for (size_t i = 0; i < n_el; i++) {
+        v[i] = el[i].n;
+        v[n_el + i] = el[i].mean_abs_f;
+    }
+    double *w = v + 2 * n_el;
+    for (size_t i = 0; i < n_st; i++) {
+        w[i] = st[i].n;
+        w[n_st + i] = st[i].mean_abs_f;
+    }
+    bem_plot_panel(p, 0, "Blade elements (100 time steps)", "Blade elements per wing", "Mean |F| (mN)");
+    bem_plot_panel(p, 1, "Time steps (20 elements)", "Time steps per wingbeat", "Mean |F| (mN)");
+    bem_plot_log(p, 0, 1, 0);
+    bem_plot_log(p, 1, 1, 0);
+    bem_style s = bem_style_of(BEM_C_BLUE);
+    s.marker = BEM_MARK_CIRCLE;
+    s.size = 3.5;
+    bem_plot_line(p, 0, "mean |F|", n_el, v, v + n_el, &s);
+    bem_plot_points(p, 0, "mean |F|", n_el, v, v + n_el, &s);
+    bem_plot_line(p, 1, "mean |F|", n_st, w, w + n_st, &s);
+    bem_plot_points(p, 1, "mean |F|", n_st, w, w + n_st, &s);
+    bem_plot_ref(p, 0, BEM_REF_X, BEM_DEFAULT_ELEMENTS, "default", NULL);
+    bem_plot_ref(p, 1, BEM_REF_X, BEM_DEFAULT_STEPS, "default", NULL);
+    char note[96];
+    if (n_el) {
+        snprintf(note, sizeof note, "%+.2f %% from 20 to %d elements", el[n_el - 1].change_pct,
+                 el[n_el - 1].n);
+        bem_plot_note(p, 0, note);
+    }
+    if (n_st) {
+        snprintf(note, sizeof note, "%+.3f %% from 100 to %d steps", st[n_st - 1].change_pct,
+                 st[n_st - 1].n);
+        bem_plot_note(p, 1, note);
+    }
+    free(v);
+    return p;
+}
+
+bem_plot *fig_hover(const bem_hover_step *st, int n_t, double period, double s_up)
+{
+    const size_t n = (size_t)n_t + 1;
+    bem_plot *p = bem_plot_new(FIG_HOVER, "Forces through the standard hovering wingbeat (\xc2\xb1 1 s.d.)", 2, 2);
+    double *v = malloc(4 * n * sizeof *v);
+    if (!p || !v) {
+        free(v);
+        bem_plot_free(p);
+        return NULL;
+    }
+    double *t = v, *y = v + n, *lo = v + 2 * n, *hi = v + 3 * n;
+    /* The wingbeat is periodic: the first step is repeated at s = 1 so that
+     * the curves span the whole period. */
+    for (size_t i = 0; i < n; i++) t[i] = 1e3 * period * (double)i / (double)n_t;
+    static const int comp[3] = {BEM_COMP_XB, BEM_COMP_ZB, BEM_COMP_VERT};
+    static const char *const title[3] = {"Body axis x_{b}", "Body axis z_{b}", "Vertical (lab Z)"};
+    static const char *const ylab[3] = {"Force x_{b} (mN)", "Force z_{b} (mN)", "Vertical force (mN)"};
+    const char *xl = "Time (ms)";
+    for (int k = 0; k < 3; k++) {
+        bem_plot_panel(p, k, title[k], xl, ylab[k]);
+        for (int part = 0; part < BEM_NPART; part++) {
+            for (size_t i = 0; i < n; i++) {
+                const bem_hover_step *h = &st[i % (size_t)n_t];
+                y[i] = h->f[part][comp[k]];
+                lo[i] = y[i] - h->sd[part][comp[k]];
+                hi[i] = y[i] + h->sd[part][comp[k]];
+            }
+            bem_style s = bem_style_of(part_colour[part]);
+            if (part == BEM_PART_TOTAL) s.width = 2.6;
+            if (part != BEM_PART_AM) {
+                bem_style b = s;
+                b.no_legend = 1;
+                bem_plot_band(p, k, part_name[part], n, t, lo, hi, &b);
+            }
+            bem_plot_line(p, k, part_name[part], n, t, y, &s);
+        }
+        bem_plot_ref(p, k, BEM_REF_Y, 0.0, NULL, NULL);
+        bem_plot_ref(p, k, BEM_REF_X, 1e3 * period * s_up, k == 0 ? "upstroke" : NULL, NULL);
+    }
+    bem_plot_panel(p, 3, "Angle of attack at mid-span", xl, "\xce\xb1 (deg)");
+    for (int w = 0; w < 2; w++) {
+        for (size_t i = 0; i < n; i++) y[i] = st[i % (size_t)n_t].alpha_mid[w];
+        bem_style s = bem_style_of(w ? BEM_C_SKY : BEM_C_PURPLE);
+        if (w) s.dash = BEM_DASH_DASHED;
+        bem_plot_line(p, 3, w ? "left wing" : "right wing", n, t, y, &s);
+    }
+    bem_plot_limits(p, 3, (double)NAN, (double)NAN, 0, 90);
+    bem_plot_ref(p, 3, BEM_REF_Y, 45.0, NULL, NULL);
+    bem_plot_ref(p, 3, BEM_REF_X, 1e3 * period * s_up, NULL, NULL);
+    free(v);
+    return p;
+}
+
+bem_plot *fig_span(const bem_span_point *const sp[4], int n_e, const double phase[4])
+{
+    static const char *const what[4] = {"start of downstroke", "mid-downstroke",
+                                        "start of upstroke", "mid-upstroke"};
+    bem_plot *p = bem_plot_new(FIG_SPAN, "Spanwise force distribution, right wing, at four phases", 2, 2);
+    const size_t n = (size_t)n_e;
+    double *v = malloc((BEM_NPART + 1) * n * sizeof *v);
+    if (!p || !v) {
+        free(v);
+        bem_plot_free(p);
+        return NULL;
+    }
+    for (int k = 0; k < 4; k++) {
+        char t[96];
+        snprintf(t, sizeof t, "%s (s = %.2f)", what[k], phase[k]);
+        bem_plot_panel(p, k, t, "Span position r/R", "Force per unit span (mN/mm)");
+        for (size_t j = 0; j < n; j++) {
+            v[j] = sp[k][j].r_hat;
+            for (int q = 0; q < BEM_NPART; q++) {
+                const double *f = sp[k][j].f[q];
+                v[(size_t)(q + 1) * n + j] = sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+            }
+        }
+        for (int q = 0; q < BEM_NPART; q++) {
+            bem_style s = bem_style_of(part_colour[q]);
+            if (q == BEM_PART_TOTAL) s.width = 2.6;
+            bem_plot_line(p, k, part_name[q], n, v, v + (size_t)(q + 1) * n, &s);
+        }
+        bem_plot_limits(p, k, 0, 1, 0, (double)NAN);
+    }
+    free(v);
+    return p;
+}
+
+bem_plot *fig_polar(const bem_polar_point *pt, size_t n)
+{
+    bem_plot *p = bem_plot_new(FIG_POLAR, "Fitted force coefficients (\xc2\xb1 1 s.d.)", 1, 3);
+    double *v = malloc(7 * n * sizeof *v);
+    if (!p || !v) {
+        free(v);
+        bem_plot_free(p);
+        return NULL;
+    }
+    double *a = v, *cl = v + n, *cd = v + 2 * n, *l0 = v + 3 * n, *l1 = v + 4 * n,
+           *d0 = v + 5 * n, *d1 = v + 6 * n;
+    for (size_t i = 0; i < n; i++) {
+        a[i] = pt[i].alpha;
+        cl[i] = pt[i].c_l;
+        cd[i] = pt[i].c_d;
+        l0[i] = cl[i] - pt[i].c_l_sd;
+        l1[i] = cl[i] + pt[i].c_l_sd;
+        d0[i] = cd[i] - pt[i].c_d_sd;
+        d1[i] = cd[i] + pt[i].c_d_sd;
+    }
+    const char *xl = "Angle of attack \xce\xb1 (deg)";
+    bem_plot_panel(p, 0, "Lift coefficient", xl, "C_{L}");
+    bem_plot_panel(p, 1, "Drag coefficient", xl, "C_{D}");
+    bem_plot_panel(p, 2, "Polar", "C_{D}", "C_{L}");
+    bem_style sl = bem_style_of(BEM_C_BLUE), sd = bem_style_of(BEM_C_VERMILLION);
+    bem_style bl = sl, bd = sd;
+    bl.no_legend = bd.no_legend = 1;
+    bem_plot_band(p, 0, "C_{L}", n, a, l0, l1, &bl);
+    bem_plot_line(p, 0, "C_{L}", n, a, cl, &sl);
+    bem_plot_band(p, 1, "C_{D}", n, a, d0, d1, &bd);
+    bem_plot_line(p, 1, "C_{D}", n, a, cd, &sd);
+    bem_style sp = bem_style_of(BEM_C_PURPLE);
+    bem_plot_line(p, 2, "C_{L} against C_{D}", n, cd, cl, &sp);
+    bem_plot_limits(p, 0, 0, 90, (double)NAN, (double)NAN);
+    bem_plot_limits(p, 1, 0, 90, (double)NAN, (double)NAN);
+    bem_plot_ref(p, 0, BEM_REF_X, 45.0, NULL, NULL);
+    bem_plot_ref(p, 1, BEM_REF_X, 45.0, NULL, NULL);
+    free(v);
+    return p;
+}
+
+bem_plot *fig_direction(const bem_polar_point *pt, size_t n, const bem_hover_summary *sum)
+{
+    bem_plot *p = bem_plot_new(FIG_DIRECTION, "Force direction and the angles of attack that carry the force", 1, 2);
+    double *v = malloc((2 * n + 2 * BEM_ALPHA_BINS + 1) * sizeof *v);
+    if (!p || !v) {
+        free(v);
+        bem_plot_free(p);
+        return NULL;
+    }
+    for (size_t i = 0; i < n; i++) {
+        v[i] = pt[i].alpha;
+        v[n + i] = pt[i].gamma;
+    }
+    const char *xl = "Angle of attack \xce\xb1 (deg)";
+    bem_plot_panel(p, 0, "Angle of the resultant to the chord", xl, "\xce\xb3 (deg)");
+    bem_style s = bem_style_of(BEM_C_PURPLE);
+    bem_plot_line(p, 0, "\xce\xb3(\xce\xb1), fitted coefficients", n, v, v + n, &s);
+    bem_plot_limits(p, 0, 0, 90, 0, 100);
+    bem_plot_ref(p, 0, BEM_REF_Y, 90.0, "normal to the wing", NULL);
+    double *e = v + 2 * n, *h = e + BEM_ALPHA_BINS + 1;
+    for (int b = 0; b <= BEM_ALPHA_BINS; b++) e[b] = b;
+    for (int b = 0; b < BEM_ALPHA_BINS; b++)
+        h[b] = sum->hist.total > 0 ? 100.0 * sum->hist.weight[b] / sum->hist.total : 0.0;
+    bem_plot_panel(p, 1, "Quasi-steady force over \xce\xb1, hovering wingbeat", xl,
+                   "Share of |L + D| per degree (%)");
+    bem_style sb = bem_style_of(BEM_C_GREEN);
+    bem_plot_bars(p, 1, "share of |L + D|", BEM_ALPHA_BINS, e, h, &sb);
+    bem_plot_limits(p, 1, 0, 90, (double)NAN, (double)NAN);
+    bem_plot_ref(p, 1, BEM_REF_X, 45.0, "45\xc2\xb0", NULL);
+    char note[128];
+    snprintf(note, sizeof note, "%.0f %% below 45\xc2\xb0, mode %d\xc2\xb0", 100.0 * sum->below45,
+             sum->mode_alpha);
+    bem_plot_note(p, 1, note);
+    free(v);
+    return p;
+}

@@ -1,0 +1,51 @@
+/*
+ * The figures of the analysis commands and the report, each built from the
+ * library's results with the shared plot module. Every builder returns a
+ * new bem_plot (NULL when out of memory; the caller frees it, or hands it to
+ * cli_write_figure) whose id names its files: ID.svg and ID.csv.
+ */
+#ifndef BEMFIT_CLI_FIGURES_H
+#define BEMFIT_CLI_FIGURES_H
+
+#include "study.h"
+
+/* Figure ids, as they appear in file names and in the report's DOM. */
+#define FIG_FORCES "forces"           /* fig. 3 */
+#define FIG_INDIVIDUALS "individuals" /* fig. 4 */
+#define FIG_FIT "fit"                 /* fig. 8 */
+#define FIG_SEQUENCE "sequence"       /* fig. 9 */
+#define FIG_SUBSAMPLE "subsample"
+#define FIG_ABLATION "ablation"       /* table 1 */
+#define FIG_CHORDSCAN "chordscan"     /* fig. 7 */
+#define FIG_CONVERGENCE "convergence" /* fig. S2 */
+#define FIG_HOVER "hover"             /* fig. 10 */
+#define FIG_SPAN "span"               /* fig. 11 */
+#define FIG_POLAR "polar"             /* fig. 6 */
+#define FIG_DIRECTION "direction"     /* fig. 12 */
+
+/* Measured force (and, with kinematics, body acceleration) per body axis. */
+bem_plot *fig_forces(const cli_study *s);
+/* Wingbeat frequency and stroke amplitude, all wingbeats and per
+ * individual; needs kinematics (NULL without). */
+bem_plot *fig_individuals(const cli_study *s);
+/* Fitted against measured force, 2-D histograms per body axis. */
+bem_plot *fig_fit(const bem_dataset *ds, const bem_model_fit *m);
+/* Measured and fitted force over one flight sequence; seq NULL: the
+ * longest. *chosen receives the sequence's index. */
+bem_plot *fig_sequence(const cli_study *s, const bem_model_fit *m, const char *seq,
+                       size_t *chosen);
+bem_plot *fig_subsample(const bem_subsample_result *r, const bem_model_fit *m);
+bem_plot *fig_ablation(const bem_ablation_row rows[BEM_ABL_COUNT]);
+bem_plot *fig_chordscan(const bem_chordscan_result *r);
+bem_plot *fig_convergence(const bem_conv_point *el, size_t n_el, const bem_conv_point *st,
+                          size_t n_st);
+/* s_up: phase of the start of the upstroke (bem_stroke_phases). */
+bem_plot *fig_hover(const bem_hover_step *st, int n_t, double period, double s_up);
+bem_plot *fig_span(const bem_span_point *const sp[4], int n_e, const double phase[4]);
+bem_plot *fig_polar(const bem_polar_point *p, size_t n);
+bem_plot *fig_direction(const bem_polar_point *p, size_t n, const bem_hover_summary *sum);
+
+/* Index of the longest flight sequence of ds (first of equals). */
+size_t fig_longest_sequence(const bem_dataset *ds);
+
+#endif

@@ -1,0 +1,226 @@
+/* Shared pieces of the analysis commands (study.h). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "bemfit/defaults.h"
+#include "study.h"
+
+const char cli_subsample_opts_help[] =
+    "Subsampling options:\n"
+    "  --draws R          subsamples [default: 100000]\n"
+    "  --fraction F       share of the flight sequences in each subsample [default: 0.1]\n"
+    "  --seed S           seed of the draws; the same seed gives the same draws [default: "
+    "20210103]\n";
+
+int cli_subsample_opts_parse(cli_args *a, bem_subsample_opts *o)
+{
+    const char *v;
+    long n;
+    if (cli_value(a, "--draws", &v)) {
+        if (a->bad || !cli_parse_int(a->cmd, "--draws", v, 1, 100000000L, &n)) return -1;
+        o->draws = n;
+        return 1;
+    }
+    if (cli_value(a, "--fraction", &v)) {
+        if (a->bad || !cli_parse_double(a->cmd, "--fraction", v, &o->fraction)) return -1;
+        if (!(o->fraction > 0.0 && o->fraction <= 1.0)) {
+            cli_usage_error(a->cmd, "--fraction: expected a share in (0, 1], got '%s'", v);
+            return -1;
+        }
+        return 1;
+    }
+    if (cli_value(a, "--seed", &v)) {
+        if (a->bad || !cli_parse_int(a->cmd, "--seed", v, 0, 2147483647L, &n)) return -1;
+        o->seed = (uint64_t)n;
+        return 1;
+    }
+    return 0;
+}
+
+void cli_progress_stage(cli_progress *p, const char *stage, size_t total)
+{
+    p->stage = stage;
+    p->total = total;
+    if (p->quiet) return;
+    if (p->tty) fputs("\r\033[K", stderr);
+    fprintf(stderr, "bemfit %s: %s%s", p->cmd, stage, p->tty && total ? "" : "\n");
+    fflush(stderr);
+}
+
+void cli_progress_cb(void *ctx, size_t done)
+{
+    cli_progress *p = ctx;
+    if (p->quiet || !p->tty) return;
+    fprintf(stderr, "\r\033[Kbemfit %s: %s %zu", p->cmd, p->stage, done);
+    if (p->total) fprintf(stderr, "/%zu", p->total);
+    fflush(stderr);
+}
+
+void cli_progress_done(cli_progress *p)
+{
+    if (!p->quiet && p->tty && p->total) fputs("\r\033[K", stderr);
+    p->total = 0;
+}
+
+/* Standard input copied to a temporary file, so that the sums and the
+ * kinematics can both be read from it. */
+static char *spool_stdin(const char *cmd)
+{
+    const char *dir = getenv("TMPDIR");
+    char *path = malloc(4096);
+    if (!path) return NULL;
+    snprintf(path, 4096, "%s/bemfit-stdin-XXXXXX", dir && *dir ? dir : "/tmp");
+    int fd = mkstemp(path);
+    if (fd < 0) {
+        cli_msg(cmd, "cannot create a temporary file for standard input: %s", strerror(errno));
+        free(path);
+        return NULL;
+    }
+    FILE *fp = fdopen(fd, "wb");
+    char buf[65536];
+    size_t n;
+    int ok = fp != NULL;
+    while (ok && (n = fread(buf, 1, sizeof buf, stdin)) > 0) ok = fwrite(buf, 1, n, fp) == n;
+    if (ferror(stdin)) ok = 0;
+    if (fp ? fclose(fp) != 0 : close(fd) != 0) ok = 0;
+    if (!ok) {
+        cli_msg(cmd, "cannot copy standard input to %s: %s", path, strerror(errno));
+        unlink(path);
+        free(path);
+        return NULL;
+    }
+    return path;
+}
+
+int cli_study_has_kinematics(const cli_study *s) { return s->set.n > 0; }
+
+void cli_study_free(cli_study *s)
+{
+    bem_dataset_free(&s->ds);
+    bem_wingbeat_set_free(&s->set);
+    bem_wing_shape_free(&s->shape);
+}
+
+int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, int need_kin,
+                   int quiet, cli_study *s)
+{
+    memset(s, 0, sizeof *s);
+    s->data = data;
+    s->mo = *mo;
+    bem_error err = {0};
+    char *spooled = NULL;
+    const char *path = data;
+    if (strcmp(data, "-") == 0) {
+        if (!(spooled = spool_stdin(cmd))) return CLI_DATA;
+        path = spooled;
+    }
+    bem_engine *eng = cli_engine(cmd, mo, &s->shape);
+    int rc = CLI_DATA;
+    if (!eng) goto done;
+    cli_progress pr = {cmd, "reading", 0, isatty(2), quiet};
+    bem_status st = bem_dataset_load(path, eng, quiet ? NULL : cli_warn, (void *)cmd,
+                                     pr.tty && !quiet ? cli_progress_cb : NULL, &pr, &s->ds, &err);
+    cli_progress_done(&pr);
+    bem_engine_free(eng);
+    if (st != BEM_OK) {
+        cli_fail(cmd, &err);
+        goto done;
+    }
+    if (s->ds.kind == BEM_INPUT_SUMS) {
+        if (need_kin) {
+            cli_msg(cmd, "%s: a sums table carries no kinematics; this analysis recomputes the "
+                         "blade-element sums and needs the wingbeat table they came from",
+                    data);
+            goto done;
+        }
+        if (mo->any && !quiet)
+            cli_warn((void *)cmd, "model options (--steps, --chord, ...) have no effect on a sums "
+                                  "table: its sums were computed when it was written");
+    } else {
+        if (bem_wingbeat_set_load(path, NULL, NULL, &s->set, &err) != BEM_OK) {
+            cli_fail(cmd, &err);
+            goto done;
+        }
+        if (s->set.n != s->ds.n) {
+            cli_msg(cmd, "%s: changed while being read (%zu rows, then %zu)", data, s->ds.n,
+                    s->set.n);
+            goto done;
+        }
+    }
+    rc = CLI_OK;
+done:
+    if (spooled) {
+        unlink(spooled);
+        free(spooled);
+    }
+    if (rc != CLI_OK) cli_study_free(s);
+    return rc;
+}
+
+int cli_mkdir(const char *cmd, const char *dir)
+{
+    struct stat st;
+    if (stat(dir, &st) == 0) {
+        if (S_ISDIR(st.st_mode)) return 1;
+        cli_msg(cmd, "%s: exists and is not a directory", dir);
+        return 0;
+    }
+    if (mkdir(dir, 0777) != 0) {
+        cli_msg(cmd, "%s: cannot create the directory: %s", dir, strerror(errno));
+        return 0;
+    }
+    return 1;
+}
+
+static int write_text(const char *cmd, const char *path, const char *text, size_t len)
+{
+    cli_out o;
+    if (!cli_out_open(cmd, path, &o)) return 0;
+    const int ok = fwrite(text, 1, len, o.fp) == len;
+    return cli_out_close(cmd, &o, ok);
+}
+
+int cli_write_figure(const char *cmd, const char *dir, bem_plot *p)
+{
+    bem_error err = {0};
+    char *svg = NULL, *csv = NULL;
+    size_t ns = 0, nc = 0;
+    int ok = 0;
+    if (!p) {
+        cli_msg(cmd, "out of memory for a figure");
+        return 0;
+    }
+    if (bem_plot_svg(p, 1, &svg, &ns, &err) != BEM_OK || bem_plot_csv(p, &csv, &nc, &err) != BEM_OK) {
+        cli_fail(cmd, &err);
+    } else {
+        const char *id = bem_plot_id(p);
+        const size_t n = strlen(dir) + strlen(id) + 8;
+        char *path = malloc(n);
+        if (path) {
+            snprintf(path, n, "%s/%s.svg", dir, id);
+            ok = write_text(cmd, path, svg, ns);
+            snprintf(path, n, "%s/%s.csv", dir, id);
+            ok = ok && write_text(cmd, path, csv, nc);
+            free(path);
+        } else {
+            cli_msg(cmd, "out of memory");
+        }
+    }
+    free(svg);
+    free(csv);
+    bem_plot_free(p);
+    return ok;
+}
+
+const char *cli_pm(char buf[64], double v, double sd, int prec)
+{
+    if (!isfinite(v)) snprintf(buf, 64, "-");
+    else if (!isfinite(sd)) snprintf(buf, 64, "%.*f", prec, v);
+    else snprintf(buf, 64, "%.*f \xc2\xb1 %.*f", prec, v, prec, sd);
+    return buf;
+}

@@ -1,0 +1,54 @@
+# Whole files: gzip, binary, directories, unreadable files, standard input.
+
+check "gzip input" 0 "" --accepted --stdout-same ref_sums.csv -- sums wb.csv.gz
+check "gzip on standard input" 0 "" --accepted --stdin wb.csv.gz --stdout-same ref_sums.csv -- sums -
+check "truncated gzip" 1 \
+    "^bemfit fit: truncated\.csv\.gz:[0-9]+: truncated gzip data \(the file ends inside the compressed stream\)$" \
+    --stdout-empty -- fit truncated.csv.gz
+check "gzip magic only" 1 "^bemfit fit: gzip_magic_only\.gz:1: truncated gzip data" --stdout-empty \
+    -- fit gzip_magic_only.gz
+check "corrupt gzip" 1 "^bemfit fit: corrupt\.csv\.gz:1: corrupt gzip data \(invalid block type\)$" \
+    --stdout-empty -- fit corrupt.csv.gz
+check "gzip with a wrong CRC" 1 "^bemfit fit: bad_crc\.csv\.gz:[0-9]+: corrupt gzip data \(incorrect data check\)$" \
+    --stdout-empty -- fit bad_crc.csv.gz
+check "binary file" 1 "^bemfit fit: binary\.csv:1: binary data \(NUL byte\), expected comma-separated text$" \
+    --stdout-empty -- fit binary.csv
+check "directory" 1 "^bemfit fit: a_directory\.csv: is a directory, expected a file$" --stdout-empty \
+    -- fit a_directory.csv
+check "no such file" 1 "^bemfit sums: no_such\.csv: cannot open: No such file or directory$" \
+    --stdout-empty -- sums no_such.csv
+check "empty standard input" 1 "^bemfit fit: <stdin>: empty file, expected a header row$" \
+    --stdout-empty -- fit -
+if [ -r /proc/self/mem ]; then
+    # Opens, then every read fails (EIO): the read-error path of the reader.
+    check "read error" 1 "^bemfit fit: /proc/self/mem:1: read error \(Input/output error\)$" \
+        --stdout-empty -- fit /proc/self/mem
+fi
+
+# chmod 000 does not stop root (CI runs as root): there, run bemfit as
+# nobody through setpriv, or skip.
+if custom "unreadable file"; then
+    chmod 000 unreadable.csv
+    runner=()
+    if [ "$(id -u)" -eq 0 ]; then
+        if command -v setpriv >/dev/null &&
+            setpriv --reuid=65534 --regid=65534 --clear-groups -- "$BEMFIT" --version >/dev/null 2>&1; then
+            runner=(setpriv --reuid=65534 --regid=65534 --clear-groups --)
+        else
+            runner=(skip)
+        fi
+    fi
+    if [ "${runner[0]-}" = skip ]; then
+        skip "unreadable file" "running as root and cannot drop privileges (setpriv)"
+    else
+        "${runner[@]}" "$BEMFIT" fit unreadable.csv >out 2>err
+        rc=$?
+        if [ "$rc" -eq 1 ] && [ ! -s out ] &&
+            grep -Eq "^bemfit fit: unreadable\.csv: cannot open: Permission denied$" err; then
+            pass
+        else
+            fail "unreadable file: exit $rc" "stderr: $(head -c 300 err)"
+        fi
+    fi
+    chmod 644 unreadable.csv
+fi

@@ -1,0 +1,22 @@
+# The least-squares fit: too little data, collinear terms, degenerate sets.
+
+check "fewer wingbeats than unknowns" 1 \
+    "^bemfit fit: 1 wingbeat for 2 coefficients \(C_Pa, C_D0\): need at least 2 wingbeats$" \
+    --stdout-empty -- fit one_wingbeat.csv
+check "one wingbeat, one unknown: no nan" 0 "" --accepted \
+    --stdout-regex "^  x_b +- +- +- " -- fit --no-drag-offset one_wingbeat.csv
+check "every wingbeat identical" 1 \
+    "^bemfit fit: rank deficient across wingbeats: all 5 wingbeats have the same blade-element sums, so the terms of C_Pa and C_D0 are constant" \
+    --stdout-empty -- fit identical.csv
+check "collinear terms" 1 \
+    "^bemfit fit: the regressors are collinear \(condition number .*\): C_Pa, C_D0; the data cannot separate their coefficients$" \
+    --stdout-empty -- fit collinear_sums.csv
+check "all-zero terms" 1 "^bemfit fit: rank deficient across wingbeats: all 24 wingbeats" \
+    --stdout-empty -- fit zero_sums.csv
+check "one flight sequence: no nan" 0 "" --accepted --stdout-regex '^  C_Pa +[0-9.]+ +- +[0-9.]+$' \
+    -- fit one_sequence.csv
+check "one flight sequence: json null" 0 "" --accepted --stdout-regex '"C_Pa": null' \
+    -- fit --json one_sequence.csv
+check "still wing: no nan in the history summary" 0 "" --accepted \
+    --stdout-regex '^# shares of the vertical force: lift -, drag -, added mass -$' \
+    -- predict --history 1 --summary still.csv

@@ -1,0 +1,115 @@
+# Nothing is lost: atomic output files, closed pipes, full disks.
+
+# A good run, then a failing one over the same output: the old file stays.
+good_then_bad() { # NAME OUTPUT GOOD_ARGS... -- BAD_ARGS...
+    local name=$1 output=$2
+    shift 2
+    local -a good=()
+    while [ "$1" != "--" ]; do good+=("$1"); shift; done
+    local re=$2
+    shift 2
+    selected "$name" || return 0
+    rm -f "$output" "$output.orig"
+    if ! run_bemfit "${good[@]}" >/dev/null 2>err || [ ! -s "$output" ]; then
+        fail "$name: the good run did not write $output" "stderr: $(head -c 300 err)"
+        return
+    fi
+    cp "$output" "$output.orig"
+    check "$name" 1 "$re" --intact "$output" --no-tmp -- "$@"
+    rm -f "$output" "$output.orig"
+}
+good_then_bad "sums -o: failed run keeps the old file" out_sums.csv sums -o out_sums.csv wb.csv \
+    -- "^bemfit sums: nonnum\.csv:3:" sums -o out_sums.csv nonnum.csv
+good_then_bad "sums -o: error in the last row keeps the old file" out_sums.csv sums -o out_sums.csv wb.csv \
+    -- "^bemfit sums: nonfinite_sums\.csv:3:" sums -o out_sums.csv nonfinite_sums.csv
+good_then_bad "fit --residuals: failed run keeps the old file" res.csv fit --residuals res.csv wb.csv \
+    -- "^bemfit fit: identical\.csv: |^bemfit fit: rank deficient" fit --residuals res.csv identical.csv
+good_then_bad "predict -o: failed run keeps the old file" out_pred.csv predict -o out_pred.csv wb.csv \
+    -- "^bemfit predict: dup_key\.csv:4:" predict -o out_pred.csv dup_key.csv
+check "sums -o: no file after a failure" 1 "^bemfit sums: ragged_long\.csv:3:" --no-file out_new.csv --no-tmp \
+    -- sums -o out_new.csv ragged_long.csv
+check "-o into a directory" 1 "^bemfit sums: a_directory\.csv: is a directory, expected an output file name$" \
+    -- sums -o a_directory.csv wb.csv
+check "-o in a missing directory" 1 "^bemfit sums: no_dir/x\.csv: cannot create output file: No such file or directory$" \
+    -- sums -o no_dir/x.csv wb.csv
+
+if custom "new output file has the usual mode"; then
+    rm -f out_mode.csv
+    run_bemfit sums -o out_mode.csv wb.csv 2>err
+    mode=$(stat -c %a out_mode.csv 2>/dev/null)
+    if [ "$mode" = 644 ]; then pass; else fail "new output file has the usual mode" "mode $mode, expected 644 (umask 022)"; fi
+    rm -f out_mode.csv
+fi
+
+# A run killed mid-write: input arrives slowly through a pipe, so bemfit is
+# still writing when the signal comes. TERM: the temporary is removed; KILL
+# cannot be caught: a temporary may stay, never a partial target.
+killed_mid_write() { # NAME SIGNAL
+    local name=$1 sig=$2
+    custom "$name" || return 0
+    rm -f out_killed.csv out_killed.csv.tmp??????
+    # In a subshell, so that the shell's "Killed" notice goes to /dev/null.
+    ({ head -n 200 big.csv; sleep 2; tail -n +201 big.csv; } |
+        timeout -s "$sig" 1 "$BEMFIT" sums --steps 10 --elements 4 -o out_killed.csv - \
+            >/dev/null 2>err) 2>/dev/null
+    local rc=$? problems=()
+    [ "$rc" -eq 124 ] || [ "$rc" -eq 137 ] || problems+=("exit $rc: bemfit was not killed by the test")
+    [ -e out_killed.csv ] && problems+=("a partial out_killed.csv exists")
+    if [ "$sig" = TERM ] && compgen -G 'out_killed.csv.tmp??????' >/dev/null; then
+        problems+=("the temporary was left behind after SIGTERM")
+    fi
+    # The stray temporary of SIGKILL shows that the kill did come mid-write.
+    if [ "$sig" = KILL ] && ! compgen -G 'out_killed.csv.tmp??????' >/dev/null; then
+        problems+=("no temporary: bemfit was not writing yet when killed")
+    fi
+    rm -f out_killed.csv out_killed.csv.tmp??????
+    if [ ${#problems[@]} -eq 0 ]; then pass; else fail "$name" "${problems[@]}"; fi
+}
+killed_mid_write "killed by SIGTERM mid-write" TERM
+killed_mid_write "killed by SIGKILL mid-write" KILL
+
+# A closed pipe ends the run quietly: status 0 or 141 (SIGPIPE), no message.
+if custom "closed pipe"; then
+    run_bemfit sums big.csv 2>err | head -n 1 >/dev/null
+    rc=${PIPESTATUS[0]}
+    if { [ "$rc" -eq 0 ] || [ "$rc" -eq 141 ]; } && [ ! -s err ]; then
+        pass
+    else
+        fail "closed pipe: exit $rc" "stderr: $(head -c 300 err)"
+    fi
+fi
+if custom "closed pipe, fit"; then
+    run_bemfit fit --residuals - wb.csv 2>err | head -c 10 >/dev/null
+    rc=${PIPESTATUS[0]}
+    if { [ "$rc" -eq 0 ] || [ "$rc" -eq 141 ]; } && [ ! -s err ]; then pass; else fail "closed pipe, fit: exit $rc" "stderr: $(head -c 300 err)"; fi
+fi
+
+if [ -w /dev/full ]; then
+    # check sends standard output to ./out, so these go through sh -c.
+    full() { run_bemfit "$@" >/dev/full; }
+    check_full() { # NAME ARGS...
+        local name=$1
+        shift
+        selected "$name" || return 0
+        N_BAD=$((N_BAD + 1))
+        full "$@" 2>err
+        local rc=$?
+        if [ "$rc" -eq 1 ] && grep -Eq "^bemfit [a-z]+: .*No space left on device$" err &&
+            [ "$(wc -l <err)" -eq 1 ]; then
+            pass
+        else
+            fail "$name: exit $rc" "stderr: $(head -c 300 err)"
+        fi
+    }
+    check_full "sums to a full disk" sums wb.csv
+    check_full "big sums to a full disk" sums big.csv
+    check_full "fit to a full disk" fit wb.csv
+    check_full "fit --json to a full disk" fit --json wb.csv
+    check_full "predict to a full disk" predict --hover --summary
+    check_full "help to a full disk" --help
+    check "-o /dev/full" 1 "^bemfit sums: /dev/full: write error: No space left on device$" \
+        -- sums -o /dev/full wb.csv
+    if custom "-o /dev/full leaves the device alone"; then
+        if [ -c /dev/full ]; then pass; else fail "-o /dev/full replaced the device node"; fi
+    fi
+fi

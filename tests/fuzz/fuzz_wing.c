@@ -1,0 +1,48 @@
+/*
+ * libFuzzer harness for the wing shape parser (bem_wing_shape_load_mem).
+ * A shape that loads must satisfy the invariants of wing.h, which the blade
+ * elements rely on: interpolation anywhere in [0, 1] then gives a finite,
+ * non-negative chord. A failure must come with a one-line message.
+ */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "bemfit/defaults.h"
+#include "bemfit/wing.h"
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+static void require(int ok, const char *what)
+{
+    if (!ok) {
+        fprintf(stderr, "fuzz_wing: contract broken: %s\n", what);
+        abort();
+    }
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    bem_wing_shape shape;
+    bem_error err = {0};
+    if (bem_wing_shape_load_mem("fuzz_wing.csv", (const char *)data, size, &shape, &err) !=
+        BEM_OK) {
+        require(err.msg[0] != '\0', "a failure without a message");
+        for (const unsigned char *p = (const unsigned char *)err.msg; *p; p++)
+            require(*p >= 0x20 && *p != 0x7f, "a control character in a message");
+        require(shape.n == 0 && !shape.r_hat, "a failed load that keeps its arrays");
+        return 0;
+    }
+    require(bem_wing_shape_check(&shape, "fuzz", &err) == BEM_OK, "a loaded shape fails its check");
+    require(shape.r_hat[0] == 0.0 && shape.r_hat[shape.n - 1] == 1.0, "a shape not spanning 0..1");
+    for (int k = 0; k <= 64; k++) {
+        double c, x;
+        bem_wing_shape_at(&shape, k / 64.0, &c, &x);
+        require(isfinite(c) && c >= 0.0 && isfinite(x), "an interpolated chord not finite or < 0");
+    }
+    double mean = bem_wing_shape_mean_chord(&shape);
+    require(isfinite(mean) && mean >= 0.0, "a mean chord not finite or < 0");
+    bem_wing_shape_free(&shape);
+    return 0;
+}

@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Build the libFuzzer harnesses with clang (-fsanitize=fuzzer,address,undefined)
+# and run each for a bounded time.
+#
+# Usage: tests/fuzz/run.sh [SECONDS] [HARNESS...]
+#   SECONDS  fuzzing time per harness [default: 60]
+#   HARNESS  fuzz_table, fuzz_wing [default: all]
+# Environment: CC (default clang), BEMFIT_FUZZ_BUILD (default build-fuzz).
+#
+# The committed seed corpus tests/fuzz/corpus/HARNESS is only read; inputs
+# the fuzzer finds go to a working corpus in the build directory. A crash,
+# leak, timeout or out-of-memory input is written to
+# tests/fuzz/regressions/HARNESS/, where the ctest fuzz_*_regressions replays
+# it from then on: fix the bug, keep the file. Needs clang and, on Debian,
+# libclang-rt-14-dev (the libFuzzer and sanitizer runtimes).
+set -u
+here=$(cd "$(dirname "$0")" && pwd)
+root=$(cd "$here/../.." && pwd)
+secs=${1:-60}
+shift $(($# > 0 ? 1 : 0))
+harnesses=("$@")
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_table fuzz_wing)
+cc=${CC:-clang}
+build=${BEMFIT_FUZZ_BUILD:-$root/build-fuzz}
+mkdir -p "$build" || exit 2
+
+# The library sources each harness reaches; compiled into the harness so
+# that all of it is instrumented.
+lib=(error.c csv.c table.c wing.c wingbeat.c harmonic.c)
+flags=(-g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
+       -fno-omit-frame-pointer -std=c17 -D_POSIX_C_SOURCE=200809L -I"$root/include")
+
+status=0
+summary=()
+for h in "${harnesses[@]}"; do
+    if [ ! -f "$here/$h.c" ]; then
+        echo "run.sh: no harness $h" >&2
+        exit 2
+    fi
+    echo "== $h: build"
+    if ! "$cc" "${flags[@]}" -o "$build/$h" "$here/$h.c" "${lib[@]/#/$root/src/}" -lz -lm; then
+        echo "run.sh: cannot build $h (clang and libclang-rt-14-dev installed?)" >&2
+        exit 2
+    fi
+    mkdir -p "$build/corpus/$h" "$here/regressions/$h"
+    dict=()
+    [ -f "$here/$h.dict" ] && dict=(-dict="$here/$h.dict")
+    echo "== $h: fuzzing for ${secs} s"
+    log=$build/$h.log
+    ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1} \
+        "$build/$h" -max_total_time="$secs" -timeout=10 -rss_limit_mb=2048 -max_len=16384 \
+        -print_final_stats=1 "${dict[@]}" -artifact_prefix="$here/regressions/$h/" \
+        "$build/corpus/$h" "$here/corpus/$h" >"$log" 2>&1
+    rc=$?
+    execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
+    grep -E '^(#[0-9]+ +DONE|==[0-9]+==ERROR|SUMMARY:|artifact_prefix|Test unit written)' "$log" | tail -n 5
+    if [ "$rc" -ne 0 ]; then
+        status=1
+        summary+=("$h: FAILED (exit $rc) after ${execs:-?} executions; see $log and $here/regressions/$h/")
+    else
+        summary+=("$h: ${execs:-?} executions, no crash")
+    fi
+done
+echo "== fuzz summary"
+printf '  %s\n' "${summary[@]}"
+exit "$status"
