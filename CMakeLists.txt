@@ -50,12 +50,20 @@ add_library(bem STATIC
   src/blade.c src/csv.c src/table.c src/dataset.c src/fit.c src/model.c src/defaults.c src/expr.c
   src/parallel.c src/effects.c src/terms.c src/diagnose.c src/covariates.c
   src/wbset.c src/subsample.c src/chordscan.c src/ablate.c src/hover.c src/plot.c
+  src/simulate.c
   ${BEMFIT_EMBEDDED})
 target_include_directories(bem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bem PUBLIC PkgConfig::LAPACKE ZLIB::ZLIB Threads::Threads m PRIVATE bemfit_options)
+# The library never reads errno after a math call; without this, every sqrt
+# in the blade-element loops keeps a branch to the errno-setting libm call
+# and the loops cannot be vectorised. Values are unchanged.
+target_compile_options(bem PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 
 add_executable(bemfit
-  src/cli/main.c src/cli/cli.c src/cli/cmd_sums.c src/cli/cmd_fit.c src/cli/cmd_predict.c)
+  src/cli/main.c src/cli/cli.c src/cli/cmd_sums.c src/cli/cmd_fit.c src/cli/cmd_predict.c src/cli/terms_cli.c src/cli/cmd_diagnose.c src/cli/cmd_compare.c
+  src/cli/study.c src/cli/figures.c src/cli/cmd_subsample.c src/cli/cmd_ablate.c
+  src/cli/cmd_chordscan.c src/cli/cmd_converge.c src/cli/cmd_hover.c src/cli/cmd_polar.c
+  src/cli/cmd_plot.c src/cli/cmd_report.c)
 target_link_libraries(bemfit PRIVATE bem bemfit_options)
 
 include(CTest)

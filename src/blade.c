@@ -181,8 +181,9 @@ typedef struct {
     bem_wing_state w;   /* reference kernel: all of it; fast kernel: the pitch only */
     double frame[9];
     /* fast kernel: see step_prepare */
-    double h0[2], h2[2];
-    double g1[2][3], g2[2][3];
+    double vx0, vxr, vz0, vzr, rate;     /* hinge-and-span velocity terms, pitch-axis rate */
+    double ax0, axr, az0, azr, hxx, hzz; /* the same for the acceleration */
+    double hxz, hzx;
     double alpha[5], beta[5]; /* twist recurrence for q = 1..4 steps: 1 - cos(q delta), sin(q delta) */
 } wing_step;
 
@@ -215,7 +216,19 @@ static double col_dot(const double m[9], int col, const double x[3])
  * sum-angle identities that keep full relative precision for small delta. */
 static void twist_steps(double delta, double alpha[5], double beta[5])
 {
-    const double sh = sin(0.5 * delta), ch = cos(0.5 * delta);
+    /* delta is the twist across one element, usually well under 0.1 rad: a
+     * short Taylor series (remainder below 1e-19 relative for |x| < 1/16)
+     * saves two library calls per step and wing. */
+    const double x = 0.5 * delta, x2 = x * x;
+    double sh, ch;
+    if (fabs(x) < 0.0625) {
+        sh = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
+        ch = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 *
+                                                                            (1.0 - x2 / 90.0))));
+    } else {
+        sh = sin(x);
+        ch = cos(x);
+    }
     alpha[0] = beta[0] = 0.0;
     alpha[1] = 2.0 * sh * sh;
     beta[1] = 2.0 * sh * ch;
@@ -231,17 +244,23 @@ static void twist_steps(double delta, double alpha[5], double beta[5])
  * The fast kernel resolves everything in the frame G = R_b S Rz(-phi)
  * Rx(-theta) (MODEL.md §1, §2, §5; S = I right, M left), in which the
  * element point is l = Ry(omega) (x_c, r, 0) = (c x_c, r, -s x_c),
- * c = cos omega, s = sin omega, and e_c = (c, 0, -s), n = (s, 0, c). From
- * P = X_b + R_b S h_R + G l, with G orthogonal:
+ * c = cos omega, s = sin omega, e_c = e_l = (c, 0, -s), n = n_l = (s, 0, c).
+ * From P = X_b + R_b S h_R + G l, with G orthogonal:
  *
- *   G^T v = G^T V_h + (G^T G') l + l',
- *   G^T a = G^T A_h + (G^T G'') l + 2 (G^T G') l' + l'',
+ *   G^T v = G^T V_h + W l + l',   W = G^T G' (skew-symmetric),
+ *   G^T a = G^T A_h + H l + 2 W l' + l'',   H = G^T G'',
  *   l' = -omega' x_c n_l,  l'' = -omega'' x_c n_l - omega'^2 x_c e_l,
  *
- * where V_h, A_h are the hinge velocity and acceleration, n_l = (s, 0, c),
- * e_l = (c, 0, -s). Everything except the twist omega(r) is shared by the
- * elements of a step and is formed here once; only the x and z rows are
- * needed, because the span component of the flow is discarded (§6).
+ * V_h, A_h being the hinge velocity and acceleration. With W skew, and
+ * c^2 + s^2 = 1, n_l.e_l = 0, the flow terms of MODEL.md §6 reduce to
+ *
+ *   w_c = -v.e_c = s V_z - c V_x,   w_n = -v.n = (W_xz + omega') x_c - (s V_x + c V_z),
+ *   a.n = s A_x + c A_z + x_c (s c (H_xx - H_zz) - s^2 H_xz + c^2 H_zx - omega''),
+ *
+ * with V = G^T V_h + r W_{.y} and A = G^T A_h + r H_{.y} (x and z rows):
+ * the chordwise flow does not depend on the chord offset, the Coriolis and
+ * centripetal terms drop out of a.n, and what is left per element is the
+ * twist. All the rest is shared by the elements of a step and formed here.
  */
 static void step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
                          const bem_body_state *b, bem_side side, wing_step *ws)
@@ -268,25 +287,35 @@ static void step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_
         g.d1[3 * i + 1] *= sy;
         g.d2[3 * i + 1] *= sy;
     }
-    double vh[3], ah[3], t[3];
-    bem_mat3_vec(g.d1, wb->hinge, t);
-    for (int i = 0; i < 3; i++) vh[i] = b->dx[i] + t[i];
-    bem_mat3_vec(g.d2, wb->hinge, t);
-    for (int i = 0; i < 3; i++) ah[i] = b->ddx[i] + t[i];
+    double vh[3], ah[3];
+    const double *h = wb->hinge;
+    for (int i = 0; i < 3; i++) {
+        vh[i] = b->dx[i] + (g.d1[3 * i] * h[0] + g.d1[3 * i + 1] * h[1] + g.d1[3 * i + 2] * h[2]);
+        ah[i] = b->ddx[i] + (g.d2[3 * i] * h[0] + g.d2[3 * i + 1] * h[1] + g.d2[3 * i + 2] * h[2]);
+    }
     bem_rot_mul_axis(&g, BEM_AXIS_Z, -phi[0], -phi[1], -phi[2], &g);
     bem_rot_mul_axis(&g, BEM_AXIS_X, -theta[0], -theta[1], -theta[2], &g);
     memcpy(ws->frame, g.r, sizeof ws->frame);
-    for (int row = 0; row < 2; row++) {
-        const int c = 2 * row; /* local x, then z */
-        ws->h0[row] = col_dot(g.r, c, vh);
-        ws->h2[row] = col_dot(g.r, c, ah);
-        for (int m = 0; m < 3; m++) {
-            const double d1[3] = {g.d1[m], g.d1[3 + m], g.d1[6 + m]};
-            const double d2[3] = {g.d2[m], g.d2[3 + m], g.d2[6 + m]};
-            ws->g1[row][m] = col_dot(g.r, c, d1);
-            ws->g2[row][m] = col_dot(g.r, c, d2);
+    /* Columns x, y, z of G' and G'' (lab), then their components along the
+     * local x and z axes (the columns 0 and 2 of G). */
+    double d1[3][3], d2[3][3];
+    for (int col = 0; col < 3; col++)
+        for (int i = 0; i < 3; i++) {
+            d1[col][i] = g.d1[3 * i + col];
+            d2[col][i] = g.d2[3 * i + col];
         }
-    }
+    ws->vx0 = col_dot(g.r, 0, vh);
+    ws->vz0 = col_dot(g.r, 2, vh);
+    ws->vxr = col_dot(g.r, 0, d1[1]);
+    ws->vzr = col_dot(g.r, 2, d1[1]);
+    ws->rate = col_dot(g.r, 0, d1[2]);
+    ws->ax0 = col_dot(g.r, 0, ah);
+    ws->az0 = col_dot(g.r, 2, ah);
+    ws->axr = col_dot(g.r, 0, d2[1]);
+    ws->azr = col_dot(g.r, 2, d2[1]);
+    ws->hxx = col_dot(g.r, 0, d2[0]) - col_dot(g.r, 2, d2[2]);
+    ws->hxz = col_dot(g.r, 0, d2[2]);
+    ws->hzx = col_dot(g.r, 2, d2[0]);
     twist_steps(omr[0] * e->pitch_step, ws->alpha, ws->beta);
 }
 
@@ -318,34 +347,26 @@ static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, doubl
     }
 }
 
-/* w_c, w_n and a.n of MODEL.md §6 from the frame-resolved kinematics above. */
+/* w_c, w_n and a.n of MODEL.md §6 by the reduced forms above. */
 static void flow_fast_elements(const wing_step *ws, size_t m, const double *restrict cs,
                                const double *restrict sn, const double *restrict rh,
                                const double *restrict r, const double *restrict xq,
                                const double *restrict xa, double *restrict wc,
                                double *restrict wn, double *restrict an)
 {
-    const double h0x = ws->h0[0], h0z = ws->h0[1], h2x = ws->h2[0], h2z = ws->h2[1];
-    const double g1x0 = ws->g1[0][0], g1x1 = ws->g1[0][1], g1x2 = ws->g1[0][2];
-    const double g1z0 = ws->g1[1][0], g1z1 = ws->g1[1][1], g1z2 = ws->g1[1][2];
-    const double g2x0 = ws->g2[0][0], g2x1 = ws->g2[0][1], g2x2 = ws->g2[0][2];
-    const double g2z0 = ws->g2[1][0], g2z1 = ws->g2[1][1], g2z2 = ws->g2[1][2];
+    const double vx0 = ws->vx0, vxr = ws->vxr, vz0 = ws->vz0, vzr = ws->vzr, rate = ws->rate;
+    const double ax0 = ws->ax0, axr = ws->axr, az0 = ws->az0, azr = ws->azr;
+    const double hxx = ws->hxx, hxz = ws->hxz, hzx = ws->hzx;
     const double d1_0 = ws->w.omega0[1], d1_r = ws->w.omegar[1];
     const double d2_0 = ws->w.omega0[2], d2_r = ws->w.omegar[2];
     for (size_t k = 0; k < m; k++) {
         const double c = cs[k], s = sn[k];
         const double om1 = d1_0 + d1_r * rh[k], om2 = d2_0 + d2_r * rh[k];
-        const double vx = h0x + r[k] * g1x1 + xq[k] * (c * g1x0 - s * g1x2 - om1 * s);
-        const double vz = h0z + r[k] * g1z1 + xq[k] * (c * g1z0 - s * g1z2 - om1 * c);
-        const double px = c * g2x0 - s * g2x2 - 2.0 * om1 * (s * g1x0 + c * g1x2) - om2 * s -
-                          om1 * om1 * c;
-        const double pz = c * g2z0 - s * g2z2 - 2.0 * om1 * (s * g1z0 + c * g1z2) - om2 * c +
-                          om1 * om1 * s;
-        const double ax = h2x + r[k] * g2x1 + xa[k] * px;
-        const double az = h2z + r[k] * g2z1 + xa[k] * pz;
+        const double vx = vx0 + r[k] * vxr, vz = vz0 + r[k] * vzr;
+        const double ax = ax0 + r[k] * axr, az = az0 + r[k] * azr;
         wc[k] = s * vz - c * vx;
-        wn[k] = -(s * vx + c * vz);
-        an[k] = s * ax + c * az;
+        wn[k] = (rate + om1) * xq[k] - (s * vx + c * vz);
+        an[k] = s * ax + c * az + xa[k] * (s * c * hxx - s * s * hxz + c * c * hzx - om2);
     }
 }
 
@@ -394,11 +415,10 @@ static void flow_eval(bem_engine *e, const bem_wingbeat *wb, const bem_body_stat
 /* acc[i] += frame x[i] for the three vectors x given in frame components. */
 static void frame_add(const double frame[9], double x[3][3], double *acc[3])
 {
-    for (int v = 0; v < 3; v++) {
-        double t[3];
-        bem_mat3_vec(frame, x[v], t);
-        for (int i = 0; i < 3; i++) acc[v][i] += t[i];
-    }
+    for (int v = 0; v < 3; v++)
+        for (int i = 0; i < 3; i++)
+            acc[v][i] += frame[3 * i] * x[v][0] + frame[3 * i + 1] * x[v][1] +
+                         frame[3 * i + 2] * x[v][2];
 }
 
 /* ---- stroke averages (MODEL.md §6-§7) ---- */

@@ -200,47 +200,6 @@ static bem_status load_sums(loader *ld, bem_input *in, bem_progress_fn progress,
  * only until the next row is read, so the batch keeps copies. */
 #define LOAD_BATCH 1024
 
-typedef struct {
-    bem_wingbeat *wb;
-    long *line;
-    bem_sums *out;
-    double *coef;
-    size_t stride; /* coefficients per wingbeat */
-} batch;
-
-static void batch_free(batch *b)
-{
-    free(b->wb);
-    free(b->line);
-    free(b->out);
-    free(b->coef);
-}
-
-static int batch_push(batch *b, size_t i, const bem_row *row)
-{
-    size_t nc = bem_wingbeat_ncoef(&row->wb);
-    if (!b->wb) {
-        b->wb = malloc(LOAD_BATCH * sizeof *b->wb);
-        b->line = malloc(LOAD_BATCH * sizeof *b->line);
-        b->out = malloc(LOAD_BATCH * sizeof *b->out);
-        if (!b->wb || !b->line || !b->out) return 0;
-    }
-    if (nc > b->stride) { /* the header fixes the orders, so this happens once */
-        double *p = malloc(LOAD_BATCH * nc * sizeof *p);
-        if (!p) return 0;
-        for (size_t k = 0; k < i; k++) {
-            const bem_wingbeat old = b->wb[k];
-            bem_wingbeat_copy(&b->wb[k], p + k * nc, &old);
-        }
-        free(b->coef);
-        b->coef = p;
-        b->stride = nc;
-    }
-    bem_wingbeat_copy(&b->wb[i], b->coef + i * b->stride, &row->wb);
-    b->line[i] = row->line;
-    return 1;
-}
-
 /* The order of errors is that of reading one row at a time: a row whose sums
  * fail is reported before any later row's format error or duplicate key,
  * and a row's own failing sums before its duplicate key. */
@@ -248,12 +207,17 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
                                  bem_progress_fn progress, void *progress_ctx, bem_error *err)
 {
     bem_dataset *ds = ld->ds;
-    batch b = {0};
-    bem_status st = BEM_OK;
+    bem_wingbeat_batch b = {.cap = LOAD_BATCH};
+    long *line = malloc(LOAD_BATCH * sizeof *line);
+    bem_sums *out = malloc(LOAD_BATCH * sizeof *out);
+    bem_status st = line && out ? BEM_OK
+                                : bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory",
+                                                bem_input_name(in));
     for (int eof = 0; st == BEM_OK && !eof;) {
         const size_t base = ds->n;
-        size_t nb = 0, added = 0;
-        while (nb < LOAD_BATCH) {
+        size_t added = 0;
+        b.n = 0;
+        while (b.n < LOAD_BATCH) {
             bem_row row;
             int got;
             st = bem_input_next(in, &row, &got, err);
@@ -261,30 +225,32 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
                 eof = !got;
                 break;
             }
-            if (!batch_push(&b, nb, &row)) {
+            line[b.n] = row.line;
+            if (!bem_wingbeat_batch_push(&b, &row.wb)) {
                 st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows",
                                    bem_input_name(in), ds->n);
                 break;
             }
-            nb++;
             st = add_row(ld, in, &row, &row.sums, err);
             if (st != BEM_OK) break;
             added++;
         }
-        if (nb > 0 && st != BEM_ERR_NOMEM) {
+        if (b.n > 0 && st != BEM_ERR_NOMEM) {
             size_t failed = 0;
             bem_error cerr = {0};
-            bem_status cst = bem_engine_sums_batch(engine, nb, b.wb, b.out, &failed, &cerr);
+            bem_status cst = bem_engine_sums_batch(engine, b.n, b.wb, out, &failed, &cerr);
             if (cst != BEM_OK) {
-                st = bem_error_set(err, cst, "%s:%ld: %s", bem_input_name(in), b.line[failed],
+                st = bem_error_set(err, cst, "%s:%ld: %s", bem_input_name(in), line[failed],
                                    cerr.msg);
                 break;
             }
-            memcpy(ds->sums + base, b.out, added * sizeof *b.out);
+            memcpy(ds->sums + base, out, added * sizeof *out);
         }
         if (st == BEM_OK && progress && added) progress(progress_ctx, ds->n);
     }
-    batch_free(&b);
+    bem_wingbeat_batch_free(&b);
+    free(line);
+    free(out);
     return st;
 }
 

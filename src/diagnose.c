@@ -344,7 +344,13 @@ bem_status bem_design_screen(const bem_design *d, const bem_design_model *base, 
         row->d_bic = f1.bic - f0.bic;
         row->detectable = 5.0 * row->se;
         const double t_stat = row->se > 0.0 ? fabs(row->coef) / row->se : 0.0;
-        row->evidence = row->cv_z >= 3.0 && t_stat >= 5.0 ? 2 : row->cv_z >= 2.0 || t_stat >= 3.0;
+        /* Strong: the held-out error falls clearly (3 fold s.e.) and the
+         * strength is 5 clustered s.e. from zero. Weak: the held-out error
+         * falls at all, with some support. An in-sample t alone is never
+         * evidence: with few sequences the clustered s.e. is itself noise. */
+        if (row->cv_z >= 3.0 && t_stat >= 5.0) row->evidence = 2;
+        else if (row->cv_gain_pct > 0.0 && (row->cv_z >= 2.0 || t_stat >= 3.0)) row->evidence = 1;
+        else row->evidence = 0;
     }
     if (st == BEM_OK) qsort(rows, (size_t)d->n_terms, sizeof *rows, screen_cmp);
     return st;

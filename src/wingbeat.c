@@ -1,3 +1,4 @@
+#include <stdlib.h>
 #include <string.h>
 
 #include "bemfit/wingbeat.h"
@@ -41,4 +42,36 @@ void bem_wingbeat_copy(bem_wingbeat *dst, double *coef, const bem_wingbeat *src)
         dst->q[v].coef = coef;
         coef += m;
     }
+}
+
+int bem_wingbeat_batch_push(bem_wingbeat_batch *b, const bem_wingbeat *wb)
+{
+    const size_t nc = bem_wingbeat_ncoef(wb);
+    if (b->n >= b->cap) return 0;
+    if (!b->wb && !(b->wb = malloc(b->cap * sizeof *b->wb))) return 0;
+    if (nc > b->stride) {
+        /* Rows of one table share their orders, so this happens once. */
+        double *p = malloc(b->cap * nc * sizeof *p);
+        if (!p) return 0;
+        for (size_t k = 0; k < b->n; k++) {
+            const bem_wingbeat old = b->wb[k];
+            bem_wingbeat_copy(&b->wb[k], p + k * nc, &old);
+        }
+        free(b->coef);
+        b->coef = p;
+        b->stride = nc;
+    }
+    bem_wingbeat_copy(&b->wb[b->n], b->coef + b->n * b->stride, wb);
+    b->n++;
+    return 1;
+}
+
+void bem_wingbeat_batch_free(bem_wingbeat_batch *b)
+{
+    if (!b) return;
+    free(b->wb);
+    free(b->coef);
+    b->wb = NULL;
+    b->coef = NULL;
+    b->n = b->stride = 0;
 }

@@ -114,6 +114,7 @@ typedef struct {
     double effect_force[BEM_MAX_EFFECTS][3]; /* strength_e Sigma_e, lab, mN */
     double v_mean[3];      /* mean body velocity, lab, m/s */
     int evaluations;       /* engine evaluations spent on self-consistency */
+    double mismatch;       /* |m (a - g) - F_true - noise drawn| left, largest axis, mN */
     bem_sums sums;         /* truth engine's sums at the true kinematics */
 } bem_sim_wingbeat;
 
@@ -147,12 +148,6 @@ void bem_sim_sequence_id(const bem_sim_data *d, int sequence, char *buf, size_t 
  * sums must hold d->n entries. */
 bem_status bem_sim_sums(const bem_sim_data *d, const bem_options *o, const bem_wing_shape *shape,
                         bem_sums *sums, bem_error *err);
-
-/* A bem_dataset view of the data with the given sums (d->n of them), for
- * bem_model_fit_run; it borrows sums and owns its id arrays: release with
- * bem_dataset_free. */
-bem_status bem_sim_dataset(const bem_sim_data *d, const bem_sums *sums, bem_dataset *ds,
-                           bem_error *err);
 
 /* ---- realism statistics (`bemfit simulate --stats`) ---- */
 

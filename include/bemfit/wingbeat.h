@@ -53,6 +53,21 @@ size_t bem_wingbeat_ncoef(const bem_wingbeat *wb);
  * bem_wingbeat_ncoef(src) values. */
 void bem_wingbeat_copy(bem_wingbeat *dst, double *coef, const bem_wingbeat *src);
 
+/* Up to cap wingbeats kept as deep copies, e.g. table rows read ahead to be
+ * evaluated together (bem_engine_sums_batch). Zero-initialise, then push;
+ * bem_wingbeat_batch_free releases the storage (and accepts a zeroed
+ * batch). The storage is allocated on first use and reused after n = 0. */
+typedef struct {
+    size_t n, cap;
+    bem_wingbeat *wb; /* n copies */
+    double *coef;     /* their coefficients, stride per wingbeat */
+    size_t stride;
+} bem_wingbeat_batch;
+
+/* Append a copy of wb; 0 when out of memory or when the batch holds cap. */
+int bem_wingbeat_batch_push(bem_wingbeat_batch *b, const bem_wingbeat *wb);
+void bem_wingbeat_batch_free(bem_wingbeat_batch *b);
+
 #ifdef __cplusplus
 }
 #endif

@@ -473,8 +473,8 @@ int cli_finish_stdout(const char *cmd, int rc)
     return CLI_DATA;
 }
 
-void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, double c_pa, double c_d0,
-                               int with_added_mass)
+void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, const bem_design *d,
+                               const bem_design_model *m, const bem_design_fit *fit)
 {
     static const char *const lab[3] = {"X", "Y", "Z"}, *const body[3] = {"xb", "yb", "zb"};
     static const char *const kinds[3] = {"measured", "model", "residual"};
@@ -491,7 +491,7 @@ void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, double c_pa, dou
     for (size_t i = 0; i < ds->n; i++) {
         const bem_sums *s = &ds->sums[i];
         double v[2][3][3];
-        bem_model_force(s, c_pa, c_d0, with_added_mass, v[0][1]);
+        bem_design_predict(d, m, fit, i, v[0][1]);
         for (int ax = 0; ax < 3; ax++) {
             v[0][0][ax] = s->fmeas[ax];
             v[0][2][ax] = s->fmeas[ax] - v[0][1][ax];

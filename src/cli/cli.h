@@ -10,6 +10,8 @@
 
 #include "bemfit/blade.h"
 #include "bemfit/dataset.h"
+#include "bemfit/diagnose.h"
+#include "bemfit/terms.h"
 #include "bemfit/error.h"
 #include "bemfit/wing.h"
 
@@ -105,11 +107,30 @@ void cli_json_int(cli_json *j, const char *key, long v);
 void cli_json_bool(cli_json *j, const char *key, int v);
 void cli_json_str(cli_json *j, const char *key, const char *v);
 
-/* Per-wingbeat forces of a data set for coefficients c_pa, c_d0: ids,
- * measured, model and residual force in lab and body axes (mN), then the
- * carried-through columns. */
-void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, double c_pa, double c_d0,
-                               int with_added_mass);
+/* Per-wingbeat forces of a data set for a model and its coefficients (fitted
+ * or given): ids, measured, model and residual force in lab and body axes
+ * (mN), then the carried-through columns. */
+void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, const bem_design *d,
+                               const bem_design_model *m, const bem_design_fit *fit);
+
+/* Terms given on the command line (--term), and the catalogue. */
+typedef struct {
+    bem_term t[BEM_MAX_EXTRA];
+    const char *names[BEM_MAX_EXTRA];
+    int n;
+} cli_terms;
+
+/* Parse and add one --term; 0 after printing a usage error. */
+int cli_terms_add(const char *cmd, cli_terms *ts, const char *spec);
+/* Add every catalogue effect that is not there yet. */
+void cli_terms_add_catalogue(cli_terms *ts);
+void cli_terms_free(cli_terms *ts);
+
+/* Load DATA with an engine carrying the terms, and the design over it
+ * (*terms_buf to be freed by the caller). Prints errors; CLI_OK or CLI_DATA. */
+int cli_load_design(char *cmd, const char *data, const cli_model_opts *mo,
+                    const cli_terms *ts, int quiet, bem_dataset *ds, bem_design *d,
+                    double **terms_buf);
 
 /* At exit: flush stdout and report a write error (full disk) as CLI_DATA. */
 int cli_finish_stdout(const char *cmd, int rc);

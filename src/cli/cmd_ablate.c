@@ -133,10 +133,24 @@ int cmd_ablate(int argc, char **argv)
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_ablation_row rows[BEM_ABL_COUNT];
-    cli_progress pr = {cmd, "recomputing the sums for the kinematic ablations", 0, isatty(2), quiet};
+    bem_status st;
+    cli_progress pr = {cmd, "", 0, isatty(2), quiet};
+    if (cli_study_has_kinematics(&s) && isnan(ao.chord_opt)) {
+        bem_chordscan_result cs;
+        cli_progress_stage(&pr, "chord scan (two passes)", 2 * s.ds.n);
+        st = bem_chordscan_run(&s.ds, s.set.wb, &ao.base, &s.shape, BEM_CHORDSCAN_STEP,
+                               cli_progress_cb, &pr, &cs, &err);
+        cli_progress_done(&pr);
+        if (st != BEM_OK) {
+            cli_fail(cmd, &err);
+            goto done;
+        }
+        ao.chord_opt = cs.opt.f;
+        bem_chordscan_free(&cs);
+    }
     if (cli_study_has_kinematics(&s))
-        cli_progress_stage(&pr, pr.stage, 3 * s.ds.n);
-    bem_status st = bem_ablation_run(&s.ds, cli_study_has_kinematics(&s) ? s.set.wb : NULL, &ao,
+        cli_progress_stage(&pr, "recomputing the sums for the kinematic ablations", 3 * s.ds.n);
+    st = bem_ablation_run(&s.ds, cli_study_has_kinematics(&s) ? s.set.wb : NULL, &ao,
                                      cli_progress_cb, &pr, rows, &err);
     cli_progress_done(&pr);
     if (st != BEM_OK) {

@@ -1,10 +1,11 @@
 /* bemfit fit: the two-coefficient least-squares fit of MODEL.md §7. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "bemfit/dataset.h"
+#include "bemfit/diagnose.h"
 #include "bemfit/model.h"
 #include "cli.h"
 #include "commands.h"
@@ -25,14 +26,13 @@ const char cmd_fit_usage[] =
     "                     lab and body axes (mN), and every input column not used\n"
     "  --no-drag-offset   fit C_Pa alone (C_D0 = 0)\n"
     "  --no-added-mass    leave Sigma_A out of the model\n"
+    "  --term SPEC        add a term with its own coefficient (repeatable): a catalogue\n"
+    "                     effect (clapfling, rotational, lev, wagner, bodydrag, amscale),\n"
+    "                     NAME=fixed for its documented strength, or a user term\n"
+    "                     'NAME = EXPR @ DIRECTION' (docs/terms.md)\n"
     "  -q, --quiet        no progress or warnings on standard error\n";
 
 static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
-
-static void progress(void *ctx, size_t done)
-{
-    fprintf(stderr, "\rbemfit %s: %zu wingbeats...", (const char *)ctx, done);
-}
 
 /* A number of the summary, or "-" where it is undefined (clustered errors
  * of a single flight sequence, the line fit of an axis whose measured force
@@ -44,31 +44,51 @@ static const char *num(char buf[32], int prec, double v, const char *unit)
     return buf;
 }
 
-static void print_summary(const char *data, const bem_dataset *ds, const cli_model_opts *mo,
-                          const bem_model_fit *m)
+/* Index of a model term's column in the fit, or -1 when its strength is fixed. */
+static int term_column(const bem_design_model *m, int k)
 {
-    const bem_fit_result *f = &m->fit;
+    int c = m->spec.no_drag_offset ? 1 : 2;
+    for (int q = 0; q < k; q++) c += !m->fixed[q];
+    return m->fixed[k] ? -1 : c;
+}
+
+static void print_summary(const char *data, const bem_dataset *ds, const cli_model_opts *mo,
+                          const bem_design *d, const bem_design_model *m, const bem_design_fit *df)
+{
+    const bem_fit_result *f = &df->fit;
+    const int constrained = !m->spec.no_drag_offset && f->clamped[BEM_COEF_D0];
     char b[4][32];
     printf("bemfit fit: %s (%s)\n", strcmp(data, "-") ? data : "<stdin>",
            ds->kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table");
-    printf("  %zu wingbeats, %zu flight sequences, %zu insects\n", m->n, m->n_seq, m->n_insect);
-    printf("  model: F_meas%s = C_Pa Sigma_Pa%s\n", m->spec.no_added_mass ? "" : " - Sigma_A",
+    printf("  %zu wingbeats, %zu flight sequences, %zu insects\n", ds->n, ds->n_seq, ds->n_insect);
+    printf("  model: F_meas%s = C_Pa Sigma_Pa%s", m->spec.no_added_mass ? "" : " - Sigma_A",
            m->spec.no_drag_offset ? "" : " + C_D0 Sigma_D0");
+    for (int k = 0; k < m->n_terms; k++) printf(" + %s", d->term_names[m->term[k]]);
+    putchar('\n');
     if (ds->kind == BEM_INPUT_WINGBEATS)
         printf("  %d time steps, %d elements per wing, reference point %.3g chord%s%s\n",
                mo->opt.n_t, mo->opt.n_e, mo->opt.f_q, mo->opt.flat_plate ? ", flat plate" : "",
                mo->opt.no_body_motion ? ", no body motion" : "");
     printf("\n  %-6s %12s %14s %12s\n", "", "estimate", "s.e. cluster", "s.e. naive");
-    printf("  %-6s %12.5f %14s %12s\n", "C_Pa", m->c_pa, num(b[0], 5, f->se_cluster[0], ""),
+    printf("  %-6s %12.5f %14s %12s\n", "C_Pa", df->coef_pa, num(b[0], 5, f->se_cluster[0], ""),
            num(b[1], 5, f->se[0], ""));
     if (!m->spec.no_drag_offset) {
-        if (m->c_d0_constrained)
+        if (constrained)
             printf("  %-6s %12.5f %14s %12s   (held at its bound: the unconstrained fit "
                    "gave C_D0 < 0)\n",
                    "C_D0", 0.0, "-", "-");
         else
-            printf("  %-6s %12.5f %14s %12s\n", "C_D0", m->c_d0,
+            printf("  %-6s %12.5f %14s %12s\n", "C_D0", df->coef_d0,
                    num(b[0], 5, f->se_cluster[1], ""), num(b[1], 5, f->se[1], ""));
+    }
+    for (int k = 0; k < m->n_terms; k++) {
+        const int c = term_column(m, k);
+        const char *name = d->term_names[m->term[k]];
+        if (c < 0)
+            printf("  %-6s %12.5g %14s %12s   (fixed)\n", name, df->coef_term[k], "-", "-");
+        else
+            printf("  %-6s %12.5g %14s %12s\n", name, df->coef_term[k],
+                   num(b[0], 5, f->se_cluster[c], ""), num(b[1], 5, f->se[c], ""));
     }
     printf("\n  MSE %.6g mN^2 (RMS error %.4g mN over %zu axis-wingbeats)\n", f->mse, sqrt(f->mse),
            f->n_obs);
@@ -77,7 +97,7 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
            "measured mean sd", "fitted mean sd");
     int undefined = 0;
     for (int ax = 0; ax < 3; ax++) {
-        const bem_line_fit *l = &m->axis[ax];
+        const bem_line_fit *l = &df->axis[ax];
         undefined |= !isfinite(l->r2);
         printf("  %-5s %8s %14s %8s %9.4f %8.4f %9.4f %8.4f\n", axis_names[ax],
                num(b[0], 4, l->slope, ""), num(b[1], 4, l->intercept, ""),
@@ -86,36 +106,54 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
     if (undefined)
         printf("\n  note: '-': slope or R^2 undefined, the measured or the fitted force does "
                "not vary on that axis.\n");
-    if (m->n_seq < 30)
+    if (ds->n_seq < 30)
         printf("\n  note: only %zu flight sequences; clustered standard errors need many "
                "sequences to be reliable.\n",
-               m->n_seq);
+               ds->n_seq);
 }
 
-static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const bem_model_fit *m)
+static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const bem_design *d,
+                       const bem_design_model *m, const bem_design_fit *df)
 {
-    const bem_fit_result *f = &m->fit;
+    const bem_fit_result *f = &df->fit;
+    const int constrained = !m->spec.no_drag_offset && f->clamped[BEM_COEF_D0];
     cli_json j;
     cli_json_begin(&j, stdout);
-    cli_json_num(&j, "C_Pa", m->c_pa);
-    cli_json_num(&j, "C_D0", m->c_d0);
-    cli_json_bool(&j, "C_D0_constrained", m->c_d0_constrained);
+    cli_json_num(&j, "C_Pa", df->coef_pa);
+    cli_json_num(&j, "C_D0", df->coef_d0);
+    cli_json_bool(&j, "C_D0_constrained", constrained);
     cli_json_num(&j, "MSE_mN2", f->mse);
     const char *const se_kind[2] = {"se_naive", "se_cluster"};
     for (int k = 0; k < 2; k++) {
         const double *se = k == 0 ? f->se : f->se_cluster;
         cli_json_object(&j, se_kind[k]);
         cli_json_num(&j, "C_Pa", se[0]);
-        cli_json_num(&j, "C_D0", m->spec.no_drag_offset || m->c_d0_constrained ? (double)NAN : se[1]);
+        cli_json_num(&j, "C_D0", m->spec.no_drag_offset || constrained ? (double)NAN : se[1]);
         cli_json_close(&j);
     }
-    cli_json_int(&j, "N_wingbeats", (long)m->n);
-    cli_json_int(&j, "N_sequences", (long)m->n_seq);
-    cli_json_int(&j, "N_insects", (long)m->n_insect);
+    if (m->n_terms) {
+        cli_json_array(&j, "terms");
+        for (int k = 0; k < m->n_terms; k++) {
+            const int c = term_column(m, k);
+            cli_json_object(&j, NULL);
+            cli_json_str(&j, "name", d->term_names[m->term[k]]);
+            cli_json_num(&j, "strength", df->coef_term[k]);
+            cli_json_bool(&j, "fixed", c < 0);
+            cli_json_num(&j, "se_cluster", c < 0 ? (double)NAN : f->se_cluster[c]);
+            cli_json_num(&j, "se_naive", c < 0 ? (double)NAN : f->se[c]);
+            cli_json_close(&j);
+        }
+        cli_json_close(&j);
+    }
+    cli_json_int(&j, "N_wingbeats", (long)ds->n);
+    cli_json_int(&j, "N_sequences", (long)ds->n_seq);
+    cli_json_int(&j, "N_insects", (long)ds->n_insect);
     cli_json_num(&j, "condition_number", f->cond);
+    cli_json_num(&j, "AIC", df->aic);
+    cli_json_num(&j, "BIC", df->bic);
     cli_json_object(&j, "body_axes");
     for (int ax = 0; ax < 3; ax++) {
-        const bem_line_fit *l = &m->axis[ax];
+        const bem_line_fit *l = &df->axis[ax];
         cli_json_object(&j, axis_names[ax]);
         cli_json_num(&j, "slope", l->slope);
         cli_json_num(&j, "intercept_mN", l->intercept);
@@ -143,9 +181,10 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
 int cmd_fit(int argc, char **argv)
 {
     static char cmd[] = "fit";
-    const char *data = NULL, *residuals = NULL;
+    const char *data = NULL, *residuals = NULL, *v = NULL;
     int json = 0, quiet = 0;
     bem_model_spec spec = {0};
+    cli_terms ts = {0};
     cli_model_opts mo;
     cli_model_opts_init(&mo);
     cli_args a = {argc, argv, 1, cmd, 0};
@@ -158,7 +197,12 @@ int cmd_fit(int argc, char **argv)
         else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
         else if (cli_flag(&a, "--no-drag-offset")) spec.no_drag_offset = 1;
         else if (cli_flag(&a, "--no-added-mass")) spec.no_added_mass = 1;
-        else if (cli_value(&a, "--residuals", &residuals)) {
+        else if (cli_value(&a, "--term", &v)) {
+            if (a.bad || !cli_terms_add(cmd, &ts, v)) {
+                cli_terms_free(&ts);
+                return CLI_USAGE;
+            }
+        } else if (cli_value(&a, "--residuals", &residuals)) {
             if (a.bad) return CLI_USAGE;
         } else if (arg[0] == '-' && arg[1] != '\0') {
             return cli_usage_error(cmd, "unknown option '%s'", arg);
@@ -174,37 +218,42 @@ int cmd_fit(int argc, char **argv)
         return cli_usage_error(cmd, "--residuals '%s' is an input file; it would be replaced",
                                residuals);
 
-    bem_wing_shape shape;
-    bem_engine *eng = cli_engine(cmd, &mo, &shape);
-    if (!eng) return CLI_DATA;
-    bem_error err = {0};
     bem_dataset ds;
-    int rc = CLI_DATA;
-    int show_progress = !quiet && isatty(2);
-    bem_status st = bem_dataset_load(data, eng, quiet ? NULL : cli_warn, (void *)cmd,
-                                     show_progress ? progress : NULL, (void *)cmd, &ds, &err);
-    if (show_progress) fputs("\r\033[K", stderr);
-    bem_engine_free(eng);
-    bem_wing_shape_free(&shape);
-    if (st != BEM_OK) return cli_fail(cmd, &err);
+    bem_design d;
+    double *term_buf = NULL;
+    int rc = cli_load_design(cmd, data, &mo, &ts, quiet, &ds, &d, &term_buf);
+    if (rc != CLI_OK) {
+        cli_terms_free(&ts);
+        return rc;
+    }
+    rc = CLI_DATA;
+    bem_error err = {0};
     if (ds.kind == BEM_INPUT_SUMS && mo.any && !quiet)
         cli_warn((void *)cmd, "model options (--steps, --chord, ...) have no effect on a sums "
                               "table: its sums were computed when it was written");
-    bem_model_fit m;
-    if (bem_model_fit_run(&ds, &spec, &m, &err) != BEM_OK) {
+    bem_design_model m = {.spec = spec, .n_terms = ts.n};
+    for (int k = 0; k < ts.n; k++) {
+        m.term[k] = k;
+        m.fixed[k] = ts.t[k].fixed;
+        m.strength[k] = ts.t[k].strength;
+    }
+    bem_design_fit f;
+    if (bem_design_fit_model(&d, &m, NULL, &f, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
     if (residuals) {
         cli_out out;
         if (!cli_out_open(cmd, residuals, &out)) goto done;
-        cli_write_wingbeat_forces(out.fp, &ds, m.c_pa, m.c_d0, !spec.no_added_mass);
+        cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &f);
         if (!cli_out_close(cmd, &out, 1)) goto done;
     }
-    if (json) print_json(&ds, &mo, &m);
-    else print_summary(data, &ds, &mo, &m);
+    if (json) print_json(&ds, &mo, &d, &m, &f);
+    else print_summary(data, &ds, &mo, &d, &m, &f);
     rc = CLI_OK;
 done:
+    free(term_buf);
     bem_dataset_free(&ds);
+    cli_terms_free(&ts);
     return rc;
 }

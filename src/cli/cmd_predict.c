@@ -6,6 +6,7 @@
 
 #include "bemfit/dataset.h"
 #include "bemfit/defaults.h"
+#include "bemfit/diagnose.h"
 #include "bemfit/model.h"
 #include "bemfit/table.h"
 #include "cli.h"
@@ -253,7 +254,15 @@ int cmd_predict(int argc, char **argv)
             goto done;
         }
         if (!cli_out_open(cmd, output, &out)) goto done;
-        cli_write_wingbeat_forces(out.fp, &ds, po.c_pa, po.c_d0, po.with_am);
+        bem_design d;
+        double *none = NULL;
+        if (bem_design_from_dataset(&ds, 0, NULL, &d, &none, &err) != BEM_OK) {
+            cli_fail(cmd, &err);
+            goto done;
+        }
+        bem_design_model m = {.spec = {.no_added_mass = !po.with_am}};
+        bem_design_fit given = {.coef_pa = po.c_pa, .coef_d0 = po.c_d0};
+        cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &given);
         rc = CLI_OK;
     }
     if (!cli_out_close(cmd, &out, rc == CLI_OK)) rc = CLI_DATA;

@@ -19,6 +19,89 @@ const char cmd_sums_usage[] =
     "Options:\n"
     "  -o, --output FILE  write to FILE (atomically) instead of standard output\n";
 
+/* Rows are evaluated SUMS_BATCH at a time on the engine's threads
+ * (bem_engine_sums_batch) and written in input order. The batch holds copies
+ * of its rows, so memory is bounded whatever the length of the input. */
+#define SUMS_BATCH 1024
+
+typedef struct {
+    bem_wingbeat_batch wb;
+    bem_sums *sums;
+    long *line, *id;
+    size_t *text; /* row i's insect, sequence and extra values, NUL separated, at buf + text[i] */
+    char *buf;
+    size_t len, cap;
+} sums_batch;
+
+static void batch_free(sums_batch *b)
+{
+    bem_wingbeat_batch_free(&b->wb);
+    free(b->sums);
+    free(b->line);
+    free(b->id);
+    free(b->text);
+    free(b->buf);
+}
+
+static int batch_text(sums_batch *b, const char *s)
+{
+    const size_t n = strlen(s) + 1;
+    if (b->len + n > b->cap) {
+        size_t cap = b->cap ? 2 * b->cap : 65536;
+        while (cap < b->len + n) cap *= 2;
+        char *p = realloc(b->buf, cap);
+        if (!p) return 0;
+        b->buf = p;
+        b->cap = cap;
+    }
+    memcpy(b->buf + b->len, s, n);
+    b->len += n;
+    return 1;
+}
+
+static int batch_push(sums_batch *b, const bem_input *in, const bem_row *row)
+{
+    if (!b->sums) {
+        b->sums = malloc(SUMS_BATCH * sizeof *b->sums);
+        b->line = malloc(SUMS_BATCH * sizeof *b->line);
+        b->id = malloc(SUMS_BATCH * sizeof *b->id);
+        b->text = malloc(SUMS_BATCH * sizeof *b->text);
+        if (!b->sums || !b->line || !b->id || !b->text) return 0;
+    }
+    const size_t i = b->wb.n;
+    b->line[i] = row->line;
+    b->id[i] = row->wingbeat;
+    b->text[i] = b->len;
+    if (!batch_text(b, row->insect) || !batch_text(b, row->sequence)) return 0;
+    for (size_t k = 0; k < bem_input_extra_count(in); k++)
+        if (!batch_text(b, bem_input_extra_value(in, k))) return 0;
+    return bem_wingbeat_batch_push(&b->wb, &row->wb);
+}
+
+static void write_row(FILE *fp, const sums_batch *b, size_t i, size_t n_extra)
+{
+    const bem_sums *s = &b->sums[i];
+    const char *t = b->buf + b->text[i];
+    cli_csv_text(fp, t); /* insect */
+    t += strlen(t) + 1;
+    fputc(',', fp);
+    cli_csv_text(fp, t); /* sequence */
+    t += strlen(t) + 1;
+    fprintf(fp, ",%ld", b->id[i]);
+    for (size_t k = 0; k < bem_sums_ncolumns(); k++) {
+        fputc(',', fp);
+        const char *src = strcmp(bem_sums_column(k), "Fmeas_source") == 0 ? bem_sums_source(s)
+                                                                             : NULL;
+        if (src) fputs(src, fp);
+        else cli_csv_num(fp, bem_sums_value(s, k));
+    }
+    for (size_t k = 0; k < n_extra; k++, t += strlen(t) + 1) {
+        fputc(',', fp);
+        cli_csv_text(fp, t);
+    }
+    fputc('\n', fp);
+}
+
 int cmd_sums(int argc, char **argv)
 {
     static char cmd[] = "sums";
@@ -77,39 +160,41 @@ int cmd_sums(int argc, char **argv)
     }
     fputc('\n', fp);
     int ok = 1;
-    for (;;) {
-        bem_row row;
-        int got;
-        bem_sums s;
-        if (bem_input_next(in, &row, &got, &err) != BEM_OK) {
-            ok = 0;
-            break;
+    sums_batch b = {.wb = {.cap = SUMS_BATCH}};
+    for (int eof = 0; ok && !eof;) {
+        int read_failed = 0;
+        b.wb.n = 0;
+        b.len = 0;
+        while (b.wb.n < SUMS_BATCH) {
+            bem_row row;
+            int got;
+            if (bem_input_next(in, &row, &got, &err) != BEM_OK) {
+                read_failed = 1;
+                break;
+            }
+            if (!got) {
+                eof = 1;
+                break;
+            }
+            if (!batch_push(&b, in, &row)) {
+                bem_error_set(&err, BEM_ERR_NOMEM, "out of memory");
+                read_failed = 1;
+                break;
+            }
         }
-        if (!got) break;
-        if (bem_engine_sums(eng, &row.wb, &s, &err) != BEM_OK) {
-            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), row.line, err.msg);
+        /* Rows before a failing one are written, as when reading one at a time. */
+        size_t n = b.wb.n, failed = n;
+        bem_error cerr = {0};
+        if (n && bem_engine_sums_batch(eng, n, b.wb.wb, b.sums, &failed, &cerr) != BEM_OK) {
+            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), b.line[failed], cerr.msg);
             err.msg[0] = '\0';
             ok = 0;
-            break;
         }
-        cli_csv_text(fp, row.insect);
-        fputc(',', fp);
-        cli_csv_text(fp, row.sequence);
-        fprintf(fp, ",%ld", row.wingbeat);
-        for (size_t k = 0; k < bem_sums_ncolumns(); k++) {
-            fputc(',', fp);
-            const char *src = strcmp(bem_sums_column(k), "Fmeas_source") == 0 ? bem_sums_source(&s)
-                                                                                 : NULL;
-            if (src) fputs(src, fp);
-            else cli_csv_num(fp, bem_sums_value(&s, k));
-        }
-        for (size_t k = 0; k < bem_input_extra_count(in); k++) {
-            fputc(',', fp);
-            cli_csv_text(fp, bem_input_extra_value(in, k));
-        }
-        fputc('\n', fp);
+        for (size_t i = 0; i < failed; i++) write_row(fp, &b, i, bem_input_extra_count(in));
+        if (read_failed) ok = 0;
         if (ferror(fp)) break; /* full disk: cli_out_close or cli_finish_stdout says so */
     }
+    batch_free(&b);
     if (!ok && err.msg[0]) cli_fail(cmd, &err);
     rc = cli_out_close(cmd, &out, ok) && ok ? CLI_OK : CLI_DATA;
 done:

@@ -412,8 +412,8 @@ bem_plot *fig_convergence(const bem_conv_point *el, size_t n_el, const bem_conv_
         w[i] = st[i].n;
         w[n_st + i] = st[i].mean_abs_f;
     }
-    bem_plot_panel(p, 0, "Blade elements (100 time steps)", "Blade elements per wing", "Mean |F| (mN)");
-    bem_plot_panel(p, 1, "Time steps (20 elements)", "Time steps per wingbeat", "Mean |F| (mN)");
+    bem_plot_panel(p, 0, "Spanwise resolution", "Blade elements per wing", "Mean |F| (mN)");
+    bem_plot_panel(p, 1, "Temporal resolution", "Time steps per wingbeat", "Mean |F| (mN)");
     bem_plot_log(p, 0, 1, 0);
     bem_plot_log(p, 1, 1, 0);
     bem_style s = bem_style_of(BEM_C_BLUE);

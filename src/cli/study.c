@@ -224,3 +224,113 @@ const char *cli_pm(char buf[64], double v, double sd, int prec)
     else snprintf(buf, 64, "%.*f \xc2\xb1 %.*f", prec, v, prec, sd);
     return buf;
 }
+
+int cli_parse_pair(const char *cmd, const char *opt, const char *s, double *a, double *b)
+{
+    const char *comma = strchr(s, ',');
+    char first[64];
+    if (!comma || (size_t)(comma - s) >= sizeof first) {
+        cli_usage_error(cmd, "%s: expected two numbers A,B (e.g. 2.7,0.15), got '%s'", opt, s);
+        return 0;
+    }
+    memcpy(first, s, (size_t)(comma - s));
+    first[comma - s] = '\0';
+    return cli_parse_double(cmd, opt, first, a) && cli_parse_double(cmd, opt, comma + 1, b);
+}
+
+void cli_coef_default(cli_coef *c)
+{
+    memset(c, 0, sizeof *c);
+    /* Walker & Taylor (2021): 2.70 +/- 0.04, 0.15 +/- 0.07 (MODEL.md §8). */
+    c->c_pa = 2.70;
+    c->c_d0 = 0.15;
+    c->sd_pa = 0.04;
+    c->sd_d0 = 0.07;
+}
+
+int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo,
+                     const bem_subsample_opts *so, int quiet, cli_coef *c)
+{
+    if (!data) {
+        c->cov[0] = c->sd_pa * c->sd_pa;
+        c->cov[1] = c->cov[2] = 0.0;
+        c->cov[3] = c->sd_d0 * c->sd_d0;
+        c->fitted = 0;
+        return CLI_OK;
+    }
+    cli_study s;
+    if (cli_study_load(cmd, data, mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    bem_error err = {0};
+    const bem_model_spec spec = {0, 0};
+    bem_model_fit m;
+    bem_normeq ne = {0};
+    bem_subsample_result r = {0};
+    int rc = CLI_DATA;
+    if (bem_model_fit_run(&s.ds, &spec, &m, &err) != BEM_OK ||
+        bem_normeq_model(&s.ds, &spec, &ne, &err) != BEM_OK ||
+        bem_subsample_run(&ne, so, &r, &err) != BEM_OK) {
+        cli_fail(cmd, &err);
+    } else {
+        c->c_pa = m.c_pa;
+        c->c_d0 = m.c_d0;
+        memcpy(c->cov, r.cov, 4 * sizeof *c->cov);
+        c->sd_pa = r.sd[0];
+        c->sd_d0 = r.sd[1];
+        c->fitted = 1;
+        rc = CLI_OK;
+    }
+    bem_subsample_free(&r);
+    bem_normeq_free(&ne);
+    cli_study_free(&s);
+    return rc;
+}
+
+const char cli_wingbeat_opts_help[] =
+    "  --wingbeat FILE    use a wingbeat of FILE instead of the built-in standard hovering\n"
+    "                     wingbeat (data/hover.csv)\n"
+    "  --row N            which row of FILE (1-based) [default: 1]\n";
+
+int cli_wingbeat_opts_parse(cli_args *a, const char **file, long *row)
+{
+    const char *v;
+    if (cli_value(a, "--wingbeat", file)) return a->bad ? -1 : 1;
+    if (cli_value(a, "--row", &v)) {
+        if (a->bad || !cli_parse_int(a->cmd, "--row", v, 1, 1000000000L, row)) return -1;
+        return 1;
+    }
+    return 0;
+}
+
+int cli_load_wingbeat(const char *cmd, const char *file, long row, bem_wingbeat_set *one)
+{
+    bem_error err = {0};
+    if (!file) {
+        if (bem_wingbeat_set_hover(one, &err) != BEM_OK) return cli_fail(cmd, &err);
+        return CLI_OK;
+    }
+    bem_wingbeat_set all;
+    if (bem_wingbeat_set_load(file, cli_warn, (void *)cmd, &all, &err) != BEM_OK)
+        return cli_fail(cmd, &err);
+    if ((size_t)row > all.n) {
+        cli_msg(cmd, "%s: --row %ld: the table has only %zu rows", file, row, all.n);
+        bem_wingbeat_set_free(&all);
+        return CLI_DATA;
+    }
+    /* Keep only the chosen row: move it to the front and copy its
+     * coefficients so that the set owns exactly one wingbeat. */
+    const bem_wingbeat *src = &all.wb[row - 1];
+    const size_t m = bem_wingbeat_ncoef(src);
+    memset(one, 0, sizeof *one);
+    one->wb = malloc(sizeof *one->wb);
+    one->coef = malloc(m * sizeof *one->coef);
+    if (!one->wb || !one->coef) {
+        bem_wingbeat_set_free(one);
+        bem_wingbeat_set_free(&all);
+        cli_msg(cmd, "out of memory");
+        return CLI_DATA;
+    }
+    bem_wingbeat_copy(one->wb, one->coef, src);
+    one->n = 1;
+    bem_wingbeat_set_free(&all);
+    return CLI_OK;
+}

@@ -50,6 +50,32 @@ int cli_mkdir(const char *cmd, const char *dir);
 /* Write DIR/ID.svg and DIR/ID.csv atomically. Takes ownership of p (frees it). */
 int cli_write_figure(const char *cmd, const char *dir, bem_plot *p);
 
+/* "A,B" into two numbers (--coef 2.7,0.15); prints a usage error and returns 0. */
+int cli_parse_pair(const char *cmd, const char *opt, const char *s, double *a, double *b);
+
+/* Coefficients for the single-wingbeat analyses (hover, polar): fitted to
+ * DATA with their covariance over subsamples, or given (--coef, --sd; the
+ * paper's 2.70 +/- 0.04 and 0.15 +/- 0.07 by default, uncorrelated). */
+typedef struct {
+    double c_pa, c_d0;
+    double sd_pa, sd_d0; /* used when not fitted */
+    double cov[4];       /* 2 x 2, C_Pa then C_D0 */
+    int fitted;
+} cli_coef;
+
+void cli_coef_default(cli_coef *c);
+/* data NULL: cov from the s.d.; else fit and subsample DATA. */
+int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo,
+                     const bem_subsample_opts *so, int quiet, cli_coef *c);
+
+/* The wingbeat of the single-wingbeat analyses: row `row` (1-based) of a
+ * wingbeat table, or the built-in standard hovering wingbeat when file is
+ * NULL. On success *one holds exactly that wingbeat (n = 1). */
+int cli_load_wingbeat(const char *cmd, const char *file, long row, bem_wingbeat_set *one);
+extern const char cli_wingbeat_opts_help[];
+/* --wingbeat FILE, --row N: 1 consumed, 0 not, -1 bad value. */
+int cli_wingbeat_opts_parse(cli_args *a, const char **file, long *row);
+
 /* "2.7015 ± 0.0412"-style text of a value and its s.d. (s.d. NAN: value only). */
 const char *cli_pm(char buf[64], double v, double sd, int prec);
 

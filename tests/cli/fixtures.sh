@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Bad (and unusual but valid) input files, made on the fly in the scratch
 # directory from the golden data set in tests/data, with nothing but
 # sed/awk/printf/gzip/head/dd. Sourced by run.sh.

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Helpers of the CLI test runner (sourced by run.sh; expects BEMFIT, PATTERN
 # and the current directory set to a scratch directory).
 

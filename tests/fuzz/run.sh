@@ -27,6 +27,7 @@ mkdir -p "$build" || exit 2
 # The library sources each harness reaches; compiled into the harness so
 # that all of it is instrumented.
 lib=(error.c csv.c table.c wing.c wingbeat.c harmonic.c)
+# shellcheck disable=SC2054 # the commas belong to -fsanitize=
 flags=(-g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
        -fno-omit-frame-pointer -std=c17 -D_POSIX_C_SOURCE=200809L -I"$root/include")
 
@@ -53,7 +54,7 @@ for h in "${harnesses[@]}"; do
         "$build/corpus/$h" "$here/corpus/$h" >"$log" 2>&1
     rc=$?
     execs=$(sed -n 's/^stat::number_of_executed_units: *//p' "$log" | tail -n 1)
-    grep -E '^(#[0-9]+ +DONE|==[0-9]+==ERROR|SUMMARY:|artifact_prefix|Test unit written)' "$log" | tail -n 5
+    grep -E '^(#[0-9]+[[:space:]]+DONE|==[0-9]+==ERROR|SUMMARY:|artifact_prefix|Test unit written)' "$log" | tail -n 5
     if [ "$rc" -ne 0 ]; then
         status=1
         summary+=("$h: FAILED (exit $rc) after ${execs:-?} executions; see $log and $here/regressions/$h/")

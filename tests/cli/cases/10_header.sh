@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Header of a wingbeat table: required columns, duplicates, coefficient names.
 # check NAME EXIT STDERR_REGEX [OPTIONS] -- ARGS (see lib.sh)
 

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Field values of a wingbeat table.
 
 check "non-numeric field" 1 \

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Rows and lines: ragged rows, empty files, comments, line ends, long lines,
 # quoting, duplicate keys.
 

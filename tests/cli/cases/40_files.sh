@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Whole files: gzip, binary, directories, unreadable files, standard input.
 
 check "gzip input" 0 "" --accepted --stdout-same ref_sums.csv -- sums wb.csv.gz

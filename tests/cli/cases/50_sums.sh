@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sums tables, as `bemfit sums` writes them and `bemfit fit` reads them back.
 
 check "sums table round trip" 0 "" --accepted --stdout-regex '"source": "sums table"' -- fit --json sums.csv

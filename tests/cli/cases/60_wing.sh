@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Wing shape tables (--wing).
 
 W=(sums wb.csv --wing)

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # The least-squares fit: too little data, collinear terms, degenerate sets.
 
 check "fewer wingbeats than unknowns" 1 \

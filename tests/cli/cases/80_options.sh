@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Options: out of range, unknown, missing values. Exit 2 with a hint.
 
 check "--steps 0" 2 "^bemfit sums: --steps: expected an integer in 1\.\.[0-9]+, got '0'$" --stdout-empty \

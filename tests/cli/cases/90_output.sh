@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Nothing is lost: atomic output files, closed pipes, full disks.
 
 # A good run, then a failing one over the same output: the old file stays.

@@ -1,0 +1,156 @@
+/* bemfit chordscan: the chordwise reference point of the quasi-steady terms (fig. 7). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "commands.h"
+#include "figures.h"
+#include "study.h"
+
+const char cmd_chordscan_usage[] =
+    "Usage: bemfit chordscan [OPTIONS] DATA\n"
+    "\n"
+    "Refit the model with the quasi-steady reference point at every chord position from\n"
+    "the leading edge (0 %) to the trailing edge (100 %) in steps of --step, three ways:\n"
+    "C_Pa and C_D0 free, C_D0 >= 0 enforced (MODEL.md section 7), and without the drag\n"
+    "offset; then locate each optimum (least MSE) to 0.1 % of the chord. Walker & Taylor\n"
+    "(2021, fig. 7) find the constrained optimum at 87 % chord. The velocity of a chord\n"
+    "point is affine in its position, so the whole scan costs about two evaluations of\n"
+    "the data set. Needs a wingbeat table.\n"
+    "\n"
+    "Writes the scan as CSV (one row per chord position: chord, C_Pa, C_D0, MSE for the\n"
+    "free fit; C_Pa_c, C_D0_c, MSE_c, constrained for C_D0 >= 0; C_Pa_noD0, MSE_noD0)\n"
+    "and a summary of the optima on standard error.\n"
+    "\n"
+    "Options:\n"
+    "  --step S           scan step as a chord fraction [default: 0.01]\n"
+    "  --summary          print only the summary, on standard output\n"
+    "  --json             the optima as one JSON object on standard output\n"
+    "  --svg DIR          the figure: DIR/chordscan.svg and DIR/chordscan.csv\n"
+    "  -o, --output FILE  write the scan to FILE (atomically) instead of standard output\n"
+    "  -q, --quiet        no progress or warnings on standard error\n";
+
+static void print_point_csv(FILE *fp, const bem_chord_point *p)
+{
+    const double v[9] = {p->f, p->c_pa, p->c_d0, p->mse, p->c_pa_c, p->c_d0_c, p->mse_c,
+                         p->c_pa_1, p->mse_1};
+    for (int k = 0; k < 9; k++) {
+        if (k) fputc(',', fp);
+        if (k == 7) fprintf(fp, "%d,", p->constrained);
+        cli_csv_num(fp, v[k]);
+    }
+    fputc('\n', fp);
+}
+
+static void print_summary(FILE *fp, const bem_chordscan_result *r, double secs)
+{
+    fprintf(fp, "# chord scan: %zu points, step %.3g %%, optima to %.1f %% (%.2f s)\n", r->n,
+            100.0 * r->step, 100.0 * BEM_CHORDSCAN_TOL, secs);
+    fprintf(fp, "# C_D0 >= 0:      optimum %5.1f %% chord: C_Pa %.4f, C_D0 %.4f%s, MSE %.6g mN^2\n",
+            100.0 * r->opt.f, r->opt.c_pa_c, r->opt.c_d0_c,
+            r->opt.constrained ? " (at its bound)" : "", r->opt.mse_c);
+    fprintf(fp, "# C_D0 free:      optimum %5.1f %% chord: C_Pa %.4f, C_D0 %.4f, MSE %.6g mN^2\n",
+            100.0 * r->opt_free.f, r->opt_free.c_pa, r->opt_free.c_d0, r->opt_free.mse);
+    fprintf(fp, "# no drag offset: optimum %5.1f %% chord: C_Pa %.4f, MSE %.6g mN^2\n",
+            100.0 * r->opt_1.f, r->opt_1.c_pa_1, r->opt_1.mse_1);
+}
+
+static void json_point(cli_json *j, const char *key, const bem_chord_point *p, int which)
+{
+    cli_json_object(j, key);
+    cli_json_num(j, "chord", p->f);
+    cli_json_num(j, "C_Pa", which == 0 ? p->c_pa_c : which == 1 ? p->c_pa : p->c_pa_1);
+    cli_json_num(j, "C_D0", which == 0 ? p->c_d0_c : which == 1 ? p->c_d0 : 0.0);
+    cli_json_num(j, "MSE_mN2", which == 0 ? p->mse_c : which == 1 ? p->mse : p->mse_1);
+    if (which == 0) cli_json_bool(j, "C_D0_constrained", p->constrained);
+    cli_json_close(j);
+}
+
+int cmd_chordscan(int argc, char **argv)
+{
+    static char cmd[] = "chordscan";
+    const char *data = NULL, *svg = NULL, *output = "-", *v;
+    int json = 0, quiet = 0, summary = 0;
+    double step = BEM_CHORDSCAN_STEP;
+    cli_model_opts mo;
+    cli_model_opts_init(&mo);
+    cli_args a = {argc, argv, 1, cmd, 0};
+    while (a.i < argc) {
+        const char *arg = argv[a.i];
+        int r = cli_model_opts_parse(&a, &mo);
+        if (r < 0) return CLI_USAGE;
+        if (r > 0) continue;
+        if (cli_flag(&a, "--json")) json = 1;
+        else if (cli_flag(&a, "--summary")) summary = 1;
+        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
+        else if (cli_value(&a, "--step", &v)) {
+            if (a.bad || !cli_parse_double(cmd, "--step", v, &step)) return CLI_USAGE;
+            if (!(step >= BEM_CHORDSCAN_TOL && step <= 0.5))
+                return cli_usage_error(cmd, "--step: expected a chord fraction in 0.001..0.5, "
+                                            "got '%s'", v);
+        } else if (cli_value(&a, "--svg", &svg) || cli_value(&a, "--output", &output) ||
+                   cli_value(&a, "-o", &output)) {
+            if (a.bad) return CLI_USAGE;
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            return cli_usage_error(cmd, "unknown option '%s'", arg);
+        } else if (!data) {
+            data = arg;
+            a.i++;
+        } else {
+            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        }
+    }
+    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat table, '-' for stdin)");
+    if (cli_same_file(output, data))
+        return cli_usage_error(cmd, "--output '%s' is the input file; it would be replaced", output);
+    if (mo.any && mo.opt.f_q != BEM_DEFAULT_CHORD)
+        return cli_usage_error(cmd, "--chord has no meaning here: the scan varies the reference point");
+
+    cli_study s;
+    if (cli_study_load(cmd, data, &mo, 1, quiet, &s) != CLI_OK) return CLI_DATA;
+    bem_error err = {0};
+    int rc = CLI_DATA;
+    bem_chordscan_result r = {0};
+    cli_progress pr = {cmd, "chord scan (two passes)", 0, isatty(2), quiet};
+    cli_progress_stage(&pr, pr.stage, 2 * s.ds.n);
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    bem_status st = bem_chordscan_run(&s.ds, s.set.wb, &s.mo.opt, &s.shape, step, cli_progress_cb,
+                                      &pr, &r, &err);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    cli_progress_done(&pr);
+    if (st != BEM_OK) {
+        cli_fail(cmd, &err);
+        goto done;
+    }
+    const double secs = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    if (svg && (!cli_mkdir(cmd, svg) || !cli_write_figure(cmd, svg, fig_chordscan(&r)))) goto done;
+    if (json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_int(&j, "points", (long)r.n);
+        cli_json_num(&j, "step", r.step);
+        cli_json_num(&j, "tolerance", BEM_CHORDSCAN_TOL);
+        json_point(&j, "optimum_constrained", &r.opt, 0);
+        json_point(&j, "optimum_free", &r.opt_free, 1);
+        json_point(&j, "optimum_no_drag_offset", &r.opt_1, 2);
+        cli_json_num(&j, "seconds", secs);
+        cli_json_end(&j);
+    } else if (summary) {
+        print_summary(stdout, &r, secs);
+    } else {
+        cli_out o;
+        if (!cli_out_open(cmd, output, &o)) goto done;
+        fputs("chord,C_Pa,C_D0,MSE,C_Pa_c,C_D0_c,MSE_c,constrained,C_Pa_noD0,MSE_noD0\n", o.fp);
+        for (size_t i = 0; i < r.n; i++) print_point_csv(o.fp, &r.pt[i]);
+        if (!cli_out_close(cmd, &o, 1)) goto done;
+        if (!quiet) print_summary(stderr, &r, secs);
+    }
+    rc = CLI_OK;
+done:
+    bem_chordscan_free(&r);
+    cli_study_free(&s);
+    return rc;
+}

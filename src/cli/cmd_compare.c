@@ -1,0 +1,264 @@
+/* bemfit compare: models side by side, so the error can be seen to fall as
+ * terms are added (docs/diagnose.md). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/diagnose.h"
+#include "cli.h"
+#include "commands.h"
+
+const char cmd_compare_usage[] =
+    "Usage: bemfit compare [OPTIONS] --model SPEC [--model SPEC ...] DATA\n"
+    "\n"
+    "Fit each model and print one table: parameters, coefficients +/- clustered s.e.,\n"
+    "MSE and its change from the previous row, the cross-validated MSE (whole flight\n"
+    "sequences held out), AIC, BIC and R^2 per body axis. A model SPEC is 'base'\n"
+    "followed by '+'-separated terms: catalogue effects (clapfling, rotational, lev,\n"
+    "wagner, bodydrag, amscale), NAME=fixed, or names of user terms defined with\n"
+    "--term; e.g. --model base --model base+clapfling --model 'base+clapfling+myterm'.\n"
+    "'base-d0' and 'base-am' drop C_D0 or Sigma_A from the base.\n"
+    "\n"
+    "Options:\n"
+    "  --model SPEC       a model (repeatable, in the order of the table)\n"
+    "  --term 'NAME = EXPR @ DIRECTION'\n"
+    "                     define a user term that models may name (repeatable)\n"
+    "  --folds K          cross-validation folds [default: 10]\n"
+    "  --seed N           seed of the fold assignment [default: 1]\n"
+    "  --json             one JSON object on standard output instead of the table\n"
+    "  -q, --quiet        no progress or warnings on standard error\n";
+
+#define MAX_MODELS 16
+
+typedef struct {
+    const char *spec;
+    bem_design_model m;
+    bem_design_fit f;
+} model_row;
+
+static char *trimmed(char *s)
+{
+    while (*s == ' ' || *s == '\t') s++;
+    char *e = s + strlen(s);
+    while (e > s && (e[-1] == ' ' || e[-1] == '\t')) *--e = '\0';
+    return s;
+}
+
+/* Resolve a model SPEC against the terms, adding catalogue terms as needed. */
+static int parse_model(const char *cmd, const char *spec, cli_terms *ts, bem_design_model *m)
+{
+    char buf[1024];
+    if (strlen(spec) >= sizeof buf) {
+        cli_usage_error(cmd, "--model: too long");
+        return 0;
+    }
+    memcpy(buf, spec, strlen(spec) + 1);
+    memset(m, 0, sizeof *m);
+    char *save = NULL, *tok = strtok_r(buf, "+", &save);
+    tok = tok ? trimmed(tok) : NULL;
+    if (!tok || strncmp(tok, "base", 4) != 0) {
+        cli_usage_error(cmd, "--model '%s': a model starts with 'base'", spec);
+        return 0;
+    }
+    for (const char *p = tok + 4; *p;) {
+        if (!strncmp(p, "-d0", 3)) m->spec.no_drag_offset = 1, p += 3;
+        else if (!strncmp(p, "-am", 3)) m->spec.no_added_mass = 1, p += 3;
+        else {
+            cli_usage_error(cmd, "--model '%s': expected 'base', 'base-d0' or 'base-am', got '%s'",
+                            spec, tok);
+            return 0;
+        }
+    }
+    while ((tok = strtok_r(NULL, "+", &save))) {
+        tok = trimmed(tok);
+        char name[BEM_TERM_NAME_MAX];
+        char *eq = strchr(tok, '=');
+        size_t len = eq ? (size_t)(eq - tok) : strlen(tok);
+        if (len >= sizeof name) len = sizeof name - 1;
+        memcpy(name, tok, len);
+        name[len] = '\0';
+        int k = 0;
+        while (k < ts->n && strcmp(ts->t[k].name, trimmed(name))) k++;
+        if (k == ts->n && !cli_terms_add(cmd, ts, trimmed(name))) return 0;
+        if (m->n_terms == BEM_MAX_TERMS) {
+            cli_usage_error(cmd, "--model '%s': at most %d terms", spec, BEM_MAX_TERMS);
+            return 0;
+        }
+        const int fixed = eq && !strcmp(trimmed(eq + 1), "fixed");
+        if (eq && !fixed) {
+            cli_usage_error(cmd, "--model '%s': '%s': define user terms with --term", spec, tok);
+            return 0;
+        }
+        if (fixed && !ts->t[k].catalogue) {
+            cli_usage_error(cmd, "--model '%s': '%s' has no documented strength to fix", spec, name);
+            return 0;
+        }
+        m->term[m->n_terms] = k;
+        m->fixed[m->n_terms] = fixed;
+        m->strength[m->n_terms] = fixed ? bem_effect_info_of(ts->t[k].effect)->realistic : 0.0;
+        m->n_terms++;
+    }
+    return 1;
+}
+
+static void print_table(const char *data, const bem_dataset *ds, const bem_design *d,
+                        const model_row *rows, int n, int folds)
+{
+    printf("bemfit compare: %s\n  %zu wingbeats, %zu flight sequences; %d-fold cross-validation "
+           "by sequence\n\n",
+           data, ds->n, ds->n_seq, folds);
+    printf("  %2s  %-30s %2s %11s %8s %11s %8s %10s %10s %6s %6s %6s\n", "#", "model", "k",
+           "MSE/mN^2", "change", "CV MSE", "change", "AIC", "BIC", "R2 x_b", "y_b", "z_b");
+    for (int r = 0; r < n; r++) {
+        const bem_design_fit *f = &rows[r].f;
+        char ch[2][32] = {"-", "-"};
+        if (r > 0) {
+            snprintf(ch[0], 32, "%+.2f%%", 100 * (f->mse - rows[r - 1].f.mse) / rows[r - 1].f.mse);
+            snprintf(ch[1], 32, "%+.2f%%",
+                     100 * (f->cv_mse - rows[r - 1].f.cv_mse) / rows[r - 1].f.cv_mse);
+        }
+        printf("  %2d  %-30.30s %2d %11.5g %8s %11.5g %8s %10.1f %10.1f %5.1f%% %5.1f%% %5.1f%%\n",
+               r + 1, rows[r].spec, f->fit.p_free, f->mse, ch[0], f->cv_mse, ch[1], f->aic, f->bic,
+               100 * f->axis[0].r2, 100 * f->axis[1].r2, 100 * f->axis[2].r2);
+        printf("      C_Pa %.4f +/- %.4f", f->coef_pa, f->fit.se_cluster[0]);
+        if (!rows[r].m.spec.no_drag_offset) {
+            if (f->fit.clamped[1]) printf(", C_D0 0 (at its bound)");
+            else printf(", C_D0 %.4f +/- %.4f", f->coef_d0, f->fit.se_cluster[1]);
+        }
+        for (int k = 0; k < rows[r].m.n_terms; k++) {
+            const char *name = d->term_names[rows[r].m.term[k]];
+            if (rows[r].m.fixed[k]) printf(", %s %.4g (fixed)", name, f->coef_term[k]);
+            else printf(", %s %.4g +/- %.3g", name, f->coef_term[k], f->se_term[k]);
+        }
+        printf("\n");
+    }
+    printf("\n  (change: from the row above; CV MSE: error on held-out sequences, the honest\n"
+           "  measure of a gain; AIC/BIC treat wingbeats as independent, which they are not\n"
+           "  within a sequence, so they overstate the evidence)\n");
+}
+
+static void print_json(const bem_design *d, const model_row *rows, int n)
+{
+    cli_json j;
+    cli_json_begin(&j, stdout);
+    cli_json_array(&j, "models");
+    for (int r = 0; r < n; r++) {
+        const bem_design_fit *f = &rows[r].f;
+        cli_json_object(&j, NULL);
+        cli_json_str(&j, "model", rows[r].spec);
+        cli_json_int(&j, "parameters", f->fit.p_free);
+        cli_json_num(&j, "C_Pa", f->coef_pa);
+        cli_json_num(&j, "se_C_Pa", f->fit.se_cluster[0]);
+        cli_json_num(&j, "C_D0", f->coef_d0);
+        cli_json_num(&j, "se_C_D0", rows[r].m.spec.no_drag_offset || f->fit.clamped[1]
+                                        ? (double)NAN : f->fit.se_cluster[1]);
+        cli_json_array(&j, "terms");
+        for (int k = 0; k < rows[r].m.n_terms; k++) {
+            cli_json_object(&j, NULL);
+            cli_json_str(&j, "name", d->term_names[rows[r].m.term[k]]);
+            cli_json_num(&j, "strength", f->coef_term[k]);
+            cli_json_num(&j, "se_cluster", rows[r].m.fixed[k] ? (double)NAN : f->se_term[k]);
+            cli_json_bool(&j, "fixed", rows[r].m.fixed[k]);
+            cli_json_close(&j);
+        }
+        cli_json_close(&j);
+        cli_json_num(&j, "MSE_mN2", f->mse);
+        cli_json_num(&j, "CV_MSE_mN2", f->cv_mse);
+        cli_json_num(&j, "AIC", f->aic);
+        cli_json_num(&j, "BIC", f->bic);
+        cli_json_num(&j, "R2_x_b", f->axis[0].r2);
+        cli_json_num(&j, "R2_y_b", f->axis[1].r2);
+        cli_json_num(&j, "R2_z_b", f->axis[2].r2);
+        cli_json_close(&j);
+    }
+    cli_json_close(&j);
+    cli_json_end(&j);
+}
+
+int cmd_compare(int argc, char **argv)
+{
+    static char cmd[] = "compare";
+    const char *data = NULL, *v = NULL, *specs[MAX_MODELS];
+    int n_models = 0, json = 0, quiet = 0, rc = CLI_USAGE;
+    long folds = 10, seed = 1;
+    cli_terms ts = {0};
+    cli_model_opts mo;
+    cli_model_opts_init(&mo);
+    cli_args a = {argc, argv, 1, cmd, 0};
+    model_row *rows = NULL;
+    while (a.i < argc) {
+        const char *arg = argv[a.i];
+        int r = cli_model_opts_parse(&a, &mo);
+        if (r < 0) goto out;
+        if (r > 0) continue;
+        if (cli_flag(&a, "--json")) json = 1;
+        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
+        else if (cli_value(&a, "--term", &v)) {
+            if (a.bad || !cli_terms_add(cmd, &ts, v)) goto out;
+        } else if (cli_value(&a, "--model", &v)) {
+            if (a.bad) goto out;
+            if (n_models == MAX_MODELS) {
+                cli_usage_error(cmd, "at most %d models", MAX_MODELS);
+                goto out;
+            }
+            specs[n_models++] = v;
+        } else if (cli_value(&a, "--folds", &v)) {
+            if (a.bad || !cli_parse_int(cmd, "--folds", v, 2, 64, &folds)) goto out;
+        } else if (cli_value(&a, "--seed", &v)) {
+            if (a.bad || !cli_parse_int(cmd, "--seed", v, 0, 2147483647L, &seed)) goto out;
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            cli_usage_error(cmd, "unknown option '%s'", arg);
+            goto out;
+        } else if (!data) {
+            data = arg;
+            a.i++;
+        } else {
+            cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+            goto out;
+        }
+    }
+    if (!data) {
+        cli_usage_error(cmd, "missing DATA (a wingbeat table)");
+        goto out;
+    }
+    if (!n_models) {
+        cli_usage_error(cmd, "no --model given (e.g. --model base --model base+clapfling)");
+        goto out;
+    }
+    rows = calloc((size_t)n_models, sizeof *rows);
+    if (!rows) {
+        cli_msg(cmd, "out of memory");
+        rc = CLI_DATA;
+        goto out;
+    }
+    for (int r = 0; r < n_models; r++) {
+        rows[r].spec = specs[r];
+        if (!parse_model(cmd, specs[r], &ts, &rows[r].m)) goto out;
+    }
+    bem_dataset ds;
+    bem_design d;
+    double *term_buf = NULL;
+    rc = cli_load_design(cmd, data, &mo, &ts, quiet, &ds, &d, &term_buf);
+    if (rc != CLI_OK) goto out;
+    rc = CLI_DATA;
+    bem_error err = {0};
+    const int k_folds = (int)(folds < (long)ds.n_seq ? folds : (long)ds.n_seq);
+    for (int r = 0; r < n_models; r++)
+        if (bem_design_fit_model(&d, &rows[r].m, NULL, &rows[r].f, &err) != BEM_OK ||
+            bem_design_cross_validate(&d, &rows[r].m, k_folds, (uint64_t)seed, &rows[r].f, &err) !=
+                BEM_OK) {
+            cli_msg(cmd, "model '%s': %s", specs[r], err.msg);
+            goto done;
+        }
+    if (json) print_json(&d, rows, n_models);
+    else print_table(data, &ds, &d, rows, n_models, k_folds);
+    rc = CLI_OK;
+done:
+    free(term_buf);
+    bem_dataset_free(&ds);
+out:
+    free(rows);
+    cli_terms_free(&ts);
+    return rc;
+}

@@ -1,0 +1,452 @@
+/* bemfit diagnose: where the model fails, against what, and which missing
+ * effect would explain it (docs/diagnose.md). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "bemfit/covariates.h"
+#include "bemfit/diagnose.h"
+#include "bemfit/table.h"
+#include "cli.h"
+#include "commands.h"
+
+const char cmd_diagnose_usage[] =
+    "Usage: bemfit diagnose [OPTIONS] DATA\n"
+    "\n"
+    "Fit the base model, then report where it fails (residuals binned by measured force\n"
+    "and by phase of flight), against what (residuals regressed on per-wingbeat\n"
+    "covariates, ranked), and which missing effect would explain it: every catalogue\n"
+    "term and every --term is added in turn and judged by the drop in MSE, the\n"
+    "cross-validated drop with whole flight sequences held out, its fitted strength,\n"
+    "AIC/BIC, and whether the data can tell it apart from the base terms at all (the\n"
+    "share of its signal orthogonal to them, the bias its absence puts into C_Pa and\n"
+    "C_D0, and the smallest strength detectable at 5 sigma). DATA must be a wingbeat\n"
+    "table in a file (it is read twice).\n"
+    "\n"
+    "Options:\n"
+    "  --term SPEC        also screen this user term (repeatable; see 'bemfit fit --help')\n"
+    "  --folds K          cross-validation folds [default: 10]\n"
+    "  --seed N           seed of the fold assignment [default: 1]\n"
+    "  --no-drag-offset   base model without C_D0\n"
+    "  --no-added-mass    base model without Sigma_A\n"
+    "  --json             one JSON object on standard output instead of the report\n"
+    "  --csv DIR          also write screen.csv, covariates.csv, bins.csv, phases.csv to DIR\n"
+    "  -q, --quiet        no progress or warnings on standard error\n";
+
+static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
+static const char *const evidence_names[3] = {"none", "weak", "strong"};
+
+typedef struct {
+    bem_design_model base;
+    bem_design_fit f0;
+    bem_screen_row screen[BEM_MAX_EXTRA];
+    bem_covariate_row cov[BEM_NCOV];
+    bem_residual_bins bins[3];
+    double phase_res[BEM_NPHASE][3], phase_se[BEM_NPHASE][3];
+    size_t phase_n[BEM_NPHASE];
+    int folds;
+} report;
+
+/* Second pass over DATA: the covariates of every wingbeat, in row order. */
+static int compute_covariates(char *cmd, const char *data, const cli_model_opts *mo, double c_pa,
+                              double c_d0, size_t n, double *cov)
+{
+    bem_wing_shape shape;
+    bem_engine *eng = cli_engine(cmd, mo, &shape);
+    if (!eng) return CLI_DATA;
+    bem_error err = {0};
+    int rc = CLI_DATA;
+    bem_covariates *cv = bem_covariates_new(eng, bem_wing_shape_mean_chord(&shape), &err);
+    bem_input *in = cv ? bem_input_open(data, NULL, NULL, &err) : NULL;
+    if (!in) {
+        cli_fail(cmd, &err);
+        goto done;
+    }
+    for (size_t i = 0;; i++) {
+        bem_row row;
+        int got;
+        if (bem_input_next(in, &row, &got, &err) != BEM_OK) {
+            cli_fail(cmd, &err);
+            goto done;
+        }
+        if (!got || i >= n) {
+            if (got || i != n) cli_msg(cmd, "%s changed while it was read", data);
+            else rc = CLI_OK;
+            break;
+        }
+        if (bem_covariates_eval(cv, &row.wb, c_pa, c_d0, cov + i * BEM_NCOV, &err) != BEM_OK) {
+            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), row.line, err.msg);
+            goto done;
+        }
+    }
+done:
+    bem_input_close(in);
+    bem_covariates_free(cv);
+    bem_engine_free(eng);
+    bem_wing_shape_free(&shape);
+    return rc;
+}
+
+static void phase_table(const bem_design *d, const report *r, report *out)
+{
+    double s[BEM_NPHASE][3] = {{0}}, ss[BEM_NPHASE][3] = {{0}};
+    size_t c[BEM_NPHASE] = {0};
+    for (size_t i = 0; i < d->n; i++) {
+        bem_phase ph = bem_flight_phase(d->cov + i * BEM_NCOV);
+        double pred[3], e[3], eb[3];
+        bem_design_predict(d, &r->base, &r->f0, i, pred);
+        for (int ax = 0; ax < 3; ax++) e[ax] = d->sums[i].fmeas[ax] - pred[ax];
+        bem_lab_to_body(d->sums[i].att_mean, e, eb);
+        c[ph]++;
+        for (int ax = 0; ax < 3; ax++) s[ph][ax] += eb[ax], ss[ph][ax] += eb[ax] * eb[ax];
+    }
+    for (int ph = 0; ph < BEM_NPHASE; ph++) {
+        out->phase_n[ph] = c[ph];
+        for (int ax = 0; ax < 3; ax++) {
+            double n = (double)c[ph], m = n > 0 ? s[ph][ax] / n : (double)NAN;
+            double var = n > 1 ? (ss[ph][ax] - n * m * m) / (n - 1) : (double)NAN;
+            out->phase_res[ph][ax] = m;
+            out->phase_se[ph][ax] = n > 1 ? sqrt(fmax(var, 0.0) / n) : (double)NAN;
+        }
+    }
+}
+
+/* "-" for an undefined number, else v to 3 decimals (signed) or 3 digits. */
+static const char *fmt_fixed(char buf[32], double v, int plus)
+{
+    if (!isfinite(v)) return "-";
+    snprintf(buf, 32, plus ? "%+.3f" : "%.3f", v);
+    return buf;
+}
+
+static const char *fmt_g(char buf[32], double v)
+{
+    if (!isfinite(v)) return "-";
+    snprintf(buf, 32, "%+.3g", v);
+    return buf;
+}
+
+/* The plain-language conclusion of the screen. */
+static void print_verdict(const bem_design *d, const report *r)
+{
+    const bem_screen_row *top = &r->screen[0];
+    printf("\nVerdict\n");
+    if (d->n_terms == 0) return;
+    const char *name = d->term_names[top->term];
+    if (top->evidence == 2) {
+        printf("  The most likely missing effect is '%s'. Adding it lowers the cross-validated\n"
+               "  MSE by %.2f %% (fold z = %.1f: strong evidence) and fits a strength of %.4g +/- %.2g.\n",
+               name, top->cv_gain_pct, top->cv_z, top->coef, top->se);
+        if (top->orthogonal < 0.10)
+            printf("  Note that only %.1f %% of its signal is orthogonal to Sigma_Pa and Sigma_D0: most\n"
+                   "  of it was absorbed into the base coefficients (C_Pa %+.3g, C_D0 %+.3g per unit strength).\n",
+                   100 * top->orthogonal, top->bias_pa, top->bias_d0);
+        for (int k = 1; k < d->n_terms; k++)
+            if (r->screen[k].evidence == 2)
+                printf("  '%s' also improves the error strongly (%.2f %%); terms that explain the same\n"
+                       "  residual compete: compare them side by side with 'bemfit compare'.\n",
+                       d->term_names[r->screen[k].term], r->screen[k].cv_gain_pct);
+    } else if (top->evidence == 1) {
+        printf("  Weak evidence only: '%s' lowers the cross-validated MSE by %.2f %% (fold z = %.1f),\n"
+               "  strength %.4g +/- %.2g. Not enough to claim a missing effect; more flight\n"
+               "  sequences would tell.\n",
+               name, top->cv_gain_pct, top->cv_z, top->coef, top->se);
+    } else {
+        printf("  No candidate term improves the cross-validated error beyond noise (best: '%s',\n"
+               "  %.2f %%, fold z = %.1f). Either the base model is adequate at this N and noise, or\n"
+               "  the missing effect is one the data cannot tell apart from the base terms.\n",
+               name, top->cv_gain_pct, top->cv_z);
+    }
+    int header = 0;
+    for (int k = 0; k < d->n_terms; k++) {
+        const bem_screen_row *s = &r->screen[k];
+        if (s->orthogonal >= 0.05) continue;
+        if (!header) {
+            printf("  Indistinguishable from a change of C_Pa and C_D0 in stroke averages (< 5 %% of\n"
+                   "  the signal orthogonal to the base terms):\n");
+            header = 1;
+        }
+        printf("    %-12s %5.2f %% orthogonal; per unit strength C_Pa %+.3g, C_D0 %+.3g\n",
+               d->term_names[s->term], 100 * s->orthogonal, s->bias_pa, s->bias_d0);
+    }
+}
+
+static void print_report(const char *data, const bem_dataset *ds, const bem_design *d, const report *r)
+{
+    char b[8][32];
+    const bem_design_fit *f = &r->f0;
+    printf("bemfit diagnose: %s\n  %zu wingbeats, %zu flight sequences, %zu insects; %d-fold "
+           "cross-validation by sequence\n",
+           data, ds->n, ds->n_seq, ds->n_insect, r->folds);
+    printf("  base model: C_Pa %.4f +/- %.4f, C_D0 %.4f; MSE %.5g mN^2, cross-validated %.5g mN^2\n",
+           f->coef_pa, f->fit.se_cluster[0], f->coef_d0, f->mse, f->cv_mse);
+    printf("  R^2 x_b %.1f %%, y_b %.1f %%, z_b %.1f %%\n", 100 * f->axis[0].r2, 100 * f->axis[1].r2,
+           100 * f->axis[2].r2);
+
+    printf("\nWhere it fails: mean residual (measured - model, mN) by decile of the measured force\n");
+    for (int ax = 0; ax < 3; ax++) {
+        printf("  %s  measured:", axis_names[ax]);
+        for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %7.3f", r->bins[ax].measured[k]);
+        printf("\n       residual:");
+        for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %+7.3f", r->bins[ax].residual[k]);
+        printf("\n       +/- s.e.:");
+        for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %7.3f", r->bins[ax].se[k]);
+        printf("\n");
+    }
+    printf("\n  by phase of flight (mean residual +/- s.e., mN):\n  %-8s %7s %18s %18s %18s\n",
+           "phase", "N", "x_b", "y_b", "z_b");
+    for (int ph = 0; ph < BEM_NPHASE; ph++) {
+        if (!r->phase_n[ph]) continue;
+        printf("  %-8s %7zu", bem_phase_name((bem_phase)ph), r->phase_n[ph]);
+        for (int ax = 0; ax < 3; ax++) {
+            char cell[80];
+            snprintf(cell, sizeof cell, "%s +/- %s", fmt_fixed(b[0], r->phase_res[ph][ax], 1),
+                     fmt_fixed(b[1], r->phase_se[ph][ax], 0));
+            printf(" %18s", cell);
+        }
+        printf("\n");
+    }
+
+    printf("\nAgainst what: residuals regressed on each covariate, ranked by the best R^2\n");
+    printf("  %-26s %6s %8s %12s %12s %12s\n", "covariate", "axis", "R^2", "slope x_b", "slope y_b",
+           "slope z_b");
+    for (int k = 0; k < d->n_cov; k++) {
+        const bem_covariate_row *c = &r->cov[k];
+        printf("  %-26s %6s %7.2f%% %12.4g %12.4g %12.4g\n", d->cov_names[c->cov],
+               axis_names[c->best_axis], 100 * c->best_r2, c->slope[0], c->slope[1], c->slope[2]);
+    }
+
+    printf("\nWhich effect: each term added to the base model in turn, best first\n");
+    printf("  %-12s %11s %9s %6s %8s %8s %6s %9s %6s %9s %9s %10s %8s\n", "term", "strength", "s.e.",
+           "t", "MSE -%", "CV -%", "z", "dBIC", "orth%", "dC_Pa/u", "dC_D0/u", "5sigma", "evidence");
+    for (int k = 0; k < d->n_terms; k++) {
+        const bem_screen_row *s = &r->screen[k];
+        printf("  %-12s %11.4g %9.3g %6.1f %8.3f %8.3f %6.1f %9.1f %6.1f %9s %9s %10.3g %8s\n",
+               d->term_names[s->term], s->coef, s->se, s->se > 0 ? s->coef / s->se : 0.0,
+               s->mse_drop_pct, s->cv_gain_pct, s->cv_z, s->d_bic, 100 * s->orthogonal,
+               fmt_g(b[2], s->bias_pa), fmt_g(b[3], s->bias_d0), s->detectable,
+               evidence_names[s->evidence]);
+    }
+    printf("  (MSE -%%, CV -%%: drop of the in-sample and cross-validated MSE; z: the CV gain over\n"
+           "  its fold-to-fold s.e.; orth%%: share of the term's Sigma outside span{Sigma_Pa,\n"
+           "  Sigma_D0}; dC_Pa/u, dC_D0/u: bias of the base coefficients per unit strength if the\n"
+           "  term is real but left out; 5sigma: smallest strength seen at 5 s.e.)\n");
+    print_verdict(d, r);
+}
+
+static void print_json(const bem_dataset *ds, const bem_design *d, const report *r)
+{
+    cli_json j;
+    const bem_design_fit *f = &r->f0;
+    cli_json_begin(&j, stdout);
+    cli_json_int(&j, "N_wingbeats", (long)ds->n);
+    cli_json_int(&j, "N_sequences", (long)ds->n_seq);
+    cli_json_int(&j, "folds", r->folds);
+    cli_json_object(&j, "base");
+    cli_json_num(&j, "C_Pa", f->coef_pa);
+    cli_json_num(&j, "C_D0", f->coef_d0);
+    cli_json_num(&j, "se_cluster_C_Pa", f->fit.se_cluster[0]);
+    cli_json_num(&j, "MSE_mN2", f->mse);
+    cli_json_num(&j, "CV_MSE_mN2", f->cv_mse);
+    cli_json_close(&j);
+    cli_json_array(&j, "screen");
+    for (int k = 0; k < d->n_terms; k++) {
+        const bem_screen_row *s = &r->screen[k];
+        cli_json_object(&j, NULL);
+        cli_json_str(&j, "term", d->term_names[s->term]);
+        cli_json_num(&j, "strength", s->coef);
+        cli_json_num(&j, "se_cluster", s->se);
+        cli_json_num(&j, "mse_drop_pct", s->mse_drop_pct);
+        cli_json_num(&j, "cv_gain_pct", s->cv_gain_pct);
+        cli_json_num(&j, "cv_z", s->cv_z);
+        cli_json_num(&j, "d_AIC", s->d_aic);
+        cli_json_num(&j, "d_BIC", s->d_bic);
+        cli_json_num(&j, "orthogonal_share", s->orthogonal);
+        cli_json_num(&j, "bias_C_Pa_per_unit", s->bias_pa);
+        cli_json_num(&j, "bias_C_D0_per_unit", s->bias_d0);
+        cli_json_num(&j, "detectable_5sigma", s->detectable);
+        cli_json_str(&j, "evidence", evidence_names[s->evidence]);
+        cli_json_close(&j);
+    }
+    cli_json_close(&j);
+    cli_json_array(&j, "covariates");
+    for (int k = 0; k < d->n_cov; k++) {
+        const bem_covariate_row *c = &r->cov[k];
+        cli_json_object(&j, NULL);
+        cli_json_str(&j, "covariate", d->cov_names[c->cov]);
+        cli_json_str(&j, "best_axis", axis_names[c->best_axis]);
+        cli_json_num(&j, "best_R2", c->best_r2);
+        for (int ax = 0; ax < 3; ax++) {
+            char key[32];
+            snprintf(key, sizeof key, "slope_%s", axis_names[ax]);
+            cli_json_num(&j, key, c->slope[ax]);
+        }
+        cli_json_close(&j);
+    }
+    cli_json_close(&j);
+    cli_json_object(&j, "verdict");
+    const bem_screen_row *top = &r->screen[0];
+    cli_json_str(&j, "term", d->n_terms ? d->term_names[top->term] : "");
+    cli_json_str(&j, "evidence", d->n_terms ? evidence_names[top->evidence] : "none");
+    cli_json_num(&j, "cv_gain_pct", d->n_terms ? top->cv_gain_pct : (double)NAN);
+    cli_json_close(&j);
+    cli_json_end(&j);
+}
+
+static int write_csv(char *cmd, const char *dir, const bem_design *d, const report *r)
+{
+    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
+        cli_msg(cmd, "%s: cannot create directory: %s", dir, strerror(errno));
+        return 0;
+    }
+    char path[4096];
+    cli_out o;
+    snprintf(path, sizeof path, "%s/screen.csv", dir);
+    if (!cli_out_open(cmd, path, &o)) return 0;
+    fputs("term,strength,se_cluster,mse_drop_pct,cv_gain_pct,cv_z,d_aic,d_bic,orthogonal_share,"
+          "bias_c_pa,bias_c_d0,detectable_5sigma,evidence\n", o.fp);
+    for (int k = 0; k < d->n_terms; k++) {
+        const bem_screen_row *s = &r->screen[k];
+        const double v[11] = {s->coef, s->se, s->mse_drop_pct, s->cv_gain_pct, s->cv_z, s->d_aic,
+                              s->d_bic, s->orthogonal, s->bias_pa, s->bias_d0, s->detectable};
+        cli_csv_text(o.fp, d->term_names[s->term]);
+        for (int q = 0; q < 11; q++) fputc(',', o.fp), cli_csv_num(o.fp, v[q]);
+        fprintf(o.fp, ",%s\n", evidence_names[s->evidence]);
+    }
+    if (!cli_out_close(cmd, &o, 1)) return 0;
+    snprintf(path, sizeof path, "%s/covariates.csv", dir);
+    if (!cli_out_open(cmd, path, &o)) return 0;
+    fputs("covariate,n,best_axis,best_r2,r2_x_b,r2_y_b,r2_z_b,slope_x_b,slope_y_b,slope_z_b\n", o.fp);
+    for (int k = 0; k < d->n_cov; k++) {
+        const bem_covariate_row *c = &r->cov[k];
+        fprintf(o.fp, "%s,%zu,%s,", d->cov_names[c->cov], c->n, axis_names[c->best_axis]);
+        cli_csv_num(o.fp, c->best_r2);
+        for (int ax = 0; ax < 3; ax++) fputc(',', o.fp), cli_csv_num(o.fp, c->r2[ax]);
+        for (int ax = 0; ax < 3; ax++) fputc(',', o.fp), cli_csv_num(o.fp, c->slope[ax]);
+        fputc('\n', o.fp);
+    }
+    if (!cli_out_close(cmd, &o, 1)) return 0;
+    snprintf(path, sizeof path, "%s/bins.csv", dir);
+    if (!cli_out_open(cmd, path, &o)) return 0;
+    fputs("axis,bin,n,measured_mN,residual_mN,se_mN\n", o.fp);
+    for (int ax = 0; ax < 3; ax++)
+        for (int k = 0; k < BEM_RESIDUAL_BINS; k++) {
+            fprintf(o.fp, "%s,%d,%zu,", axis_names[ax], k + 1, r->bins[ax].count[k]);
+            cli_csv_num(o.fp, r->bins[ax].measured[k]);
+            fputc(',', o.fp), cli_csv_num(o.fp, r->bins[ax].residual[k]);
+            fputc(',', o.fp), cli_csv_num(o.fp, r->bins[ax].se[k]);
+            fputc('\n', o.fp);
+        }
+    if (!cli_out_close(cmd, &o, 1)) return 0;
+    snprintf(path, sizeof path, "%s/phases.csv", dir);
+    if (!cli_out_open(cmd, path, &o)) return 0;
+    fputs("phase,n,residual_x_b,se_x_b,residual_y_b,se_y_b,residual_z_b,se_z_b\n", o.fp);
+    for (int ph = 0; ph < BEM_NPHASE; ph++) {
+        fprintf(o.fp, "%s,%zu", bem_phase_name((bem_phase)ph), r->phase_n[ph]);
+        for (int ax = 0; ax < 3; ax++) {
+            fputc(',', o.fp), cli_csv_num(o.fp, r->phase_res[ph][ax]);
+            fputc(',', o.fp), cli_csv_num(o.fp, r->phase_se[ph][ax]);
+        }
+        fputc('\n', o.fp);
+    }
+    return cli_out_close(cmd, &o, 1);
+}
+
+int cmd_diagnose(int argc, char **argv)
+{
+    static char cmd[] = "diagnose";
+    const char *data = NULL, *csv_dir = NULL, *v = NULL;
+    int json = 0, quiet = 0;
+    long folds = 10, seed = 1;
+    bem_model_spec spec = {0};
+    cli_terms ts = {0};
+    cli_model_opts mo;
+    cli_model_opts_init(&mo);
+    cli_args a = {argc, argv, 1, cmd, 0};
+    int rc = CLI_USAGE;
+    while (a.i < argc) {
+        const char *arg = argv[a.i];
+        int r = cli_model_opts_parse(&a, &mo);
+        if (r < 0) goto out;
+        if (r > 0) continue;
+        if (cli_flag(&a, "--json")) json = 1;
+        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
+        else if (cli_flag(&a, "--no-drag-offset")) spec.no_drag_offset = 1;
+        else if (cli_flag(&a, "--no-added-mass")) spec.no_added_mass = 1;
+        else if (cli_value(&a, "--term", &v)) {
+            if (a.bad || !cli_terms_add(cmd, &ts, v)) goto out;
+        } else if (cli_value(&a, "--folds", &v)) {
+            if (a.bad || !cli_parse_int(cmd, "--folds", v, 2, 64, &folds)) goto out;
+        } else if (cli_value(&a, "--seed", &v)) {
+            if (a.bad || !cli_parse_int(cmd, "--seed", v, 0, 2147483647L, &seed)) goto out;
+        } else if (cli_value(&a, "--csv", &csv_dir)) {
+            if (a.bad) goto out;
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            cli_usage_error(cmd, "unknown option '%s'", arg);
+            goto out;
+        } else if (!data) {
+            data = arg;
+            a.i++;
+        } else {
+            cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+            goto out;
+        }
+    }
+    if (!data) {
+        cli_usage_error(cmd, "missing DATA (a wingbeat table)");
+        goto out;
+    }
+    if (!strcmp(data, "-")) {
+        cli_usage_error(cmd, "DATA is read twice: give a file, not standard input");
+        goto out;
+    }
+    cli_terms_add_catalogue(&ts);
+    bem_dataset ds;
+    bem_design d;
+    double *term_buf = NULL, *cov = NULL;
+    rc = cli_load_design(cmd, data, &mo, &ts, quiet, &ds, &d, &term_buf);
+    if (rc != CLI_OK) goto out;
+    rc = CLI_DATA;
+    bem_error err = {0};
+    report *r = calloc(1, sizeof *r);
+    cov = malloc(ds.n * BEM_NCOV * sizeof *cov);
+    if (!r || !cov) {
+        cli_msg(cmd, "out of memory");
+        goto done;
+    }
+    r->base.spec = spec;
+    r->folds = (int)(folds < (long)ds.n_seq ? folds : (long)ds.n_seq);
+    if (bem_design_fit_model(&d, &r->base, NULL, &r->f0, &err) != BEM_OK ||
+        bem_design_cross_validate(&d, &r->base, r->folds, (uint64_t)seed, &r->f0, &err) != BEM_OK) {
+        cli_fail(cmd, &err);
+        goto done;
+    }
+    if (compute_covariates(cmd, data, &mo, r->f0.coef_pa, r->f0.coef_d0, ds.n, cov) != CLI_OK) goto done;
+    const char *cov_names[BEM_NCOV];
+    for (int k = 0; k < BEM_NCOV; k++) cov_names[k] = bem_covariate_name((bem_covariate)k);
+    d.n_cov = BEM_NCOV;
+    d.cov_names = cov_names;
+    d.cov = cov;
+    if (bem_design_screen(&d, &r->base, r->folds, (uint64_t)seed, r->screen, &err) != BEM_OK ||
+        bem_design_covariates(&d, &r->base, &r->f0, r->cov, &err) != BEM_OK ||
+        bem_design_residual_bins(&d, &r->base, &r->f0, r->bins, &err) != BEM_OK) {
+        cli_fail(cmd, &err);
+        goto done;
+    }
+    phase_table(&d, r, r);
+    if (csv_dir && !write_csv(cmd, csv_dir, &d, r)) goto done;
+    if (json) print_json(&ds, &d, r);
+    else print_report(data, &ds, &d, r);
+    rc = CLI_OK;
+done:
+    free(r);
+    free(cov);
+    free(term_buf);
+    bem_dataset_free(&ds);
+out:
+    cli_terms_free(&ts);
+    return rc;
+}

@@ -1,0 +1,87 @@
+/* bemfit plot: the data figures (figs 3, 4, 8, 9 of Walker & Taylor 2021). */
+#include <stdio.h>
+#include <string.h>
+
+#include "commands.h"
+#include "figures.h"
+#include "study.h"
+
+const char cmd_plot_usage[] =
+    "Usage: bemfit plot [OPTIONS] --svg DIR DATA\n"
+    "\n"
+    "Fit the model to DATA and draw, as DIR/ID.svg with the plotted numbers in DIR/ID.csv:\n"
+    "  forces       histograms of the measured force per body axis and, for a wingbeat\n"
+    "               table, of the body acceleration (fig. 3)\n"
+    "  individuals  wingbeat frequency and stroke amplitude over all wingbeats and per\n"
+    "               individual (fig. 4; needs a wingbeat table)\n"
+    "  fit          fitted against measured force per body axis as 2-D histograms with\n"
+    "               the 1:1 and least-squares lines (fig. 8)\n"
+    "  sequence     measured and fitted force through one flight sequence (fig. 9)\n"
+    "A sums table carries no kinematics: the figures that need them are skipped with a\n"
+    "note, and the sequence is drawn against the wingbeat number instead of time.\n"
+    "\n"
+    "Options:\n"
+    "  --svg DIR          output directory (created if missing)\n"
+    "  --sequence ID      the flight sequence of the 'sequence' figure [default: the longest]\n"
+    "  -q, --quiet        no progress or warnings on standard error\n";
+
+int cmd_plot(int argc, char **argv)
+{
+    static char cmd[] = "plot";
+    const char *data = NULL, *svg = NULL, *seq = NULL;
+    int quiet = 0;
+    cli_model_opts mo;
+    cli_model_opts_init(&mo);
+    cli_args a = {argc, argv, 1, cmd, 0};
+    while (a.i < argc) {
+        const char *arg = argv[a.i];
+        int r = cli_model_opts_parse(&a, &mo);
+        if (r < 0) return CLI_USAGE;
+        if (r > 0) continue;
+        if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
+        else if (cli_value(&a, "--svg", &svg) || cli_value(&a, "--sequence", &seq)) {
+            if (a.bad) return CLI_USAGE;
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            return cli_usage_error(cmd, "unknown option '%s'", arg);
+        } else if (!data) {
+            data = arg;
+            a.i++;
+        } else {
+            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        }
+    }
+    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
+    if (!svg) return cli_usage_error(cmd, "missing --svg DIR (where the figures go)");
+
+    cli_study s;
+    if (cli_study_load(cmd, data, &mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    bem_error err = {0};
+    const bem_model_spec spec = {0, 0};
+    bem_model_fit m;
+    int rc = CLI_DATA;
+    if (bem_model_fit_run(&s.ds, &spec, &m, &err) != BEM_OK) {
+        cli_fail(cmd, &err);
+        goto done;
+    }
+    if (!cli_mkdir(cmd, svg)) goto done;
+    bem_plot *seqfig = fig_sequence(&s, &m, seq, NULL);
+    if (!seqfig && seq) {
+        cli_msg(cmd, "%s: no flight sequence '%s'", data, seq);
+        goto done;
+    }
+    if (!cli_write_figure(cmd, svg, seqfig) || !cli_write_figure(cmd, svg, fig_forces(&s)) ||
+        !cli_write_figure(cmd, svg, fig_fit(&s.ds, &m)))
+        goto done;
+    if (cli_study_has_kinematics(&s)) {
+        if (!cli_write_figure(cmd, svg, fig_individuals(&s))) goto done;
+    } else if (!quiet) {
+        cli_msg(cmd, "%s is a sums table: it carries no kinematics, so the acceleration panels "
+                     "of 'forces' and the 'individuals' figure (frequency, stroke amplitude) are "
+                     "left out",
+                data);
+    }
+    rc = CLI_OK;
+done:
+    cli_study_free(&s);
+    return rc;
+}

@@ -1,0 +1,674 @@
+/* bemfit report: every analysis of a data set on one self-contained HTML page. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "commands.h"
+#include "figures.h"
+#include "study.h"
+
+const char cmd_report_usage[] =
+    "Usage: bemfit report [OPTIONS] DATA -o DIR\n"
+    "\n"
+    "Run the fit, subsampling, ablations, chord scan and the analyses of the standard\n"
+    "hovering wingbeat on DATA, and write DIR/index.html: a summary (data set size,\n"
+    "coefficients with their uncertainty, MSE, R^2 per body axis), then every table and\n"
+    "figure with a caption saying what to look for. Figures are inlined as SVG and the\n"
+    "page needs nothing else, so DIR can be zipped and mailed; each figure is also\n"
+    "written as DIR/ID.svg with its numbers in DIR/ID.csv. Progress goes to standard\n"
+    "error. For a sums table the analyses that need kinematics (chord scan, kinematic\n"
+    "ablations, acceleration, frequency and amplitude) are marked as unavailable.\n"
+    "\n"
+    "Options:\n"
+    "  -o, --output DIR   the report directory (created if missing)\n"
+    "  --sequence ID      the flight sequence of the time-series figure [default: the longest]\n"
+    "  --chord-step S     step of the chord scan [default: 0.01]\n"
+    "  -q, --quiet        no progress on standard error\n"
+    "\n"
+    "Wingbeat (for the hover, span, polar and convergence analyses):\n"
+    "  --wingbeat FILE    use a wingbeat of FILE instead of the built-in standard hovering\n"
+    "                     wingbeat (data/hover.csv)\n"
+    "  --row N            which row of FILE (1-based) [default: 1]\n"
+    "\n"
+    "Subsampling options:\n"
+    "  --draws R          subsamples [default: 100000]\n"
+    "  --fraction F       share of the flight sequences in each subsample [default: 0.1]\n"
+    "  --seed S           seed of the draws [default: 20210103]\n";
+
+/* ---- the page ---- */
+
+static const char css[] =
+    ":root{--ink:#1c2430;--muted:#5a6577;--line:#e2e6ed;--accent:#0072B2;--bg:#f3f5f8}\n"
+    "*{box-sizing:border-box}\n"
+    "body{margin:0;background:var(--bg);color:var(--ink);font:15px/1.55 -apple-system,"
+    "'Segoe UI',Helvetica,Arial,'Liberation Sans',sans-serif}\n"
+    "header{background:linear-gradient(115deg,#09324d 0%,#0b5f8f 60%,#0a7bb5 100%);color:#fff;"
+    "padding:30px 0 64px}\n"
+    ".wrap{max-width:1240px;margin:0 auto;padding:0 28px}\n"
+    "header h1{margin:0 0 4px;font-size:27px;font-weight:650;letter-spacing:-.01em}\n"
+    "header p{margin:0;opacity:.88;font-size:14.5px}\n"
+    "header code{background:rgba(255,255,255,.14);padding:1px 6px;border-radius:4px}\n"
+    ".cards{display:grid;grid-template-columns:repeat(4,1fr);gap:14px;margin:-44px 0 22px}\n"
+    ".card{background:#fff;border-radius:10px;padding:13px 16px 12px;"
+    "box-shadow:0 1px 2px rgba(16,24,40,.06),0 2px 8px rgba(16,24,40,.06)}\n"
+    ".card .k{font-size:11.5px;text-transform:uppercase;letter-spacing:.07em;color:var(--muted);"
+    "font-weight:600}\n"
+    ".card .v{font-size:23px;font-weight:650;font-variant-numeric:tabular-nums;margin:2px 0 1px;"
+    "white-space:nowrap}\n"
+    ".card .v small{font-size:15px;font-weight:500;color:var(--muted)}\n"
+    ".card .r{font-size:12.5px;color:var(--muted)}\n"
+    ".card.wide{grid-column:span 2}\n"
+    ".axes{display:flex;gap:18px}\n"
+    ".axes div{flex:1}\n"
+    ".bar{height:6px;background:var(--line);border-radius:3px;margin-top:5px;overflow:hidden}\n"
+    ".bar i{display:block;height:100%;background:var(--accent)}\n"
+    "nav{font-size:13.5px;margin:0 0 18px;color:var(--muted)}\n"
+    "nav a{color:var(--accent);text-decoration:none;margin-right:14px;white-space:nowrap}\n"
+    "section{background:#fff;border-radius:10px;padding:20px 26px 14px;margin:0 0 20px;"
+    "box-shadow:0 1px 2px rgba(16,24,40,.06),0 2px 8px rgba(16,24,40,.05)}\n"
+    "h2{font-size:19px;margin:0 0 2px;letter-spacing:-.005em}\n"
+    "h2 .n{color:var(--accent);margin-right:6px}\n"
+    "p.lead{color:var(--muted);margin:0 0 12px;max-width:980px}\n"
+    "figure{margin:14px 0 18px}\n"
+    "figure svg{max-width:100%;height:auto;display:block}\n"
+    "figcaption{font-size:13.5px;color:var(--muted);margin-top:4px;max-width:1060px}\n"
+    "figcaption b{color:var(--ink)}\n"
+    "table{border-collapse:collapse;font-variant-numeric:tabular-nums;font-size:13.5px;"
+    "margin:6px 0 14px}\n"
+    "th,td{padding:5px 11px;text-align:right;border-bottom:1px solid var(--line);"
+    "white-space:nowrap}\n"
+    "th:first-child,td:first-child{text-align:left}\n"
+    "thead th{color:var(--muted);font-weight:600;border-bottom:2px solid var(--line)}\n"
+    "tr.best td{background:#eef6fb}\n"
+    "td.na{color:#9aa3b2;text-align:left}\n"
+    ".note{font-size:13.5px;background:#fff8e6;border-left:3px solid #E69F00;padding:8px 12px;"
+    "margin:10px 0;border-radius:0 6px 6px 0}\n"
+    ".eq{font-family:'DejaVu Serif',Georgia,serif;font-size:15.5px;margin:6px 0 10px}\n"
+    "footer{color:var(--muted);font-size:12.5px;padding:6px 0 40px}\n"
+    "footer code{font-size:12px}\n";
+
+typedef struct {
+    const char *cmd;
+    const char *dir;
+    FILE *fp;
+    int fig; /* figures so far */
+    int ok;
+} page;
+
+static void esc(FILE *fp, const char *s)
+{
+    for (; s && *s; s++) {
+        switch (*s) {
+        case '&': fputs("&amp;", fp); break;
+        case '<': fputs("&lt;", fp); break;
+        case '>': fputs("&gt;", fp); break;
+        case '"': fputs("&quot;", fp); break;
+        default: fputc(*s, fp);
+        }
+    }
+}
+
+/* Inline p as a numbered figure with its caption (trusted HTML), and write
+ * its SVG and CSV beside the page. Takes ownership of p. */
+static void figure(page *pg, bem_plot *p, const char *caption)
+{
+    char *svg = NULL;
+    bem_error err = {0};
+    if (!p) {
+        cli_msg(pg->cmd, "out of memory for a figure");
+        pg->ok = 0;
+        return;
+    }
+    if (bem_plot_svg(p, 0, &svg, NULL, &err) != BEM_OK) {
+        cli_fail(pg->cmd, &err);
+        pg->ok = 0;
+        bem_plot_free(p);
+        return;
+    }
+    pg->fig++;
+    fprintf(pg->fp, "<figure id=\"fig-%s\">\n%s<figcaption><b>Figure %d.</b> %s "
+                    "<a href=\"%s.svg\">SVG</a> \xc2\xb7 <a href=\"%s.csv\">data</a></figcaption>\n"
+                    "</figure>\n",
+            bem_plot_id(p), svg, pg->fig, caption, bem_plot_id(p), bem_plot_id(p));
+    free(svg);
+    if (!cli_write_figure(pg->cmd, pg->dir, p)) pg->ok = 0;
+}
+
+static void section(page *pg, const char *id, int n, const char *title, const char *lead)
+{
+    fprintf(pg->fp, "<section id=\"%s\">\n<h2><span class=\"n\">%d</span>%s</h2>\n", id, n, title);
+    if (lead) fprintf(pg->fp, "<p class=\"lead\">%s</p>\n", lead);
+}
+
+static void unavailable(page *pg, const char *what)
+{
+    fprintf(pg->fp, "<p class=\"note\">%s</p>\n", what);
+}
+
+/* ---- the analyses ---- */
+
+typedef struct {
+    cli_study s;
+    bem_model_fit fit;
+    bem_normeq ne;
+    bem_subsample_result sub;
+    bem_subsample_opts so;
+    int have_scan;
+    bem_chordscan_result scan;
+    bem_ablation_row abl[BEM_ABL_COUNT];
+    bem_wingbeat_set hover;
+    bem_hover_step *hist;
+    bem_hover_summary hsum;
+    double phase[4];
+    bem_span_point *span;
+    bem_polar_point polar[91];
+    bem_conv_point conv_el[10], conv_st[10];
+} results;
+
+static const int conv_elements[10] = {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
+static const int conv_steps[10] = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};
+
+static void results_free(results *r)
+{
+    bem_subsample_free(&r->sub);
+    bem_normeq_free(&r->ne);
+    bem_chordscan_free(&r->scan);
+    bem_wingbeat_set_free(&r->hover);
+    free(r->hist);
+    free(r->span);
+    cli_study_free(&r->s);
+}
+
+/*
+ * Hook for the missing-effect screen of issue 4 (`bemfit diagnose`): its
+ * ranking of candidate terms belongs in the summary card "most likely
+ * missing effect" and in a section of its own. The screen needs the
+ * per-wingbeat regressors of the candidate terms, which the diagnose
+ * command computes; until that command is part of bemfit this returns 0 and
+ * the report says that the screen was not run, rather than guessing.
+ */
+static int diagnose_available(void) { return 0; }
+
+static void stage(cli_progress *pr, int k, int n, const char *what, size_t total)
+{
+    char buf[160];
+    snprintf(buf, sizeof buf, "[%d/%d] %s", k, n, what);
+    cli_progress_stage(pr, buf, total);
+}
+
+static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
+                   const char *wb_file, long wb_row, double chord_step, int quiet, results *r)
+{
+    bem_error err = {0};
+    const bem_model_spec full = {0, 0};
+    cli_progress pr = {cmd, "", 0, isatty(2), quiet};
+    const int N = 7;
+    stage(&pr, 1, N, "reading the data", 0);
+    if (cli_study_load(cmd, data, mo, 0, quiet, &r->s) != CLI_OK) return 0;
+    const int kin = cli_study_has_kinematics(&r->s);
+    stage(&pr, 2, N, "fitting the model", 0);
+    if (bem_model_fit_run(&r->s.ds, &full, &r->fit, &err) != BEM_OK) goto fail;
+    char what[128];
+    snprintf(what, sizeof what, "subsampling (%ld draws)", r->so.draws);
+    stage(&pr, 3, N, what, 0);
+    if (bem_normeq_model(&r->s.ds, &full, &r->ne, &err) != BEM_OK ||
+        bem_subsample_run(&r->ne, &r->so, &r->sub, &err) != BEM_OK)
+        goto fail;
+    bem_ablation_opts ao = {r->s.mo.opt, &r->s.shape, r->so, (double)NAN};
+    if (kin) {
+        stage(&pr, 4, N, "chord scan, wingbeats of two passes", 2 * r->s.ds.n);
+        if (bem_chordscan_run(&r->s.ds, r->s.set.wb, &r->s.mo.opt, &r->s.shape, chord_step,
+                              cli_progress_cb, &pr, &r->scan, &err) != BEM_OK)
+            goto fail;
+        cli_progress_done(&pr);
+        r->have_scan = 1;
+        ao.chord_opt = r->scan.opt.f;
+    } else {
+        stage(&pr, 4, N, "chord scan skipped: a sums table has no kinematics", 0);
+    }
+    stage(&pr, 5, N, "ablations, wingbeats recomputed", kin ? 3 * r->s.ds.n : 0);
+    if (bem_ablation_run(&r->s.ds, kin ? r->s.set.wb : NULL, &ao, cli_progress_cb, &pr, r->abl,
+                         &err) != BEM_OK)
+        goto fail;
+    cli_progress_done(&pr);
+
+    stage(&pr, 6, N, "hovering wingbeat: histories, span, polars, convergence", 0);
+    if (cli_load_wingbeat(cmd, wb_file, wb_row, &r->hover) != CLI_OK) return 0;
+    const bem_options *o = &r->s.mo.opt;
+    bem_engine *eng = bem_engine_new(o, &r->s.shape, &err);
+    r->hist = malloc((size_t)o->n_t * sizeof *r->hist);
+    r->span = malloc(4 * (size_t)o->n_e * sizeof *r->span);
+    if (!eng || !r->hist || !r->span) {
+        bem_engine_free(eng);
+        if (eng) bem_error_set(&err, BEM_ERR_NOMEM, "out of memory");
+        goto fail;
+    }
+    const bem_wingbeat *wb = &r->hover.wb[0];
+    bem_stroke_phases(wb, r->phase);
+    bem_status st = bem_hover_run(eng, wb, r->fit.c_pa, r->fit.c_d0, r->sub.p == 2 ? r->sub.cov : NULL,
+                                  r->hist, &r->hsum, &err);
+    for (int k = 0; k < 4 && st == BEM_OK; k++)
+        st = bem_span_run(eng, wb, r->phase[k], BEM_WING_R, r->fit.c_pa, r->fit.c_d0,
+                          r->span + (size_t)k * (size_t)o->n_e, &err);
+    bem_engine_free(eng);
+    if (st != BEM_OK) goto fail;
+    bem_polar(r->fit.c_pa, r->fit.c_d0, r->sub.cov, 91, r->polar);
+    if (bem_convergence_run(wb, &r->s.shape, o, r->fit.c_pa, r->fit.c_d0, conv_elements, 10,
+                            conv_steps, 10, r->conv_el, r->conv_st, &err) != BEM_OK)
+        goto fail;
+    stage(&pr, 7, N, "writing the page", 0);
+    return 1;
+fail:
+    cli_progress_done(&pr);
+    cli_fail(cmd, &err);
+    return 0;
+}
+
+/* ---- writing ---- */
+
+static void card(FILE *fp, const char *key, const char *value, const char *ref, int wide)
+{
+    fprintf(fp, "<div class=\"card%s\"><div class=\"k\">%s</div><div class=\"v\">%s</div>"
+                "<div class=\"r\">%s</div></div>\n",
+            wide ? " wide" : "", key, value, ref ? ref : "");
+}
+
+static void write_summary(page *pg, const results *r, const char *data)
+{
+    FILE *fp = pg->fp;
+    const bem_dataset *ds = &r->s.ds;
+    char v[256], ref[256], b[2][64];
+    fprintf(fp, "<div class=\"cards\" id=\"summary\">\n");
+    snprintf(v, sizeof v, "%zu <small>wingbeats</small>", ds->n);
+    snprintf(ref, sizeof ref, "%zu flight sequences \xc2\xb7 %zu insects \xc2\xb7 %s", ds->n_seq,
+             ds->n_insect, cli_study_has_kinematics(&r->s) ? "wingbeat table" : "sums table");
+    card(fp, "Data set", v, ref, 0);
+    const double sd_pa = r->sub.sd[0], sd_d0 = r->sub.p == 2 ? r->sub.sd[1] : (double)NAN;
+    snprintf(v, sizeof v, "%s", cli_pm(b[0], r->fit.c_pa, sd_pa, 3));
+    card(fp, "C<sub>Pa</sub> pressure coefficient", v, "\xc2\xb1 s.d. over subsamples \xc2\xb7 paper 2.70 \xc2\xb1 0.04", 0);
+    snprintf(v, sizeof v, "%s", cli_pm(b[1], r->fit.c_d0, r->fit.c_d0_constrained ? (double)NAN : sd_d0, 3));
+    snprintf(ref, sizeof ref, "%s \xc2\xb7 paper 0.15 \xc2\xb1 0.07",
+             r->fit.c_d0_constrained ? "held at its bound C<sub>D0</sub> \xe2\x89\xa5 0" : "\xc2\xb1 s.d. over subsamples");
+    card(fp, "C<sub>D0</sub> drag offset", v, ref, 0);
+    snprintf(v, sizeof v, "%.4f <small>mN\xc2\xb2</small>", r->fit.fit.mse);
+    snprintf(ref, sizeof ref, "RMS error %.3f mN \xc2\xb7 paper 0.0265 mN\xc2\xb2", sqrt(r->fit.fit.mse));
+    card(fp, "Mean squared error", v, ref, 0);
+
+    fprintf(fp, "<div class=\"card wide\"><div class=\"k\">Goodness of fit per body axis "
+                "(R\xc2\xb2, slope of fitted on measured)</div><div class=\"axes\">\n");
+    static const char *const ax[3] = {"x", "y", "z"};
+    static const double paper_r2[3] = {82.5, 18.0, 79.0};
+    for (int k = 0; k < 3; k++) {
+        const bem_line_fit *l = &r->fit.axis[k];
+        const double pct = isfinite(l->r2) ? 100.0 * l->r2 : 0.0;
+        fprintf(fp, "<div><div class=\"v\">%.1f<small> %%</small></div><div class=\"r\">%s<sub>b</sub> "
+                    "\xc2\xb7 slope %.2f \xc2\xb7 paper %.1f %%</div><div class=\"bar\"><i style=\"width:%.1f%%\">"
+                    "</i></div></div>\n",
+                pct, ax[k], l->slope, paper_r2[k], pct);
+    }
+    fprintf(fp, "</div></div>\n");
+    if (r->have_scan) {
+        const bem_chord_point *o = &r->scan.opt;
+        snprintf(v, sizeof v, "%.1f <small>%% chord</small>", 100.0 * o->f);
+        snprintf(ref, sizeof ref, "C<sub>Pa</sub> %.3f, C<sub>D0</sub> %.3f, MSE %.4f \xc2\xb7 paper 87 %%",
+                 o->c_pa_c, o->c_d0_c, o->mse_c);
+        card(fp, "Best reference point (C<sub>D0</sub> \xe2\x89\xa5 0)", v, ref, 0);
+    } else {
+        card(fp, "Best reference point", "\xe2\x80\x93", "needs kinematics (a sums table has none)", 0);
+    }
+    if (diagnose_available())
+        card(fp, "Most likely missing effect", "\xe2\x80\x93", "", 0);
+    else
+        card(fp, "Most likely missing effect", "<small>not screened</small>",
+             "the screen of candidate terms (<code>bemfit diagnose</code>) is not part of this build", 0);
+    fprintf(fp, "</div>\n");
+    (void)data;
+}
+
+static void write_fit_section(page *pg, results *r, const char *seq)
+{
+    FILE *fp = pg->fp;
+    const bem_fit_result *f = &r->fit.fit;
+    section(pg, "sec-fit", 1, "The fit",
+            "F<sub>meas</sub> \xe2\x88\x92 \xce\xa3<sub>A</sub> = C<sub>Pa</sub> \xce\xa3<sub>Pa</sub> + "
+            "C<sub>D0</sub> \xce\xa3<sub>D0</sub> + \xce\xb5 over the three lab axes of every wingbeat, "
+            "least squares with C<sub>D0</sub> \xe2\x89\xa5 0 (MODEL.md \xc2\xa7""7).");
+    fprintf(fp, "<table><thead><tr><th>coefficient</th><th>estimate</th><th>s.e. (clustered by "
+                "sequence)</th><th>s.e. (naive)</th><th>subsample mean</th><th>subsample s.d.</th>"
+                "<th>2.5 %%</th><th>97.5 %%</th></tr></thead><tbody>\n");
+    static const char *const name[2] = {"C<sub>Pa</sub>", "C<sub>D0</sub>"};
+    const double est[2] = {r->fit.c_pa, r->fit.c_d0};
+    for (int k = 0; k < r->sub.p; k++)
+        fprintf(fp, "<tr><td>%s</td><td>%.4f</td><td>%.4f</td><td>%.4f</td><td>%.4f</td>"
+                    "<td>%.4f</td><td>%.4f</td><td>%.4f</td></tr>\n",
+                name[k], est[k], f->se_cluster[k], f->se[k], r->sub.mean[k], r->sub.sd[k],
+                r->sub.pct[k][0], r->sub.pct[k][BEM_SUBSAMPLE_NPCT - 1]);
+    fprintf(fp, "</tbody></table>\n");
+    fprintf(fp, "<table><thead><tr><th>body axis</th><th>R\xc2\xb2</th><th>slope</th><th>intercept "
+                "(mN)</th><th>measured mean \xc2\xb1 s.d. (mN)</th><th>fitted mean \xc2\xb1 s.d. "
+                "(mN)</th></tr></thead><tbody>\n");
+    static const char *const ax[3] = {"x<sub>b</sub>", "y<sub>b</sub>", "z<sub>b</sub>"};
+    for (int k = 0; k < 3; k++) {
+        const bem_line_fit *l = &r->fit.axis[k];
+        fprintf(fp, "<tr><td>%s</td><td>%.1f %%</td><td>%.3f</td><td>%.3f</td><td>%.3f \xc2\xb1 %.3f</td>"
+                    "<td>%.3f \xc2\xb1 %.3f</td></tr>\n",
+                ax[k], 100.0 * l->r2, l->slope, l->intercept, l->x_mean, l->x_sd, l->y_mean, l->y_sd);
+    }
+    fprintf(fp, "</tbody></table>\n");
+    figure(pg, fig_fit(&r->s.ds, &r->fit),
+           "Fitted against measured stroke-averaged force per body axis, counts of wingbeats per "
+           "cell: the cloud should lie along the dashed 1:1 line; a least-squares line (red) "
+           "flatter than 1:1 means the model under-predicts the extremes, as the paper finds for "
+           "the largest z<sub>b</sub> forces (its fig. 8).");
+    size_t g = 0;
+    bem_plot *sq = fig_sequence(&r->s, &r->fit, seq, &g);
+    figure(pg, sq,
+           "Measured (grey) and fitted (blue) force wingbeat by wingbeat through one flight "
+           "sequence: the fit should follow the measurements; a stretch where it stays off to "
+           "one side points at an effect the model lacks (paper fig. 9).");
+    fprintf(fp, "</section>\n");
+}
+
+static void write_robustness(page *pg, const results *r)
+{
+    char lead[512];
+    snprintf(lead, sizeof lead,
+             "%ld refits, each on %zu of the %zu flight sequences drawn without replacement "
+             "(seed %llu), from per-sequence normal equations.%s",
+             r->sub.draws, r->sub.k, r->sub.n_groups, (unsigned long long)r->so.seed,
+             r->sub.p == 2 && r->sub.clamped_share[1] > 0
+                 ? " Draws whose C<sub>D0</sub> came out negative were refitted without it."
+                 : "");
+    section(pg, "sec-robustness", 2, "Robustness over flight sequences", lead);
+    char cap[640];
+    snprintf(cap, sizeof cap,
+             "The coefficients over the subsamples: narrow, single-peaked distributions around the "
+             "all-data estimate (dashed) mean the result does not hinge on a few sequences%s.",
+             r->sub.p == 2 ? "; a spike at C<sub>D0</sub> = 0 counts the draws where the "
+                             "constraint binds"
+                           : "");
+    figure(pg, fig_subsample(&r->sub, &r->fit), cap);
+    fprintf(pg->fp, "</section>\n");
+}
+
+static void write_ablations(page *pg, const results *r)
+{
+    FILE *fp = pg->fp;
+    section(pg, "sec-ablation", 3, "Ablations (the paper's table 1)",
+            "Each row removes one ingredient and refits; the s.d. are over subsamples of the "
+            "flight sequences, as for the full model.");
+    fprintf(fp, "<table><thead><tr><th>model</th><th>reference point</th><th>parameters</th>"
+                "<th>C<sub>Pa</sub></th><th>C<sub>D0</sub></th><th>MSE (mN\xc2\xb2)</th>"
+                "<th>change</th><th>R\xc2\xb2 x<sub>b</sub></th><th>y<sub>b</sub></th>"
+                "<th>z<sub>b</sub></th></tr></thead><tbody>\n");
+    static const char *const paper[BEM_ABL_COUNT] = {"", "+0.8 %", "+5.7 %", "+30 %", "+34 %", "\xe2\x88\x92""1.1 %"};
+    for (int k = 0; k < BEM_ABL_COUNT; k++) {
+        const bem_ablation_row *a = &r->abl[k];
+        char b[2][64];
+        fprintf(fp, "<tr%s><td>%s</td>", k == BEM_ABL_FULL ? " class=\"best\"" : "",
+                bem_ablation_name(a->kind));
+        if (!a->available) {
+            fprintf(fp, "<td class=\"na\" colspan=\"9\">needs the kinematics of a wingbeat table</td></tr>\n");
+            continue;
+        }
+        const int d0 = k != BEM_ABL_NO_D0 && k != BEM_ABL_NO_D0_AM;
+        fprintf(fp, "<td>%.1f %%</td><td>%d</td><td>%s</td><td>%s</td><td>%.5f</td>", 100.0 * a->f_q,
+                a->n_param, cli_pm(b[0], a->c_pa, a->sd_pa, 3),
+                d0 ? cli_pm(b[1], a->c_d0, a->c_d0_constrained ? (double)NAN : a->sd_d0, 3) : "\xe2\x80\x93",
+                a->mse);
+        if (k == BEM_ABL_FULL) fprintf(fp, "<td>\xe2\x80\x93</td>");
+        else fprintf(fp, "<td>%+.1f %% <small style=\"color:#8a93a3\">(paper %s)</small></td>",
+                     a->mse_change_pct, paper[k]);
+        fprintf(fp, "<td>%.1f</td><td>%.1f</td><td>%.1f</td></tr>\n", 100.0 * a->r2[0],
+                100.0 * a->r2[1], 100.0 * a->r2[2]);
+    }
+    fprintf(fp, "</tbody></table>\n");
+    figure(pg, fig_ablation(r->abl),
+           "MSE of each model: every ablation should be worse than the full model (dashed), and "
+           "by how much tells how much that ingredient matters; the paper finds the wing's twist "
+           "and the body's motion worth about a third of the error each.");
+    fprintf(fp, "</section>\n");
+}
+
+static void write_chord(page *pg, const results *r)
+{
+    section(pg, "sec-chord", 4, "Where on the chord do the quasi-steady forces act?",
+            "The reference point of \xce\xa3<sub>Pa</sub> and \xce\xa3<sub>D0</sub> scanned from the "
+            "leading edge (0 %) to the trailing edge (100 %), each optimum located to 0.1 % of the "
+            "chord.");
+    if (!r->have_scan) {
+        unavailable(pg, "The chord scan recomputes the blade-element sums of every wingbeat and "
+                        "needs their kinematics: the input is a sums table, which has none.");
+        fprintf(pg->fp, "</section>\n");
+        return;
+    }
+    const bem_chordscan_result *c = &r->scan;
+    fprintf(pg->fp,
+            "<table><thead><tr><th>optimum</th><th>reference point</th><th>C<sub>Pa</sub></th>"
+            "<th>C<sub>D0</sub></th><th>MSE (mN\xc2\xb2)</th></tr></thead><tbody>\n"
+            "<tr class=\"best\"><td>C<sub>D0</sub> \xe2\x89\xa5 0</td><td>%.1f %%</td><td>%.4f</td><td>%.4f%s</td><td>%.5f</td></tr>\n"
+            "<tr><td>C<sub>D0</sub> free</td><td>%.1f %%</td><td>%.4f</td><td>%.4f</td><td>%.5f</td></tr>\n"
+            "<tr><td>no drag offset</td><td>%.1f %%</td><td>%.4f</td><td>\xe2\x80\x93</td><td>%.5f</td></tr>\n"
+            "</tbody></table>\n",
+            100.0 * c->opt.f, c->opt.c_pa_c, c->opt.c_d0_c, c->opt.constrained ? " (bound)" : "",
+            c->opt.mse_c, 100.0 * c->opt_free.f, c->opt_free.c_pa, c->opt_free.c_d0,
+            c->opt_free.mse, 100.0 * c->opt_1.f, c->opt_1.c_pa_1, c->opt_1.mse_1);
+    figure(pg, fig_chordscan(c),
+           "Coefficients and error against the reference point: look for a clear minimum of the "
+           "MSE; where the dashed curve leaves the solid one C<sub>D0</sub> has reached its bound "
+           "of zero, and the vertical line marks the constrained optimum (the paper: 87 % chord, "
+           "C<sub>D0</sub> = 0, its fig. 7).");
+    fprintf(pg->fp, "</section>\n");
+}
+
+static void write_hover(page *pg, const results *r)
+{
+    FILE *fp = pg->fp;
+    const bem_hover_summary *h = &r->hsum;
+    section(pg, "sec-hover", 5, "The standard hovering wingbeat",
+            "Time-resolved forces predicted with the fitted coefficients; the bands are \xc2\xb1 1 "
+            "s.d. from the covariance of the coefficients over the subsamples (forces are linear "
+            "in them).");
+    fprintf(fp, "<table><thead><tr><th></th><th>lift</th><th>drag</th><th>added mass</th>"
+                "<th>total</th><th>weight</th></tr></thead><tbody>\n"
+                "<tr><td>mean vertical force (mN)</td><td>%.3f</td><td>%.3f</td><td>%.3f</td><td>%.3f</td><td>%.3f</td></tr>\n"
+                "<tr><td>share of the vertical force</td><td>%.1f %%</td><td>%.1f %%</td><td>%.1f %%</td><td>100 %%</td><td>%.1f %%</td></tr>\n"
+                "<tr><td>paper (fig. 10)</td><td>77.2 %%</td><td>8.5 %%</td><td>14.3 %%</td><td></td><td></td></tr>\n"
+                "</tbody></table>\n",
+            h->vert[0], h->vert[1], h->vert[2], h->vert[3], h->weight, 100.0 * h->share[0],
+            100.0 * h->share[1], 100.0 * h->share[2], 100.0 * h->weight / h->vert[3]);
+    const bem_wingbeat *wb = &r->hover.wb[0];
+    figure(pg, fig_hover(r->hist, r->s.mo.opt.n_t, wb->period, r->phase[2]),
+           "Lift (blue) should carry most of the weight, peaking mid-stroke; added mass (green) "
+           "spikes around the stroke reversals; narrow bands mean the coefficient uncertainty "
+           "barely moves the prediction (paper fig. 10).");
+    const int n_e = r->s.mo.opt.n_e;
+    const bem_span_point *sp[4] = {r->span, r->span + n_e, r->span + 2 * n_e, r->span + 3 * n_e};
+    figure(pg, fig_span(sp, n_e, r->phase),
+           "Force per unit span along the right wing at the start and middle of each half-stroke: "
+           "mid-stroke the quasi-steady force grows towards the tip with the local speed, while "
+           "at the reversals added mass and the slow wing make the picture very different "
+           "(paper fig. 11).");
+    fprintf(fp, "</section>\n");
+}
+
+static void write_polar(page *pg, const results *r)
+{
+    FILE *fp = pg->fp;
+    const double a = r->fit.c_pa, d = r->fit.c_d0;
+    section(pg, "sec-polar", 6, "Force coefficients and force direction",
+            "What the fitted model implies for a wing at a fixed angle of attack \xce\xb1 "
+            "(MODEL.md \xc2\xa7""6; the paper's eqs 4.1\xe2\x80\x93""4.2):");
+    fprintf(fp, "<p class=\"eq\">C<sub>L</sub> = (C<sub>Pa</sub>/2) sin 2\xce\xb1 = %.3f sin 2\xce\xb1"
+                " &#160;&#160; C<sub>D</sub> = (C<sub>Pa</sub>/2 + C<sub>D0</sub>) \xe2\x88\x92 "
+                "(C<sub>Pa</sub>/2) cos 2\xce\xb1 = %.3f \xe2\x88\x92 %.3f cos 2\xce\xb1</p>\n",
+            a / 2, a / 2 + d, a / 2);
+    figure(pg, fig_polar(r->polar, 91),
+           "C<sub>L</sub> peaks at 45\xc2\xb0 and C<sub>D</sub> rises from C<sub>D0</sub> at 0\xc2\xb0 "
+           "to C<sub>Pa</sub> + C<sub>D0</sub> at 90\xc2\xb0, with bands of \xc2\xb1 1 s.d.; compare "
+           "the polar with measured ones of revolving wings (paper fig. 6).");
+    char cap[512];
+    snprintf(cap, sizeof cap,
+             "Left: \xce\xb3 near 90\xc2\xb0 means the force stays nearly normal to the wing, the "
+             "hallmark of a pressure-dominated wing. Right: which angles of attack carry the "
+             "quasi-steady force of the hovering wingbeat \xe2\x80\x94 here %.0f %% below 45\xc2\xb0, "
+             "mode %d\xc2\xb0 (paper: 47 %%, 36\xc2\xb0, its fig. 12).",
+             100.0 * r->hsum.below45, r->hsum.mode_alpha);
+    figure(pg, fig_direction(r->polar, 91, &r->hsum), cap);
+    fprintf(fp, "</section>\n");
+}
+
+static void write_data(page *pg, const results *r)
+{
+    section(pg, "sec-data", 7, "The data",
+            "Forces in body axes at the mean attitude of each wingbeat; the measured force is "
+            "m (mean body acceleration \xe2\x88\x92 g) unless the table supplies it.");
+    figure(pg, fig_forces(&r->s),
+           cli_study_has_kinematics(&r->s)
+               ? "Measured force (top) and body acceleration (bottom) per body axis: forces "
+                 "should centre near the weight-supporting values (paper: x<sub>b</sub> 0.97, "
+                 "y<sub>b</sub> 0.00, z<sub>b</sub> \xe2\x88\x92""1.11 mN) with tails from manoeuvres "
+                 "(paper fig. 3)."
+               : "Measured force per body axis: it should centre near the weight-supporting values "
+                 "(paper: x<sub>b</sub> 0.97, y<sub>b</sub> 0.00, z<sub>b</sub> \xe2\x88\x92""1.11 mN). "
+                 "A sums table carries no kinematics, so the acceleration panels are left out.");
+    if (cli_study_has_kinematics(&r->s))
+        figure(pg, fig_individuals(&r->s),
+               "Wingbeat frequency and stroke amplitude over all wingbeats (top) and per individual "
+               "(bottom, mean \xc2\xb1 s.d.): a spread between individuals much wider than their "
+               "error bars means these are traits of the individual (paper fig. 4).");
+    else
+        unavailable(pg, "Wingbeat frequency and stroke amplitude need the kinematics; the input "
+                        "is a sums table.");
+    fprintf(pg->fp, "</section>\n");
+}
+
+static void write_numerics(page *pg, const results *r)
+{
+    char lead[512];
+    snprintf(lead, sizeof lead,
+             "Mean |F| over the hovering wingbeat changes by %+.3f %% from 20 to 1000 elements and "
+             "by %+.4f %% from 100 to 10 000 time steps (paper: 0.30 %% and 0.14 %%).",
+             r->conv_el[9].change_pct, r->conv_st[9].change_pct);
+    section(pg, "sec-numerics", 8, "Discretisation", lead);
+    figure(pg, fig_convergence(r->conv_el, 10, r->conv_st, 10),
+           "Mean |F| against the number of blade elements and time steps (logarithmic axes): the "
+           "curves should be flat by the defaults (dashed), so that the results above do not "
+           "depend on the discretisation (paper fig. S2).");
+    fprintf(pg->fp, "</section>\n");
+}
+
+static int write_page(const char *cmd, const char *dir, const char *data, results *r,
+                      const char *seq, int argc, char **argv)
+{
+    size_t n = strlen(dir) + 16;
+    char *path = malloc(n);
+    if (!path) return 0;
+    snprintf(path, n, "%s/index.html", dir);
+    cli_out o;
+    int ok = cli_out_open(cmd, path, &o);
+    free(path);
+    if (!ok) return 0;
+    page pg = {cmd, dir, o.fp, 0, 1};
+    FILE *fp = o.fp;
+    const char *name = strcmp(data, "-") ? data : "<stdin>";
+    fprintf(fp, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+                "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+                "<meta name=\"generator\" content=\"bemfit %s\">\n<title>bemfit report: ",
+            BEMFIT_VERSION);
+    esc(fp, name);
+    fprintf(fp, "</title>\n<style>\n%s</style>\n</head>\n<body>\n", css);
+    fprintf(fp, "<header><div class=\"wrap\"><h1>Blade-element model of ");
+    esc(fp, name);
+    fprintf(fp, "</h1><p>The semi-empirical model of Walker &amp; Taylor (2021, J. R. Soc. "
+                "Interface 18:20210103) fitted by <code>bemfit %s</code> \xc2\xb7 %d time steps, "
+                "%d elements per wing, reference point %.0f %% chord%s%s</p></div></header>\n",
+            BEMFIT_VERSION, r->s.mo.opt.n_t, r->s.mo.opt.n_e, 100.0 * r->s.mo.opt.f_q,
+            r->s.mo.opt.flat_plate ? ", flat plate" : "",
+            r->s.mo.opt.no_body_motion ? ", no body motion" : "");
+    fprintf(fp, "<main class=\"wrap\">\n");
+    write_summary(&pg, r, data);
+    fprintf(fp, "<nav>Contents: <a href=\"#sec-fit\">1 Fit</a><a href=\"#sec-robustness\">2 "
+                "Robustness</a><a href=\"#sec-ablation\">3 Ablations</a><a href=\"#sec-chord\">4 "
+                "Chord scan</a><a href=\"#sec-hover\">5 Hovering wingbeat</a><a href=\"#sec-polar\">6 "
+                "Coefficients</a><a href=\"#sec-data\">7 Data</a><a href=\"#sec-numerics\">8 "
+                "Discretisation</a></nav>\n");
+    write_fit_section(&pg, r, seq);
+    write_robustness(&pg, r);
+    write_ablations(&pg, r);
+    write_chord(&pg, r);
+    write_hover(&pg, r);
+    write_polar(&pg, r);
+    write_data(&pg, r);
+    write_numerics(&pg, r);
+    fprintf(fp, "</main>\n<footer><div class=\"wrap\">Made with <code>");
+    for (int i = 0; i < argc; i++) {
+        fputs(i ? " " : "bemfit ", fp);
+        esc(fp, argv[i]);
+    }
+    fprintf(fp, "</code>. Every figure is also in this folder as SVG with its numbers as CSV. "
+                "The reference values quoted as \xe2\x80\x9cpaper\xe2\x80\x9d are those of the "
+                "26 541 real wingbeats of Walker &amp; Taylor (2021).</div></footer>\n"
+                "</body>\n</html>\n");
+    return cli_out_close(cmd, &o, pg.ok) && pg.ok;
+}
+
+int cmd_report(int argc, char **argv)
+{
+    static char cmd[] = "report";
+    const char *data = NULL, *dir = NULL, *seq = NULL, *file = NULL, *v;
+    long row = 1;
+    int quiet = 0;
+    double step = BEM_CHORDSCAN_STEP;
+    results r;
+    memset(&r, 0, sizeof r);
+    bem_subsample_opts_default(&r.so);
+    cli_model_opts mo;
+    cli_model_opts_init(&mo);
+    cli_args a = {argc, argv, 1, cmd, 0};
+    while (a.i < argc) {
+        const char *arg = argv[a.i];
+        int k = cli_model_opts_parse(&a, &mo);
+        if (k == 0) k = cli_subsample_opts_parse(&a, &r.so);
+        if (k == 0) k = cli_wingbeat_opts_parse(&a, &file, &row);
+        if (k < 0) return CLI_USAGE;
+        if (k > 0) continue;
+        if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
+        else if (cli_value(&a, "--chord-step", &v)) {
+            if (a.bad || !cli_parse_double(cmd, "--chord-step", v, &step)) return CLI_USAGE;
+            if (!(step >= BEM_CHORDSCAN_TOL && step <= 0.5))
+                return cli_usage_error(cmd, "--chord-step: expected 0.001..0.5, got '%s'", v);
+        } else if (cli_value(&a, "--output", &dir) || cli_value(&a, "-o", &dir) ||
+                   cli_value(&a, "--sequence", &seq)) {
+            if (a.bad) return CLI_USAGE;
+        } else if (arg[0] == '-' && arg[1] != '\0') {
+            return cli_usage_error(cmd, "unknown option '%s'", arg);
+        } else if (!data) {
+            data = arg;
+            a.i++;
+        } else {
+            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        }
+    }
+    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
+    if (!dir) return cli_usage_error(cmd, "missing -o DIR (where the report goes)");
+    if (!cli_mkdir(cmd, dir)) return CLI_DATA;
+    int rc = CLI_DATA;
+    if (!run_all(cmd, data, &mo, file, row, step, quiet, &r)) goto done;
+    if (seq) {
+        size_t i = 0;
+        while (i < r.s.ds.n && strcmp(r.s.ds.sequence[i], seq) != 0) i++;
+        if (i == r.s.ds.n) {
+            cli_msg(cmd, "%s: no flight sequence '%s'", data, seq);
+            goto done;
+        }
+    }
+    if (!write_page(cmd, dir, data, &r, seq, argc - 1, argv + 1)) goto done;
+    if (!quiet) cli_msg(cmd, "wrote %s/index.html", dir);
+    rc = CLI_OK;
+done:
+    results_free(&r);
+    return rc;
+}

@@ -1,0 +1,89 @@
+/* Command-line terms and the loading of a data set with their regressors,
+ * shared by fit, diagnose and compare. */
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "cli.h"
+
+int cli_terms_add(const char *cmd, cli_terms *ts, const char *spec)
+{
+    if (ts->n == BEM_MAX_TERMS + BEM_EFFECT_COUNT) {
+        cli_usage_error(cmd, "--term: at most %d terms", BEM_MAX_TERMS + BEM_EFFECT_COUNT);
+        return 0;
+    }
+    bem_error err = {0};
+    bem_term *t = &ts->t[ts->n];
+    if (bem_term_parse(spec, t, &err) != BEM_OK) {
+        cli_usage_error(cmd, "--term: %s", err.msg);
+        return 0;
+    }
+    for (int k = 0; k < ts->n; k++)
+        if (!strcmp(ts->t[k].name, t->name)) {
+            cli_usage_error(cmd, "--term: '%s' is given twice", t->name);
+            bem_term_clear(t);
+            return 0;
+        }
+    ts->names[ts->n] = t->name;
+    ts->n++;
+    return 1;
+}
+
+void cli_terms_add_catalogue(cli_terms *ts)
+{
+    for (int k = 0; k < BEM_EFFECT_COUNT && ts->n < BEM_MAX_EXTRA; k++) {
+        const char *name = bem_effect_info_of((bem_effect_id)k)->name;
+        int have = 0;
+        for (int q = 0; q < ts->n; q++) have |= !strcmp(ts->t[q].name, name);
+        if (have) continue;
+        bem_term *t = &ts->t[ts->n];
+        memset(t, 0, sizeof *t);
+        t->catalogue = 1;
+        t->effect = (bem_effect_id)k;
+        snprintf(t->name, sizeof t->name, "%s", name);
+        ts->names[ts->n] = t->name;
+        ts->n++;
+    }
+}
+
+void cli_terms_free(cli_terms *ts)
+{
+    for (int k = 0; k < ts->n; k++) bem_term_clear(&ts->t[k]);
+    ts->n = 0;
+}
+
+static void progress(void *ctx, size_t done)
+{
+    fprintf(stderr, "\rbemfit %s: %zu wingbeats...", (const char *)ctx, done);
+}
+
+int cli_load_design(char *cmd, const char *data, const cli_model_opts *mo,
+                    const cli_terms *ts, int quiet, bem_dataset *ds, bem_design *d,
+                    double **terms_buf)
+{
+    bem_wing_shape shape;
+    bem_engine *eng = cli_engine(cmd, mo, &shape);
+    *terms_buf = NULL;
+    if (!eng) return CLI_DATA;
+    bem_error err = {0};
+    bem_status st = bem_engine_set_terms(eng, ts->t, ts->n, &err);
+    const int show = !quiet && isatty(2);
+    if (st == BEM_OK)
+        st = bem_dataset_load(data, eng, quiet ? NULL : cli_warn, cmd, show ? progress : NULL,
+                              cmd, ds, &err);
+    if (show) fputs("\r\033[K", stderr);
+    bem_engine_free(eng);
+    bem_wing_shape_free(&shape);
+    if (st != BEM_OK) return cli_fail(cmd, &err);
+    if (ts->n && ds->kind == BEM_INPUT_SUMS) {
+        cli_msg(cmd, "%s: terms need the kinematics: give the wingbeat table, not a sums table",
+                strcmp(data, "-") ? data : "<stdin>");
+        bem_dataset_free(ds);
+        return CLI_DATA;
+    }
+    if (bem_design_from_dataset(ds, ts->n, ts->names, d, terms_buf, &err) != BEM_OK) {
+        bem_dataset_free(ds);
+        return cli_fail(cmd, &err);
+    }
+    return CLI_OK;
+}
