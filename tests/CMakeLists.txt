@@ -13,6 +13,9 @@ bemfit_unit_test(test_kinematics)
 bemfit_unit_test(test_model)
 bemfit_unit_test(test_table)
 bemfit_unit_test(test_expr)
+# Statistical proof on simulated data sets; long under the sanitizers, so labelled.
+bemfit_unit_test(test_diagnose)
+set_tests_properties(test_diagnose PROPERTIES LABELS slow)
 add_test(NAME cli_core COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_core.sh $<TARGET_FILE:bemfit>
          ${BEMFIT_TEST_DATA})
 

@@ -17,6 +17,8 @@ static const cli_command commands[] = {
      cmd_diagnose_usage, 1},
     {"compare", cmd_compare, "models side by side: watch the error fall as terms are added",
      cmd_compare_usage, 1},
+    {"terms", cmd_terms, "the term catalogue and the variables of user-defined terms",
+     cmd_terms_usage, 0},
     {"subsample", cmd_subsample, "robustness: refit on random subsamples of the flight sequences",
      cmd_subsample_usage, 1},
     {"ablate", cmd_ablate, "the ablation table (the paper's table 1)", cmd_ablate_usage, 1},
@@ -31,6 +33,10 @@ static const cli_command commands[] = {
     {"plot", cmd_plot, "figures of the data and the fit as SVG + CSV (figs 3, 4, 8, 9)",
      cmd_plot_usage, 1},
     {"report", cmd_report, "every analysis on one self-contained HTML page", cmd_report_usage, 1},
+    {"simulate", cmd_simulate, "synthetic free-flight data with a known truth and hidden effects",
+     cmd_simulate_usage, 1},
+    {"power", cmd_power, "power analysis: chance of detecting an effect of a given size",
+     cmd_power_usage, 1},
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
