@@ -4,6 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bemfit/csv.h"
 #include "bemfit/expr.h"
 
 #define MAX_STACK 64
@@ -87,7 +88,7 @@ static void next(parser *p)
         p->kind = T_NUM;
         p->end = (size_t)(e - s);
         if (is_name_start(*e) || *e == '.')
-            fail(p, p->end, "malformed number: unexpected '%.1s'", e);
+            fail(p, p->end, "malformed number: unexpected '%c'", *e);
         return;
     }
     if (is_name_start(s[i])) {
@@ -114,7 +115,8 @@ static void next(parser *p)
     }
     p->kind = T_END;
     p->end = i + 1;
-    fail(p, i, "unexpected character '%.1s'", s + i);
+    char shown[BEM_CSV_QUOTE_MAX];
+    fail(p, i, "unexpected character '%s'", bem_csv_quote(s + i, 1, shown));
 }
 
 static int is_op(const parser *p, const char *op) { return p->kind == T_OP && strcmp(p->op, op) == 0; }

@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bemfit/csv.h"
 #include "bemfit/terms.h"
 
 #define PI 3.14159265358979323846264338327950288
@@ -160,15 +161,19 @@ bem_status bem_term_parse(const char *spec, bem_term *out, bem_error *err)
     const char *eq = strchr(spec, '=');
     size_t nlen = eq ? (size_t)(eq - spec) : strlen(spec);
     const char *name = trim(spec, &nlen);
+    /* User text goes into messages quoted: a control character in an
+     * argument must not break the one-line message. */
+    char shown[BEM_CSV_QUOTE_MAX];
+    bem_csv_quote(spec, strlen(spec), shown);
     if (nlen == 0 || nlen >= BEM_TERM_NAME_MAX)
         return bem_error_set(err, BEM_ERR_FORMAT, "term '%s': expected NAME, NAME=fixed or "
-                                                  "'NAME = EXPR @ DIRECTION'", spec);
+                                                  "'NAME = EXPR @ DIRECTION'", shown);
     for (size_t i = 0; i < nlen; i++)
         if (!is_name_char(name[i], i == 0))
             return bem_error_set(err, BEM_ERR_FORMAT,
                                  "term '%s': column %zu: a term name is letters, digits and '_', "
                                  "starting with a letter",
-                                 spec, (size_t)(name - spec) + i + 1);
+                                 shown, (size_t)(name - spec) + i + 1);
     memcpy(out->name, name, nlen);
     out->name[nlen] = '\0';
     const char *rest = eq ? eq + 1 : NULL;
@@ -213,11 +218,14 @@ bem_status bem_term_parse(const char *spec, bem_term *out, bem_error *err)
             out->dir = dirs[k].dir;
             found = 1;
         }
-    if (!found)
+    if (!found) {
+        char dir_shown[BEM_CSV_QUOTE_MAX];
+        bem_csv_quote(dname, dlen, dir_shown);
         return bem_error_set(err, BEM_ERR_FORMAT,
-                             "term '%s': column %zu: unknown direction '%.*s' (normal, drag, lift, "
+                             "term '%s': column %zu: unknown direction '%s' (normal, drag, lift, "
                              "span, chord, X, Y, Z, lab or wingbeat)",
-                             out->name, (size_t)(dname - spec) + 1, (int)dlen, dname);
+                             out->name, (size_t)(dname - spec) + 1, dir_shown);
+    }
     size_t elen = (size_t)(at - body);
     out->text = malloc(elen + 1);
     if (!out->text) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");

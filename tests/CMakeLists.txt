@@ -23,10 +23,16 @@ add_test(NAME cli_core COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_core.sh $<TARGET_
 # every input the fuzzers once crashed on, with the seed corpus, replayed
 # through the harnesses by the normal compiler (tests/fuzz; run.sh fuzzes).
 add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run.sh $<TARGET_FILE:bemfit>)
-foreach(harness fuzz_table fuzz_wing)
+foreach(harness fuzz_table fuzz_wing fuzz_expr)
   add_executable(${harness}_replay fuzz/${harness}.c fuzz/replay.c)
   target_link_libraries(${harness}_replay PRIVATE bem bemfit_options)
   add_test(NAME ${harness}_regressions COMMAND ${harness}_replay
            ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${harness}
            ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${harness})
 endforeach()
+
+# Issue 3: the hidden-effect catalogue and the simulator (bemfit simulate,
+# bemfit power): exact truth, reproducibility, realism, effect signatures.
+bemfit_unit_test(test_effects)
+bemfit_unit_test(test_simulate)
+add_test(NAME cli_simulate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_simulate.sh $<TARGET_FILE:bemfit>)

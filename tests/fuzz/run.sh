@@ -4,7 +4,7 @@
 #
 # Usage: tests/fuzz/run.sh [SECONDS] [HARNESS...]
 #   SECONDS  fuzzing time per harness [default: 60]
-#   HARNESS  fuzz_table, fuzz_wing [default: all]
+#   HARNESS  fuzz_table, fuzz_wing, fuzz_expr [default: all]
 # Environment: CC (default clang), BEMFIT_FUZZ_BUILD (default build-fuzz).
 #
 # The committed seed corpus tests/fuzz/corpus/HARNESS is only read; inputs
@@ -19,14 +19,15 @@ root=$(cd "$here/../.." && pwd)
 secs=${1:-60}
 shift $(($# > 0 ? 1 : 0))
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_table fuzz_wing)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_table fuzz_wing fuzz_expr)
 cc=${CC:-clang}
 build=${BEMFIT_FUZZ_BUILD:-$root/build-fuzz}
 mkdir -p "$build" || exit 2
 
 # The library sources each harness reaches; compiled into the harness so
 # that all of it is instrumented.
-lib=(error.c csv.c table.c wing.c wingbeat.c harmonic.c)
+lib=(error.c csv.c table.c wing.c wingbeat.c harmonic.c expr.c terms.c effects.c kinematics.c
+     rotation.c)
 # shellcheck disable=SC2054 # the commas belong to -fsanitize=
 flags=(-g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
        -fno-omit-frame-pointer -std=c17 -D_POSIX_C_SOURCE=200809L -I"$root/include")
