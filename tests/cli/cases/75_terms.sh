@@ -3,7 +3,7 @@
 
 check "unknown catalogue term" 2 "^bemfit fit: --term: term 'clapflop': unknown catalogue term \(known: clapfling, " \
     --stdout-empty -- fit --term clapflop wb.csv
-check "malformed expression: column" 2 "^bemfit fit: --term: term 'x': column 11: expected a number, a variable" \
+check "malformed expression: column" 2 "^bemfit fit: --term: term 'x': column 9: expected a number, a variable, a function or '\(', got '\*'" \
     --stdout-empty -- fit --term 'x = 1 + * 2 @ normal' wb.csv
 check "unknown variable: nearest name" 2 "column 9: unknown variable 'alpah' \(did you mean 'alpha'\?\)" \
     --stdout-empty -- fit --term 'x = sin(alpah) @ normal' wb.csv
