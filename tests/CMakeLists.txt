@@ -13,6 +13,7 @@ bemfit_unit_test(test_kinematics)
 bemfit_unit_test(test_model)
 bemfit_unit_test(test_table)
 bemfit_unit_test(test_expr)
+bemfit_unit_test(test_terms)
 # Statistical proof on simulated data sets; long under the sanitizers, so labelled.
 bemfit_unit_test(test_diagnose)
 set_tests_properties(test_diagnose PROPERTIES LABELS slow)
@@ -36,3 +37,37 @@ endforeach()
 bemfit_unit_test(test_effects)
 bemfit_unit_test(test_simulate)
 add_test(NAME cli_simulate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_simulate.sh $<TARGET_FILE:bemfit>)
+
+# Issue 5: the analyses (subsampling, ablations, chord scan, hover, polars,
+# convergence), their figures and `bemfit report`, on synthetic data with a
+# known truth (tests/analysis/synth.h). The report is rendered by chromium
+# when it is installed; without it that test is skipped (exit 77).
+add_executable(test_analysis analysis/test_analysis.c)
+target_link_libraries(test_analysis PRIVATE bem bemfit_options)
+add_test(NAME test_analysis COMMAND test_analysis)
+add_executable(bemfit_synth analysis/synth_main.c)
+add_executable(xmlcheck report/xmlcheck.c)
+add_executable(pngstat report/pngstat.c)
+target_link_libraries(bemfit_synth PRIVATE bem bemfit_options)
+target_link_libraries(xmlcheck PRIVATE bemfit_options)
+target_link_libraries(pngstat PRIVATE ZLIB::ZLIB bemfit_options)
+add_test(NAME cli_analysis COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/analysis/cli_analysis.sh
+         $<TARGET_FILE:bemfit> $<TARGET_FILE:bemfit_synth> $<TARGET_FILE:xmlcheck>)
+set(BEMFIT_REPORT_WORK ${CMAKE_CURRENT_BINARY_DIR}/report-test)
+add_test(NAME report_build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.sh build
+         ${BEMFIT_REPORT_WORK} $<TARGET_FILE:bemfit> $<TARGET_FILE:bemfit_synth>)
+add_test(NAME report_svg COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.sh svg
+         ${BEMFIT_REPORT_WORK} $<TARGET_FILE:xmlcheck>)
+add_test(NAME report_render COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/report/test_report.sh render
+         ${BEMFIT_REPORT_WORK} ${CMAKE_CURRENT_SOURCE_DIR}/report/render.sh $<TARGET_FILE:pngstat>)
+set_tests_properties(report_build PROPERTIES FIXTURES_SETUP bemfit_report)
+set_tests_properties(report_svg report_render PROPERTIES FIXTURES_REQUIRED bemfit_report)
+set_tests_properties(report_render PROPERTIES SKIP_RETURN_CODE 77)
+
+# Issue 6 (speed): the fast kernel against the reference kernel, batches on
+# 1..7 threads bitwise against one wingbeat at a time, the number parser
+# bitwise against strtod, and the CLI's output identical for any --threads.
+bemfit_unit_test(test_speed ${BEMFIT_TEST_DATA})
+bemfit_unit_test(test_parse_double)
+add_test(NAME cli_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_threads.sh $<TARGET_FILE:bemfit>
+         ${BEMFIT_TEST_DATA})
