@@ -77,6 +77,22 @@ int cli_value(cli_args *a, const char *name, const char **value)
     return 1;
 }
 
+int cli_operand(cli_args *a, const char **data)
+{
+    const char *arg = a->argv[a->i];
+    if (arg[0] == '-' && arg[1] != '\0') {
+        cli_usage_error(a->cmd, "unknown option '%s'", arg);
+        return 0;
+    }
+    if (*data) {
+        cli_usage_error(a->cmd, "more than one DATA file ('%s', '%s')", *data, arg);
+        return 0;
+    }
+    *data = arg;
+    a->i++;
+    return 1;
+}
+
 int cli_parse_int(const char *cmd, const char *opt, const char *s, long lo, long hi, long *out)
 {
     long v;

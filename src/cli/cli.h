@@ -51,6 +51,10 @@ typedef struct {
 
 int cli_flag(cli_args *a, const char *name);
 int cli_value(cli_args *a, const char *name, const char **value);
+/* The argument at a->i when no option matched it: an unknown option is a
+ * usage error, else it is the single DATA operand. 1 when consumed, 0 after
+ * printing the usage error. */
+int cli_operand(cli_args *a, const char **data);
 int cli_parse_int(const char *cmd, const char *opt, const char *s, long lo, long hi, long *out);
 int cli_parse_double(const char *cmd, const char *opt, const char *s, double *out);
 

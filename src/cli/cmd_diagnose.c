@@ -368,7 +368,6 @@ int cmd_diagnose(int argc, char **argv)
     cli_args a = {argc, argv, 1, cmd, 0};
     int rc = CLI_USAGE;
     while (a.i < argc) {
-        const char *arg = argv[a.i];
         int r = cli_model_opts_parse(&a, &mo);
         if (r < 0) goto out;
         if (r > 0) continue;
@@ -384,14 +383,7 @@ int cmd_diagnose(int argc, char **argv)
             if (a.bad || !cli_parse_int(cmd, "--seed", v, 0, 2147483647L, &seed)) goto out;
         } else if (cli_value(&a, "--csv", &csv_dir)) {
             if (a.bad) goto out;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            cli_usage_error(cmd, "unknown option '%s'", arg);
-            goto out;
-        } else if (!data) {
-            data = arg;
-            a.i++;
-        } else {
-            cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        } else if (!cli_operand(&a, &data)) {
             goto out;
         }
     }

@@ -189,7 +189,6 @@ int cmd_fit(int argc, char **argv)
     cli_model_opts_init(&mo);
     cli_args a = {argc, argv, 1, cmd, 0};
     while (a.i < argc) {
-        const char *arg = argv[a.i];
         int r = cli_model_opts_parse(&a, &mo);
         if (r < 0) return CLI_USAGE;
         if (r > 0) continue;
@@ -204,13 +203,9 @@ int cmd_fit(int argc, char **argv)
             }
         } else if (cli_value(&a, "--residuals", &residuals)) {
             if (a.bad) return CLI_USAGE;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        } else if (!data) {
-            data = arg;
-            a.i++;
-        } else {
-            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        } else if (!cli_operand(&a, &data)) {
+            cli_terms_free(&ts);
+            return CLI_USAGE;
         }
     }
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
