@@ -16,10 +16,11 @@
  * the first-level cache and its size does not grow with n_e. */
 #define CHUNK 256
 /* The fast kernel evaluates cos and sin of the local pitch exactly at every
- * PITCH_ANCHOR-th element and by an angle-addition recurrence in between.
- * Each recurrence step adds about one rounding error, so the cosines and
- * sines stay within ~PITCH_ANCHOR ulp (a few 1e-15) of the exact ones. CHUNK
- * is a multiple of PITCH_ANCHOR, so anchors do not depend on the chunking. */
+ * PITCH_ANCHOR-th element and by an angle-addition recurrence in between,
+ * four interleaved chains of at most 8 steps. Each step adds about one
+ * rounding error, so the cosines and sines stay within ~10 ulp (~1e-15) of
+ * the exact ones. CHUNK is a multiple of PITCH_ANCHOR, so anchors do not
+ * depend on the chunking. */
 #define PITCH_ANCHOR 32
 
 typedef struct {
@@ -52,6 +53,8 @@ struct bem_engine {
     /* bem_engine_sums_batch, started on first use */
     bem_workers *workers;
     batch_slot *slots;            /* one per thread; slot 0 is this engine */
+    const bem_wingbeat *batch_wb; /* the batch in progress */
+    bem_sums *batch_out;
     /* extra regressors (terms.h), evaluated when n_effects > 0 */
     int n_effects;
     int element_effects;          /* some of them are per element (the rest per wingbeat) */
@@ -176,15 +179,69 @@ static void engine_begin(bem_engine *e, const bem_wingbeat *wb)
  * and summed in that frame by code shared by both kernels, and turned into
  * lab axes once per step. */
 
+/* The body at one time step as the fast kernel needs it: R_b, and the
+ * angular velocity, its rate and the centroid's velocity and acceleration in
+ * body axes (all zero under the no-body-motion ablation, MODEL.md §5). */
+typedef struct {
+    double r[9];
+    double om[3], dom[3];
+    double vel[3], acc[3];
+} body_step;
+
+/* R_b = F Rz(psi) Ry(chi) Rx(eta) (MODEL.md §1) from its angles, and the
+ * body-axis angular velocity R_b^T dR_b/dt = [om]x of the Euler rates,
+ *   om = (eta' - s_chi psi', c_eta chi' + s_eta c_chi psi', c_eta c_chi psi' - s_eta chi'),
+ * with its time derivative. The full state b, with the derivatives of R_b as
+ * matrices, is formed only when full (reference kernel, hidden effects). */
+static void body_prepare(const bem_engine *e, const bem_kin *k, int full, bem_body_state *b,
+                         body_step *bs)
+{
+    if (full) bem_body_state_from(k, e->opt.no_body_motion, b);
+    const double *psi = k->q[BEM_VAR_YAW], *chi = k->q[BEM_VAR_PITCH], *eta = k->q[BEM_VAR_ROLL];
+    const double sp = sin(psi[0]), cp = cos(psi[0]), sc = sin(chi[0]), cc = cos(chi[0]);
+    const double se = sin(eta[0]), ce = cos(eta[0]);
+    const double r[9] = {cp * cc, -sp * ce + cp * sc * se, sp * se + cp * sc * ce,
+                         -(sp * cc), -(cp * ce + sp * sc * se), -(-cp * se + sp * sc * ce),
+                         sc, -(cc * se), -(cc * ce)};
+    memcpy(bs->r, r, sizeof r);
+    if (e->opt.no_body_motion) {
+        for (int i = 0; i < 3; i++) bs->om[i] = bs->dom[i] = bs->vel[i] = bs->acc[i] = 0.0;
+        return;
+    }
+    const double p1 = psi[1], p2 = psi[2], c1 = chi[1], c2 = chi[2], e1 = eta[1], e2 = eta[2];
+    bs->om[0] = e1 - sc * p1;
+    bs->om[1] = ce * c1 + se * cc * p1;
+    bs->om[2] = ce * cc * p1 - se * c1;
+    bs->dom[0] = e2 - cc * c1 * p1 - sc * p2;
+    bs->dom[1] = -se * e1 * c1 + ce * c2 + ce * e1 * cc * p1 - se * sc * c1 * p1 + se * cc * p2;
+    bs->dom[2] = -ce * e1 * c1 - se * c2 - se * e1 * cc * p1 - ce * sc * c1 * p1 + ce * cc * p2;
+    for (int i = 0; i < 3; i++) {
+        double v = 0.0, a = 0.0;
+        for (int m = 0; m < 3; m++) {
+            v += r[3 * m + i] * k->q[BEM_VAR_X + m][1];
+            a += r[3 * m + i] * k->q[BEM_VAR_X + m][2];
+        }
+        bs->vel[i] = v;
+        bs->acc[i] = a;
+    }
+}
+
+static void cross(const double a[3], const double b[3], double out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 typedef struct {
     bem_side side;
     bem_wing_state w;   /* reference kernel: all of it; fast kernel: the pitch only */
     double frame[9];
     /* fast kernel: see step_prepare */
     double vx0, vxr, vz0, vzr, rate;     /* hinge-and-span velocity terms, pitch-axis rate */
-    double ax0, axr, az0, azr, hxx, hzz; /* the same for the acceleration */
-    double hxz, hzx;
-    double alpha[5], beta[5]; /* twist recurrence for q = 1..4 steps: 1 - cos(q delta), sin(q delta) */
+    double ax0, axr, az0, azr;           /* the same for the acceleration */
+    double hxx, hxz, hzx;                /* H_xx - H_zz, H_xz, H_zx */
+    double alpha[5], beta[5]; /* twist recurrence, q = 1..4: 1 - cos(q delta), sin(q delta) */
 } wing_step;
 
 typedef struct {
@@ -207,11 +264,6 @@ static void flow_axes(const wing_flow *fl, size_t k, double ec[3], double n[3])
     }
 }
 
-static double col_dot(const double m[9], int col, const double x[3])
-{
-    return m[col] * x[0] + m[3 + col] * x[1] + m[6 + col] * x[2];
-}
-
 /* 1 - cos and sin of q delta, q = 1..4, from the half angle, by double- and
  * sum-angle identities that keep full relative precision for small delta. */
 static void twist_steps(double delta, double alpha[5], double beta[5])
@@ -222,9 +274,12 @@ static void twist_steps(double delta, double alpha[5], double beta[5])
     const double x = 0.5 * delta, x2 = x * x;
     double sh, ch;
     if (fabs(x) < 0.0625) {
-        sh = x * (1.0 - x2 / 6.0 * (1.0 - x2 / 20.0 * (1.0 - x2 / 42.0 * (1.0 - x2 / 72.0))));
-        ch = 1.0 - x2 / 2.0 * (1.0 - x2 / 12.0 * (1.0 - x2 / 30.0 * (1.0 - x2 / 56.0 *
-                                                                            (1.0 - x2 / 90.0))));
+        const double s4 = 1.0 - x2 * (1.0 / 72), c5 = 1.0 - x2 * (1.0 / 90);
+        const double s3 = 1.0 - x2 * (1.0 / 42) * s4, c4 = 1.0 - x2 * (1.0 / 56) * c5;
+        const double s2 = 1.0 - x2 * (1.0 / 20) * s3, c3 = 1.0 - x2 * (1.0 / 30) * c4;
+        const double c2 = 1.0 - x2 * (1.0 / 12) * c3;
+        sh = x * (1.0 - x2 * (1.0 / 6) * s2);
+        ch = 1.0 - x2 * 0.5 * c2;
     } else {
         sh = sin(x);
         ch = cos(x);
@@ -261,9 +316,18 @@ static void twist_steps(double delta, double alpha[5], double beta[5])
  * the chordwise flow does not depend on the chord offset, the Coriolis and
  * centripetal terms drop out of a.n, and what is left per element is the
  * twist. All the rest is shared by the elements of a step and formed here.
+ *
+ * W and H come from angular velocities, not from differentiated matrices.
+ * With B = Rz(-phi) Rx(-theta), B^T B' = [w_B]x, w_B = (-theta', s_theta phi',
+ * -c_theta phi'), and S [om]x S = [S_om]x, S_om = om (right) or -M om (left):
+ *
+ *   W = [w]x,  w = B^T S_om + w_B,
+ *   H = W' + W^2,  w' = B^T S_om' - w_B x (B^T S_om) + w_B',
+ *   G^T V_h = B^T S (R_b^T dX_b/dt + om x S h_R),
+ *   G^T A_h = B^T S (R_b^T d2X_b/dt2 + om' x S h_R + om x (om x S h_R)).
  */
 static void step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
-                         const bem_body_state *b, bem_side side, wing_step *ws)
+                         const body_step *bs, bem_side side, wing_step *ws)
 {
     ws->side = side;
     if (e->opt.kernel == BEM_KERNEL_REFERENCE) {
@@ -280,42 +344,51 @@ static void step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_
         ws->w.omega0[i] = om0[i];
         ws->w.omegar[i] = omr[i];
     }
-    const double sy = right ? 1.0 : -1.0;
-    bem_rot g = b->rb;
-    for (int i = 0; i < 3; i++) {
-        g.r[3 * i + 1] *= sy;
-        g.d1[3 * i + 1] *= sy;
-        g.d2[3 * i + 1] *= sy;
+    const double sy = right ? 1.0 : -1.0; /* S = diag(1, sy, 1) */
+    const double sf = sin(phi[0]), cf = cos(phi[0]), st = sin(theta[0]), ct = cos(theta[0]);
+    const double B[9] = {cf, sf * ct, sf * st, -sf, cf * ct, cf * st, 0.0, -st, ct};
+    for (int i = 0; i < 3; i++) /* G = R_b S B */
+        for (int j = 0; j < 3; j++)
+            ws->frame[3 * i + j] = bs->r[3 * i] * B[j] + sy * bs->r[3 * i + 1] * B[3 + j] +
+                                   bs->r[3 * i + 2] * B[6 + j];
+    const double u[3] = {sy * bs->om[0], bs->om[1], sy * bs->om[2]};
+    const double du[3] = {sy * bs->dom[0], bs->dom[1], sy * bs->dom[2]};
+    const double ob[3] = {-theta[1], st * phi[1], -ct * phi[1]}; /* w_B and w_B' */
+    const double dob[3] = {-theta[2], ct * theta[1] * phi[1] + st * phi[2],
+                           st * theta[1] * phi[1] - ct * phi[2]};
+    double bu[3], bdu[3], t[3], w[3], dw[3];
+    for (int i = 0; i < 3; i++) { /* B^T */
+        bu[i] = B[i] * u[0] + B[3 + i] * u[1] + B[6 + i] * u[2];
+        bdu[i] = B[i] * du[0] + B[3 + i] * du[1] + B[6 + i] * du[2];
     }
-    double vh[3], ah[3];
-    const double *h = wb->hinge;
+    cross(ob, bu, t);
     for (int i = 0; i < 3; i++) {
-        vh[i] = b->dx[i] + (g.d1[3 * i] * h[0] + g.d1[3 * i + 1] * h[1] + g.d1[3 * i + 2] * h[2]);
-        ah[i] = b->ddx[i] + (g.d2[3 * i] * h[0] + g.d2[3 * i + 1] * h[1] + g.d2[3 * i + 2] * h[2]);
+        w[i] = bu[i] + ob[i];
+        dw[i] = bdu[i] - t[i] + dob[i];
     }
-    bem_rot_mul_axis(&g, BEM_AXIS_Z, -phi[0], -phi[1], -phi[2], &g);
-    bem_rot_mul_axis(&g, BEM_AXIS_X, -theta[0], -theta[1], -theta[2], &g);
-    memcpy(ws->frame, g.r, sizeof ws->frame);
-    /* Columns x, y, z of G' and G'' (lab), then their components along the
-     * local x and z axes (the columns 0 and 2 of G). */
-    double d1[3][3], d2[3][3];
-    for (int col = 0; col < 3; col++)
-        for (int i = 0; i < 3; i++) {
-            d1[col][i] = g.d1[3 * i + col];
-            d2[col][i] = g.d2[3 * i + col];
-        }
-    ws->vx0 = col_dot(g.r, 0, vh);
-    ws->vz0 = col_dot(g.r, 2, vh);
-    ws->vxr = col_dot(g.r, 0, d1[1]);
-    ws->vzr = col_dot(g.r, 2, d1[1]);
-    ws->rate = col_dot(g.r, 0, d1[2]);
-    ws->ax0 = col_dot(g.r, 0, ah);
-    ws->az0 = col_dot(g.r, 2, ah);
-    ws->axr = col_dot(g.r, 0, d2[1]);
-    ws->azr = col_dot(g.r, 2, d2[1]);
-    ws->hxx = col_dot(g.r, 0, d2[0]) - col_dot(g.r, 2, d2[2]);
-    ws->hxz = col_dot(g.r, 0, d2[2]);
-    ws->hzx = col_dot(g.r, 2, d2[0]);
+    const double hs[3] = {wb->hinge[0], sy * wb->hinge[1], wb->hinge[2]}; /* S h_R */
+    double pv[3], pa[3], t1[3], t2[3], t3[3];
+    cross(bs->om, hs, t1);
+    cross(bs->dom, hs, t2);
+    cross(bs->om, t1, t3);
+    for (int i = 0; i < 3; i++) {
+        pv[i] = bs->vel[i] + t1[i];
+        pa[i] = bs->acc[i] + t2[i] + t3[i];
+    }
+    pv[1] *= sy;
+    pa[1] *= sy;
+    ws->vx0 = B[0] * pv[0] + B[3] * pv[1] + B[6] * pv[2];
+    ws->vz0 = B[2] * pv[0] + B[5] * pv[1] + B[8] * pv[2];
+    ws->ax0 = B[0] * pa[0] + B[3] * pa[1] + B[6] * pa[2];
+    ws->az0 = B[2] * pa[0] + B[5] * pa[1] + B[8] * pa[2];
+    ws->vxr = -w[2];
+    ws->vzr = w[0];
+    ws->rate = w[1];
+    ws->axr = -dw[2] + w[0] * w[1];
+    ws->azr = dw[0] + w[2] * w[1];
+    ws->hxx = w[0] * w[0] - w[2] * w[2];
+    ws->hxz = dw[1] + w[0] * w[2];
+    ws->hzx = -dw[1] + w[2] * w[0];
     twist_steps(omr[0] * e->pitch_step, ws->alpha, ws->beta);
 }
 
@@ -607,8 +680,9 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
     for (int tau = 0; tau < n_t; tau++) {
         bem_kin k;
         bem_body_state b;
+        body_step bs;
         bem_kin_sample(wb, e->sampler, tau, &k);
-        bem_body_state_from(&k, e->opt.no_body_motion, &b);
+        body_prepare(e, &k, e->opt.kernel == BEM_KERNEL_REFERENCE || e->element_effects, &b, &bs);
         if (e->element_effects) bem_element_state_step(&est, &b, (double)tau / n_t);
         for (int i = 0; i < 3; i++) {
             acc[i] += k.q[BEM_VAR_X + i][2];
@@ -616,8 +690,9 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
         }
         for (int side = 0; side < 2; side++) {
             wing_step ws;
-            double x[3][3] = {{0}}, xe[BEM_MAX_EXTRA][3] = {{0}};
-            step_prepare(e, wb, &k, &b, (bem_side)side, &ws);
+            double x[3][3] = {{0}}, xe[BEM_MAX_EXTRA][3];
+            if (e->n_effects) memset(xe, 0, sizeof xe); /* not in every step without them */
+            step_prepare(e, wb, &k, &bs, (bem_side)side, &ws);
             if (e->element_effects) bem_element_state_wing(&est, &k, &b, (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
@@ -657,17 +732,12 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
 
 /* ---- many wingbeats on several threads ---- */
 
-typedef struct {
-    batch_slot *slots;
-    const bem_wingbeat *wb;
-    bem_sums *out;
-} batch_ctx;
-
 static void batch_one(void *p, int worker, size_t i)
 {
-    batch_ctx *c = p;
-    batch_slot *s = &c->slots[worker];
-    if (bem_engine_sums(s->eng, &c->wb[i], &c->out[i], &s->tmp) != BEM_OK && i < s->failed) {
+    bem_engine *e = p;
+    batch_slot *s = &e->slots[worker];
+    if (bem_engine_sums(s->eng, &e->batch_wb[i], &e->batch_out[i], &s->tmp) != BEM_OK &&
+        i < s->failed) {
         s->failed = i;
         s->err = s->tmp;
     }
@@ -705,28 +775,43 @@ static bem_status batch_start(bem_engine *e, bem_error *err)
     return st;
 }
 
-bem_status bem_engine_sums_batch(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
-                                 size_t *failed, bem_error *err)
+bem_status bem_engine_sums_start(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
+                                 bem_error *err)
 {
     if (!e->workers) {
         bem_status st = batch_start(e, err);
-        if (st != BEM_OK) {
-            if (failed) *failed = 0;
-            return st;
-        }
+        if (st != BEM_OK) return st;
     }
-    const int nt = e->opt.threads;
-    for (int i = 0; i < nt; i++) e->slots[i].failed = SIZE_MAX;
-    batch_ctx ctx = {e->slots, wb, out};
-    bem_workers_run(e->workers, n, batch_one, &ctx);
+    for (int i = 0; i < e->opt.threads; i++) e->slots[i].failed = SIZE_MAX;
+    e->batch_wb = wb;
+    e->batch_out = out;
+    bem_workers_start(e->workers, n, batch_one, e);
+    return BEM_OK;
+}
+
+bem_status bem_engine_sums_finish(bem_engine *e, size_t *failed, bem_error *err)
+{
+    if (!e->workers) return BEM_OK; /* no batch was started */
+    bem_workers_wait(e->workers);
     const batch_slot *first = NULL;
-    for (int i = 0; i < nt; i++)
+    for (int i = 0; i < e->opt.threads; i++)
         if (e->slots[i].failed != SIZE_MAX && (!first || e->slots[i].failed < first->failed))
             first = &e->slots[i];
     if (!first) return BEM_OK;
     if (failed) *failed = first->failed;
     if (err) *err = first->err;
     return first->err.code;
+}
+
+bem_status bem_engine_sums_batch(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
+                                 size_t *failed, bem_error *err)
+{
+    bem_status st = bem_engine_sums_start(e, n, wb, out, err);
+    if (st != BEM_OK) {
+        if (failed) *failed = 0;
+        return st;
+    }
+    return bem_engine_sums_finish(e, failed, err);
 }
 
 /* ---- time histories (MODEL.md §6) ---- */
@@ -792,15 +877,16 @@ bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa
         bem_history_step *st = &steps[tau];
         bem_kin k;
         bem_body_state b;
+        body_step bs;
         bem_kin_sample(wb, e->sampler, tau, &k);
-        bem_body_state_from(&k, e->opt.no_body_motion, &b);
+        body_prepare(e, &k, e->opt.kernel == BEM_KERNEL_REFERENCE, &b, &bs);
         st->s = (double)tau / n_t;
         st->t = st->s * wb->period;
         for (int i = 0; i < 3; i++) st->total[i] = 0.0;
         for (int side = 0; side < 2; side++) {
             wing_step ws;
             double x[3][3] = {{0}}, lift[3] = {0}, drag[3] = {0}, am[3] = {0};
-            step_prepare(e, wb, &k, &b, (bem_side)side, &ws);
+            step_prepare(e, wb, &k, &bs, (bem_side)side, &ws);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;
@@ -815,9 +901,9 @@ bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa
                 am[i] *= MN;
             }
             if (body_axes) {
-                bem_mat3t_vec(b.rb.r, lift, st->lift[side]);
-                bem_mat3t_vec(b.rb.r, drag, st->drag[side]);
-                bem_mat3t_vec(b.rb.r, am, st->am[side]);
+                bem_mat3t_vec(bs.r, lift, st->lift[side]);
+                bem_mat3t_vec(bs.r, drag, st->drag[side]);
+                bem_mat3t_vec(bs.r, am, st->am[side]);
             } else {
                 for (int i = 0; i < 3; i++) {
                     st->lift[side][i] = lift[i];
@@ -841,12 +927,13 @@ bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin 
                            bem_element *out, bem_error *err)
 {
     bem_body_state b;
+    body_step bs;
     const double dr = wb->length / e->opt.n_e;
     engine_begin(e, wb);
-    bem_body_state_from(k, e->opt.no_body_motion, &b);
+    body_prepare(e, k, e->opt.kernel == BEM_KERNEL_REFERENCE, &b, &bs);
     for (int side = 0; side < 2; side++) {
         wing_step ws;
-        step_prepare(e, wb, k, &b, (bem_side)side, &ws);
+        step_prepare(e, wb, k, &bs, (bem_side)side, &ws);
         for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
             const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
             wing_flow fl;
@@ -856,8 +943,8 @@ bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin 
                 bem_element *o = &out[(size_t)side * e->n + j];
                 const double wc = fl.wc[i], wn = fl.wn[i];
                 const double q = e->kq[j] * sqrt(wc * wc + wn * wn) * MN;
-                const double ec[3] = {fl.ec[0][i], fl.ec[1][i], fl.ec[2][i]};
-                const double nv[3] = {fl.n[0][i], fl.n[1][i], fl.n[2][i]};
+                double ec[3], nv[3];
+                flow_axes(&fl, i, ec, nv);
                 bem_mat3_vec(ws.frame, ec, o->e_c);
                 bem_mat3_vec(ws.frame, nv, o->n);
                 o->r = e->r[j];

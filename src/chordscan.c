@@ -6,8 +6,8 @@
  * e_c and n do not depend on f. Two engines with their reference points at
  * the leading (f = 0) and trailing edge (f = 1) therefore give the relative
  * flow w_c(f), w_n(f) = w(0) + f (w(1) - w(0)) of every element exactly, and
- * all the reference points of a scan cost one kinematics evaluation per
- * element and time step. The added-mass term and the measured force do not
+ * all the reference points of a scan cost two element evaluations (one per
+ * engine) per element and time step. The added-mass term and the measured force do not
  * depend on f (the added-mass point is fixed at half chord) and are taken
  * from the data set.
  */
@@ -29,7 +29,8 @@ enum { NQ = 6 }; /* normal-equation sums per f: A00 A01 A11 b0 b1 yy */
 typedef struct {
     bem_engine *le, *te;
     bem_element *el0, *el1; /* 2 n_e each */
-    double *acc;            /* 6 x nf: Sigma_Pa (3), Sigma_D0 (3) of one wingbeat, SoA */
+    double *acc;            /* 10 x nf: Sigma_Pa (3), Sigma_D0 (3) of one wingbeat, SoA,
+                             * then the four plane sums of one wing and step */
     bem_error err;
     int failed;
 } worker;
@@ -46,12 +47,19 @@ typedef struct {
     size_t first_block;  /* of the current round */
 } scan_ctx;
 
-/* Sigma_Pa^LR and Sigma_D0^LR (mN) of one wingbeat at every f. */
+/* Sigma_Pa^LR and Sigma_D0^LR (mN) of one wingbeat at every f.
+ *
+ * All elements of a wing at an instant have e_c and n in the plane normal
+ * to the span axis (they differ only by the pitch about it, MODEL.md §2), so
+ * in a basis (u1, u2) of that plane each force term has two components: the
+ * innermost loop accumulates four sums instead of six, and the lab vectors
+ * are formed once per wing and step. */
 static int wingbeat_sums(scan_ctx *c, worker *w, const bem_wingbeat *wb)
 {
-    const size_t nf = c->nf, ne2 = 2 * (size_t)c->n_e;
-    double *px = w->acc, *py = px + nf, *pz = py + nf, *dx = pz + nf, *dy = dx + nf,
-           *dz = dy + nf;
+    const size_t nf = c->nf, ne = (size_t)c->n_e;
+    double *restrict pa = w->acc, *restrict d0 = w->acc + 3 * nf;
+    double *restrict a1 = w->acc + NQ * nf, *restrict a2 = a1 + nf, *restrict c1 = a2 + nf,
+           *restrict c2 = c1 + nf;
     memset(w->acc, 0, NQ * nf * sizeof *w->acc);
     const double *restrict f = c->f;
     for (int tau = 0; tau < c->n_t; tau++) {
@@ -60,27 +68,38 @@ static int wingbeat_sums(scan_ctx *c, worker *w, const bem_wingbeat *wb)
         if (bem_engine_span(w->le, wb, &k, w->el0, &w->err) != BEM_OK ||
             bem_engine_span(w->te, wb, &k, w->el1, &w->err) != BEM_OK)
             return 0;
-        for (size_t j = 0; j < ne2; j++) {
-            const bem_element *a = &w->el0[j], *b = &w->el1[j];
-            /* 1/2 rho c dr in mN s^2 m^-2, so that q U is the prefactor of
-             * sigma_Pa = q U w_n n and sigma_D0 = q U u (MODEL.md §6). */
-            const double q = 0.5 * wb->rho * a->c * a->dr * 1e3;
-            const double wc0 = a->w_c, dwc = b->w_c - a->w_c;
-            const double wn0 = a->w_n, dwn = b->w_n - a->w_n;
-            const double ecx = a->e_c[0], ecy = a->e_c[1], ecz = a->e_c[2];
-            const double nx = a->n[0], ny = a->n[1], nz = a->n[2];
-            /* Innermost over f: every f has its own accumulator, so the loop
-             * has no reduction and vectorises without reassociation. */
-            for (size_t i = 0; i < nf; i++) {
-                const double wc = wc0 + f[i] * dwc, wn = wn0 + f[i] * dwn;
-                const double qu = q * sqrt(wc * wc + wn * wn), qn = qu * wn, qc = qu * wc;
-                px[i] += qn * nx;
-                py[i] += qn * ny;
-                pz[i] += qn * nz;
-                dx[i] += qc * ecx + qn * nx;
-                dy[i] += qc * ecy + qn * ny;
-                dz[i] += qc * ecz + qn * nz;
+        for (size_t side = 0; side < 2; side++) {
+            const bem_element *e0 = w->el0 + side * ne, *e1 = w->el1 + side * ne;
+            const double *u1 = e0[0].e_c, *u2 = e0[0].n;
+            memset(a1, 0, 4 * nf * sizeof *a1);
+            for (size_t j = 0; j < ne; j++) {
+                const bem_element *a = &e0[j], *b = &e1[j];
+                /* 1/2 rho c dr in mN s^2 m^-2, so that q U is the prefactor of
+                 * sigma_Pa = q U w_n n and sigma_D0 = q U u (MODEL.md §6). */
+                const double q = 0.5 * wb->rho * a->c * a->dr * 1e3;
+                const double wc0 = a->w_c, dwc = b->w_c - a->w_c;
+                const double wn0 = a->w_n, dwn = b->w_n - a->w_n;
+                const double n1 = a->n[0] * u1[0] + a->n[1] * u1[1] + a->n[2] * u1[2];
+                const double n2 = a->n[0] * u2[0] + a->n[1] * u2[1] + a->n[2] * u2[2];
+                const double e1c = a->e_c[0] * u1[0] + a->e_c[1] * u1[1] + a->e_c[2] * u1[2];
+                const double e2c = a->e_c[0] * u2[0] + a->e_c[1] * u2[1] + a->e_c[2] * u2[2];
+                /* Innermost over f: every f has its own accumulator, so the
+                 * loop has no reduction and vectorises without reassociation. */
+                for (size_t i = 0; i < nf; i++) {
+                    const double wc = wc0 + f[i] * dwc, wn = wn0 + f[i] * dwn;
+                    const double qu = q * sqrt(wc * wc + wn * wn), qn = qu * wn, qc = qu * wc;
+                    a1[i] += qn * n1;
+                    a2[i] += qn * n2;
+                    c1[i] += qc * e1c;
+                    c2[i] += qc * e2c;
+                }
             }
+            for (size_t i = 0; i < nf; i++)
+                for (int x = 0; x < 3; x++) {
+                    const double p = a1[i] * u1[x] + a2[i] * u2[x];
+                    pa[(size_t)x * nf + i] += p;
+                    d0[(size_t)x * nf + i] += p + c1[i] * u1[x] + c2[i] * u2[x];
+                }
         }
     }
     const double inv = 1.0 / c->n_t;
@@ -190,7 +209,7 @@ static bem_status scan_pass(scan_state *s, const bem_dataset *ds, const bem_wing
     bem_status st = BEM_OK;
     for (int i = 0; i < s->nt && st == BEM_OK; i++) {
         free(s->w[i].acc);
-        if (!(s->w[i].acc = malloc(NQ * nf * sizeof *s->w[i].acc))) st = BEM_ERR_NOMEM;
+        if (!(s->w[i].acc = malloc((NQ + 4) * nf * sizeof *s->w[i].acc))) st = BEM_ERR_NOMEM;
     }
     if (!c.block || st != BEM_OK) {
         free(c.block);
@@ -306,6 +325,15 @@ bem_status bem_chordscan_run(const bem_dataset *ds, const bem_wingbeat *wb,
     size_t nfine = 0, at[3], len[3];
     for (int which = 0; which < 3; which++) {
         const double c0 = r->pt[argmin(r->pt, n, which)].f;
+        /* Criteria with the same coarse optimum share one fine grid. */
+        int same = -1;
+        for (int k = 0; k < which && same < 0; k++)
+            if (r->pt[argmin(r->pt, n, k)].f == c0) same = k;
+        if (same >= 0) {
+            at[which] = at[same];
+            len[which] = len[same];
+            continue;
+        }
         at[which] = nfine;
         for (int k = -per; k <= per && per > 1; k++) {
             const double x = c0 + k * BEM_CHORDSCAN_TOL;

@@ -477,6 +477,133 @@ bem_status bem_parse_double(const char *s, size_t len, double *out)
     return BEM_OK;
 }
 
+/* ---- double to decimal, "%.17g" ----
+ *
+ * |v| = m 2^e2 is scaled to the 17-digit integer D = round(|v| 10^(16-E)),
+ * E = floor(log10 |v|), exactly in 128-bit arithmetic: m 5^p 2^(e2+p) for
+ * p = 16 - E >= 0 (5^p < 2^75 for p <= 32), or m 2^(e2-q) / 5^q for q = -p
+ * <= 27, the remainder deciding the rounding (to nearest, ties to even, as
+ * printf rounds the exact binary value). The digits are then laid out by the
+ * rules of %g: exponent form when E < -4 or E >= 17, trailing zeros dropped.
+ * The test suite checks the text bitwise against snprintf. */
+
+#if defined(__SIZEOF_INT128__)
+/* round(|v| 10^p), or 0 when the scaling does not fit 128 bits. */
+static uint64_t scaled_digits(uint64_t m, int e2, int p)
+{
+    u128 num, den = 1;
+    if (p >= 0) {
+        if (p > 32) return 0;
+        num = m;
+        for (int k = 0; k < p; k++) num *= 5;
+        const int s = e2 + p;
+        if (s >= 0) return bit_length(num) + s > 64 ? 0 : (uint64_t)(num << s);
+        if (s <= -127) return 0;
+        /* A division by 2^-s: a shift, and the bits shifted out decide. */
+        u128 q = num >> -s;
+        const u128 rem = num & ((((u128)1) << -s) - 1), half = ((u128)1) << (-s - 1);
+        if (rem > half || (rem == half && (q & 1))) q++;
+        return (uint64_t)q;
+    } else {
+        if (p < -27) return 0;
+        uint64_t d = 1;
+        for (int k = 0; k < -p; k++) d *= 5;
+        const int s = e2 + p;
+        num = m;
+        den = d;
+        if (s >= 0) {
+            if (s > 127 - 53) return 0;
+            num <<= s;
+        } else {
+            if (bit_length(den) - s > 127) return 0;
+            den <<= -s;
+        }
+    }
+    if (num >> 127 || den >> 127) return 0; /* 2 rem must not overflow */
+    u128 q = num / den, rem = num - q * den;
+    if (2 * rem > den || (2 * rem == den && (q & 1))) q++;
+    return (uint64_t)q;
+}
+#endif
+
+/* The 17 digits of dig (nd of them up to the last nonzero one) as %.17g lays
+ * out a value of decimal exponent e10. */
+static size_t layout_g17(const char dig[17], int nd, int e10, int neg, char *out)
+{
+    size_t o = 0;
+    if (neg) out[o++] = '-';
+    if (e10 < -4 || e10 >= 17) {
+        out[o++] = dig[0];
+        if (nd > 1) {
+            out[o++] = '.';
+            for (int i = 1; i < nd; i++) out[o++] = dig[i];
+        }
+        int ae = e10 < 0 ? -e10 : e10;
+        out[o++] = 'e';
+        out[o++] = e10 < 0 ? '-' : '+';
+        if (ae >= 100) {
+            out[o++] = (char)('0' + ae / 100);
+            ae %= 100;
+        }
+        out[o++] = (char)('0' + ae / 10);
+        out[o++] = (char)('0' + ae % 10);
+    } else if (e10 >= 0) {
+        for (int i = 0; i <= e10; i++) out[o++] = dig[i];
+        if (nd > e10 + 1) {
+            out[o++] = '.';
+            for (int i = e10 + 1; i < nd; i++) out[o++] = dig[i];
+        }
+    } else {
+        out[o++] = '0';
+        out[o++] = '.';
+        for (int i = 0; i < -e10 - 1; i++) out[o++] = '0';
+        for (int i = 0; i < nd; i++) out[o++] = dig[i];
+    }
+    out[o] = '\0';
+    return o;
+}
+
+size_t bem_format_double(double v, char out[BEM_NUMBER_MAX])
+{
+#if defined(__SIZEOF_INT128__)
+    uint64_t bits;
+    memcpy(&bits, &v, sizeof bits);
+    const int be = (int)((bits >> 52) & 0x7ff);
+    if (be != 0 && be != 0x7ff) { /* normal: not zero, subnormal, inf or nan */
+        const uint64_t m = (bits & ((UINT64_C(1) << 52) - 1)) | (UINT64_C(1) << 52);
+        const int e2 = be - 1075, k = be - 1023; /* |v| in [2^k, 2^(k+1)) */
+        /* floor(k log10 2) is E or E - 1 (k log10 2 is never within 1e-4
+         * of an integer here except at k = 0, so the product is safe). */
+        const double kl = k * 0.30102999566398119521;
+        int e10 = (int)kl;
+        if (kl < e10) e10--;
+        uint64_t d = scaled_digits(m, e2, 16 - e10);
+        const uint64_t lo = UINT64_C(10000000000000000), hi = 10 * lo;
+        if (d >= hi) d = scaled_digits(m, e2, 16 - ++e10);
+        if (d == hi) { /* rounded up to the next power of ten */
+            d = lo;
+            e10++;
+        }
+        if (d >= lo && d < hi) {
+            /* Two independent halves, two digits at a time: a short chain. */
+            static const char pairs[] = "00010203040506070809101112131415161718192021222324"
+                                        "25262728293031323334353637383940414243444546474849"
+                                        "50515253545556575859606162636465666768697071727374"
+                                        "75767778798081828384858687888990919293949596979899";
+            char dig[17];
+            uint32_t h = (uint32_t)(d / 100000000), l = (uint32_t)(d % 100000000);
+            for (int i = 15; i >= 9; i -= 2, l /= 100) memcpy(dig + i, pairs + 2 * (l % 100), 2);
+            for (int i = 7; i >= 1; i -= 2, h /= 100) memcpy(dig + i, pairs + 2 * (h % 100), 2);
+            dig[0] = (char)('0' + h);
+            int nd = 17;
+            while (nd > 1 && dig[nd - 1] == '0') nd--;
+            return layout_g17(dig, nd, e10, (int)(bits >> 63), out);
+        }
+    }
+#endif
+    return (size_t)snprintf(out, BEM_NUMBER_MAX, "%.17g", v);
+}
+
 bem_status bem_parse_long(const char *s, size_t len, long *out)
 {
     size_t i = 0;

@@ -196,9 +196,51 @@ static bem_status load_sums(loader *ld, bem_input *in, bem_progress_fn progress,
 }
 
 /* Rows are read LOAD_BATCH at a time and their sums computed together on
- * the engine's threads (bem_engine_sums_batch). A row's coefficients live
- * only until the next row is read, so the batch keeps copies. */
+ * the engine's threads, while the calling thread reads the next batch
+ * (bem_engine_sums_start/_finish). A row's coefficients live only until the
+ * next row is read, so a batch keeps copies. */
 #define LOAD_BATCH 1024
+
+typedef struct {
+    bem_wingbeat_batch wb;
+    long *line;
+    bem_sums *out;
+    size_t base, added; /* its rows in the data set: base .. base + added - 1 */
+    bem_status st;      /* how reading it ended (the message is in the caller's err) */
+    int eof;
+} load_batch;
+
+/* Read up to LOAD_BATCH rows into b, adding their keys to the data set. A
+ * row with a duplicate key stays in the batch (its own sums, if they fail,
+ * are the error to report) but is not added. */
+static void read_batch(loader *ld, bem_input *in, load_batch *b, bem_error *err)
+{
+    bem_dataset *ds = ld->ds;
+    b->wb.n = 0;
+    b->base = ds->n;
+    b->added = 0;
+    b->st = BEM_OK;
+    b->eof = 0;
+    while (b->wb.n < LOAD_BATCH) {
+        bem_row row;
+        int got = 0;
+        b->st = bem_input_next(in, &row, &got, err);
+        if (b->st != BEM_OK) return;
+        if (!got) {
+            b->eof = 1;
+            return;
+        }
+        b->line[b->wb.n] = row.line;
+        if (!bem_wingbeat_batch_push(&b->wb, &row.wb)) {
+            b->st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows",
+                                  bem_input_name(in), ds->n);
+            return;
+        }
+        b->st = add_row(ld, in, &row, &row.sums, err);
+        if (b->st != BEM_OK) return;
+        b->added++;
+    }
+}
 
 /* The order of errors is that of reading one row at a time: a row whose sums
  * fail is reported before any later row's format error or duplicate key,
@@ -207,50 +249,48 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
                                  bem_progress_fn progress, void *progress_ctx, bem_error *err)
 {
     bem_dataset *ds = ld->ds;
-    bem_wingbeat_batch b = {.cap = LOAD_BATCH};
-    long *line = malloc(LOAD_BATCH * sizeof *line);
-    bem_sums *out = malloc(LOAD_BATCH * sizeof *out);
-    bem_status st = line && out ? BEM_OK
-                                : bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory",
-                                                bem_input_name(in));
-    for (int eof = 0; st == BEM_OK && !eof;) {
-        const size_t base = ds->n;
-        size_t added = 0;
-        b.n = 0;
-        while (b.n < LOAD_BATCH) {
-            bem_row row;
-            int got;
-            st = bem_input_next(in, &row, &got, err);
-            if (st != BEM_OK || !got) {
-                eof = !got;
-                break;
-            }
-            line[b.n] = row.line;
-            if (!bem_wingbeat_batch_push(&b, &row.wb)) {
-                st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows",
-                                   bem_input_name(in), ds->n);
-                break;
-            }
-            st = add_row(ld, in, &row, &row.sums, err);
-            if (st != BEM_OK) break;
-            added++;
-        }
-        if (b.n > 0 && st != BEM_ERR_NOMEM) {
-            size_t failed = 0;
-            bem_error cerr = {0};
-            bem_status cst = bem_engine_sums_batch(engine, b.n, b.wb, out, &failed, &cerr);
-            if (cst != BEM_OK) {
-                st = bem_error_set(err, cst, "%s:%ld: %s", bem_input_name(in), line[failed],
-                                   cerr.msg);
-                break;
-            }
-            memcpy(ds->sums + base, out, added * sizeof *out);
-        }
-        if (st == BEM_OK && progress && added) progress(progress_ctx, ds->n);
+    load_batch bb[2] = {{.wb = {.cap = LOAD_BATCH}}, {.wb = {.cap = LOAD_BATCH}}};
+    load_batch *cur = &bb[0], *next = &bb[1];
+    bem_status st = BEM_OK;
+    for (int k = 0; k < 2; k++) {
+        bb[k].line = malloc(LOAD_BATCH * sizeof *bb[k].line);
+        bb[k].out = malloc(LOAD_BATCH * sizeof *bb[k].out);
+        if (!bb[k].line || !bb[k].out)
+            st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
     }
-    bem_wingbeat_batch_free(&b);
-    free(line);
-    free(out);
+    if (st == BEM_OK) read_batch(ld, in, cur, err);
+    while (st == BEM_OK) {
+        if (cur->wb.n == 0 || cur->st == BEM_ERR_NOMEM) {
+            st = cur->st;
+            break;
+        }
+        st = bem_engine_sums_start(engine, cur->wb.n, cur->wb.wb, cur->out, err);
+        if (st != BEM_OK) break;
+        const int more = cur->st == BEM_OK && !cur->eof;
+        if (more) read_batch(ld, in, next, err);
+        size_t failed = 0;
+        bem_error cerr = {0};
+        bem_status cst = bem_engine_sums_finish(engine, &failed, &cerr);
+        if (cst != BEM_OK) {
+            st = bem_error_set(err, cst, "%s:%ld: %s", bem_input_name(in), cur->line[failed],
+                               cerr.msg);
+            break;
+        }
+        memcpy(ds->sums + cur->base, cur->out, cur->added * sizeof *cur->out);
+        if (progress && cur->added) progress(progress_ctx, cur->base + cur->added);
+        if (!more) {
+            st = cur->st;
+            break;
+        }
+        load_batch *t = cur;
+        cur = next;
+        next = t;
+    }
+    for (int k = 0; k < 2; k++) {
+        bem_wingbeat_batch_free(&bb[k].wb);
+        free(bb[k].line);
+        free(bb[k].out);
+    }
     return st;
 }
 
@@ -281,8 +321,10 @@ bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn war
                            bem_input_name(in));
         goto done;
     }
-    st = ds->kind == BEM_INPUT_WINGBEATS ? load_wingbeats(&ld, in, engine, progress, progress_ctx, err)
-                                         : load_sums(&ld, in, progress, progress_ctx, err);
+    if (ds->kind == BEM_INPUT_WINGBEATS)
+        st = load_wingbeats(&ld, in, engine, progress, progress_ctx, err);
+    else
+        st = load_sums(&ld, in, progress, progress_ctx, err);
     if (st == BEM_OK && ds->n == 0)
         st = bem_error_set(err, BEM_ERR_FORMAT, "%s: no data rows after the header",
                            bem_input_name(in));

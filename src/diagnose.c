@@ -422,10 +422,11 @@ static int keyed_cmp(const void *a, const void *b)
 }
 
 bem_status bem_design_residual_bins(const bem_design *d, const bem_design_model *m,
-                                    const bem_design_fit *f, bem_residual_bins bins[3],
+                                    const bem_design_fit *f, int cov, bem_residual_bins bins[3],
                                     bem_error *err)
 {
     const size_t n = d->n;
+    if (cov >= d->n_cov) return bem_error_set(err, BEM_ERR_RANGE, "no covariate %d", cov);
     double *meas = malloc(3 * n * sizeof *meas), *res = malloc(3 * n * sizeof *res);
     keyed *order = malloc(n * sizeof *order);
     if (!meas || !res || !order) {
@@ -433,16 +434,23 @@ bem_status bem_design_residual_bins(const bem_design *d, const bem_design_model 
         return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
     }
     for (size_t i = 0; i < n; i++) {
-        bem_lab_to_body(d->sums[i].att_mean, d->sums[i].fmeas, meas + 3 * i);
+        double pred[3];
+        bem_design_predict(d, m, f, i, pred);
+        bem_lab_to_body(d->sums[i].att_mean, cov == BEM_BIN_MODEL ? pred : d->sums[i].fmeas,
+                        meas + 3 * i);
         residual_body(d, m, f, i, res + 3 * i);
     }
     for (int ax = 0; ax < 3; ax++) {
         bem_residual_bins *b = &bins[ax];
         memset(b, 0, sizeof *b);
-        for (size_t i = 0; i < n; i++) order[i] = (keyed){meas[3 * i + (size_t)ax], i};
-        qsort(order, n, sizeof *order, keyed_cmp);
+        size_t k_n = 0;
+        for (size_t i = 0; i < n; i++) {
+            double key = cov < 0 ? meas[3 * i + (size_t)ax] : d->cov[i * (size_t)d->n_cov + (size_t)cov];
+            if (isfinite(key)) order[k_n++] = (keyed){key, i};
+        }
+        qsort(order, k_n, sizeof *order, keyed_cmp);
         for (int k = 0; k < BEM_RESIDUAL_BINS; k++) {
-            size_t lo = n * (size_t)k / BEM_RESIDUAL_BINS, hi = n * (size_t)(k + 1) / BEM_RESIDUAL_BINS;
+            size_t lo = k_n * (size_t)k / BEM_RESIDUAL_BINS, hi = k_n * (size_t)(k + 1) / BEM_RESIDUAL_BINS;
             double sm = 0, sr = 0, srr = 0;
             for (size_t j = lo; j < hi; j++) {
                 double r = res[3 * order[j].i + (size_t)ax];

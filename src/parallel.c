@@ -112,25 +112,33 @@ nomem:
 
 int bem_workers_count(const bem_workers *w) { return w->n; }
 
-void bem_workers_run(bem_workers *w, size_t n, bem_work_fn fn, void *ctx)
+void bem_workers_start(bem_workers *w, size_t n, bem_work_fn fn, void *ctx)
 {
-    if (w->n == 1 || n <= 1) {
-        for (size_t i = 0; i < n; i++) fn(ctx, 0, i);
-        return;
-    }
-    pthread_mutex_lock(&w->mu);
     w->fn = fn;
     w->ctx = ctx;
     w->n_items = n;
     atomic_store_explicit(&w->next, 0, memory_order_relaxed);
+    if (w->n == 1 || n == 0) return;
+    pthread_mutex_lock(&w->mu);
     w->busy = w->n - 1;
     w->gen++;
     pthread_cond_broadcast(&w->start);
     pthread_mutex_unlock(&w->mu);
+}
+
+void bem_workers_wait(bem_workers *w)
+{
     work(w, 0);
+    if (w->n == 1 || w->n_items == 0) return;
     /* The helpers' writes become visible here: each one drops busy under the
      * mutex after its last iteration. */
     pthread_mutex_lock(&w->mu);
     while (w->busy > 0) pthread_cond_wait(&w->done, &w->mu);
     pthread_mutex_unlock(&w->mu);
+}
+
+void bem_workers_run(bem_workers *w, size_t n, bem_work_fn fn, void *ctx)
+{
+    bem_workers_start(w, n, fn, ctx);
+    bem_workers_wait(w);
 }

@@ -9,22 +9,22 @@
 
 /* ---- geometry and type, px: panels of this size stay legible when a
  * three-panel figure is printed at the width of a journal page ---- */
-#define PW 330.0       /* plot area */
-#define PH 220.0
-#define ML 66.0        /* left margin: y tick labels and axis label */
-#define MR 20.0
-#define MR_BAR 92.0    /* right margin with a colour bar */
+#define PW 260.0       /* plot area, unless bem_plot_size says otherwise */
+#define PH 190.0
+#define ML 64.0        /* left margin: y tick labels and axis label */
+#define MR 18.0
+#define MR_BAR 100.0   /* right margin with a colour bar */
 #define MT 30.0        /* panel title */
 #define MB 52.0        /* x tick labels and axis label */
 #define PAD 14.0
 #define TITLE_H 34.0
-#define LEG_ROW 22.0
+#define LEG_ROW 23.0
 #define FONT "Helvetica, Arial, 'Liberation Sans', 'DejaVu Sans', sans-serif"
 #define FS_TITLE 17.0
-#define FS_PANEL 13.5
-#define FS_LABEL 13.0
-#define FS_TICK 11.5
-#define FS_LEGEND 12.5
+#define FS_PANEL 14.0
+#define FS_LABEL 13.5
+#define FS_TICK 12.5
+#define FS_LEGEND 13.0
 #define C_TEXT "#222222"
 #define C_AXIS "#555555"
 #define C_GRID "#e6e6e6"
@@ -53,6 +53,7 @@ typedef struct {
     double *x, *y, *lo, *hi, *z;
     char **labels; /* hbars: value labels (may be NULL) */
     char *zlabel;
+    int zlog;
 } series;
 
 typedef struct {
@@ -78,7 +79,7 @@ typedef struct {
 struct bem_plot {
     char *id, *title;
     int rows, cols, np;
-    double ml;
+    double ml, pw, ph;
     panel *pn;
     bem_status status;
     bem_error err;
@@ -133,6 +134,8 @@ bem_plot *bem_plot_new(const char *id, const char *title, int rows, int cols)
     p->cols = cols;
     p->np = rows * cols;
     p->ml = ML;
+    p->pw = PW;
+    p->ph = PH;
     p->pn = calloc((size_t)p->np, sizeof *p->pn);
     p->id = strdup(id);
     p->title = title ? strdup(title) : NULL;
@@ -233,6 +236,14 @@ void bem_plot_note(bem_plot *p, int i, const char *text)
 void bem_plot_left_margin(bem_plot *p, double px)
 {
     if (p && px > 0.0) p->ml = px;
+}
+
+void bem_plot_size(bem_plot *p, double width, double height)
+{
+    if (p && width >= 60.0 && height >= 60.0) {
+        p->pw = width;
+        p->ph = height;
+    }
 }
 
 static series *add_series(bem_plot *p, int i, skind kind, const char *name, const bem_style *st)
@@ -340,10 +351,11 @@ void bem_plot_errorbars(bem_plot *p, int i, const char *name, size_t n, const do
 
 void bem_plot_heatmap(bem_plot *p, int i, const char *name, size_t nx, size_t ny,
                       const double *xedges, const double *yedges, const double *z,
-                      const char *zlabel)
+                      const char *zlabel, int zlog)
 {
     series *s = add_series(p, i, S_HEAT, name, NULL);
     if (!s) return;
+    s->zlog = zlog;
     s->st.no_legend = 1;
     s->nx = nx;
     s->ny = ny;
@@ -567,6 +579,8 @@ typedef struct {
     int log;
     double tick[64];
     int nt;
+    double minor[64]; /* log axes: unlabelled 2 and 5 of each decade */
+    int nm;
     int dec; /* decimals of the tick labels (linear axes) */
     int cat; /* categorical: ticks are category indices */
 } axis;
@@ -596,12 +610,19 @@ static void axis_make(double lo, double hi, double flo, double fhi, int log_scal
         if (h <= l) h = l + 1.0;
         a->lo = pow(10.0, l);
         a->hi = pow(10.0, h);
-        const int decades = (int)ceil(h - l);
+        /* Up to two decades every 1, 2 and 5 is labelled; beyond, only the
+         * decades, with 2 and 5 as minor ticks, so that labels never crowd. */
+        const int decades = (int)ceil(h - l - 1e-9);
         static const double sub[3] = {1.0, 2.0, 5.0};
-        for (int d = (int)floor(l); d <= (int)ceil(h) && a->nt < 64; d++)
-            for (int k = 0; k < (decades <= 3 ? 3 : 1) && a->nt < 64; k++) {
+        for (int d = (int)floor(l); d <= (int)ceil(h); d++)
+            for (int k = 0; k < 3; k++) {
                 const double v = sub[k] * pow(10.0, d);
-                if (v >= a->lo * (1 - 1e-9) && v <= a->hi * (1 + 1e-9)) a->tick[a->nt++] = v;
+                if (v < a->lo * (1 - 1e-9) || v > a->hi * (1 + 1e-9)) continue;
+                if (k == 0 || decades <= 2) {
+                    if (a->nt < 64) a->tick[a->nt++] = v;
+                } else if (a->nm < 64) {
+                    a->minor[a->nm++] = v;
+                }
             }
         return;
     }
@@ -711,32 +732,37 @@ static void panel_range(const panel *q, double r[4], int *pad_x, int *bars0)
 
 typedef struct {
     double x0, y0; /* top-left of the plot area */
+    double w, h;   /* its size */
     axis ax, ay;
 } frame;
 
-static double FX(const frame *f, double v) { return f->x0 + axis_frac(&f->ax, v) * PW; }
+static double FX(const frame *f, double v) { return f->x0 + axis_frac(&f->ax, v) * f->w; }
 static double FY(const frame *f, double v)
 {
-    if (f->ay.cat) return f->y0 + (v - f->ay.lo) / (f->ay.hi - f->ay.lo) * PH;
-    return f->y0 + PH - axis_frac(&f->ay, v) * PH;
+    if (f->ay.cat) return f->y0 + (v - f->ay.lo) / (f->ay.hi - f->ay.lo) * f->h;
+    return f->y0 + f->h - axis_frac(&f->ay, v) * f->h;
 }
 
-static void frame_make(const panel *q, double x0, double y0, frame *f)
+static void frame_make(const panel *q, double x0, double y0, double w, double h, frame *f)
 {
     double r[4];
     int pad_x, bars0;
     panel_range(q, r, &pad_x, &bars0);
     f->x0 = x0;
     f->y0 = y0;
+    f->w = w;
+    f->h = h;
     if (!q->xlog && pad_x && isfinite(r[0]) && r[1] > r[0]) {
         const double d = 0.03 * (r[1] - r[0]);
-        r[0] -= d;
-        r[1] += d;
+        r[0] = r[0] >= 0.0 && r[0] - d < 0.0 ? 0.0 : r[0] - d;
+        r[1] = r[1] <= 0.0 && r[1] + d > 0.0 ? 0.0 : r[1] + d;
     }
+    /* A margin round the data, which does not cross zero: counts and
+     * magnitudes keep their axis at 0. */
     if (!q->ylog && isfinite(r[2]) && r[3] > r[2]) {
         const double d = 0.04 * (r[3] - r[2]);
-        if (!(bars0 && r[2] >= 0.0)) r[2] -= d;
-        r[3] += d;
+        if (!(bars0 && r[2] >= 0.0)) r[2] = r[2] >= 0.0 && r[2] - d < 0.0 ? 0.0 : r[2] - d;
+        r[3] = r[3] <= 0.0 && r[3] + d > 0.0 ? 0.0 : r[3] + d;
     }
     axis_make(r[0], r[1], q->lim[0], q->lim[1], q->xlog, &f->ax);
     if (q->ncat) {
@@ -803,6 +829,14 @@ static void viridis_at(double t, int rgb[3])
 }
 
 static int finite2(double a, double b) { return isfinite(a) && isfinite(b); }
+
+/* Position of z on the colour scale of a heat map, 0..1. */
+static double heat_frac(const series *s, double z, double zmax)
+{
+    if (!s->zlog) return z / zmax;
+    const double top = log10(fmax(zmax, 10.0));
+    return z >= 1.0 ? log10(z) / top : 0.0;
+}
 
 /* A polyline broken at non-finite points; log axes skip values <= 0. */
 static void path_line(sbuf *b, const frame *f, const series *s)
@@ -884,7 +918,7 @@ static void draw_series(sbuf *b, const frame *f, const series *s, const char *cl
         for (size_t i = 0; i < s->n; i++) {
             if (!isfinite(s->x[i])) continue;
             const double xa = FX(f, fmin(0.0, s->x[i])), xb = FX(f, fmax(0.0, s->x[i]));
-            const double yc = FY(f, (double)i), h = 0.62 * PH / (f->ay.hi - f->ay.lo);
+            const double yc = FY(f, (double)i), h = 0.62 * f->h / (f->ay.hi - f->ay.lo);
             sb_printf(b, "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"%s\" "
                          "fill-opacity=\"%.2f\"/>",
                       xa, yc - h / 2, xb - xa, h, col, s->st.opacity > 0 ? s->st.opacity : 0.85);
@@ -905,7 +939,7 @@ static void draw_series(sbuf *b, const frame *f, const series *s, const char *cl
                 const double z = s->z[j * s->nx + i];
                 if (!(z > 0.0)) continue;
                 int rgb[3];
-                viridis_at(z / zmax, rgb);
+                viridis_at(heat_frac(s, z, zmax), rgb);
                 const double xa = FX(f, s->x[i]), xb = FX(f, s->x[i + 1]);
                 const double ya = FY(f, s->y[j + 1]), yb = FY(f, s->y[j]);
                 /* A hair of overlap hides anti-aliasing seams between cells. */
@@ -922,7 +956,10 @@ static void draw_series(sbuf *b, const frame *f, const series *s, const char *cl
     sb_put(b, "</g>\n");
 }
 
-static void draw_ref(sbuf *b, const frame *f, const refline *r, const char *clip)
+/* A vertical reference line is labelled above the plot area, clear of the
+ * data and of the note in its corner, unless that would run into the panel
+ * title; title_end is where the title ends. */
+static void draw_ref(sbuf *b, const frame *f, const refline *r, const char *clip, double title_end)
 {
     const char *col = palette[r->st.colour];
     double xa, ya, xb, yb, tx, ty;
@@ -930,16 +967,23 @@ static void draw_ref(sbuf *b, const frame *f, const refline *r, const char *clip
     if (r->kind == BEM_REF_X) {
         xa = xb = FX(f, r->v);
         ya = f->y0;
-        yb = f->y0 + PH;
-        tx = xa - 4;
-        ty = f->y0 + 13;
-        if (xa - f->x0 < 0.3 * PW) {
-            tx = xa + 4;
-            anchor = "start";
+        yb = f->y0 + f->h;
+        const double lw = r->label ? text_width(r->label, FS_TICK) : 0.0;
+        tx = xa;
+        ty = f->y0 - 4;
+        anchor = "middle";
+        if (xa - 0.5 * lw < title_end + 8 || xa + 0.5 * lw > f->x0 + f->w + 10) {
+            tx = xa - 4;
+            ty = f->y0 + 36;
+            anchor = "end";
+            if (xa - f->x0 < 0.4 * f->w) {
+                tx = xa + 4;
+                anchor = "start";
+            }
         }
     } else if (r->kind == BEM_REF_Y) {
         xa = f->x0;
-        xb = f->x0 + PW;
+        xb = f->x0 + f->w;
         ya = yb = FY(f, r->v);
         tx = xb - 4;
         ty = ya - 5;
@@ -966,31 +1010,41 @@ static void draw_ref(sbuf *b, const frame *f, const refline *r, const char *clip
 static void draw_grid(sbuf *b, const frame *f)
 {
     sb_put(b, "<g class=\"grid\" stroke=\"" C_GRID "\" stroke-width=\"1\">");
+    for (int i = 0; i < f->ax.nm; i++)
+        sb_printf(b, "<path d=\"M%.2f %.2fV%.2f\" stroke-opacity=\"0.5\"/>", FX(f, f->ax.minor[i]),
+                  f->y0, f->y0 + f->h);
+    for (int i = 0; i < f->ay.nm; i++)
+        sb_printf(b, "<path d=\"M%.2f %.2fH%.2f\" stroke-opacity=\"0.5\"/>", f->x0,
+                  FY(f, f->ay.minor[i]), f->x0 + f->w);
     for (int i = 0; i < f->ax.nt; i++)
-        sb_printf(b, "<path d=\"M%.2f %.2fV%.2f\"/>", FX(f, f->ax.tick[i]), f->y0, f->y0 + PH);
+        sb_printf(b, "<path d=\"M%.2f %.2fV%.2f\"/>", FX(f, f->ax.tick[i]), f->y0, f->y0 + f->h);
     if (!f->ay.cat)
         for (int i = 0; i < f->ay.nt; i++)
             sb_printf(b, "<path d=\"M%.2f %.2fH%.2f\"/>", f->x0, FY(f, f->ay.tick[i]),
-                      f->x0 + PW);
+                      f->x0 + f->w);
     sb_put(b, "</g>\n");
 }
 
-static void draw_frame(sbuf *b, const bem_plot *p, const panel *q, const frame *f)
+static void draw_frame(sbuf *b, const panel *q, const frame *f, double ml)
 {
     char lab[96];
     const double x0 = f->x0, y0 = f->y0;
     sb_printf(b, "<rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" fill=\"none\" "
                  "stroke=\"" C_AXIS "\" stroke-width=\"1\"/>\n",
-              x0, y0, PW, PH);
+              x0, y0, f->w, f->h);
     sb_put(b, "<g class=\"ticks\" stroke=\"" C_AXIS "\" stroke-width=\"1\">");
     for (int i = 0; i < f->ax.nt; i++)
-        sb_printf(b, "<path d=\"M%.2f %.2fv5\"/>", FX(f, f->ax.tick[i]), y0 + PH);
+        sb_printf(b, "<path d=\"M%.2f %.2fv5\"/>", FX(f, f->ax.tick[i]), y0 + f->h);
     for (int i = 0; i < f->ay.nt; i++)
         sb_printf(b, "<path d=\"M%.2f %.2fh-5\"/>", x0, FY(f, f->ay.tick[i]));
+    for (int i = 0; i < f->ax.nm; i++)
+        sb_printf(b, "<path d=\"M%.2f %.2fv3\"/>", FX(f, f->ax.minor[i]), y0 + f->h);
+    for (int i = 0; i < f->ay.nm; i++)
+        sb_printf(b, "<path d=\"M%.2f %.2fh-3\"/>", x0, FY(f, f->ay.minor[i]));
     sb_put(b, "</g>\n<g fill=\"" C_TEXT "\">\n");
     for (int i = 0; i < f->ax.nt; i++) {
         tick_label(&f->ax, f->ax.tick[i], lab, sizeof lab);
-        text_at(b, FX(f, f->ax.tick[i]), y0 + PH + 19, FS_TICK, "middle", NULL, lab);
+        text_at(b, FX(f, f->ax.tick[i]), y0 + f->h + 19, FS_TICK, "middle", NULL, lab);
     }
     for (int i = 0; i < f->ay.nt; i++) {
         if (f->ay.cat) snprintf(lab, sizeof lab, "%s", q->cat[i] ? q->cat[i] : "");
@@ -998,17 +1052,17 @@ static void draw_frame(sbuf *b, const bem_plot *p, const panel *q, const frame *
         text_at(b, x0 - 8, FY(f, f->ay.tick[i]) + 4, FS_TICK, "end", NULL, lab);
     }
     if (q->xlabel)
-        text_at(b, x0 + PW / 2, y0 + PH + 42, FS_LABEL, "middle", NULL, q->xlabel);
+        text_at(b, x0 + f->w / 2, y0 + f->h + 42, FS_LABEL, "middle", NULL, q->xlabel);
     if (q->ylabel && !f->ay.cat) {
         char attr[96];
-        const double lx = x0 - p->ml + 16, ly = y0 + PH / 2;
+        const double lx = x0 - ml + 16, ly = y0 + f->h / 2;
         snprintf(attr, sizeof attr, " transform=\"rotate(-90 %.1f %.1f)\"", lx, ly);
         text_at(b, lx, ly, FS_LABEL, "middle", attr, q->ylabel);
     }
     if (q->title)
         text_at(b, x0, y0 - 10, FS_PANEL, "start", " font-weight=\"bold\"", q->title);
     if (q->note)
-        text_at(b, x0 + 8, y0 + 17, FS_TICK, "start",
+        text_at(b, x0 + 8, y0 + 18, FS_TICK, "start",
                 " paint-order=\"stroke\" stroke=\"#ffffff\" stroke-width=\"4\" stroke-linejoin=\"round\"",
                 q->note);
     sb_put(b, "</g>\n");
@@ -1019,22 +1073,28 @@ static void draw_colourbar(sbuf *b, const bem_plot *p, const frame *f, const ser
     double zmax = 0.0;
     for (size_t i = 0; i < s->n; i++)
         if (isfinite(s->z[i])) zmax = fmax(zmax, s->z[i]);
-    const double x = f->x0 + PW + 14, w = 12;
+    const double x = f->x0 + f->w + 14, w = 12;
     sb_printf(b, "<g class=\"colourbar\"><rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\" "
                  "fill=\"url(#%s-viridis)\" stroke=\"" C_AXIS "\" stroke-width=\"0.8\"/>\n",
-              x, f->y0, w, PH, p->id);
+              x, f->y0, w, f->h, p->id);
     axis a;
-    axis_make(0.0, zmax > 0 ? zmax : 1.0, 0.0, zmax > 0 ? zmax : 1.0, 0, &a);
+    if (s->zlog) {
+        const double top = fmax(zmax, 10.0);
+        axis_make(1.0, top, 1.0, top, 1, &a);
+    } else {
+        axis_make(0.0, zmax > 0 ? zmax : 1.0, 0.0, zmax > 0 ? zmax : 1.0, 0, &a);
+    }
     char lab[64];
     for (int i = 0; i < a.nt; i++) {
-        const double y = f->y0 + PH - a.tick[i] / a.hi * PH;
+        const double y = f->y0 + f->h - (s->zlog ? heat_frac(s, a.tick[i], zmax)
+                                                 : a.tick[i] / a.hi) * f->h;
         sb_printf(b, "<path d=\"M%.2f %.2fh4\" stroke=\"" C_AXIS "\"/>", x + w, y);
         tick_label(&a, a.tick[i], lab, sizeof lab);
         text_at(b, x + w + 7, y + 4, FS_TICK, "start", " fill=\"" C_TEXT "\"", lab);
     }
     if (s->zlabel && s->zlabel[0]) {
         char attr[96];
-        const double lx = x + w + 52, ly = f->y0 + PH / 2;
+        const double lx = x + w + 52, ly = f->y0 + f->h / 2;
         snprintf(attr, sizeof attr, " transform=\"rotate(90 %.1f %.1f)\" fill=\"" C_TEXT "\"", lx, ly);
         text_at(b, lx, ly, FS_LABEL, "middle", attr, s->zlabel);
     }
@@ -1111,7 +1171,20 @@ bem_status bem_plot_svg(const bem_plot *p, int standalone, char **out, size_t *l
     if (bem_plot_status(p, err) != BEM_OK) return p->status;
     int bar = 0;
     for (int i = 0; i < p->np; i++) bar |= has_heat(&p->pn[i]);
-    const double cw = p->ml + PW + (bar ? MR_BAR : MR), ch = MT + PH + MB;
+    /* The left margin grows to the widest y tick label of any panel, so
+     * that labels such as 0.0295 never run into the axis title. */
+    double ml = p->ml;
+    for (int i = 0; i < p->np; i++) {
+        frame t;
+        char lab[96];
+        frame_make(&p->pn[i], 0.0, 0.0, p->pw, p->ph, &t);
+        for (int k = 0; k < t.ay.nt; k++) {
+            if (t.ay.cat) snprintf(lab, sizeof lab, "%s", p->pn[i].cat[k] ? p->pn[i].cat[k] : "");
+            else tick_label(&t.ay, t.ay.tick[k], lab, sizeof lab);
+            ml = fmax(ml, text_width(lab, FS_TICK) + (t.ay.cat ? 16.0 : 34.0));
+        }
+    }
+    const double cw = ml + p->pw + (bar ? MR_BAR : MR), ch = MT + p->ph + MB;
     const double width = 2 * PAD + p->cols * cw;
     legend_entry le[64];
     int row_of[64];
@@ -1139,11 +1212,11 @@ bem_status bem_plot_svg(const bem_plot *p, int standalone, char **out, size_t *l
     }
     frame fr[64];
     for (int i = 0; i < p->np; i++) {
-        const double x0 = PAD + (i % p->cols) * cw + p->ml, y0 = top + (i / p->cols) * ch + MT;
-        frame_make(&p->pn[i], x0, y0, &fr[i]);
+        const double x0 = PAD + (i % p->cols) * cw + ml, y0 = top + (i / p->cols) * ch + MT;
+        frame_make(&p->pn[i], x0, y0, p->pw, p->ph, &fr[i]);
         sb_printf(&b, "<clipPath id=\"%s-c%d\"><rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" "
                       "height=\"%.2f\"/></clipPath>\n",
-                  p->id, i, x0, y0, PW, PH);
+                  p->id, i, x0, y0, p->pw, p->ph);
     }
     sb_put(&b, "</defs>\n");
     sb_printf(&b, "<rect width=\"%.0f\" height=\"%.0f\" fill=\"#ffffff\"/>\n", width, height);
@@ -1177,11 +1250,13 @@ bem_status bem_plot_svg(const bem_plot *p, int standalone, char **out, size_t *l
         draw_grid(&b, f);
         for (int layer = 0; layer < S_NKIND; layer++) {
             if (layer == S_LINE)
-                for (size_t k = 0; k < q->nr; k++) draw_ref(&b, f, &q->r[k], clip);
+                for (size_t k = 0; k < q->nr; k++)
+                    draw_ref(&b, f, &q->r[k], clip,
+                             f->x0 + (q->title ? text_width(q->title, FS_PANEL) : 0.0));
             for (size_t k = 0; k < q->ns; k++)
                 if ((int)q->s[k].kind == layer) draw_series(&b, f, &q->s[k], clip);
         }
-        draw_frame(&b, p, q, f);
+        draw_frame(&b, q, f, ml);
         for (size_t k = 0; k < q->ns; k++)
             if (q->s[k].kind == S_HEAT) {
                 draw_colourbar(&b, p, f, &q->s[k]);
@@ -1353,7 +1428,7 @@ static int cmp_d(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* The 0.5 and 99.5 percentiles of the finite values among n arrays. */
+/* The range of the finite values of one or two arrays. */
 static int robust_range(size_t n, const double *x, const double *y, size_t stride, double *lo,
                         double *hi)
 {
@@ -1370,8 +1445,14 @@ static int robust_range(size_t n, const double *x, const double *y, size_t strid
     }
     qsort(v, m, sizeof *v, cmp_d);
     const size_t a = (size_t)floor(0.005 * (double)(m - 1)), b = (size_t)ceil(0.995 * (double)(m - 1));
-    *lo = v[a];
-    *hi = v[b];
+    *lo = v[0];
+    *hi = v[m - 1];
+    /* The 0.5 and 99.5 percentiles instead, when a few outliers would
+     * otherwise stretch the axis to more than twice the bulk's width. */
+    if (*hi - *lo > 2.0 * (v[b] - v[a]) && v[b] > v[a]) {
+        *lo = v[a];
+        *hi = v[b];
+    }
     free(v);
     return 1;
 }
@@ -1457,7 +1538,12 @@ bem_status bem_hist2_make(size_t n, const double *x, const double *y, size_t str
     double lo = 0.0, hi = 1.0;
     if (robust_range(n, x, y, stride, &lo, &hi) < 0)
         return bem_error_set(err, BEM_ERR_NOMEM, "histogram: out of memory");
-    if (!bins) bins = auto_bins(n, 12, 50);
+    /* Finer than in one dimension: the cells of a 2-D histogram hold the
+     * same data spread over a plane. */
+    if (!bins) {
+        const size_t b = (size_t)lround(3.0 * cbrt((double)n));
+        bins = b < 15 ? 15 : b > 60 ? 60 : b;
+    }
     double e0, w;
     const size_t nb = nice_edges(lo, hi, bins, &e0, &w);
     h->nx = h->ny = nb;

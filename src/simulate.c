@@ -187,6 +187,7 @@ static const double hover_hinge[3] = {1.0e-3, 1.9e-3, -1.2e-3}; /* m, right wing
 #define HOVER_PITCH_MEAN 47.0                 /* mid-span pitch m + W q(s) */
 #define HOVER_FLIP -41.0
 #define HOVER_TWIST 16.0
+#define POP_PITCH 4.0                         /* population trim of the pitch offset, deg */
 
 /* The smoothed square wave q(s) = sum_k b_k sin(2 pi k s), k = 1, 3, 5,
  * Lanczos sigma factors, scaled to q(1/4) = 1 (make_hover.py). */
@@ -228,18 +229,11 @@ static void hover_knobs(wing_knobs *k)
     k->twist = HOVER_TWIST;
 }
 
-/* Coefficient layout of a wingbeat at the default orders (FORMAT.md). */
-static int var_offset[BEM_NVAR + 1];
-
-static void layout_init(void)
-{
-    int off = 0;
-    for (int v = 0; v < BEM_NVAR; v++) {
-        var_offset[v] = off;
-        off += bem_series_ncoef(bem_var_default_order((bem_var)v));
-    }
-    var_offset[BEM_NVAR] = off;
-}
+/* Coefficient layout of a wingbeat at the default orders of FORMAT.md
+ * (K = 1 body, 4 stroke and deviation, 6 pitch and twist: 2K + 4 each);
+ * test_simulate checks it against bem_var_default_order. */
+static const int var_offset[BEM_NVAR + 1] = {0,  6,  12, 18, 24, 30,  36, 48,
+                                             60, 72, 84, 100, 116, 132, BEM_SIM_NCOEF};
 
 static void wingbeat_views(bem_wingbeat *wb, double *coef)
 {
@@ -302,6 +296,11 @@ static void write_wings(double *coef, const wing_knobs *k)
         }
     }
 }
+
+/* The table reader's conversions from file units (table.c). */
+static double from_ms(double v) { return v * 1e-3; }
+static double from_mm(double v) { return v * 1e-3; }
+static double from_mg(double v) { return v * 1e-6; }
 
 /* ---- the truth ---- */
 
@@ -413,6 +412,25 @@ static bem_status solve_acceleration(bem_engine *eng, const bem_sim_params *p, b
                          MAX_EVALUATIONS, *mismatch);
 }
 
+void bem_sim_hover_wingbeat(bem_wingbeat *wb, double *coef)
+{
+    memset(wb, 0, sizeof *wb);
+    memset(coef, 0, BEM_SIM_NCOEF * sizeof *coef);
+    wb->period = from_ms(1e3 / HOVER_FREQ);
+    wb->mass = from_mg(HOVER_MASS * 1e6);
+    wb->rho = BEM_SIM_RHO;
+    wb->length = from_mm(HOVER_LENGTH * 1e3);
+    memcpy(wb->hinge, hover_hinge, sizeof wb->hinge);
+    wingbeat_views(wb, coef);
+    body_motion bm;
+    memset(&bm, 0, sizeof bm);
+    bm.ang[1] = HOVER_PITCH;
+    write_body(coef, &bm, wb->period);
+    wing_knobs k;
+    hover_knobs(&k);
+    write_wings(coef, &k);
+}
+
 /* ---- individuals ---- */
 
 typedef struct {
@@ -427,7 +445,7 @@ static void still_wingbeat(const bem_sim_params *p, const bem_sim_insect *in,
                            bem_wingbeat *wb)
 {
     memset(wb, 0, sizeof *wb);
-    wb->period = 1.0 / in->freq;
+    wb->period = from_ms(1e3 / in->freq);
     wb->mass = in->mass;
     wb->rho = p->rho;
     wb->length = in->length;
@@ -517,7 +535,7 @@ static double ou_step(rng *r, double x, double tau)
  * standard deviations (ou_sd), and their correlation times in wingbeats. */
 enum { OU_PHI, OU_THETA, OU_DEV, OU_PITCH, OU_FLIP, OU_TWIST, OU_DAMP, OU_DPHI, OU_DPITCH, OU_FREQ,
        OU_N };
-static const double ou_sd[OU_N] = {5.0, 4.0, 0.12, 4.0, 3.0, 3.0, 1.5, 1.5, 1.5, 3.5};
+static const double ou_sd[OU_N] = {5.0, 4.0, 0.12, 6.0, 3.0, 3.0, 2.5, 2.5, 2.5, 3.5};
 static const double ou_tau[OU_N] = {40, 40, 40, 40, 40, 40, 15, 15, 15, 20};
 
 /* Flight programme: segments of one mode with targets for the controller. */
@@ -574,10 +592,11 @@ static void new_segment(rng *r, segment *sg, double *yaw_cmd)
 }
 
 /* Controller constants. */
-#define TAU_V 0.035         /* s: velocity error time constant */
+#define TAU_V 0.03          /* s: velocity error time constant */
 #define A_MAX 12.0          /* m/s^2: largest commanded acceleration */
+#define A_VERT 11.0         /* m/s^2: largest commanded vertical acceleration */
 #define ATT_HZ 5.0          /* natural frequency of the pitch and roll response */
-#define ATT_ZETA 0.9
+#define ATT_ZETA 1.0
 #define YAW_HZ 7.0
 #define YAW_ZETA 0.8
 #define PITCH_MIN 31.0
@@ -586,7 +605,7 @@ static void new_segment(rng *r, segment *sg, double *yaw_cmd)
 #define AMP_MIN 25.0
 #define AMP_MAX 75.0
 #define AMP_STEP 3.0        /* deg per wingbeat at most */
-#define AMP_GAIN 0.6        /* of the square-root correction per wingbeat */
+#define AMP_GAIN 0.8        /* of the square-root correction per wingbeat */
 #define TURN_ASYM 3.0       /* deg of stroke-amplitude asymmetry during a saccade */
 
 /* Pitch and roll that turn the body-axis force direction d_b into the lab
@@ -657,7 +676,7 @@ static bem_status gen_sequence(const gen_ctx *g, bem_engine *eng, size_t si, bem
     body_motion bm;
     memset(&bm, 0, sizeof bm);
     bm.ang[0] = yaw_cmd;
-    bm.ang[1] = in->pitch_hover;
+    bm.ang[1] = fmin(PITCH_MAX, fmax(PITCH_MIN, in->pitch_hover));
     for (int i = 0; i < 2; i++) bm.x[i] = rng_range(&rp, -0.1, 0.1);
     bm.x[2] = rng_range(&rp, -0.05, 0.05);
     {
@@ -685,18 +704,20 @@ static bem_status gen_sequence(const gen_ctx *g, bem_engine *eng, size_t si, bem
                 noise_state[i] = p->noise_ar * noise_state[i] +
                                  sqrt(1.0 - p->noise_ar * p->noise_ar) * rng_normal(&rn);
         }
-        const double freq = f_seq + ou_sd[OU_FREQ] * ou[OU_FREQ];
-        const double T = 1.0 / freq;
+        const double period_ms = 1e3 / (f_seq + ou_sd[OU_FREQ] * ou[OU_FREQ]);
+        const double T = from_ms(period_ms);
 
         /* Velocity controller: accelerate towards the target at most A_MAX. */
         const double psi = bm.ang[0] * DEG;
         const double v_tgt[3] = {sg.speed * cos(psi) - sg.side * sin(psi),
                                  -sg.speed * sin(psi) - sg.side * cos(psi), sg.climb};
+        /* Vertical acceleration is capped symmetrically at A_VERT: an insect can
+         * add force faster than it can shed it, and an asymmetric cap would
+         * make climbs outpace descents. */
         double a_des[3], an = 0.0;
-        for (int i = 0; i < 3; i++) {
-            a_des[i] = (v_tgt[i] - bm.v[i]) / TAU_V;
-            an += a_des[i] * a_des[i];
-        }
+        for (int i = 0; i < 3; i++) a_des[i] = (v_tgt[i] - bm.v[i]) / TAU_V;
+        a_des[2] = fmin(A_VERT, fmax(-A_VERT, a_des[2]));
+        for (int i = 0; i < 3; i++) an += a_des[i] * a_des[i];
         an = sqrt(an);
         if (an > A_MAX)
             for (int i = 0; i < 3; i++) a_des[i] *= A_MAX / an;
@@ -715,9 +736,19 @@ static bem_status gen_sequence(const gen_ctx *g, bem_engine *eng, size_t si, bem
         bm.acc[0] = track(yaw_cmd, bm.ang[0], bm.rate[0], YAW_HZ, YAW_ZETA);
         bm.acc[1] = track(chi, bm.ang[1], bm.rate[1], ATT_HZ, ATT_ZETA);
         bm.acc[2] = track(eta, bm.ang[2], bm.rate[2], ATT_HZ, ATT_ZETA);
-        /* Stroke amplitude: F ~ A^2, a damped square-root correction. */
-        double step = AMP_GAIN * amp * (sqrt(fd / fb) - 1.0);
+        /* Stroke amplitude regulates the vertical force (weight support and
+         * climb) and attitude steers the rest: the magnitude that would give
+         * the desired vertical component along the last wingbeat's lab
+         * direction, reached by a damped square-root step (F ~ A^2). Aiming
+         * at |f_des| instead would let a saturated attitude turn a demand for
+         * horizontal force into runaway climbs. */
+        double fl_prev[3];
+        body_to_lab(bm.ang, f_body, fl_prev);
+        const double fz_share = fmax(0.5, fl_prev[2] / fb);
+        const double f_mag = fmax(0.2 * fb, f_des[2] / fz_share);
+        double step = AMP_GAIN * amp * (sqrt(f_mag / fb) - 1.0);
         step = fmin(AMP_STEP, fmax(-AMP_STEP, step));
+        const double amp_prev = amp;
         amp = fmin(AMP_MAX, fmax(AMP_MIN, amp + step));
 
         wing_knobs k = im->base;
@@ -745,12 +776,19 @@ static bem_status gen_sequence(const gen_ctx *g, bem_engine *eng, size_t si, bem
         memcpy(wb->hinge, im->hinge, sizeof wb->hinge);
         wingbeat_views(wb, coef);
         write_wings(coef, &k);
-        /* Predictor: last wingbeat's force with this wingbeat's noise. */
+        /* Predictor of the acceleration: the last wingbeat's force (body axes,
+         * at this wingbeat's attitude; the insect's hover force at the start),
+         * scaled as A^2 for the new amplitude, plus this wingbeat's noise. */
         const double noise_b[3] = {p->noise_sd[0] * noise_state[0], p->noise_sd[1] * noise_state[1],
                                    p->noise_sd[2] * noise_state[2]};
-        if (n == 0) {
-            double fl[3];
-            body_to_lab(bm.ang, im->f_body, fl);
+        {
+            double att[3], fb_pred[3], fl[3];
+            for (int i = 0; i < 3; i++) {
+                att[i] = bm.ang[i] + mean_s * bm.rate[i] * T;
+                fb_pred[i] = (n == 0 ? im->f_body[i] : f_body[i]) * (amp * amp) / (amp_prev * amp_prev) +
+                             noise_b[i];
+            }
+            body_to_lab(att, fb_pred, fl);
             for (int i = 0; i < 3; i++) a[i] = fl[i] / (in->mass * MN);
             a[2] -= BEM_G0;
         }
@@ -772,6 +810,7 @@ static bem_status gen_sequence(const gen_ctx *g, bem_engine *eng, size_t si, bem
         w->sequence = (int)si;
         w->wingbeat = (int)n + 1;
         w->mode = sg.mode;
+        w->period_ms = period_ms;
         w->amplitude = 0.5 * (k.amp[0] + k.amp[1]);
         w->evaluations = evals;
         memcpy(w->f_true, f, sizeof f);
@@ -855,13 +894,18 @@ static bem_status make_insects(const bem_sim_params *p, bem_engine *eng, bem_sim
         rng r;
         rng_seed(&r, p->seed, RNG_INSECT, (uint64_t)i);
         bem_sim_insect *in = &d->insect[i];
-        const double mg = rng_trunc_normal(&r, 145.0, 18.0, 100.0, 175.0);
-        in->mass = mg * 1e-6;
-        const double len = HOVER_LENGTH * cbrt(in->mass / HOVER_MASS) * exp(0.03 * rng_normal(&r));
-        in->length = fmin(12.5e-3, fmax(9.5e-3, len));
+        in->mass_mg = rng_trunc_normal(&r, 145.0, 18.0, 100.0, 175.0);
+        in->mass = from_mg(in->mass_mg);
+        const double len = 1e3 * HOVER_LENGTH * cbrt(in->mass / HOVER_MASS) * exp(0.03 * rng_normal(&r));
+        in->length_mm = fmin(12.5, fmax(9.5, len));
+        in->length = from_mm(in->length_mm);
         in->freq = rng_trunc_normal(&r, HOVER_FREQ, 12.5, 150.0, 230.0);
         hover_knobs(&im[i].base);
-        const double dphi = 3.0 * rng_normal(&r), dpitch = 2.5 * rng_normal(&r);
+        /* Individual trims. The pitch offsets centre POP_PITCH above hover.csv's:
+         * its force is tilted 6 deg forward at its body pitch of 43.6 deg, and
+         * the offset makes the average individual's force vertical at about
+         * that pitch, the paper's hovering pitch. */
+        const double dphi = 3.0 * rng_normal(&r), dpitch = POP_PITCH + 4.0 * rng_normal(&r);
         for (int s = 0; s < 2; s++) {
             im[i].base.phi_mean[s] += dphi;
             im[i].base.pitch[s] += dpitch;
@@ -872,7 +916,10 @@ static bem_status make_insects(const bem_sim_params *p, bem_engine *eng, bem_sim
         const double A = HOVER_AMP * sqrt(in->mass / HOVER_MASS) * (HOVER_FREQ / in->freq) *
                          pow(HOVER_LENGTH / in->length, 2.0);
         im[i].base.amp[0] = im[i].base.amp[1] = A;
-        for (int k = 0; k < 3; k++) im[i].hinge[k] = hover_hinge[k] * in->length / HOVER_LENGTH;
+        for (int k = 0; k < 3; k++) {
+            in->hinge_mm[k] = 1e3 * hover_hinge[k] * in->length / HOVER_LENGTH;
+            im[i].hinge[k] = from_mm(in->hinge_mm[k]);
+        }
         bem_status st = calibrate(eng, p, in, &im[i], err);
         if (st != BEM_OK) return st;
     }
@@ -889,7 +936,6 @@ bem_status bem_simulate(const bem_sim_params *p, const bem_wing_shape *shape,
     memset(d, 0, sizeof *d);
     bem_status st = bem_sim_params_check(p, err);
     if (st != BEM_OK) return st;
-    layout_init();
     d->params = *p;
     d->n_insects = p->n_insects;
     d->n_sequences = p->n_sequences;
@@ -947,8 +993,8 @@ bem_status bem_simulate(const bem_sim_params *p, const bem_wing_shape *shape,
             sd_min = fmin(sd_min, p->noise_sd[i]);
         }
     /* Noise-free: to round-off. Noisy: the realised noise (which the truth
-     * file reports exactly) differs from the draw by < 1e-6 of its sd. */
-    gen_ctx g = {p, d, im, eng, 0, noisy ? 1e-6 * sd_min : 1e-13, slots};
+     * file reports exactly) differs from the draw by < 1e-5 of its sd. */
+    gen_ctx g = {p, d, im, eng, 0, noisy ? 1e-5 * sd_min : 1e-13, slots};
     if (!(workers = bem_workers_new(nw, err))) {
         st = err ? err->code : BEM_ERR_NOMEM;
         goto done;
@@ -1219,4 +1265,105 @@ done:
     free(y);
     free(sums);
     return st;
+}
+
+/* ---- power analysis ---- */
+
+bem_status bem_sim_power(const bem_sim_params *p, const bem_wing_shape *shape,
+                         const bem_power_spec *spec, bem_progress_fn progress, void *progress_ctx,
+                         bem_power_result *out, bem_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (spec->reps < 1 || spec->reps > 100000)
+        return bem_error_set(err, BEM_ERR_RANGE, "reps: expected 1..100000, got %d", spec->reps);
+    if (!bem_effect_info_of(spec->effect))
+        return bem_error_set(err, BEM_ERR_RANGE, "effect: unknown effect id %d", (int)spec->effect);
+    if (!(spec->z_crit > 0.0))
+        return bem_error_set(err, BEM_ERR_RANGE, "the detection threshold must be positive");
+    bem_sim_params q = *p;
+    q.n_effects = 1;
+    q.effect[0] = spec->effect;
+    q.strength[0] = spec->strength;
+    bem_options fo;
+    bem_options_default(&fo);
+    static const char *const names[3] = {"C_Pa", "C_D0", "effect"};
+    const int nonneg3[3] = {0, 1, 0}, nonneg2[2] = {0, 1};
+    double sum[2] = {0, 0}, sum2 = 0.0;
+    bem_status st = BEM_OK;
+    for (int rep = 0; rep < spec->reps && st == BEM_OK; rep++) {
+        q.seed = p->seed + (uint64_t)rep;
+        bem_sim_data d;
+        st = bem_simulate(&q, shape, NULL, NULL, &d, err);
+        if (st != BEM_OK) break;
+        const size_t n = d.n;
+        bem_sums *sums = malloc(n * sizeof *sums);
+        double *x = malloc(3 * n * 3 * sizeof *x), *x2 = malloc(3 * n * 2 * sizeof *x2);
+        double *y = malloc(3 * n * sizeof *y);
+        int *cl = malloc(n * sizeof *cl);
+        if (!sums || !x || !x2 || !y || !cl) st = bem_error_set(err, BEM_ERR_NOMEM, "power: out of memory");
+        if (st == BEM_OK) st = sums_with(&d, &fo, &spec->effect, 1, shape, sums, err);
+        if (st == BEM_OK) {
+            /* F_meas - Sigma_A = C_Pa Sigma_Pa + C_D0 Sigma_D0 [+ s Sigma_e] */
+            for (size_t i = 0; i < n; i++) {
+                const bem_sums *s = &sums[i];
+                cl[i] = d.wb[i].sequence;
+                for (int ax = 0; ax < 3; ax++) {
+                    const size_t r = 3 * i + (size_t)ax;
+                    x[3 * r] = x2[2 * r] = s->pa[0][ax] + s->pa[1][ax];
+                    x[3 * r + 1] = x2[2 * r + 1] = s->d0[0][ax] + s->d0[1][ax];
+                    x[3 * r + 2] = s->extra[0][0][ax] + s->extra[0][1][ax];
+                    y[r] = s->fmeas[ax] - (s->am[0][ax] + s->am[1][ax]);
+                }
+            }
+            bem_fit_problem pb = {.n = n, .p = 3, .x = x, .y = y, .cluster = cl,
+                                  .n_clusters = (size_t)d.n_sequences, .nonneg = nonneg3,
+                                  .names = names};
+            bem_fit_result full, base;
+            st = bem_fit_solve(&pb, &full, err);
+            if (st == BEM_OK) {
+                pb.p = 2;
+                pb.x = x2;
+                pb.nonneg = nonneg2;
+                st = bem_fit_solve(&pb, &base, err);
+            }
+            if (st == BEM_OK) {
+                const double est = full.beta[2], se = full.se_cluster[2];
+                out->reps++;
+                if (fabs(est / se) > spec->z_crit) out->detected++;
+                sum[0] += est;
+                sum2 += est * est;
+                sum[1] += se;
+                out->z_mean += est / se;
+                out->c_pa_base_mean += base.beta[0];
+                out->c_d0_base_mean += base.beta[1];
+                out->c_pa_full_mean += full.beta[0];
+                out->c_d0_full_mean += full.beta[1];
+                out->mse_base_mean += base.mse;
+                out->mse_full_mean += full.mse;
+            }
+        }
+        free(sums);
+        free(x);
+        free(x2);
+        free(y);
+        free(cl);
+        bem_sim_data_free(&d);
+        if (st == BEM_OK && progress) progress(progress_ctx, (size_t)rep + 1);
+    }
+    if (st != BEM_OK) return st;
+    const double R = out->reps;
+    out->power = out->detected / R;
+    out->est_mean = sum[0] / R;
+    out->est_sd = R > 1 ? sqrt(fmax(0.0, (sum2 - R * out->est_mean * out->est_mean) / (R - 1))) : 0.0;
+    out->se_mean = sum[1] / R;
+    out->z_mean /= R;
+    out->c_pa_base_mean /= R;
+    out->c_d0_base_mean /= R;
+    out->c_pa_full_mean /= R;
+    out->c_d0_full_mean /= R;
+    out->mse_base_mean /= R;
+    out->mse_full_mean /= R;
+    /* 80 % power at a two-sided threshold z: the strength is (z + z_0.8) s.e. */
+    out->detectable = (spec->z_crit + 0.8416212335729143) * out->se_mean;
+    return BEM_OK;
 }

@@ -65,9 +65,10 @@ set_tests_properties(report_svg report_render PROPERTIES FIXTURES_REQUIRED bemfi
 set_tests_properties(report_render PROPERTIES SKIP_RETURN_CODE 77)
 
 # Issue 6 (speed): the fast kernel against the reference kernel, batches on
-# 1..7 threads bitwise against one wingbeat at a time, the number parser
-# bitwise against strtod, and the CLI's output identical for any --threads.
+# 1..7 threads bitwise against one wingbeat at a time, the number parser and
+# formatter bitwise against strtod and printf, and the CLI's output identical
+# for any --threads.
 bemfit_unit_test(test_speed ${BEMFIT_TEST_DATA})
-bemfit_unit_test(test_parse_double)
+bemfit_unit_test(test_numbers)
 add_test(NAME cli_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_threads.sh $<TARGET_FILE:bemfit>
          ${BEMFIT_TEST_DATA})

@@ -156,7 +156,8 @@ typedef struct {
  * leading and trailing edge, give the flow at every f exactly; the sums at
  * each f agree with bem_engine_sums at that f to rounding. Runs on
  * base->threads threads; results do not depend on the thread count.
- * progress (may be NULL) receives the wingbeats done of both passes. */
+ * progress (may be NULL) receives the wingbeats done, counting both passes
+ * (0 to 2 ds->n). */
 bem_status bem_chordscan_run(const bem_dataset *ds, const bem_wingbeat *wb,
                              const bem_options *base, const bem_wing_shape *shape, double step,
                              bem_progress_fn progress, void *progress_ctx,

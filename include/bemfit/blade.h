@@ -111,6 +111,18 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
 bem_status bem_engine_sums_batch(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
                                  size_t *failed, bem_error *err);
 
+/* bem_engine_sums_batch in two halves, to overlap the evaluation with other
+ * work of the calling thread, such as reading the next batch: _start hands
+ * the wingbeats to the engine's other threads and returns at once (an error
+ * only if the threads cannot be started, and then no _finish); _finish lends
+ * the calling thread to what is left, waits for the rest and returns as
+ * bem_engine_sums_batch.
+ * In between, wb and out must be left alone and e not used otherwise. With
+ * one thread, all the work happens in _finish. */
+bem_status bem_engine_sums_start(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
+                                 bem_error *err);
+bem_status bem_engine_sums_finish(bem_engine *e, size_t *failed, bem_error *err);
+
 /* One time step of a force history (MODEL.md §6, "time histories"). */
 typedef struct {
     double s, t;           /* phase s_tau and time, s */

@@ -51,6 +51,13 @@ bem_status bem_parse_double(const char *s, size_t len, double *out);
 /* Whole decimal integer that fits a long. */
 bem_status bem_parse_long(const char *s, size_t len, long *out);
 
+/* v formatted exactly as printf's "%.17g" (which reads back to the same
+ * double), NUL terminated, into out; returns the length. Several times faster
+ * than printf for the magnitudes of bemfit's outputs (1e-16 to 1e44), and
+ * printf itself elsewhere. */
+#define BEM_NUMBER_MAX 32
+size_t bem_format_double(double v, char out[BEM_NUMBER_MAX]);
+
 #ifdef __cplusplus
 }
 #endif

@@ -39,8 +39,9 @@ typedef struct {
 typedef void (*bem_progress_fn)(void *ctx, size_t done);
 
 /* Load path. For a wingbeat table the sums are computed with engine (which
- * may be NULL only for sums tables). Duplicate (sequence, wingbeat) keys are
- * an error. */
+ * may be NULL only for sums tables), on its options.threads threads while
+ * the next rows are read; the result does not depend on the thread count.
+ * Duplicate (sequence, wingbeat) keys are an error. */
 bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn warn, void *warn_ctx,
                             bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
                             bem_error *err);

@@ -111,15 +111,23 @@ typedef struct {
 bem_status bem_design_covariates(const bem_design *d, const bem_design_model *m,
                                  const bem_design_fit *f, bem_covariate_row *rows, bem_error *err);
 
-/* Mean residual in quantile bins of the measured force, per body axis. */
+/* Mean residual (body axes) in ten equal-count bins of a key, per axis: the
+ * measured force on that axis (BEM_BIN_MEASURED), the model force on it
+ * (BEM_BIN_MODEL), or covariate cov >= 0 of the design. Wingbeats where the
+ * key is undefined are left out. Binning by the measured force shows a
+ * residual that rises with the force even for a correct model, since the
+ * measured force carries the noise (regression to the mean, slope about
+ * 1 - R^2); binning by the model force has no such bias. */
+enum { BEM_BIN_MEASURED = -1, BEM_BIN_MODEL = -2 };
 #define BEM_RESIDUAL_BINS 10
 typedef struct {
-    double measured[BEM_RESIDUAL_BINS], residual[BEM_RESIDUAL_BINS], se[BEM_RESIDUAL_BINS];
+    double measured[BEM_RESIDUAL_BINS]; /* mean key of the bin */
+    double residual[BEM_RESIDUAL_BINS], se[BEM_RESIDUAL_BINS];
     size_t count[BEM_RESIDUAL_BINS];
 } bem_residual_bins;
 
 bem_status bem_design_residual_bins(const bem_design *d, const bem_design_model *m,
-                                    const bem_design_fit *f, bem_residual_bins bins[3],
+                                    const bem_design_fit *f, int cov, bem_residual_bins bins[3],
                                     bem_error *err);
 
 #ifdef __cplusplus

@@ -41,6 +41,15 @@ int bem_workers_count(const bem_workers *w);
 
 void bem_workers_run(bem_workers *w, size_t n, bem_work_fn fn, void *ctx);
 
+/* bem_workers_run in two halves, so that the calling thread can do other
+ * work (read the next batch) while the other threads start on this one:
+ * bem_workers_start hands the loop to the other threads and returns at once;
+ * bem_workers_wait joins the calling thread to what is left of it and
+ * returns when every iteration is done. Between the two, the pool must not
+ * be used otherwise. With a pool of one, all the work happens in wait. */
+void bem_workers_start(bem_workers *w, size_t n, bem_work_fn fn, void *ctx);
+void bem_workers_wait(bem_workers *w);
+
 #ifdef __cplusplus
 }
 #endif

@@ -72,6 +72,9 @@ void bem_plot_log(bem_plot *p, int panel, int xlog, int ylog);
 void bem_plot_note(bem_plot *p, int panel, const char *text);
 /* Width reserved for the y tick labels, px (default 64), for long category names. */
 void bem_plot_left_margin(bem_plot *p, double px);
+/* Size of every plot area of the figure, px (default 260 x 190); equal
+ * sides for plots with a 1:1 line. */
+void bem_plot_size(bem_plot *p, double width, double height);
 
 void bem_plot_line(bem_plot *p, int panel, const char *name, size_t n, const double *x,
                    const double *y, const bem_style *s);
@@ -94,10 +97,12 @@ void bem_plot_errorbars(bem_plot *p, int panel, const char *name, size_t n, cons
                         const bem_style *s);
 /* A heat map: cell (i, j) spans xedges[i..i+1] x yedges[j..j+1] with value
  * z[j nx + i]; cells with z <= 0 stay empty. A colour bar labelled zlabel
- * is drawn beside the panel. */
+ * is drawn beside the panel; zlog != 0 maps log z to colour (for counts
+ * spanning decades, from 1 up), so that sparse tails stay visible beside a
+ * dense core. */
 void bem_plot_heatmap(bem_plot *p, int panel, const char *name, size_t nx, size_t ny,
                       const double *xedges, const double *yedges, const double *z,
-                      const char *zlabel);
+                      const char *zlabel, int zlog);
 
 typedef enum { BEM_REF_X, BEM_REF_Y, BEM_REF_DIAGONAL } bem_ref;
 /* A reference line: x = value, y = value, or y = x (value ignored). */

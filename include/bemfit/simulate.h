@@ -52,9 +52,9 @@ extern "C" {
 #define BEM_SIM_WINGBEATS 26541L
 #define BEM_SIM_CPA 2.70
 #define BEM_SIM_CD0 0.15
-#define BEM_SIM_NOISE_X 0.18 /* mN, body axes */
-#define BEM_SIM_NOISE_Y 0.10
-#define BEM_SIM_NOISE_Z 0.18
+#define BEM_SIM_NOISE_X 0.185 /* mN, body axes */
+#define BEM_SIM_NOISE_Y 0.105
+#define BEM_SIM_NOISE_Z 0.185
 #define BEM_SIM_RHO 1.2      /* kg m^-3 */
 
 typedef struct {
@@ -87,7 +87,11 @@ typedef enum {
 } bem_sim_mode;
 const char *bem_sim_mode_name(bem_sim_mode m);
 
+/* Quantities that the table carries in file units (mg, mm, ms) are kept in
+ * those units too, and the SI values derived from them exactly as the table
+ * reader does, so that a written table reads back to the same doubles. */
 typedef struct {
+    double mass_mg, length_mm, hinge_mm[3];
     double mass;       /* kg */
     double length;     /* wing length R, m */
     double freq;       /* mean wingbeat frequency, Hz */
@@ -105,6 +109,7 @@ typedef struct {
     int insect, sequence;  /* indices */
     int wingbeat;          /* 1-based index within its sequence */
     bem_sim_mode mode;
+    double period_ms;
     bem_wingbeat wb;       /* as written: wing angles with the kinematic noise */
     double amplitude;      /* true stroke amplitude (mean of both wings), deg */
     double f_true[3];      /* noise-free aerodynamic force, lab, mN */
@@ -129,6 +134,14 @@ typedef struct {
     bem_sim_sequence *seq;
     double max_mismatch;       /* largest |m (a - g) - F_true - noise| left, mN */
 } bem_sim_data;
+
+/* Coefficients of a wingbeat at the default orders (FORMAT.md). */
+#define BEM_SIM_NCOEF 148
+
+/* The standard hovering wingbeat as the generator builds it, from the
+ * parameters of scripts/make_hover.py (so it equals data/hover.csv): coef
+ * must hold BEM_SIM_NCOEF values, which wb views. */
+void bem_sim_hover_wingbeat(bem_wingbeat *wb, double *coef);
 
 /* Generate a data set for the wing shape. progress (may be NULL) is called
  * now and then with the number of wingbeats done. BEM_ERR_NUMERIC if the

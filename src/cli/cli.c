@@ -375,8 +375,10 @@ int cli_out_close(const char *cmd, cli_out *o, int ok)
 
 void cli_csv_num(FILE *fp, double v)
 {
-    /* %.17g reads back to the same double; integers print without noise. */
-    fprintf(fp, "%.17g", v);
+    /* %.17g reads back to the same double; integers print without noise.
+     * bem_format_double writes exactly that, without printf's cost. */
+    char buf[BEM_NUMBER_MAX];
+    fwrite(buf, 1, bem_format_double(v, buf), fp);
 }
 
 void cli_csv_text(FILE *fp, const char *s)
@@ -446,7 +448,8 @@ void cli_json_close(cli_json *j)
 void cli_json_num(cli_json *j, const char *key, double v)
 {
     json_key(j, key);
-    if (isfinite(v)) fprintf(j->fp, "%.17g", v);
+    char buf[BEM_NUMBER_MAX];
+    if (isfinite(v)) fwrite(buf, 1, bem_format_double(v, buf), j->fp);
     else fputs("null", j->fp);
 }
 

@@ -132,7 +132,7 @@ void cli_terms_free(cli_terms *ts);
 
 /* Load DATA with an engine carrying the terms, and the design over it
  * (*terms_buf to be freed by the caller). Prints errors; CLI_OK or CLI_DATA. */
-int cli_load_design(char *cmd, const char *data, const cli_model_opts *mo,
+int cli_load_design(const char *cmd, const char *data, const cli_model_opts *mo,
                     const cli_terms *ts, int quiet, bem_dataset *ds, bem_design *d,
                     double **terms_buf);
 

@@ -53,9 +53,12 @@ static void print_text(const char *data, const cli_study *s, const bem_subsample
         if (k == BEM_ABL_FULL) snprintf(ch, sizeof ch, "-");
         else snprintf(ch, sizeof ch, "%+.1f%%", r->mse_change_pct);
         const int d0 = k != BEM_ABL_NO_D0 && k != BEM_ABL_NO_D0_AM;
-        printf(" %6.1f%% %6d %17s %17s %11.6f %8s   %5.1f %5.1f %5.1f%s\n", 100.0 * r->f_q,
-               r->n_param, cli_pm(b[0], r->c_pa, r->sd_pa, 3),
-               d0 ? cli_pm(b[1], r->c_d0, r->sd_d0, 3) : "-", r->mse, ch, 100.0 * r->r2[0],
+        /* "±" is two bytes but one column: widths count bytes, so add one. */
+        const char *pa = cli_pm(b[0], r->c_pa, r->sd_pa, 3);
+        const char *dd = d0 ? cli_pm(b[1], r->c_d0, r->c_d0_constrained ? (double)NAN : r->sd_d0, 3) : "-";
+        printf(" %6.1f%% %6d %*s %*s %11.6f %8s   %5.1f %5.1f %5.1f%s\n", 100.0 * r->f_q,
+               r->n_param, 17 + (strstr(pa, "\xc2\xb1") != NULL), pa,
+               17 + (strstr(dd, "\xc2\xb1") != NULL), dd, r->mse, ch, 100.0 * r->r2[0],
                100.0 * r->r2[1], 100.0 * r->r2[2], r->c_d0_constrained ? "  (C_D0 at its bound)" : "");
     }
 }
@@ -101,7 +104,6 @@ int cmd_ablate(int argc, char **argv)
     cli_model_opts_init(&mo);
     cli_args a = {argc, argv, 1, cmd, 0};
     while (a.i < argc) {
-        const char *arg = argv[a.i];
         int r = cli_model_opts_parse(&a, &mo);
         if (r == 0) r = cli_subsample_opts_parse(&a, &ao.sub);
         if (r < 0) return CLI_USAGE;
@@ -115,13 +117,8 @@ int cmd_ablate(int argc, char **argv)
             if (!(ao.chord_opt >= 0.0 && ao.chord_opt <= 1.0))
                 return cli_usage_error(cmd, "--chord-opt: expected a chord fraction in [0, 1], "
                                             "got '%s'", v);
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        } else if (!data) {
-            data = arg;
-            a.i++;
-        } else {
-            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        } else if (!cli_operand(&a, &data)) {
+            return CLI_USAGE;
         }
     }
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
@@ -134,7 +131,7 @@ int cmd_ablate(int argc, char **argv)
     int rc = CLI_DATA;
     bem_ablation_row rows[BEM_ABL_COUNT];
     bem_status st;
-    cli_progress pr = {cmd, "", 0, isatty(2), quiet};
+    cli_progress pr = {cmd, "", 0, isatty(2), quiet, 0};
     if (cli_study_has_kinematics(&s) && isnan(ao.chord_opt)) {
         bem_chordscan_result cs;
         cli_progress_stage(&pr, "chord scan (two passes)", 2 * s.ds.n);

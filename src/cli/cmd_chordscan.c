@@ -78,7 +78,6 @@ int cmd_chordscan(int argc, char **argv)
     cli_model_opts_init(&mo);
     cli_args a = {argc, argv, 1, cmd, 0};
     while (a.i < argc) {
-        const char *arg = argv[a.i];
         int r = cli_model_opts_parse(&a, &mo);
         if (r < 0) return CLI_USAGE;
         if (r > 0) continue;
@@ -93,13 +92,8 @@ int cmd_chordscan(int argc, char **argv)
         } else if (cli_value(&a, "--svg", &svg) || cli_value(&a, "--output", &output) ||
                    cli_value(&a, "-o", &output)) {
             if (a.bad) return CLI_USAGE;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        } else if (!data) {
-            data = arg;
-            a.i++;
-        } else {
-            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        } else if (!cli_operand(&a, &data)) {
+            return CLI_USAGE;
         }
     }
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat table, '-' for stdin)");
@@ -113,7 +107,7 @@ int cmd_chordscan(int argc, char **argv)
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_chordscan_result r = {0};
-    cli_progress pr = {cmd, "chord scan (two passes)", 0, isatty(2), quiet};
+    cli_progress pr = {cmd, "chord scan (two passes)", 0, isatty(2), quiet, 0};
     cli_progress_stage(&pr, pr.stage, 2 * s.ds.n);
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);

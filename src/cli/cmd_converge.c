@@ -3,6 +3,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bemfit/defaults.h"
 #include "commands.h"
 #include "figures.h"
 #include "study.h"

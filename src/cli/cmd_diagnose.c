@@ -7,11 +7,9 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include "bemfit/covariates.h"
-#include "bemfit/diagnose.h"
-#include "bemfit/table.h"
 #include "cli.h"
 #include "commands.h"
+#include "diagnosis.h"
 
 const char cmd_diagnose_usage[] =
     "Usage: bemfit diagnose [OPTIONS] DATA\n"
@@ -37,84 +35,8 @@ const char cmd_diagnose_usage[] =
     "  -q, --quiet        no progress or warnings on standard error\n";
 
 static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
-static const char *const evidence_names[3] = {"none", "weak", "strong"};
+#define evidence_names cli_evidence_names
 
-typedef struct {
-    bem_design_model base;
-    bem_design_fit f0;
-    bem_screen_row screen[BEM_MAX_EXTRA];
-    bem_covariate_row cov[BEM_NCOV];
-    bem_residual_bins bins[3];
-    double phase_res[BEM_NPHASE][3], phase_se[BEM_NPHASE][3];
-    size_t phase_n[BEM_NPHASE];
-    int folds;
-} report;
-
-/* Second pass over DATA: the covariates of every wingbeat, in row order. */
-static int compute_covariates(char *cmd, const char *data, const cli_model_opts *mo, double c_pa,
-                              double c_d0, size_t n, double *cov)
-{
-    bem_wing_shape shape;
-    bem_engine *eng = cli_engine(cmd, mo, &shape);
-    if (!eng) return CLI_DATA;
-    bem_error err = {0};
-    int rc = CLI_DATA;
-    bem_covariates *cv = bem_covariates_new(eng, bem_wing_shape_mean_chord(&shape), &err);
-    bem_input *in = cv ? bem_input_open(data, NULL, NULL, &err) : NULL;
-    if (!in) {
-        cli_fail(cmd, &err);
-        goto done;
-    }
-    for (size_t i = 0;; i++) {
-        bem_row row;
-        int got;
-        if (bem_input_next(in, &row, &got, &err) != BEM_OK) {
-            cli_fail(cmd, &err);
-            goto done;
-        }
-        if (!got || i >= n) {
-            if (got || i != n) cli_msg(cmd, "%s changed while it was read", data);
-            else rc = CLI_OK;
-            break;
-        }
-        if (bem_covariates_eval(cv, &row.wb, c_pa, c_d0, cov + i * BEM_NCOV, &err) != BEM_OK) {
-            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), row.line, err.msg);
-            goto done;
-        }
-    }
-done:
-    bem_input_close(in);
-    bem_covariates_free(cv);
-    bem_engine_free(eng);
-    bem_wing_shape_free(&shape);
-    return rc;
-}
-
-static void phase_table(const bem_design *d, const report *r, report *out)
-{
-    double s[BEM_NPHASE][3] = {{0}}, ss[BEM_NPHASE][3] = {{0}};
-    size_t c[BEM_NPHASE] = {0};
-    for (size_t i = 0; i < d->n; i++) {
-        bem_phase ph = bem_flight_phase(d->cov + i * BEM_NCOV);
-        double pred[3], e[3], eb[3];
-        bem_design_predict(d, &r->base, &r->f0, i, pred);
-        for (int ax = 0; ax < 3; ax++) e[ax] = d->sums[i].fmeas[ax] - pred[ax];
-        bem_lab_to_body(d->sums[i].att_mean, e, eb);
-        c[ph]++;
-        for (int ax = 0; ax < 3; ax++) s[ph][ax] += eb[ax], ss[ph][ax] += eb[ax] * eb[ax];
-    }
-    for (int ph = 0; ph < BEM_NPHASE; ph++) {
-        out->phase_n[ph] = c[ph];
-        for (int ax = 0; ax < 3; ax++) {
-            double n = (double)c[ph], m = n > 0 ? s[ph][ax] / n : (double)NAN;
-            double var = n > 1 ? (ss[ph][ax] - n * m * m) / (n - 1) : (double)NAN;
-            out->phase_res[ph][ax] = m;
-            out->phase_se[ph][ax] = n > 1 ? sqrt(fmax(var, 0.0) / n) : (double)NAN;
-        }
-    }
-}
-
-/* "-" for an undefined number, else v to 3 decimals (signed) or 3 digits. */
 static const char *fmt_fixed(char buf[32], double v, int plus)
 {
     if (!isfinite(v)) return "-";
@@ -130,7 +52,7 @@ static const char *fmt_g(char buf[32], double v)
 }
 
 /* The plain-language conclusion of the screen. */
-static void print_verdict(const bem_design *d, const report *r)
+static void print_verdict(const bem_design *d, const cli_diagnosis *r)
 {
     const bem_screen_row *top = &r->screen[0];
     printf("\nVerdict\n");
@@ -174,7 +96,7 @@ static void print_verdict(const bem_design *d, const report *r)
     }
 }
 
-static void print_report(const char *data, const bem_dataset *ds, const bem_design *d, const report *r)
+static void print_report(const char *data, const bem_dataset *ds, const bem_design *d, const cli_diagnosis *r)
 {
     char b[8][32];
     const bem_design_fit *f = &r->f0;
@@ -186,16 +108,23 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
     printf("  R^2 x_b %.1f %%, y_b %.1f %%, z_b %.1f %%\n", 100 * f->axis[0].r2, 100 * f->axis[1].r2,
            100 * f->axis[2].r2);
 
-    printf("\nWhere it fails: mean residual (measured - model, mN) by decile of the measured force\n");
-    for (int ax = 0; ax < 3; ax++) {
-        printf("  %s  measured:", axis_names[ax]);
-        for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %7.3f", r->bins[ax].measured[k]);
-        printf("\n       residual:");
-        for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %+7.3f", r->bins[ax].residual[k]);
-        printf("\n       +/- s.e.:");
-        for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %7.3f", r->bins[ax].se[k]);
-        printf("\n");
+    printf("\nWhere it fails: mean residual (measured - model, mN) by decile of the force\n");
+    for (int key = 0; key < 2; key++) {
+        const bem_residual_bins *bins = key == 0 ? r->bins : r->model_bins;
+        printf("  binned by the %s force:\n", key == 0 ? "measured" : "model");
+        for (int ax = 0; ax < 3; ax++) {
+            printf("  %s     force:", axis_names[ax]);
+            for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %7.3f", bins[ax].measured[k]);
+            printf("\n       residual:");
+            for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %+7.3f", bins[ax].residual[k]);
+            printf("\n       +/- s.e.:");
+            for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %7.3f", bins[ax].se[k]);
+            printf("\n");
+        }
     }
+    printf("  (by the measured force the residual rises even for a correct model: the measured\n"
+           "  force carries the noise, regression to the mean, slope about 1 - R^2; a trend by\n"
+           "  the model force is the sign of a systematic error)\n");
     printf("\n  by phase of flight (mean residual +/- s.e., mN):\n  %-8s %7s %18s %18s %18s\n",
            "phase", "N", "x_b", "y_b", "z_b");
     for (int ph = 0; ph < BEM_NPHASE; ph++) {
@@ -214,7 +143,7 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
     printf("  %-26s %6s %8s %12s %12s %12s\n", "covariate", "axis", "R^2", "slope x_b", "slope y_b",
            "slope z_b");
     for (int k = 0; k < d->n_cov; k++) {
-        const bem_covariate_row *c = &r->cov[k];
+        const bem_covariate_row *c = &r->cov_rank[k];
         printf("  %-26s %6s %7.2f%% %12.4g %12.4g %12.4g\n", d->cov_names[c->cov],
                axis_names[c->best_axis], 100 * c->best_r2, c->slope[0], c->slope[1], c->slope[2]);
     }
@@ -237,7 +166,7 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
     print_verdict(d, r);
 }
 
-static void print_json(const bem_dataset *ds, const bem_design *d, const report *r)
+static void print_json(const bem_dataset *ds, const bem_design *d, const cli_diagnosis *r)
 {
     cli_json j;
     const bem_design_fit *f = &r->f0;
@@ -274,7 +203,7 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const report 
     cli_json_close(&j);
     cli_json_array(&j, "covariates");
     for (int k = 0; k < d->n_cov; k++) {
-        const bem_covariate_row *c = &r->cov[k];
+        const bem_covariate_row *c = &r->cov_rank[k];
         cli_json_object(&j, NULL);
         cli_json_str(&j, "covariate", d->cov_names[c->cov]);
         cli_json_str(&j, "best_axis", axis_names[c->best_axis]);
@@ -296,7 +225,7 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const report 
     cli_json_end(&j);
 }
 
-static int write_csv(char *cmd, const char *dir, const bem_design *d, const report *r)
+static int write_csv(char *cmd, const char *dir, const bem_design *d, const cli_diagnosis *r)
 {
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         cli_msg(cmd, "%s: cannot create directory: %s", dir, strerror(errno));
@@ -321,7 +250,7 @@ static int write_csv(char *cmd, const char *dir, const bem_design *d, const repo
     if (!cli_out_open(cmd, path, &o)) return 0;
     fputs("covariate,n,best_axis,best_r2,r2_x_b,r2_y_b,r2_z_b,slope_x_b,slope_y_b,slope_z_b\n", o.fp);
     for (int k = 0; k < d->n_cov; k++) {
-        const bem_covariate_row *c = &r->cov[k];
+        const bem_covariate_row *c = &r->cov_rank[k];
         fprintf(o.fp, "%s,%zu,%s,", d->cov_names[c->cov], c->n, axis_names[c->best_axis]);
         cli_csv_num(o.fp, c->best_r2);
         for (int ax = 0; ax < 3; ax++) fputc(',', o.fp), cli_csv_num(o.fp, c->r2[ax]);
@@ -331,15 +260,19 @@ static int write_csv(char *cmd, const char *dir, const bem_design *d, const repo
     if (!cli_out_close(cmd, &o, 1)) return 0;
     snprintf(path, sizeof path, "%s/bins.csv", dir);
     if (!cli_out_open(cmd, path, &o)) return 0;
-    fputs("axis,bin,n,measured_mN,residual_mN,se_mN\n", o.fp);
-    for (int ax = 0; ax < 3; ax++)
-        for (int k = 0; k < BEM_RESIDUAL_BINS; k++) {
-            fprintf(o.fp, "%s,%d,%zu,", axis_names[ax], k + 1, r->bins[ax].count[k]);
-            cli_csv_num(o.fp, r->bins[ax].measured[k]);
-            fputc(',', o.fp), cli_csv_num(o.fp, r->bins[ax].residual[k]);
-            fputc(',', o.fp), cli_csv_num(o.fp, r->bins[ax].se[k]);
-            fputc('\n', o.fp);
-        }
+    fputs("binned_by,axis,bin,n,force_mN,residual_mN,se_mN\n", o.fp);
+    for (int key = 0; key < 2; key++) {
+        const bem_residual_bins *bins = key == 0 ? r->bins : r->model_bins;
+        for (int ax = 0; ax < 3; ax++)
+            for (int k = 0; k < BEM_RESIDUAL_BINS; k++) {
+                fprintf(o.fp, "%s,%s,%d,%zu,", key == 0 ? "measured" : "model", axis_names[ax], k + 1,
+                        bins[ax].count[k]);
+                cli_csv_num(o.fp, bins[ax].measured[k]);
+                fputc(',', o.fp), cli_csv_num(o.fp, bins[ax].residual[k]);
+                fputc(',', o.fp), cli_csv_num(o.fp, bins[ax].se[k]);
+                fputc('\n', o.fp);
+            }
+    }
     if (!cli_out_close(cmd, &o, 1)) return 0;
     snprintf(path, sizeof path, "%s/phases.csv", dir);
     if (!cli_out_open(cmd, path, &o)) return 0;
@@ -395,49 +328,20 @@ int cmd_diagnose(int argc, char **argv)
         cli_usage_error(cmd, "DATA is read twice: give a file, not standard input");
         goto out;
     }
-    cli_terms_add_catalogue(&ts);
-    bem_dataset ds;
-    bem_design d;
-    double *term_buf = NULL, *cov = NULL;
-    rc = cli_load_design(cmd, data, &mo, &ts, quiet, &ds, &d, &term_buf);
-    if (rc != CLI_OK) goto out;
-    rc = CLI_DATA;
-    bem_error err = {0};
-    report *r = calloc(1, sizeof *r);
-    cov = malloc(ds.n * BEM_NCOV * sizeof *cov);
-    if (!r || !cov) {
+    cli_diagnosis *dg = calloc(1, sizeof *dg);
+    if (!dg) {
         cli_msg(cmd, "out of memory");
-        goto done;
+        rc = CLI_DATA;
+        goto out;
     }
-    r->base.spec = spec;
-    r->folds = (int)(folds < (long)ds.n_seq ? folds : (long)ds.n_seq);
-    if (bem_design_fit_model(&d, &r->base, NULL, &r->f0, &err) != BEM_OK ||
-        bem_design_cross_validate(&d, &r->base, r->folds, (uint64_t)seed, &r->f0, &err) != BEM_OK) {
-        cli_fail(cmd, &err);
-        goto done;
+    rc = cli_diagnosis_run(cmd, data, &mo, &spec, &ts, (int)folds, (uint64_t)seed, quiet, dg);
+    if (rc == CLI_OK && csv_dir && !write_csv(cmd, csv_dir, &dg->d, dg)) rc = CLI_DATA;
+    if (rc == CLI_OK) {
+        if (json) print_json(&dg->ds, &dg->d, dg);
+        else print_report(data, &dg->ds, &dg->d, dg);
     }
-    if (compute_covariates(cmd, data, &mo, r->f0.coef_pa, r->f0.coef_d0, ds.n, cov) != CLI_OK) goto done;
-    const char *cov_names[BEM_NCOV];
-    for (int k = 0; k < BEM_NCOV; k++) cov_names[k] = bem_covariate_name((bem_covariate)k);
-    d.n_cov = BEM_NCOV;
-    d.cov_names = cov_names;
-    d.cov = cov;
-    if (bem_design_screen(&d, &r->base, r->folds, (uint64_t)seed, r->screen, &err) != BEM_OK ||
-        bem_design_covariates(&d, &r->base, &r->f0, r->cov, &err) != BEM_OK ||
-        bem_design_residual_bins(&d, &r->base, &r->f0, r->bins, &err) != BEM_OK) {
-        cli_fail(cmd, &err);
-        goto done;
-    }
-    phase_table(&d, r, r);
-    if (csv_dir && !write_csv(cmd, csv_dir, &d, r)) goto done;
-    if (json) print_json(&ds, &d, r);
-    else print_report(data, &ds, &d, r);
-    rc = CLI_OK;
-done:
-    free(r);
-    free(cov);
-    free(term_buf);
-    bem_dataset_free(&ds);
+    cli_diagnosis_free(dg);
+    free(dg);
 out:
     cli_terms_free(&ts);
     return rc;

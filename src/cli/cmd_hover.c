@@ -109,7 +109,6 @@ int cmd_hover(int argc, char **argv)
     cli_model_opts_init(&mo);
     cli_args a = {argc, argv, 1, cmd, 0};
     while (a.i < argc) {
-        const char *arg = argv[a.i];
         int r = cli_model_opts_parse(&a, &mo);
         if (r == 0) r = cli_subsample_opts_parse(&a, &so);
         if (r == 0) r = cli_wingbeat_opts_parse(&a, &file, &row);
@@ -123,13 +122,8 @@ int cmd_hover(int argc, char **argv)
         } else if (cli_value(&a, "--svg", &svg) || cli_value(&a, "--span", &span) ||
                    cli_value(&a, "--output", &output) || cli_value(&a, "-o", &output)) {
             if (a.bad) return CLI_USAGE;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        } else if (!data) {
-            data = arg;
-            a.i++;
-        } else {
-            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        } else if (!cli_operand(&a, &data)) {
+            return CLI_USAGE;
         }
     }
     if (cli_same_file(output, data) || cli_same_file(span, data))

@@ -7,6 +7,7 @@
 
 #include "commands.h"
 #include "figures.h"
+#include "diagnosis.h"
 #include "study.h"
 
 const char cmd_report_usage[] =
@@ -53,8 +54,7 @@ static const char css[] =
     ".cards{display:grid;grid-template-columns:repeat(4,1fr);gap:14px;margin:-44px 0 22px}\n"
     ".card{background:#fff;border-radius:10px;padding:13px 16px 12px;"
     "box-shadow:0 1px 2px rgba(16,24,40,.06),0 2px 8px rgba(16,24,40,.06)}\n"
-    ".card .k{font-size:11.5px;text-transform:uppercase;letter-spacing:.07em;color:var(--muted);"
-    "font-weight:600}\n"
+    ".card .k{font-size:12.5px;color:var(--muted);font-weight:600}\n"
     ".card .v{font-size:23px;font-weight:650;font-variant-numeric:tabular-nums;margin:2px 0 1px;"
     "white-space:nowrap}\n"
     ".card .v small{font-size:15px;font-weight:500;color:var(--muted)}\n"
@@ -136,6 +136,15 @@ static void figure(page *pg, bem_plot *p, const char *caption)
     if (!cli_write_figure(pg->cmd, pg->dir, p)) pg->ok = 0;
 }
 
+/* A number for the page; undefined values (the clustered s.e. of a single
+ * sequence, R^2 of an axis without variation) show as a dash. */
+static const char *fx(char buf[48], double v, int prec, const char *unit)
+{
+    if (!isfinite(v)) snprintf(buf, 48, "\xe2\x80\x93");
+    else snprintf(buf, 48, "%.*f%s", prec, v, unit);
+    return buf;
+}
+
 static void section(page *pg, const char *id, int n, const char *title, const char *lead)
 {
     fprintf(pg->fp, "<section id=\"%s\">\n<h2><span class=\"n\">%d</span>%s</h2>\n", id, n, title);
@@ -165,6 +174,7 @@ typedef struct {
     bem_span_point *span;
     bem_polar_point polar[91];
     bem_conv_point conv_el[10], conv_st[10];
+    cli_diagnosis *dg; /* the missing-effect screen; NULL without kinematics */
 } results;
 
 static const int conv_elements[10] = {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
@@ -178,18 +188,10 @@ static void results_free(results *r)
     bem_wingbeat_set_free(&r->hover);
     free(r->hist);
     free(r->span);
+    if (r->dg) cli_diagnosis_free(r->dg);
+    free(r->dg);
     cli_study_free(&r->s);
 }
-
-/*
- * Hook for the missing-effect screen of issue 4 (`bemfit diagnose`): its
- * ranking of candidate terms belongs in the summary card "most likely
- * missing effect" and in a section of its own. The screen needs the
- * per-wingbeat regressors of the candidate terms, which the diagnose
- * command computes; until that command is part of bemfit this returns 0 and
- * the report says that the screen was not run, rather than guessing.
- */
-static int diagnose_available(void) { return 0; }
 
 static void stage(cli_progress *pr, int k, int n, const char *what, size_t total)
 {
@@ -203,8 +205,8 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
 {
     bem_error err = {0};
     const bem_model_spec full = {0, 0};
-    cli_progress pr = {cmd, "", 0, isatty(2), quiet};
-    const int N = 7;
+    cli_progress pr = {cmd, "", 0, isatty(2), quiet, 0};
+    const int N = 8;
     stage(&pr, 1, N, "reading the data", 0);
     if (cli_study_load(cmd, data, mo, 0, quiet, &r->s) != CLI_OK) return 0;
     const int kin = cli_study_has_kinematics(&r->s);
@@ -218,7 +220,7 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
         goto fail;
     bem_ablation_opts ao = {r->s.mo.opt, &r->s.shape, r->so, (double)NAN};
     if (kin) {
-        stage(&pr, 4, N, "chord scan, wingbeats of two passes", 2 * r->s.ds.n);
+        stage(&pr, 4, N, "chord scan (two passes)", 2 * r->s.ds.n);
         if (bem_chordscan_run(&r->s.ds, r->s.set.wb, &r->s.mo.opt, &r->s.shape, chord_step,
                               cli_progress_cb, &pr, &r->scan, &err) != BEM_OK)
             goto fail;
@@ -228,7 +230,7 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
     } else {
         stage(&pr, 4, N, "chord scan skipped: a sums table has no kinematics", 0);
     }
-    stage(&pr, 5, N, "ablations, wingbeats recomputed", kin ? 3 * r->s.ds.n : 0);
+    stage(&pr, 5, N, "ablations", kin ? 3 * r->s.ds.n : 0);
     if (bem_ablation_run(&r->s.ds, kin ? r->s.set.wb : NULL, &ao, cli_progress_cb, &pr, r->abl,
                          &err) != BEM_OK)
         goto fail;
@@ -258,7 +260,22 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
     if (bem_convergence_run(wb, &r->s.shape, o, r->fit.c_pa, r->fit.c_d0, conv_elements, 10,
                             conv_steps, 10, r->conv_el, r->conv_st, &err) != BEM_OK)
         goto fail;
-    stage(&pr, 7, N, "writing the page", 0);
+    /* The screen reads the table a second time for the covariates, so it
+     * needs a file; standard input and sums tables skip it, and say so. */
+    if (kin && strcmp(data, "-") != 0) {
+        stage(&pr, 7, N, "screening candidate terms (diagnose)", 0);
+        cli_terms none = {0};
+        const bem_model_spec base = {0, 0};
+        r->dg = calloc(1, sizeof *r->dg);
+        if (!r->dg || cli_diagnosis_run(cmd, data, mo, &base, &none, 10, 1, 1,
+                                        r->dg) != CLI_OK) {
+            cli_progress_done(&pr);
+            return 0;
+        }
+    } else {
+        stage(&pr, 7, N, "screen skipped: it needs the kinematics of a wingbeat table in a file", 0);
+    }
+    stage(&pr, 8, N, "writing the page", 0);
     return 1;
 fail:
     cli_progress_done(&pr);
@@ -275,7 +292,7 @@ static void card(FILE *fp, const char *key, const char *value, const char *ref, 
             wide ? " wide" : "", key, value, ref ? ref : "");
 }
 
-static void write_summary(page *pg, const results *r, const char *data)
+static void write_summary(page *pg, const results *r)
 {
     FILE *fp = pg->fp;
     const bem_dataset *ds = &r->s.ds;
@@ -303,10 +320,11 @@ static void write_summary(page *pg, const results *r, const char *data)
     for (int k = 0; k < 3; k++) {
         const bem_line_fit *l = &r->fit.axis[k];
         const double pct = isfinite(l->r2) ? 100.0 * l->r2 : 0.0;
-        fprintf(fp, "<div><div class=\"v\">%.1f<small> %%</small></div><div class=\"r\">%s<sub>b</sub> "
-                    "\xc2\xb7 slope %.2f \xc2\xb7 paper %.1f %%</div><div class=\"bar\"><i style=\"width:%.1f%%\">"
+        char nb[2][48];
+        fprintf(fp, "<div><div class=\"v\">%s<small> %%</small></div><div class=\"r\">%s<sub>b</sub> "
+                    "\xc2\xb7 slope %s \xc2\xb7 paper %.1f %%</div><div class=\"bar\"><i style=\"width:%.1f%%\">"
                     "</i></div></div>\n",
-                pct, ax[k], l->slope, paper_r2[k], pct);
+                fx(nb[0], 100.0 * l->r2, 1, ""), ax[k], fx(nb[1], l->slope, 2, ""), paper_r2[k], pct);
     }
     fprintf(fp, "</div></div>\n");
     if (r->have_scan) {
@@ -318,13 +336,17 @@ static void write_summary(page *pg, const results *r, const char *data)
     } else {
         card(fp, "Best reference point", "\xe2\x80\x93", "needs kinematics (a sums table has none)", 0);
     }
-    if (diagnose_available())
-        card(fp, "Most likely missing effect", "\xe2\x80\x93", "", 0);
-    else
-        card(fp, "Most likely missing effect", "<small>not screened</small>",
-             "the screen of candidate terms (<code>bemfit diagnose</code>) is not part of this build", 0);
+    if (r->dg) {
+        const bem_screen_row *top = &r->dg->screen[0];
+        char line[256];
+        cli_diagnosis_verdict_line(r->dg, line, sizeof line);
+        snprintf(v, sizeof v, "%s", top->evidence ? r->dg->d.term_names[top->term] : "none");
+        card(fp, "Most likely missing effect", v, line, 0);
+    } else {
+        card(fp, "Most likely missing effect", "<small>not screened here</small>",
+             "the screen needs the kinematics of a wingbeat table in a file", 0);
+    }
     fprintf(fp, "</div>\n");
-    (void)data;
 }
 
 static void write_fit_section(page *pg, results *r, const char *seq)
@@ -340,11 +362,13 @@ static void write_fit_section(page *pg, results *r, const char *seq)
                 "<th>2.5 %%</th><th>97.5 %%</th></tr></thead><tbody>\n");
     static const char *const name[2] = {"C<sub>Pa</sub>", "C<sub>D0</sub>"};
     const double est[2] = {r->fit.c_pa, r->fit.c_d0};
+    char b[3][48];
     for (int k = 0; k < r->sub.p; k++)
-        fprintf(fp, "<tr><td>%s</td><td>%.4f</td><td>%.4f</td><td>%.4f</td><td>%.4f</td>"
+        fprintf(fp, "<tr><td>%s</td><td>%.4f</td><td>%s</td><td>%s</td><td>%.4f</td>"
                     "<td>%.4f</td><td>%.4f</td><td>%.4f</td></tr>\n",
-                name[k], est[k], f->se_cluster[k], f->se[k], r->sub.mean[k], r->sub.sd[k],
-                r->sub.pct[k][0], r->sub.pct[k][BEM_SUBSAMPLE_NPCT - 1]);
+                name[k], est[k], fx(b[0], f->se_cluster[k], 4, ""), fx(b[1], f->se[k], 4, ""),
+                r->sub.mean[k], r->sub.sd[k], r->sub.pct[k][0],
+                r->sub.pct[k][BEM_SUBSAMPLE_NPCT - 1]);
     fprintf(fp, "</tbody></table>\n");
     fprintf(fp, "<table><thead><tr><th>body axis</th><th>R\xc2\xb2</th><th>slope</th><th>intercept "
                 "(mN)</th><th>measured mean \xc2\xb1 s.d. (mN)</th><th>fitted mean \xc2\xb1 s.d. "
@@ -352,9 +376,10 @@ static void write_fit_section(page *pg, results *r, const char *seq)
     static const char *const ax[3] = {"x<sub>b</sub>", "y<sub>b</sub>", "z<sub>b</sub>"};
     for (int k = 0; k < 3; k++) {
         const bem_line_fit *l = &r->fit.axis[k];
-        fprintf(fp, "<tr><td>%s</td><td>%.1f %%</td><td>%.3f</td><td>%.3f</td><td>%.3f \xc2\xb1 %.3f</td>"
+        fprintf(fp, "<tr><td>%s</td><td>%s</td><td>%s</td><td>%s</td><td>%.3f \xc2\xb1 %.3f</td>"
                     "<td>%.3f \xc2\xb1 %.3f</td></tr>\n",
-                ax[k], 100.0 * l->r2, l->slope, l->intercept, l->x_mean, l->x_sd, l->y_mean, l->y_sd);
+                ax[k], fx(b[0], 100.0 * l->r2, 1, " %"), fx(b[1], l->slope, 3, ""),
+                fx(b[2], l->intercept, 3, ""), l->x_mean, l->x_sd, l->y_mean, l->y_sd);
     }
     fprintf(fp, "</tbody></table>\n");
     figure(pg, fig_fit(&r->s.ds, &r->fit),
@@ -420,9 +445,10 @@ static void write_ablations(page *pg, const results *r)
                 a->mse);
         if (k == BEM_ABL_FULL) fprintf(fp, "<td>\xe2\x80\x93</td>");
         else fprintf(fp, "<td>%+.1f %% <small style=\"color:#8a93a3\">(paper %s)</small></td>",
-                     a->mse_change_pct, paper[k]);
-        fprintf(fp, "<td>%.1f</td><td>%.1f</td><td>%.1f</td></tr>\n", 100.0 * a->r2[0],
-                100.0 * a->r2[1], 100.0 * a->r2[2]);
+                     fabs(a->mse_change_pct) < 0.05 ? 0.0 : a->mse_change_pct, paper[k]);
+        char c[3][48];
+        fprintf(fp, "<td>%s</td><td>%s</td><td>%s</td></tr>\n", fx(c[0], 100.0 * a->r2[0], 1, ""),
+                fx(c[1], 100.0 * a->r2[1], 1, ""), fx(c[2], 100.0 * a->r2[2], 1, ""));
     }
     fprintf(fp, "</tbody></table>\n");
     figure(pg, fig_ablation(r->abl),
@@ -560,6 +586,96 @@ static void write_numerics(page *pg, const results *r)
     fprintf(pg->fp, "</section>\n");
 }
 
+/* Residual bins against the measured force and the strongest covariate. */
+static bem_plot *fig_residuals(const cli_diagnosis *dg)
+{
+    static const char *const ax[3] = {"x", "y", "z"};
+    const char *cov = dg->cov_names[dg->cov_rank[0].cov];
+    bem_plot *p = bem_plot_new("diagnose-residuals", "Where the model fails", 2, 3);
+    if (!p) return NULL;
+    for (int row = 0; row < 2; row++)
+        for (int k = 0; k < 3; k++) {
+            const int panel = 3 * row + k;
+            char title[64], xl[96];
+            snprintf(title, sizeof title, "%s_b", ax[k]);
+            if (row == 0) snprintf(xl, sizeof xl, "Measured or model force %s_b (mN)", ax[k]);
+            else snprintf(xl, sizeof xl, "%s", cov);
+            bem_plot_panel(p, panel, title, xl, "Mean residual (mN)");
+            const bem_residual_bins *series[2] = {row == 0 ? &dg->bins[k] : &dg->top_bins[k],
+                                                  row == 0 ? &dg->model_bins[k] : NULL};
+            static const char *const names[2][2] = {{"by measured force", "by model force"},
+                                                    {"by strongest covariate", ""}};
+            static const int colours[2][2] = {{BEM_C_BLUE, BEM_C_GREEN}, {BEM_C_VERMILLION, 0}};
+            for (int q = 0; q < 2 && series[q]; q++) {
+                const bem_residual_bins *b = series[q];
+                double lo[BEM_RESIDUAL_BINS], hi[BEM_RESIDUAL_BINS];
+                for (int j = 0; j < BEM_RESIDUAL_BINS; j++)
+                    lo[j] = b->residual[j] - b->se[j], hi[j] = b->residual[j] + b->se[j];
+                bem_style st = bem_style_of(colours[row][q]);
+                bem_plot_errorbars(p, panel, names[row][q], BEM_RESIDUAL_BINS, b->measured,
+                                   b->residual, lo, hi, &st);
+            }
+            bem_style zero = bem_style_of(BEM_C_GREY);
+            zero.dash = BEM_DASH_DASHED;
+            zero.no_legend = 1;
+            bem_plot_ref(p, panel, BEM_REF_Y, 0.0, NULL, &zero);
+        }
+    return p;
+}
+
+static void write_diagnosis(page *pg, const results *r)
+{
+    FILE *fp = pg->fp;
+    section(pg, "sec-diagnose", 9, "What the model misses",
+            "Each candidate term is added to the model in turn and judged by the drop of the "
+            "cross-validated error (whole flight sequences held out), its fitted strength, and "
+            "whether stroke-averaged forces can tell it from a change of C<sub>Pa</sub> and "
+            "C<sub>D0</sub> at all (docs/diagnose.md).");
+    if (!r->dg) {
+        unavailable(pg, "Not screened: the screen needs the kinematics of a wingbeat table in a "
+                        "file (run <code>bemfit diagnose DATA</code>).");
+        fprintf(fp, "</section>\n");
+        return;
+    }
+    const cli_diagnosis *dg = r->dg;
+    fprintf(fp, "<table><thead><tr><th>term</th><th>strength</th><th>CV MSE change</th>"
+                "<th>z</th><th>orthogonal</th><th>C<sub>Pa</sub> bias / unit</th>"
+                "<th>5\xcf\x83 detectable</th><th>evidence</th></tr></thead><tbody>\n");
+    for (int k = 0; k < dg->d.n_terms; k++) {
+        const bem_screen_row *s = &dg->screen[k];
+        char b[64];
+        fprintf(fp, "<tr%s><td>", k == 0 && s->evidence ? " class=\"best\"" : "");
+        esc(fp, dg->d.term_names[s->term]);
+        fprintf(fp, "</td><td>%s</td><td>%+.2f %%</td><td>%.1f</td><td>%.1f %%</td><td>%+.3g</td>"
+                    "<td>%.3g</td><td>%s</td></tr>\n",
+                cli_pm(b, s->coef, s->se, 3), -s->cv_gain_pct, s->cv_z, 100.0 * s->orthogonal,
+                s->bias_pa, s->detectable, cli_evidence_names[s->evidence]);
+    }
+    fprintf(fp, "</tbody></table>\n");
+    char line[256];
+    cli_diagnosis_verdict_line(dg, line, sizeof line);
+    fprintf(fp, "<p><b>Verdict:</b> ");
+    esc(fp, line);
+    fprintf(fp, ".");
+    int any = 0;
+    for (int k = 0; k < dg->d.n_terms; k++)
+        if (dg->screen[k].orthogonal < 0.05) {
+            fprintf(fp, any ? ", " : " Indistinguishable from a change of the base coefficients "
+                                     "(&lt; 5 %% orthogonal): ");
+            esc(fp, dg->d.term_names[dg->screen[k].term]);
+            any = 1;
+        }
+    fprintf(fp, "%s</p>\n", any ? "." : "");
+    figure(pg, fig_residuals(dg),
+           "Mean residual (measured \xe2\x88\x92 model, body axes) in ten equal-count bins. "
+           "Top: by the measured force (the view of the paper's fig. 8c), and by the model "
+           "force. Binned by the measured force the residual rises even for a correct model, "
+           "because the measured force carries the noise (regression to the mean, slope about "
+           "1 \xe2\x88\x92 R\xc2\xb2); by the model force it stays flat unless the model "
+           "errs systematically. Bottom: by the covariate that explains most of the residual.");
+    fprintf(fp, "</section>\n");
+}
+
 static int write_page(const char *cmd, const char *dir, const char *data, results *r,
                       const char *seq, int argc, char **argv)
 {
@@ -583,18 +699,23 @@ static int write_page(const char *cmd, const char *dir, const char *data, result
     fprintf(fp, "<header><div class=\"wrap\"><h1>Blade-element model of ");
     esc(fp, name);
     fprintf(fp, "</h1><p>The semi-empirical model of Walker &amp; Taylor (2021, J. R. Soc. "
-                "Interface 18:20210103) fitted by <code>bemfit %s</code> \xc2\xb7 %d time steps, "
-                "%d elements per wing, reference point %.0f %% chord%s%s</p></div></header>\n",
-            BEMFIT_VERSION, r->s.mo.opt.n_t, r->s.mo.opt.n_e, 100.0 * r->s.mo.opt.f_q,
-            r->s.mo.opt.flat_plate ? ", flat plate" : "",
-            r->s.mo.opt.no_body_motion ? ", no body motion" : "");
+                "Interface 18:20210103) fitted by <code>bemfit %s</code> \xc2\xb7 ",
+            BEMFIT_VERSION);
+    if (cli_study_has_kinematics(&r->s))
+        fprintf(fp, "%d time steps, %d elements per wing, reference point %.0f %% chord%s%s",
+                r->s.mo.opt.n_t, r->s.mo.opt.n_e, 100.0 * r->s.mo.opt.f_q,
+                r->s.mo.opt.flat_plate ? ", flat plate" : "",
+                r->s.mo.opt.no_body_motion ? ", no body motion" : "");
+    else
+        fprintf(fp, "a sums table: the model options were fixed when its sums were written");
+    fprintf(fp, "</p></div></header>\n");
     fprintf(fp, "<main class=\"wrap\">\n");
-    write_summary(&pg, r, data);
+    write_summary(&pg, r);
     fprintf(fp, "<nav>Contents: <a href=\"#sec-fit\">1 Fit</a><a href=\"#sec-robustness\">2 "
                 "Robustness</a><a href=\"#sec-ablation\">3 Ablations</a><a href=\"#sec-chord\">4 "
                 "Chord scan</a><a href=\"#sec-hover\">5 Hovering wingbeat</a><a href=\"#sec-polar\">6 "
                 "Coefficients</a><a href=\"#sec-data\">7 Data</a><a href=\"#sec-numerics\">8 "
-                "Discretisation</a></nav>\n");
+                "Discretisation</a><a href=\"#sec-diagnose\">9 Missing effects</a></nav>\n");
     write_fit_section(&pg, r, seq);
     write_robustness(&pg, r);
     write_ablations(&pg, r);
@@ -603,6 +724,7 @@ static int write_page(const char *cmd, const char *dir, const char *data, result
     write_polar(&pg, r);
     write_data(&pg, r);
     write_numerics(&pg, r);
+    write_diagnosis(&pg, r);
     fprintf(fp, "</main>\n<footer><div class=\"wrap\">Made with <code>");
     for (int i = 0; i < argc; i++) {
         fputs(i ? " " : "bemfit ", fp);
@@ -629,7 +751,6 @@ int cmd_report(int argc, char **argv)
     cli_model_opts_init(&mo);
     cli_args a = {argc, argv, 1, cmd, 0};
     while (a.i < argc) {
-        const char *arg = argv[a.i];
         int k = cli_model_opts_parse(&a, &mo);
         if (k == 0) k = cli_subsample_opts_parse(&a, &r.so);
         if (k == 0) k = cli_wingbeat_opts_parse(&a, &file, &row);
@@ -643,13 +764,8 @@ int cmd_report(int argc, char **argv)
         } else if (cli_value(&a, "--output", &dir) || cli_value(&a, "-o", &dir) ||
                    cli_value(&a, "--sequence", &seq)) {
             if (a.bad) return CLI_USAGE;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        } else if (!data) {
-            data = arg;
-            a.i++;
-        } else {
-            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        } else if (!cli_operand(&a, &data)) {
+            return CLI_USAGE;
         }
     }
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");

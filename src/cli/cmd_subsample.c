@@ -64,7 +64,7 @@ static void print_text(const char *data, const cli_study *s, const bem_subsample
         if (j == BEM_COEF_D0) printf(" %7.1f%%", 100.0 * r->clamped_share[j]);
         printf("\n");
     }
-    if (r->p == 2)
+    if (r->p == 2 && r->cov[0] > 0.0 && r->cov[3] > 0.0)
         printf("\n  correlation of C_Pa and C_D0 over the draws: %.3f\n",
                r->cov[1] / sqrt(r->cov[0] * r->cov[3]));
     printf("  mean in-subsample MSE %.6g mN^2 (all data %.6g mN^2)\n", r->mse_mean, m->fit.mse);
@@ -127,7 +127,6 @@ int cmd_subsample(int argc, char **argv)
     cli_model_opts_init(&mo);
     cli_args a = {argc, argv, 1, cmd, 0};
     while (a.i < argc) {
-        const char *arg = argv[a.i];
         int r = cli_model_opts_parse(&a, &mo);
         if (r == 0) r = cli_subsample_opts_parse(&a, &so);
         if (r < 0) return CLI_USAGE;
@@ -138,13 +137,8 @@ int cmd_subsample(int argc, char **argv)
         else if (cli_flag(&a, "--no-added-mass")) spec.no_added_mass = 1;
         else if (cli_value(&a, "--draws-out", &draws_out) || cli_value(&a, "--svg", &svg)) {
             if (a.bad) return CLI_USAGE;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        } else if (!data) {
-            data = arg;
-            a.i++;
-        } else {
-            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        } else if (!cli_operand(&a, &data)) {
+            return CLI_USAGE;
         }
     }
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");

@@ -31,6 +31,7 @@ typedef struct {
     size_t *text; /* row i's insect, sequence and extra values, NUL separated, at buf + text[i] */
     char *buf;
     size_t len, cap;
+    int read_failed, eof; /* how reading it ended; the message is in the caller's err */
 } sums_batch;
 
 static void batch_free(sums_batch *b)
@@ -76,6 +77,30 @@ static int batch_push(sums_batch *b, const bem_input *in, const bem_row *row)
     for (size_t k = 0; k < bem_input_extra_count(in); k++)
         if (!batch_text(b, bem_input_extra_value(in, k))) return 0;
     return bem_wingbeat_batch_push(&b->wb, &row->wb);
+}
+
+static void read_rows(bem_input *in, sums_batch *b, bem_error *err)
+{
+    b->wb.n = 0;
+    b->len = 0;
+    b->read_failed = b->eof = 0;
+    while (b->wb.n < SUMS_BATCH) {
+        bem_row row;
+        int got = 0;
+        if (bem_input_next(in, &row, &got, err) != BEM_OK) {
+            b->read_failed = 1;
+            return;
+        }
+        if (!got) {
+            b->eof = 1;
+            return;
+        }
+        if (!batch_push(b, in, &row)) {
+            bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+            b->read_failed = 1;
+            return;
+        }
+    }
 }
 
 static void write_row(FILE *fp, const sums_batch *b, size_t i, size_t n_extra)
@@ -159,42 +184,44 @@ int cmd_sums(int argc, char **argv)
         cli_csv_text(fp, bem_input_extra_name(in, k));
     }
     fputc('\n', fp);
+    /* While the engine's threads compute one batch, this thread writes the
+     * batch before it and reads the one after it into the same buffer. */
     int ok = 1;
-    sums_batch b = {.wb = {.cap = SUMS_BATCH}};
-    for (int eof = 0; ok && !eof;) {
-        int read_failed = 0;
-        b.wb.n = 0;
-        b.len = 0;
-        while (b.wb.n < SUMS_BATCH) {
-            bem_row row;
-            int got;
-            if (bem_input_next(in, &row, &got, &err) != BEM_OK) {
-                read_failed = 1;
-                break;
-            }
-            if (!got) {
-                eof = 1;
-                break;
-            }
-            if (!batch_push(&b, in, &row)) {
-                bem_error_set(&err, BEM_ERR_NOMEM, "out of memory");
-                read_failed = 1;
-                break;
-            }
-        }
-        /* Rows before a failing one are written, as when reading one at a time. */
-        size_t n = b.wb.n, failed = n;
+    sums_batch bb[2] = {{.wb = {.cap = SUMS_BATCH}}, {.wb = {.cap = SUMS_BATCH}}};
+    sums_batch *cur = &bb[0], *prev = &bb[1];
+    const size_t n_extra = bem_input_extra_count(in);
+    read_rows(in, cur, &err);
+    for (;;) {
+        const size_t n = cur->wb.n;
         bem_error cerr = {0};
-        if (n && bem_engine_sums_batch(eng, n, b.wb.wb, b.sums, &failed, &cerr) != BEM_OK) {
-            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), b.line[failed], cerr.msg);
+        if (n && bem_engine_sums_start(eng, n, cur->wb.wb, cur->sums, &cerr) != BEM_OK) {
+            cli_fail(cmd, &cerr);
+            err.msg[0] = '\0';
+            ok = 0;
+            break;
+        }
+        for (size_t i = 0; i < prev->wb.n; i++) write_row(fp, prev, i, n_extra);
+        const int more = !cur->read_failed && !cur->eof;
+        if (more) read_rows(in, prev, &err);
+        /* Rows before a failing one are written, as when reading one at a time. */
+        size_t failed = n;
+        if (n && bem_engine_sums_finish(eng, &failed, &cerr) != BEM_OK) {
+            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), cur->line[failed], cerr.msg);
             err.msg[0] = '\0';
             ok = 0;
         }
-        for (size_t i = 0; i < failed; i++) write_row(fp, &b, i, bem_input_extra_count(in));
-        if (read_failed) ok = 0;
+        if (!ok || !more) {
+            for (size_t i = 0; i < failed; i++) write_row(fp, cur, i, n_extra);
+            if (cur->read_failed) ok = 0;
+            break;
+        }
         if (ferror(fp)) break; /* full disk: cli_out_close or cli_finish_stdout says so */
+        sums_batch *t = cur;
+        cur = prev;
+        prev = t;
     }
-    batch_free(&b);
+    batch_free(&bb[0]);
+    batch_free(&bb[1]);
     if (!ok && err.msg[0]) cli_fail(cmd, &err);
     rc = cli_out_close(cmd, &out, ok) && ok ? CLI_OK : CLI_DATA;
 done:

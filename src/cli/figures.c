@@ -10,6 +10,21 @@ static const char *const body_axis[3] = {"x_{b}", "y_{b}", "z_{b}"};
 static const char *const part_name[BEM_NPART] = {"lift", "drag", "added mass", "total"};
 static const int part_colour[BEM_NPART] = {BEM_C_BLUE, BEM_C_VERMILLION, BEM_C_GREEN, BEM_C_GREY};
 
+/* v with prec decimals and a typographic minus; "-0.00" becomes "0.00". */
+static const char *num(char buf[32], double v, int prec)
+{
+    char t[24];
+    if (!isfinite(v)) {
+        snprintf(buf, 32, "\xe2\x80\x93");
+        return buf;
+    }
+    snprintf(t, sizeof t, "%.*f", prec, v);
+    if (t[0] == '-' && strspn(t + 1, "0.") == strlen(t + 1)) snprintf(buf, 32, "%s", t + 1);
+    else if (t[0] == '-') snprintf(buf, 32, "\xe2\x88\x92%s", t + 1);
+    else snprintf(buf, 32, "%s", t);
+    return buf;
+}
+
 static void mean_sd(size_t n, const double *x, size_t stride, double *m, double *sd)
 {
     double s = 0.0, ss = 0.0;
@@ -38,9 +53,11 @@ static void hist_panel(bem_plot *p, int i, const char *name, size_t n, const dou
     bem_plot_bars(p, i, name, h.n, h.edges, h.count, &st);
     double m, sd;
     mean_sd(n, x, stride, &m, &sd);
-    char note[128];
-    snprintf(note, sizeof note, "%.*f \xc2\xb1 %.*f %s%s", prec, m, prec, sd, unit,
-             h.outside ? " (tails clipped)" : "");
+    char note[160], a[32], b[32];
+    snprintf(note, sizeof note, "%s \xc2\xb1 %s %s", num(a, m, prec), num(b, sd, prec), unit);
+    if (h.outside)
+        snprintf(note + strlen(note), sizeof note - strlen(note), "; %zu beyond the axis",
+                 h.outside);
     bem_plot_note(p, i, note);
     bem_hist_free(&h);
 }
@@ -75,10 +92,10 @@ bem_plot *fig_forces(const cli_study *s)
         }
         for (int ax = 0; ax < 3; ax++) {
             snprintf(t, sizeof t, "Acceleration, %s", body_axis[ax]);
-            snprintf(xl, sizeof xl, "Body acceleration %s (m s^{\xe2\x88\x922})", body_axis[ax]);
+            snprintf(xl, sizeof xl, "Body acceleration %s (m s^{\xe2\x88\x92" "2})", body_axis[ax]);
             bem_plot_panel(p, 3 + ax, t, xl, "Wingbeats");
             hist_panel(p, 3 + ax, "body acceleration", ds->n, v + ax, 3, BEM_C_GREEN,
-                       "m s^{\xe2\x88\x922}", 2);
+                       "m s^{\xe2\x88\x92" "2}", 2);
         }
     }
     free(v);
@@ -163,6 +180,7 @@ bem_plot *fig_fit(const bem_dataset *ds, const bem_model_fit *m)
 {
     const size_t n = ds->n;
     bem_plot *p = bem_plot_new(FIG_FIT, "Fitted against measured force, body axes", 1, 3);
+    bem_plot_size(p, 220, 220);
     double *meas = malloc(3 * n * sizeof *meas), *fit = malloc(3 * n * sizeof *fit);
     if (!p || !meas || !fit) {
         bem_plot_free(p);
@@ -183,7 +201,8 @@ bem_plot *fig_fit(const bem_dataset *ds, const bem_model_fit *m)
         bem_plot_panel(p, ax, t, xl, yl);
         bem_hist2 h;
         if (bem_hist2_make(n, meas + ax, fit + ax, 3, 0, &h, NULL) == BEM_OK) {
-            bem_plot_heatmap(p, ax, "wingbeats", h.nx, h.ny, h.xedges, h.yedges, h.z, "Wingbeats per cell");
+            bem_plot_heatmap(p, ax, "wingbeats", h.nx, h.ny, h.xedges, h.yedges, h.z,
+                             "Wingbeats per cell", 1);
             bem_plot_limits(p, ax, h.xedges[0], h.xedges[h.nx], h.yedges[0], h.yedges[h.ny]);
             const bem_line_fit *l = &m->axis[ax];
             if (isfinite(l->slope)) {
@@ -196,8 +215,9 @@ bem_plot *fig_fit(const bem_dataset *ds, const bem_model_fit *m)
             bem_hist2_free(&h);
         }
         bem_plot_ref(p, ax, BEM_REF_DIAGONAL, 0.0, "1:1", NULL);
-        snprintf(note, sizeof note, "R\xc2\xb2 = %.1f %%, slope %.2f", 100.0 * m->axis[ax].r2,
-                 m->axis[ax].slope);
+        char a[32], b[32];
+        snprintf(note, sizeof note, "R\xc2\xb2 = %s %%, slope %s", num(a, 100.0 * m->axis[ax].r2, 1),
+                 num(b, m->axis[ax].slope, 2));
         bem_plot_note(p, ax, note);
     }
 done:
@@ -270,15 +290,17 @@ bem_plot *fig_sequence(const cli_study *s, const bem_model_fit *m, const char *s
             col[i] = meas[3 * i + (size_t)ax];
             col[n + i] = fit[3 * i + (size_t)ax];
         }
+        /* Long sequences get finer marks, so that the fit stays visible. */
+        const int dense = n > 60;
         bem_style sm = bem_style_of(BEM_C_GREY);
-        sm.width = 1.0;
+        sm.width = dense ? 0.6 : 1.0;
         sm.no_legend = 1;
         bem_plot_line(p, ax, "measured", n, t, col, &sm);
         sm.no_legend = 0;
-        sm.size = 3.2;
+        sm.size = dense ? 1.8 : 3.2;
         bem_plot_points(p, ax, "measured", n, t, col, &sm);
         bem_style sf = bem_style_of(BEM_C_BLUE);
-        sf.width = 2.2;
+        sf.width = dense ? 1.8 : 2.2;
         bem_plot_line(p, ax, "fitted model", n, t, col + n, &sf);
     }
     free(col);
@@ -323,10 +345,12 @@ bem_plot *fig_ablation(const bem_ablation_row rows[BEM_ABL_COUNT])
         v[k] = rows[k].available ? rows[k].mse : (double)NAN;
         if (!rows[k].available) snprintf(lab[k], sizeof lab[k], "needs kinematics");
         else if (k == BEM_ABL_FULL) snprintf(lab[k], sizeof lab[k], "%.4f", rows[k].mse);
-        else snprintf(lab[k], sizeof lab[k], "%.4f (%+.1f %%)", rows[k].mse, rows[k].mse_change_pct);
+        else snprintf(lab[k], sizeof lab[k], "%.4f (%+.1f %%)", rows[k].mse,
+                      fabs(rows[k].mse_change_pct) < 0.05 ? 0.0 : rows[k].mse_change_pct);
         labp[k] = lab[k];
     }
     bem_plot_left_margin(p, 200);
+    bem_plot_size(p, 400, 200);
     bem_plot_panel(p, 0, NULL, "Mean squared error (mN\xc2\xb2)", NULL);
     bem_style st = bem_style_of(BEM_C_SKY);
     st.no_legend = 1;
@@ -335,7 +359,7 @@ bem_plot *fig_ablation(const bem_ablation_row rows[BEM_ABL_COUNT])
     double hi = 0.0;
     for (int k = 0; k < BEM_ABL_COUNT; k++)
         if (isfinite(v[k])) hi = fmax(hi, v[k]);
-    bem_plot_limits(p, 0, 0.0, hi > 0 ? 1.45 * hi : 1.0, (double)NAN, (double)NAN);
+    bem_plot_limits(p, 0, 0.0, hi > 0 ? 1.5 * hi : 1.0, (double)NAN, (double)NAN);
     if (rows[BEM_ABL_FULL].available)
         bem_plot_ref(p, 0, BEM_REF_X, rows[BEM_ABL_FULL].mse, NULL, NULL);
     return p;
@@ -365,7 +389,7 @@ bem_plot *fig_chordscan(const bem_chordscan_result *r)
         m2[i] = q->mse_c;
         m3[i] = q->mse_1;
     }
-    const char *xl = "Reference point (% chord from the leading edge)";
+    const char *xl = "Reference point (% chord from the LE)";
     bem_plot_panel(p, 0, "Pressure coefficient", xl, "C_{Pa}");
     bem_plot_panel(p, 1, "Drag offset", xl, "C_{D0}");
     bem_plot_panel(p, 2, "Error", xl, "MSE (mN\xc2\xb2)");
@@ -479,6 +503,8 @@ bem_plot *fig_hover(const bem_hover_step *st, int n_t, double period, double s_u
         bem_plot_ref(p, k, BEM_REF_Y, 0.0, NULL, NULL);
         bem_plot_ref(p, k, BEM_REF_X, 1e3 * period * s_up, k == 0 ? "upstroke" : NULL, NULL);
     }
+    for (int k = 0; k < 3; k++)
+        bem_plot_limits(p, k, 0.0, 1e3 * period, (double)NAN, (double)NAN);
     bem_plot_panel(p, 3, "Angle of attack at mid-span", xl, "\xce\xb1 (deg)");
     for (int w = 0; w < 2; w++) {
         for (size_t i = 0; i < n; i++) y[i] = st[i % (size_t)n_t].alpha_mid[w];
@@ -486,7 +512,7 @@ bem_plot *fig_hover(const bem_hover_step *st, int n_t, double period, double s_u
         if (w) s.dash = BEM_DASH_DASHED;
         bem_plot_line(p, 3, w ? "left wing" : "right wing", n, t, y, &s);
     }
-    bem_plot_limits(p, 3, (double)NAN, (double)NAN, 0, 90);
+    bem_plot_limits(p, 3, 0.0, 1e3 * period, 0, 90);
     bem_plot_ref(p, 3, BEM_REF_Y, 45.0, NULL, NULL);
     bem_plot_ref(p, 3, BEM_REF_X, 1e3 * period * s_up, NULL, NULL);
     free(v);
@@ -508,7 +534,7 @@ bem_plot *fig_span(const bem_span_point *const sp[4], int n_e, const double phas
     for (int k = 0; k < 4; k++) {
         char t[96];
         snprintf(t, sizeof t, "%s (s = %.2f)", what[k], phase[k]);
-        bem_plot_panel(p, k, t, "Span position r/R", "Force per unit span (mN/mm)");
+        bem_plot_panel(p, k, t, "Span position r/R", "Force per span (mN/mm)");
         for (size_t j = 0; j < n; j++) {
             v[j] = sp[k][j].r_hat;
             for (int q = 0; q < BEM_NPART; q++) {
@@ -560,6 +586,17 @@ bem_plot *fig_polar(const bem_polar_point *pt, size_t n)
     bem_plot_line(p, 1, "C_{D}", n, a, cd, &sd);
     bem_style sp = bem_style_of(BEM_C_PURPLE);
     bem_plot_line(p, 2, "C_{L} against C_{D}", n, cd, cl, &sp);
+    /* Every 15 degrees along the polar, so that it can be read against alpha. */
+    double mx[7], my[7];
+    size_t nm = 0;
+    for (size_t i = 0; i < n && nm < 7; i++)
+        if (fmod(pt[i].alpha + 1e-9, 15.0) < 1e-6) {
+            mx[nm] = pt[i].c_d;
+            my[nm] = pt[i].c_l;
+            nm++;
+        }
+    sp.size = 3.5;
+    bem_plot_points(p, 2, "every 15\xc2\xb0 of \xce\xb1", nm, mx, my, &sp);
     bem_plot_limits(p, 0, 0, 90, (double)NAN, (double)NAN);
     bem_plot_limits(p, 1, 0, 90, (double)NAN, (double)NAN);
     bem_plot_ref(p, 0, BEM_REF_X, 45.0, NULL, NULL);
@@ -591,7 +628,7 @@ bem_plot *fig_direction(const bem_polar_point *pt, size_t n, const bem_hover_sum
     for (int b = 0; b <= BEM_ALPHA_BINS; b++) e[b] = b;
     for (int b = 0; b < BEM_ALPHA_BINS; b++)
         h[b] = sum->hist.total > 0 ? 100.0 * sum->hist.weight[b] / sum->hist.total : 0.0;
-    bem_plot_panel(p, 1, "Quasi-steady force over \xce\xb1, hovering wingbeat", xl,
+    bem_plot_panel(p, 1, "Force over \xce\xb1, hovering wingbeat", xl,
                    "Share of |L + D| per degree (%)");
     bem_style sb = bem_style_of(BEM_C_GREEN);
     bem_plot_bars(p, 1, "share of |L + D|", BEM_ALPHA_BINS, e, h, &sb);

@@ -22,7 +22,7 @@ int cli_subsample_opts_parse(cli_args *a, bem_subsample_opts *o)
     const char *v;
     long n;
     if (cli_value(a, "--draws", &v)) {
-        if (a->bad || !cli_parse_int(a->cmd, "--draws", v, 1, 100000000L, &n)) return -1;
+        if (a->bad || !cli_parse_int(a->cmd, "--draws", v, 1, 10000000L, &n)) return -1;
         o->draws = n;
         return 1;
     }
@@ -46,24 +46,27 @@ void cli_progress_stage(cli_progress *p, const char *stage, size_t total)
 {
     p->stage = stage;
     p->total = total;
+    p->dirty = 0;
     if (p->quiet) return;
-    if (p->tty) fputs("\r\033[K", stderr);
-    fprintf(stderr, "bemfit %s: %s%s", p->cmd, stage, p->tty && total ? "" : "\n");
+    fprintf(stderr, "bemfit %s: %s\n", p->cmd, stage);
     fflush(stderr);
 }
 
+/* On a terminal a counter line, rewritten in place and cleared when done. */
 void cli_progress_cb(void *ctx, size_t done)
 {
     cli_progress *p = ctx;
     if (p->quiet || !p->tty) return;
-    fprintf(stderr, "\r\033[Kbemfit %s: %s %zu", p->cmd, p->stage, done);
-    if (p->total) fprintf(stderr, "/%zu", p->total);
+    fprintf(stderr, "\r\033[Kbemfit %s: %s: %zu", p->cmd, p->stage, done);
+    if (p->total) fprintf(stderr, " of %zu wingbeats", p->total);
     fflush(stderr);
+    p->dirty = 1;
 }
 
 void cli_progress_done(cli_progress *p)
 {
-    if (!p->quiet && p->tty && p->total) fputs("\r\033[K", stderr);
+    if (p->dirty) fputs("\r\033[K", stderr);
+    p->dirty = 0;
     p->total = 0;
 }
 
@@ -121,9 +124,11 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     }
     bem_engine *eng = cli_engine(cmd, mo, &s->shape);
     int rc = CLI_DATA;
+    char name[64]; /* the warning callback's context */
+    snprintf(name, sizeof name, "%s", cmd);
     if (!eng) goto done;
-    cli_progress pr = {cmd, "reading", 0, isatty(2), quiet};
-    bem_status st = bem_dataset_load(path, eng, quiet ? NULL : cli_warn, (void *)cmd,
+    cli_progress pr = {cmd, "reading wingbeats", 0, isatty(2), quiet, 0};
+    bem_status st = bem_dataset_load(path, eng, quiet ? NULL : cli_warn, name,
                                      pr.tty && !quiet ? cli_progress_cb : NULL, &pr, &s->ds, &err);
     cli_progress_done(&pr);
     bem_engine_free(eng);
@@ -139,7 +144,7 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
             goto done;
         }
         if (mo->any && !quiet)
-            cli_warn((void *)cmd, "model options (--steps, --chord, ...) have no effect on a sums "
+            cli_warn(name, "model options (--steps, --chord, ...) have no effect on a sums "
                                   "table: its sums were computed when it was written");
     } else {
         if (bem_wingbeat_set_load(path, NULL, NULL, &s->set, &err) != BEM_OK) {
@@ -309,7 +314,9 @@ int cli_load_wingbeat(const char *cmd, const char *file, long row, bem_wingbeat_
         return CLI_OK;
     }
     bem_wingbeat_set all;
-    if (bem_wingbeat_set_load(file, cli_warn, (void *)cmd, &all, &err) != BEM_OK)
+    char name[64]; /* the warning callback's context */
+    snprintf(name, sizeof name, "%s", cmd);
+    if (bem_wingbeat_set_load(file, cli_warn, name, &all, &err) != BEM_OK)
         return cli_fail(cmd, &err);
     if ((size_t)row > all.n) {
         cli_msg(cmd, "%s: --row %ld: the table has only %zu rows", file, row, all.n);

@@ -32,13 +32,14 @@ int cli_study_has_kinematics(const cli_study *s);
 int cli_subsample_opts_parse(cli_args *a, bem_subsample_opts *o);
 extern const char cli_subsample_opts_help[];
 
-/* Progress on standard error: a line per stage, and a counter updated in
- * place when standard error is a terminal. */
+/* Progress on standard error: a line per stage, and under it a counter
+ * updated in place when standard error is a terminal. */
 typedef struct {
     const char *cmd;
     const char *stage;
     size_t total;
     int tty, quiet;
+    int dirty; /* a counter is on the screen */
 } cli_progress;
 
 void cli_progress_stage(cli_progress *p, const char *stage, size_t total);

@@ -57,10 +57,14 @@ static void progress(void *ctx, size_t done)
     fprintf(stderr, "\rbemfit %s: %zu wingbeats...", (const char *)ctx, done);
 }
 
-int cli_load_design(char *cmd, const char *data, const cli_model_opts *mo,
+int cli_load_design(const char *cmd, const char *data, const cli_model_opts *mo,
                     const cli_terms *ts, int quiet, bem_dataset *ds, bem_design *d,
                     double **terms_buf)
 {
+    /* The warning and progress callbacks take the command name as a
+     * mutable context; a copy keeps the caller's string const. */
+    char ctx[32];
+    snprintf(ctx, sizeof ctx, "%s", cmd);
     bem_wing_shape shape;
     bem_engine *eng = cli_engine(cmd, mo, &shape);
     *terms_buf = NULL;
@@ -69,8 +73,8 @@ int cli_load_design(char *cmd, const char *data, const cli_model_opts *mo,
     bem_status st = bem_engine_set_terms(eng, ts->t, ts->n, &err);
     const int show = !quiet && isatty(2);
     if (st == BEM_OK)
-        st = bem_dataset_load(data, eng, quiet ? NULL : cli_warn, cmd, show ? progress : NULL,
-                              cmd, ds, &err);
+        st = bem_dataset_load(data, eng, quiet ? NULL : cli_warn, ctx, show ? progress : NULL,
+                              ctx, ds, &err);
     if (show) fputs("\r\033[K", stderr);
     bem_engine_free(eng);
     bem_wing_shape_free(&shape);

@@ -1,8 +1,12 @@
 /*
- * bem_parse_double against strtod, bitwise: edge cases of the fast paths
- * (2^53, 2^64, exponents at the limits of each path, halfway and
- * near-halfway decimals, subnormals) and many random decimals, plus the
- * strings that FORMAT.md rejects.
+ * The number conversions of csv.h against the C library, bitwise:
+ *   - bem_parse_double against strtod: edge cases of the fast paths (2^53,
+ *     2^64, exponents at the limits of each path, halfway and near-halfway
+ *     decimals, subnormals), many random decimals, and the strings that
+ *     FORMAT.md rejects;
+ *   - bem_format_double against snprintf "%.17g": random bit patterns,
+ *     decimals of every magnitude, powers of ten and their neighbours, and
+ *     the special values; and every text reads back to the same double.
  */
 #include <inttypes.h>
 #include <stdint.h>
@@ -68,6 +72,45 @@ static void random_decimal(char *buf, size_t size)
     buf[o] = '\0';
     if (rng() % 3 != 0)
         snprintf(buf + o, size - o, "%c%d", rng() & 1 ? 'e' : 'E', rng_int(-45, 45));
+}
+
+static void format_one(double x)
+{
+    static int reported;
+    char want[64], got[BEM_NUMBER_MAX];
+    snprintf(want, sizeof want, "%.17g", x);
+    size_t n = bem_format_double(x, got);
+    double back = 0.0;
+    int ok = strcmp(want, got) == 0 && n == strlen(want);
+    if (ok && isfinite(x))
+        ok = bem_parse_double(got, n, &back) == BEM_OK && memcmp(&back, &x, sizeof x) == 0;
+    if (ok) {
+        check_passed_++;
+        return;
+    }
+    if (reported++ < 20) CHECK(0, "%%.17g of %a: got \"%s\", want \"%s\"", x, got, want);
+    else check_failed_++;
+}
+
+static void formats(void)
+{
+    static const double special[] = {0.0, -0.0, 1.0, -1.0, 0.1, 0.5, 2.5, 1e-5, 1e-4,
+                                     9.9999999999999995e-5, 1e16, 1e17, 99999999999999999.0,
+                                     123456789012345678.0, 1e22, 1e23, 1e43, 1e44, 1e-16, 1e-17,
+                                     5e-324, 2.2250738585072014e-308, 1.7976931348623157e308,
+                                     (double)INFINITY, -(double)INFINITY, (double)NAN};
+    for (size_t k = 0; k < sizeof special / sizeof *special; k++) format_one(special[k]);
+    for (int k = 0; k < 400000; k++) {
+        const uint64_t r = rng();
+        double x;
+        switch (k % 4) {
+        case 0: x = bits_to_double(r); break;
+        case 1: x = (double)(r >> 11) / 9007199254740992.0 * pow(10, rng_int(-20, 45)); break;
+        case 2: x = (double)(int64_t)(r >> 20) / pow(10, rng_int(0, 25)); break;
+        default: x = nextafter(pow(10, rng_int(-25, 45)), rng() & 1 ? 0.0 : 1e300); break;
+        }
+        format_one(rng() & 1 ? -x : x);
+    }
 }
 
 int main(void)
@@ -137,5 +180,6 @@ int main(void)
         }
     }
     CHECK(n_compared > 1000000, "compared %ld strings", n_compared);
-    return check_summary("test_parse_double");
+    formats();
+    return check_summary("test_numbers");
 }

@@ -1,0 +1,174 @@
+/* bemfit power: how likely an effect of a given size is detected (simulate.h). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "bemfit/defaults.h"
+#include "bemfit/simulate.h"
+#include "cli.h"
+#include "commands.h"
+#include "sim_opts.h"
+
+#define DEFAULT_REPS 20
+#define DEFAULT_ALPHA 0.05
+
+const char cmd_power_usage[] =
+    "Usage: bemfit power --effect NAME=STRENGTH [OPTIONS]\n"
+    "\n"
+    "Power analysis for an experiment: simulate R data sets ('bemfit simulate', seeds\n"
+    "SEED, SEED+1, ...) with the effect hidden at the given strength, fit each with\n"
+    "C_Pa, C_D0 and the effect's regressor as a third column (C_D0 >= 0; 100 steps,\n"
+    "20 elements, chord 0.75, as 'bemfit fit'), and count the data sets in which the\n"
+    "effect's coefficient is significant: |estimate / s.e.| above the two-sided normal\n"
+    "threshold of --alpha, with the s.e. clustered by flight sequence. Also prints the\n"
+    "strength detectable with 80 % power, (z + 0.84) times the mean s.e., and what the\n"
+    "two-coefficient fit makes of the effect (how much of it C_Pa and C_D0 absorb).\n"
+    "Strength 0 measures the false-positive rate.\n"
+    "\n"
+    "Options:\n"
+    "  --reps R           simulated data sets [default: 20]\n"
+    "  --alpha A          two-sided significance level [default: 0.05]\n"
+    "  --json             one JSON object on standard output\n"
+    "  -q, --quiet        no progress on standard error\n"
+    SIM_OPTS_HELP
+    "\n"
+    "Exactly one --effect. The model options below set the truth engine (the fit always\n"
+    "uses the defaults).\n";
+
+/* z with P(|N(0,1)| > z) = alpha, by bisection on erfc. */
+static double z_two_sided(double alpha)
+{
+    double lo = 0.0, hi = 40.0;
+    for (int i = 0; i < 200; i++) {
+        const double mid = 0.5 * (lo + hi);
+        if (erfc(mid / sqrt(2.0)) > alpha) lo = mid;
+        else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
+/* Wilson score interval (95 %) of a binomial proportion. */
+static void wilson(int k, int n, double *lo, double *hi)
+{
+    const double z = 1.959963984540054, p = (double)k / n, z2n = z * z / n;
+    const double c = (p + z2n / 2.0) / (1.0 + z2n);
+    const double h = z * sqrt(p * (1.0 - p) / n + z2n / (4.0 * n)) / (1.0 + z2n);
+    *lo = fmax(0.0, c - h);
+    *hi = fmin(1.0, c + h);
+}
+
+static void progress(void *ctx, size_t done)
+{
+    const int *reps = ctx;
+    fprintf(stderr, "\rbemfit power: %zu of %d data sets...", done, *reps);
+}
+
+int cmd_power(int argc, char **argv)
+{
+    static char cmd[] = "power";
+    long reps = DEFAULT_REPS;
+    double alpha = DEFAULT_ALPHA;
+    int json = 0, quiet = 0;
+    sim_opts so;
+    sim_opts_init(&so);
+    cli_model_opts mo;
+    cli_model_opts_init(&mo);
+    cli_args a = {argc, argv, 1, cmd, 0};
+    while (a.i < argc) {
+        const char *arg = argv[a.i], *v;
+        int r = cli_model_opts_parse(&a, &mo);
+        if (r == 0) r = sim_opts_parse(&a, &so);
+        if (r < 0) return CLI_USAGE;
+        if (r > 0) continue;
+        if (cli_value(&a, "--reps", &v)) {
+            if (a.bad || !cli_parse_int(cmd, "--reps", v, 1, 100000, &reps)) return CLI_USAGE;
+        } else if (cli_value(&a, "--alpha", &v)) {
+            if (a.bad || !cli_parse_double(cmd, "--alpha", v, &alpha)) return CLI_USAGE;
+            if (!(alpha > 0.0 && alpha < 1.0))
+                return cli_usage_error(cmd, "--alpha: expected 0 < A < 1, got '%s'", v);
+        } else if (cli_flag(&a, "--json")) {
+            json = 1;
+        } else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) {
+            quiet = 1;
+        } else {
+            return cli_usage_error(cmd, "unknown option '%s'", arg);
+        }
+    }
+    if (so.p.n_effects != 1)
+        return cli_usage_error(cmd, "expected exactly one --effect NAME=STRENGTH, got %d",
+                               so.p.n_effects);
+    bem_sim_params p;
+    if (!sim_opts_params(cmd, &so, &mo, &p)) return CLI_USAGE;
+    bem_error err = {0};
+    if (bem_sim_params_check(&p, &err) != BEM_OK) {
+        cli_msg(cmd, "%s", err.msg);
+        return CLI_USAGE;
+    }
+    bem_wing_shape shape;
+    bem_status st = mo.wing ? bem_wing_shape_load(mo.wing, &shape, &err)
+                            : bem_wing_shape_default(&shape, &err);
+    if (st != BEM_OK) return cli_fail(cmd, &err);
+    const bem_power_spec spec = {p.effect[0], p.strength[0], (int)reps, z_two_sided(alpha)};
+    const bem_effect_info *info = bem_effect_info_of(spec.effect);
+    const int show = !quiet && isatty(2);
+    int nreps = (int)reps;
+    bem_power_result r;
+    st = bem_sim_power(&p, &shape, &spec, show ? progress : NULL, &nreps, &r, &err);
+    if (show) fputs("\r\033[K", stderr);
+    bem_wing_shape_free(&shape);
+    if (st != BEM_OK) return cli_fail(cmd, &err);
+    double lo, hi;
+    wilson(r.detected, r.reps, &lo, &hi);
+    if (json) {
+        cli_json j;
+        cli_json_begin(&j, stdout);
+        cli_json_str(&j, "effect", info->name);
+        cli_json_num(&j, "strength", spec.strength);
+        cli_json_str(&j, "unit", info->strength_unit);
+        cli_json_int(&j, "wingbeats", p.n_wingbeats);
+        cli_json_int(&j, "sequences", p.n_sequences);
+        cli_json_int(&j, "insects", p.n_insects);
+        cli_json_int(&j, "reps", r.reps);
+        cli_json_int(&j, "seed", (long)p.seed);
+        cli_json_num(&j, "alpha", alpha);
+        cli_json_num(&j, "z_crit", spec.z_crit);
+        cli_json_int(&j, "detected", r.detected);
+        cli_json_num(&j, "power", r.power);
+        cli_json_num(&j, "power_ci_low", lo);
+        cli_json_num(&j, "power_ci_high", hi);
+        cli_json_num(&j, "estimate_mean", r.est_mean);
+        cli_json_num(&j, "estimate_sd", r.est_sd);
+        cli_json_num(&j, "se_cluster_mean", r.se_mean);
+        cli_json_num(&j, "z_mean", r.z_mean);
+        cli_json_num(&j, "detectable_80", r.detectable);
+        cli_json_num(&j, "C_Pa_base", r.c_pa_base_mean);
+        cli_json_num(&j, "C_D0_base", r.c_d0_base_mean);
+        cli_json_num(&j, "MSE_base_mN2", r.mse_base_mean);
+        cli_json_num(&j, "C_Pa_with_effect", r.c_pa_full_mean);
+        cli_json_num(&j, "C_D0_with_effect", r.c_d0_full_mean);
+        cli_json_num(&j, "MSE_with_effect_mN2", r.mse_full_mean);
+        cli_json_end(&j);
+        return CLI_OK;
+    }
+    printf("bemfit power: %s = %g %s hidden in %d data sets of %ld wingbeats (%d sequences, %d "
+           "insects; seeds %llu..%llu)\n",
+           info->name, spec.strength, strcmp(info->strength_unit, "1") ? info->strength_unit : "",
+           r.reps, p.n_wingbeats, p.n_sequences, p.n_insects, (unsigned long long)p.seed,
+           (unsigned long long)(p.seed + (uint64_t)r.reps - 1));
+    printf("  detected when |estimate / clustered s.e.| > %.3f (two-sided alpha %g)\n",
+           spec.z_crit, alpha);
+    printf("  %-26s %.3f  (%d of %d; 95 %% interval %.2f..%.2f)\n", "power", r.power, r.detected,
+           r.reps, lo, hi);
+    printf("  %-26s %.4g +/- %.3g (sd over data sets); mean s.e. %.3g; mean z %.2f\n",
+           "fitted strength", r.est_mean, r.est_sd, r.se_mean, r.z_mean);
+    printf("  %-26s %.4g  (= (%.3f + 0.842) x mean s.e.)\n", "detectable at 80 % power",
+           r.detectable, spec.z_crit);
+    printf("  %-26s C_Pa %.4f, C_D0 %.4f, MSE %.6f mN^2   (truth %.4g, %.4g)\n",
+           "two-coefficient fit", r.c_pa_base_mean, r.c_d0_base_mean, r.mse_base_mean, p.c_pa,
+           p.c_d0);
+    printf("  %-26s C_Pa %.4f, C_D0 %.4f, MSE %.6f mN^2   (%.3f %% lower)\n",
+           "with the effect's column", r.c_pa_full_mean, r.c_d0_full_mean, r.mse_full_mean,
+           100.0 * (r.mse_base_mean - r.mse_full_mean) / r.mse_base_mean);
+    return CLI_OK;
+}

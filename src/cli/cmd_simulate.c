@@ -1,0 +1,489 @@
+/* bemfit simulate: synthetic free-flight data with a known truth (simulate.h). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include "bemfit/csv.h"
+#include "bemfit/defaults.h"
+#include "bemfit/parallel.h"
+#include "bemfit/simulate.h"
+#include "cli.h"
+#include "commands.h"
+#include "sim_opts.h"
+
+const char cmd_simulate_usage[] =
+    "Usage: bemfit simulate [OPTIONS]\n"
+    "\n"
+    "Generate a synthetic free-flight data set that looks like the Eristalis data of\n"
+    "Walker & Taylor (2021) and carries a known truth: insects fly sequences of\n"
+    "wingbeats around the standard hovering wingbeat under a simple flight controller,\n"
+    "and the body moves under the force of the truth model\n"
+    "  C_Pa Sigma_Pa + C_D0 Sigma_D0 + Sigma_A + sum of strength x hidden effect\n"
+    "plus noise, so the measured force m (mean acceleration - g) is carried by the\n"
+    "body-position harmonics as in real data. Writes the wingbeat table (FORMAT.md).\n"
+    "docs/simulate.md describes the generator; docs/effects.md the hidden effects.\n"
+    "\n"
+    "Options:\n"
+    "  -o, --output FILE  the wingbeat table; gzip when FILE ends in .gz; '-' is standard\n"
+    "                     output [default: -]\n"
+    "  --truth FILE       JSON with every parameter and, per wingbeat, the true noise-free\n"
+    "                     force, the noise and each hidden effect's force\n"
+    "  --stats            realism statistics and the base-model fit (standard output, or\n"
+    "                     standard error when the table goes to standard output)\n"
+    "  -q, --quiet        no progress or summary on standard error\n"
+    SIM_OPTS_HELP
+    "\n"
+    "The model options below set the truth engine: --chord is the true quasi-steady\n"
+    "reference point; --threads changes the speed, never the data.\n";
+
+/* ---- the table: rows formatted in parallel, written in order ---- */
+
+typedef struct {
+    char *p;
+    size_t len, cap;
+    int nomem;
+} text;
+
+static void text_put(text *t, const char *s, size_t n)
+{
+    if (t->len + n > t->cap) {
+        size_t cap = t->cap ? 2 * t->cap : 1 << 16;
+        while (cap < t->len + n) cap *= 2;
+        char *p = realloc(t->p, cap);
+        if (!p) {
+            t->nomem = 1;
+            return;
+        }
+        t->p = p;
+        t->cap = cap;
+    }
+    memcpy(t->p + t->len, s, n);
+    t->len += n;
+}
+
+static void text_str(text *t, const char *s) { text_put(t, s, strlen(s)); }
+
+/* %.15g when it reads back to v, else %.17g (which always does): exact,
+ * and short for the many round numbers (cJSON's rule). */
+static void text_num(text *t, double v)
+{
+    char b[40];
+    if (v == 0.0) {
+        text_put(t, "0", 1);
+        return;
+    }
+    int n = snprintf(b, sizeof b, "%.15g", v);
+    if (strtod(b, NULL) != v) n = snprintf(b, sizeof b, "%.17g", v);
+    text_put(t, b, (size_t)n);
+}
+
+static void format_header(text *t, const bem_sim_data *d)
+{
+    static const char *const fixed[] = {"insect", "sequence", "wingbeat", "period_ms", "mass_mg",
+                                        "rho_kgm3", "wing_length_mm", "hinge_x_mm", "hinge_y_mm",
+                                        "hinge_z_mm"};
+    char name[64];
+    text_str(t, "# bemfit simulate: synthetic data, not measured; the truth is in the --truth file\n");
+    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) {
+        if (i) text_put(t, ",", 1);
+        text_str(t, fixed[i]);
+    }
+    for (int v = 0; v < BEM_NVAR; v++) {
+        const char *vn = bem_var_name((bem_var)v);
+        const int K = d->wb[0].wb.q[v].order;
+        snprintf(name, sizeof name, ",%s_c0", vn);
+        text_str(t, name);
+        for (int k = 1; k <= K; k++) {
+            snprintf(name, sizeof name, ",%s_a%d,%s_b%d", vn, k, vn, k);
+            text_str(t, name);
+        }
+        snprintf(name, sizeof name, ",%s_p1,%s_p2,%s_p3", vn, vn, vn);
+        text_str(t, name);
+    }
+    text_put(t, "\n", 1);
+}
+
+static void format_row(text *t, const bem_sim_data *d, size_t i)
+{
+    const bem_sim_wingbeat *w = &d->wb[i];
+    const bem_sim_insect *in = &d->insect[w->insect];
+    char id[64];
+    bem_sim_insect_id(d, w->insect, id, sizeof id);
+    text_str(t, id);
+    text_put(t, ",", 1);
+    bem_sim_sequence_id(d, w->sequence, id, sizeof id);
+    text_str(t, id);
+    snprintf(id, sizeof id, ",%d,", w->wingbeat);
+    text_str(t, id);
+    const double vals[7] = {w->period_ms,    in->mass_mg,     w->wb.rho,      in->length_mm,
+                            in->hinge_mm[0], in->hinge_mm[1], in->hinge_mm[2]};
+    for (int k = 0; k < 7; k++) {
+        if (k) text_put(t, ",", 1);
+        text_num(t, vals[k]);
+    }
+    for (int v = 0; v < BEM_NVAR; v++) {
+        const bem_series *q = &w->wb.q[v];
+        for (int j = 0; j < bem_series_ncoef(q->order); j++) {
+            text_put(t, ",", 1);
+            text_num(t, q->coef[j]);
+        }
+    }
+    text_put(t, "\n", 1);
+}
+
+#define ROWS_PER_CHUNK 512
+#define CHUNKS_PER_BATCH 16
+
+typedef struct {
+    const bem_sim_data *d;
+    size_t first;   /* first chunk of the batch */
+    text *chunk;    /* CHUNKS_PER_BATCH */
+} format_ctx;
+
+static void format_chunk(void *ctx, int worker, size_t k)
+{
+    (void)worker; /* every chunk has its own buffer */
+    format_ctx *c = ctx;
+    text *t = &c->chunk[k];
+    t->len = 0;
+    const size_t i0 = (c->first + k) * ROWS_PER_CHUNK;
+    const size_t i1 = i0 + ROWS_PER_CHUNK < c->d->n ? i0 + ROWS_PER_CHUNK : c->d->n;
+    for (size_t i = i0; i < i1; i++) format_row(t, c->d, i);
+}
+
+/* Plain or gzip output of n bytes; 0 on a write error. */
+static int put_bytes(FILE *fp, gzFile gz, const char *p, size_t n)
+{
+    while (n > 0) {
+        const unsigned part = n > (1u << 30) ? 1u << 30 : (unsigned)n;
+        if (gz ? gzwrite(gz, p, part) != (int)part : fwrite(p, 1, part, fp) != part) return 0;
+        p += part;
+        n -= part;
+    }
+    return 1;
+}
+
+/* 1: written; 0: a write error; -1: another error, already reported. */
+static int write_table(const char *cmd, FILE *fp, gzFile gz, const bem_sim_data *d, int threads)
+{
+    bem_error err = {0};
+    bem_workers *w = bem_workers_new(threads, &err);
+    text chunk[CHUNKS_PER_BATCH];
+    memset(chunk, 0, sizeof chunk);
+    int ok = 1;
+    if (!w) {
+        cli_fail(cmd, &err);
+        ok = -1;
+    } else {
+        format_header(&chunk[0], d);
+        ok = put_bytes(fp, gz, chunk[0].p, chunk[0].len);
+    }
+    const size_t n_chunks = (d->n + ROWS_PER_CHUNK - 1) / ROWS_PER_CHUNK;
+    for (size_t c0 = 0; ok == 1 && c0 < n_chunks; c0 += CHUNKS_PER_BATCH) {
+        const size_t m = n_chunks - c0 < CHUNKS_PER_BATCH ? n_chunks - c0 : CHUNKS_PER_BATCH;
+        format_ctx ctx = {d, c0, chunk};
+        bem_workers_run(w, m, format_chunk, &ctx);
+        for (size_t k = 0; ok == 1 && k < m; k++) {
+            if (chunk[k].nomem) {
+                cli_msg(cmd, "out of memory formatting the table");
+                ok = -1;
+            } else {
+                ok = put_bytes(fp, gz, chunk[k].p, chunk[k].len);
+            }
+        }
+    }
+    for (int k = 0; k < CHUNKS_PER_BATCH; k++) free(chunk[k].p);
+    bem_workers_free(w);
+    return ok;
+}
+
+/* ---- the truth file ---- */
+
+static void json_vec(cli_json *j, const char *key, const double v[3])
+{
+    cli_json_array(j, key);
+    for (int i = 0; i < 3; i++) cli_json_num(j, NULL, v[i]);
+    cli_json_close(j);
+}
+
+static void write_truth(FILE *fp, const bem_sim_data *d, const char *wing)
+{
+    const bem_sim_params *p = &d->params;
+    cli_json j;
+    cli_json_begin(&j, fp);
+    cli_json_str(&j, "generator", "bemfit simulate " BEMFIT_VERSION);
+    cli_json_int(&j, "seed", (long)p->seed);
+    cli_json_int(&j, "insects", p->n_insects);
+    cli_json_int(&j, "sequences", p->n_sequences);
+    cli_json_int(&j, "wingbeats", p->n_wingbeats);
+    cli_json_num(&j, "C_Pa", p->c_pa);
+    cli_json_num(&j, "C_D0", p->c_d0);
+    cli_json_object(&j, "truth_engine");
+    cli_json_int(&j, "n_t", p->opt.n_t);
+    cli_json_int(&j, "n_e", p->opt.n_e);
+    cli_json_num(&j, "f_q", p->opt.f_q);
+    cli_json_bool(&j, "flat_plate", p->opt.flat_plate);
+    cli_json_bool(&j, "no_body_motion", p->opt.no_body_motion);
+    cli_json_str(&j, "wing", wing ? wing : "built-in Eristalis shape");
+    cli_json_close(&j);
+    cli_json_array(&j, "effects");
+    for (int q = 0; q < p->n_effects; q++) {
+        const bem_effect_info *info = bem_effect_info_of(p->effect[q]);
+        cli_json_object(&j, NULL);
+        cli_json_str(&j, "name", info->name);
+        cli_json_num(&j, "strength", p->strength[q]);
+        cli_json_str(&j, "unit", info->strength_unit);
+        cli_json_str(&j, "regressor", info->summary);
+        cli_json_close(&j);
+    }
+    cli_json_close(&j);
+    json_vec(&j, "noise_sd_body_mN", p->noise_sd);
+    cli_json_num(&j, "noise_ar", p->noise_ar);
+    cli_json_num(&j, "kin_noise_deg", p->kin_noise);
+    cli_json_num(&j, "rho_kgm3", p->rho);
+    cli_json_num(&j, "max_mismatch_mN", d->max_mismatch);
+    cli_json_array(&j, "insect_table");
+    for (int i = 0; i < d->n_insects; i++) {
+        const bem_sim_insect *in = &d->insect[i];
+        char id[32];
+        bem_sim_insect_id(d, i, id, sizeof id);
+        cli_json_object(&j, NULL);
+        cli_json_str(&j, "insect", id);
+        cli_json_num(&j, "mass_mg", in->mass_mg);
+        cli_json_num(&j, "wing_length_mm", in->length_mm);
+        cli_json_num(&j, "frequency_hz", in->freq);
+        cli_json_num(&j, "hover_amplitude_deg", in->amp_hover);
+        cli_json_num(&j, "hover_pitch_deg", in->pitch_hover);
+        cli_json_int(&j, "sequences", in->n_sequences);
+        cli_json_close(&j);
+    }
+    cli_json_close(&j);
+    cli_json_array(&j, "wingbeat_table");
+    for (size_t i = 0; i < d->n; i++) {
+        const bem_sim_wingbeat *w = &d->wb[i];
+        char id[64];
+        cli_json_object(&j, NULL);
+        bem_sim_sequence_id(d, w->sequence, id, sizeof id);
+        cli_json_str(&j, "sequence", id);
+        cli_json_int(&j, "wingbeat", w->wingbeat);
+        cli_json_str(&j, "mode", bem_sim_mode_name(w->mode));
+        cli_json_num(&j, "amplitude_deg", w->amplitude);
+        json_vec(&j, "F_true_mN", w->f_true);
+        json_vec(&j, "F_meas_mN", w->f_meas);
+        json_vec(&j, "noise_mN", w->noise);
+        json_vec(&j, "noise_body_mN", w->noise_body);
+        if (p->n_effects) {
+            cli_json_object(&j, "effect_force_mN");
+            for (int q = 0; q < p->n_effects; q++)
+                json_vec(&j, bem_effect_info_of(p->effect[q])->name, w->effect_force[q]);
+            cli_json_close(&j);
+        }
+        cli_json_close(&j);
+    }
+    cli_json_close(&j);
+    cli_json_end(&j);
+}
+
+/* ---- statistics ---- */
+
+static void print_summary_line(FILE *out, const char *label, const bem_sim_summary *s,
+                               const char *unit, const char *target)
+{
+    fprintf(out, "  %-18s %8.3f +/- %-7.3f (%.4g..%.4g) %-6s %s\n", label, s->mean, s->sd, s->min,
+            s->max, unit, target);
+}
+
+static void print_stats(FILE *out, const bem_sim_data *d, const bem_sim_stats *s)
+{
+    static const char *const ax[3] = {"x_b", "y_b", "z_b"};
+    static const char *const target_f[3] = {"paper 0.97 +/- 0.43", "paper 0.00 +/- 0.11",
+                                            "paper -1.11 +/- 0.40"};
+    static const double paper_r2[3] = {82.5, 18.0, 79.0};
+    const bem_sim_params *p = &d->params;
+    fprintf(out, "bemfit simulate: realism statistics (seed %llu)\n", (unsigned long long)p->seed);
+    fprintf(out, "  %-18s %d insects, %d sequences, %zu wingbeats\n", "structure", s->n_insects,
+            s->n_sequences, s->n_wingbeats);
+    fprintf(out, "  %-18s %8.1f +/- %-7.1f (%g..%g, median %g)\n", "sequence length",
+            s->seq_length.mean, s->seq_length.sd, s->seq_length.min, s->seq_length.max,
+            s->seq_length_median);
+    print_summary_line(out, "mass (insects)", &s->mass_mg, "mg", "target ~100-175, mean ~145");
+    print_summary_line(out, "wing length", &s->length_mm, "mm", "target ~9.5-12.5");
+    print_summary_line(out, "frequency", &s->freq_hz, "Hz", "paper 188 +/- 14");
+    fprintf(out, "  %-18s %5.1f %% of the frequency variance between insects (target: most)\n",
+            "", 100.0 * s->freq_between_share);
+    print_summary_line(out, "stroke amplitude", &s->amplitude_deg, "deg", "half peak-to-peak");
+    fprintf(out, "  %-18s %5.1f %% of the amplitude variance between insects\n", "",
+            100.0 * s->amplitude_between_share);
+    print_summary_line(out, "body pitch", &s->pitch_deg, "deg", "target ~30-60");
+    print_summary_line(out, "body roll", &s->roll_deg, "deg", "target within ~+/-25");
+    fprintf(out, "  %-18s %8.1f deg = 95th percentile of |roll|\n", "", s->roll_abs_p95);
+    print_summary_line(out, "speed", &s->speed_ms, "m/s", "target up to ~1.5");
+    print_summary_line(out, "climb rate", &s->climb_ms, "m/s", "");
+    print_summary_line(out, "tip sep. (down)", &s->tip_sep[0], "chords", "at the downstroke start");
+    print_summary_line(out, "tip sep. (up)", &s->tip_sep[1], "chords", "at the upstroke start");
+    fprintf(out, "  %-18s", "flight modes");
+    for (int m = 0; m < BEM_SIM_NMODES; m++)
+        fprintf(out, " %s %.0f %%", bem_sim_mode_name((bem_sim_mode)m), 100.0 * s->mode_share[m]);
+    fputc('\n', out);
+    for (int k = 0; k < 3; k++) {
+        char label[32];
+        snprintf(label, sizeof label, "force %s", ax[k]);
+        print_summary_line(out, label, &s->force_body[k], "mN", target_f[k]);
+    }
+    fprintf(out, "  %-18s %.4f, %.4f, %.4f mN (x_b, y_b, z_b; asked %.4g, %.4g, %.4g)\n",
+            "noise sd realised", s->noise_realised[0], s->noise_realised[1], s->noise_realised[2],
+            p->noise_sd[0], p->noise_sd[1], p->noise_sd[2]);
+    const bem_model_fit *f = &s->fit;
+    fprintf(out, "  base-model fit (100 steps, 20 elements, chord 0.75; s.e. clustered by sequence):\n");
+    fprintf(out, "  %-18s %.5f +/- %.5f   (truth %.4g)\n", "C_Pa", f->c_pa, f->fit.se_cluster[0],
+            p->c_pa);
+    if (f->c_d0_constrained)
+        fprintf(out, "  %-18s 0 (held at its bound)   (truth %.4g)\n", "C_D0", p->c_d0);
+    else
+        fprintf(out, "  %-18s %.5f +/- %.5f   (truth %.4g)\n", "C_D0", f->c_d0,
+                f->fit.se_cluster[1], p->c_d0);
+    fprintf(out, "  %-18s %.5f mN^2   (paper 0.0265)\n", "MSE", f->fit.mse);
+    for (int k = 0; k < 3; k++)
+        fprintf(out, "  R^2 %-14s %5.1f %%, slope %.3f   (paper %.1f %%)\n", ax[k],
+                100.0 * f->axis[k].r2, f->axis[k].slope, paper_r2[k]);
+    fprintf(out, "  %-18s %.2f engine evaluations per wingbeat (at most %d), largest mismatch "
+                 "%.2g mN\n",
+            "self-consistency", s->mean_evaluations, s->max_evaluations, d->max_mismatch);
+}
+
+/* ---- the command ---- */
+
+static void progress(void *ctx, size_t done)
+{
+    const size_t *total = ctx;
+    fprintf(stderr, "\rbemfit simulate: %zu of %zu wingbeats...", done, *total);
+}
+
+static int ends_with(const char *s, const char *suffix)
+{
+    size_t n = strlen(s), m = strlen(suffix);
+    return n >= m && strcmp(s + n - m, suffix) == 0;
+}
+
+static double seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static int write_outputs(const char *cmd, const char *output, const char *truth,
+                         const bem_sim_data *d, const char *wing)
+{
+    if (truth) {
+        cli_out o;
+        if (!cli_out_open(cmd, truth, &o)) return 0;
+        write_truth(o.fp, d, wing);
+        if (!cli_out_close(cmd, &o, 1)) return 0;
+    }
+    cli_out o;
+    if (!cli_out_open(cmd, output, &o)) return 0;
+    gzFile gz = NULL;
+    int ok = 1;
+    if (strcmp(output, "-") != 0 && ends_with(output, ".gz")) {
+        /* gzip through a duplicate of the temporary's descriptor: gzclose
+         * flushes and closes it, and cli_out_close then renames the file.
+         * Level 1: a third of the time of the default level for 10 % more
+         * bytes on these tables. */
+        fflush(o.fp);
+        const int fd = dup(fileno(o.fp));
+        gz = fd >= 0 ? gzdopen(fd, "wb1") : NULL;
+        if (!gz) {
+            if (fd >= 0) close(fd);
+            cli_msg(cmd, "%s: cannot start gzip output", output);
+            ok = 0;
+        }
+    }
+    if (ok) {
+        int wrote = write_table(cmd, o.fp, gz, d, d->params.threads);
+        if (gz && gzclose(gz) != Z_OK && wrote == 1) wrote = 0;
+        if (wrote == 0)
+            cli_msg(cmd, "%s: write error", strcmp(output, "-") ? output : "standard output");
+        ok = wrote == 1;
+    }
+    return cli_out_close(cmd, &o, ok);
+}
+
+int cmd_simulate(int argc, char **argv)
+{
+    static char cmd[] = "simulate";
+    const char *output = "-", *truth = NULL;
+    int stats = 0, quiet = 0;
+    sim_opts so;
+    sim_opts_init(&so);
+    cli_model_opts mo;
+    cli_model_opts_init(&mo);
+    cli_args a = {argc, argv, 1, cmd, 0};
+    while (a.i < argc) {
+        const char *arg = argv[a.i];
+        int r = cli_model_opts_parse(&a, &mo);
+        if (r == 0) r = sim_opts_parse(&a, &so);
+        if (r < 0) return CLI_USAGE;
+        if (r > 0) continue;
+        if (cli_value(&a, "--output", &output) || cli_value(&a, "-o", &output)) {
+            if (a.bad) return CLI_USAGE;
+        } else if (cli_value(&a, "--truth", &truth)) {
+            if (a.bad) return CLI_USAGE;
+        } else if (cli_flag(&a, "--stats")) {
+            stats = 1;
+        } else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) {
+            quiet = 1;
+        } else {
+            return cli_usage_error(cmd, "unknown option '%s'", arg);
+        }
+    }
+    if (truth && strcmp(truth, "-") == 0 && strcmp(output, "-") == 0)
+        return cli_usage_error(cmd, "--truth and the table cannot both go to standard output");
+    if (cli_same_file(output, mo.wing) || cli_same_file(truth, mo.wing))
+        return cli_usage_error(cmd, "an output file is the --wing file; it would be replaced");
+    bem_sim_params p;
+    if (!sim_opts_params(cmd, &so, &mo, &p)) return CLI_USAGE;
+    bem_error err = {0};
+    if (bem_sim_params_check(&p, &err) != BEM_OK) {
+        cli_msg(cmd, "%s", err.msg);
+        return CLI_USAGE;
+    }
+    bem_wing_shape shape;
+    bem_status st = mo.wing ? bem_wing_shape_load(mo.wing, &shape, &err)
+                            : bem_wing_shape_default(&shape, &err);
+    if (st != BEM_OK) return cli_fail(cmd, &err);
+    const int show = !quiet && isatty(2);
+    size_t total = (size_t)p.n_wingbeats;
+    bem_sim_data d;
+    const double t0 = seconds();
+    st = bem_simulate(&p, &shape, show ? progress : NULL, &total, &d, &err);
+    if (show) fputs("\r\033[K", stderr);
+    if (st != BEM_OK) {
+        bem_wing_shape_free(&shape);
+        return cli_fail(cmd, &err);
+    }
+    const double t1 = seconds();
+    int rc = CLI_DATA;
+    if (!write_outputs(cmd, output, truth, &d, mo.wing)) goto done;
+    if (!quiet)
+        cli_msg(cmd, "%zu wingbeats, %d sequences, %d insects: generated in %.2f s, written in "
+                     "%.2f s (%d threads)",
+                d.n, d.n_sequences, d.n_insects, t1 - t0, seconds() - t1, p.threads);
+    if (stats) {
+        bem_sim_stats s;
+        if (bem_sim_stats_compute(&d, &shape, &s, &err) != BEM_OK) {
+            cli_fail(cmd, &err);
+            goto done;
+        }
+        print_stats(strcmp(output, "-") == 0 ? stderr : stdout, &d, &s);
+    }
+    rc = CLI_OK;
+done:
+    bem_sim_data_free(&d);
+    bem_wing_shape_free(&shape);
+    return rc;
+}

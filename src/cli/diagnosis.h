@@ -1,0 +1,45 @@
+/*
+ * The whole diagnosis of a data set (docs/diagnose.md), computed once for
+ * `bemfit diagnose` to print and `bemfit report` to show: the base fit with
+ * its cross-validation, the screen of candidate terms, the residuals against
+ * the covariates, and the residual bins.
+ */
+#ifndef BEMFIT_CLI_DIAGNOSIS_H
+#define BEMFIT_CLI_DIAGNOSIS_H
+
+#include "bemfit/covariates.h"
+#include "bemfit/diagnose.h"
+#include "cli.h"
+
+typedef struct {
+    bem_dataset ds;
+    bem_design d;
+    cli_terms ts;                 /* candidates: the catalogue and the user's */
+    double *term_buf, *cov;
+    const char *cov_names[BEM_NCOV];
+    bem_design_model base;
+    bem_design_fit f0;
+    int folds;
+    bem_screen_row screen[BEM_MAX_EXTRA];
+    bem_covariate_row cov_rank[BEM_NCOV];
+    bem_residual_bins bins[3];    /* by measured force */
+    bem_residual_bins model_bins[3]; /* by model force */
+    bem_residual_bins top_bins[3];/* by the best-ranked covariate */
+    double phase_res[BEM_NPHASE][3], phase_se[BEM_NPHASE][3];
+    size_t phase_n[BEM_NPHASE];
+} cli_diagnosis;
+
+/* Run the diagnosis of DATA (a wingbeat table in a file); ts (the user's
+ * --term candidates) moves into dg, which receives the catalogue too.
+ * Prints errors; CLI_OK or CLI_DATA. Free with cli_diagnosis_free. */
+int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *mo,
+                      const bem_model_spec *spec, cli_terms *ts, int folds, uint64_t seed,
+                      int quiet, cli_diagnosis *dg);
+void cli_diagnosis_free(cli_diagnosis *dg);
+
+extern const char *const cli_evidence_names[3];
+
+/* One line: the most likely missing effect and the strength of the evidence. */
+void cli_diagnosis_verdict_line(const cli_diagnosis *dg, char *buf, size_t size);
+
+#endif

@@ -1,0 +1,83 @@
+#!/bin/sh
+# `bemfit report` tested for real, in three steps sharing one directory:
+#
+#   test_report.sh build  WORK BEMFIT SYNTH      write reports of a wingbeat and a sums table
+#   test_report.sh svg    WORK XMLCHECK          every figure well-formed, with its series
+#   test_report.sh render WORK RENDER PNGSTAT    chromium: no console errors, every
+#                                                figure in the DOM, a screenshot that is not blank
+#
+# render exits 77 (skipped) without chromium.
+set -u
+step=$1
+work=$2
+pass=0
+failed=0
+ok() { pass=$((pass + 1)); }
+bad() { failed=$((failed + 1)); echo "FAIL: $*" >&2; }
+check() {
+    what=$1
+    shift
+    if "$@"; then ok; else bad "$what"; fi
+}
+finish() {
+    echo "report $step: $pass passed, $failed failed"
+    [ "$failed" -eq 0 ]
+    exit
+}
+
+# Figure ids and their series (plot.c marks each with class="series").
+figures="fit:6 sequence:9 subsample:2 ablation:1 chordscan:8 hover:23 span:16 polar:6 direction:2
+forces:6 individuals:4 convergence:4 diagnose-residuals:9"
+
+case $step in
+build)
+    bemfit=$3
+    synth=$4
+    rm -rf "$work" && mkdir -p "$work" || exit 1
+    "$synth" "$work/data.csv" --sequences 40 --insects 8 --seed 11 2>/dev/null || exit 1
+    "$bemfit" sums "$work/data.csv" -o "$work/sums.csv" || exit 1
+    "$bemfit" report "$work/data.csv" -o "$work/report" --draws 20000 2>"$work/progress.log"
+    check "report of a wingbeat table" test $? -eq 0
+    check "progress on standard error" grep -q "\[8/8\] writing the page" "$work/progress.log"
+    check "the screen of candidate terms" grep -q "<section id=\"sec-diagnose\">" "$work/report/index.html"
+    check "index.html" test -s "$work/report/index.html"
+    "$bemfit" report "$work/sums.csv" -o "$work/report-sums" --draws 20000 -q
+    check "report of a sums table" test $? -eq 0
+    check "sums table: chord scan marked unavailable" grep -q "needs their kinematics" "$work/report-sums/index.html"
+    check "sums table: no frequency figure" test ! -e "$work/report-sums/individuals.svg"
+    finish
+    ;;
+svg)
+    xmlcheck=$3
+    for f in $figures; do
+        id=${f%%:*}
+        check "$id.svg: well-formed, ${f##*:} series" "$xmlcheck" "$work/report/$id.svg" "${f##*:}"
+        check "$id.csv: the plotted numbers" grep -q "^panel,panel_title,series,kind" "$work/report/$id.csv"
+        check "$id inlined in index.html" grep -q "<figure id=\"fig-$id\">" "$work/report/index.html"
+    done
+    check "the page uses no external resource" sh -c "! grep -Eq '(src|href)=\"https?:|<script|<link|@import' '$work/report/index.html'"
+    finish
+    ;;
+render)
+    render=$3
+    pngstat=$4
+    "$render" "$work/report/index.html" "$work/render" 1280 4000
+    rc=$?
+    [ $rc -eq 77 ] && exit 77
+    check "chromium rendered the page" test $rc -eq 0
+    [ $rc -eq 0 ] || finish
+    check "no console errors" sh -c "! grep -Eq 'Uncaught|ERROR:CONSOLE' '$work/render/console.log'"
+    for f in $figures summary sec-fit sec-ablation sec-chord sec-hover sec-diagnose; do
+        id=${f%%:*}
+        case $id in summary | sec-*) ;; *) id=fig-$id ;; esac
+        check "DOM has #$id" grep -q "id=\"$id\"" "$work/render/dom.html"
+    done
+    check "every figure drawn as SVG in the DOM" test "$(grep -c '<svg xmlns' "$work/render/dom.html")" -eq 13
+    check "screenshot is not blank" "$pngstat" "$work/render/screenshot.png" 256 5
+    finish
+    ;;
+*)
+    echo "usage: test_report.sh build|svg|render WORK ..." >&2
+    exit 2
+    ;;
+esac

@@ -1,0 +1,350 @@
+/*
+ * The hidden-effect catalogue (effects.h, docs/effects.md): each regressor's
+ * own formula and limits, the exact pitch rate, the state layers, and the
+ * engine's evaluation of the regressors inside its element loop.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/blade.h"
+#include "bemfit/defaults.h"
+#include "bemfit/effects.h"
+#include "bemfit/kinematics.h"
+#include "bemfit/simulate.h"
+#include "check.h"
+#include "random_wingbeat.h"
+
+#define PI 3.14159265358979323846
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static double norm3(const double a[3]) { return sqrt(dot3(a, a)); }
+
+/* A state of one element at one step, built from a wingbeat through the
+ * public point kinematics (the reference path of MODEL.md §5). */
+static void element_at(const bem_wingbeat *wb, double mean_chord_hat, double s, bem_side side,
+                       double r_hat, double c_hat, double xle_hat, double f_q, bem_element_state *st)
+{
+    bem_kin k;
+    bem_body_state b;
+    bem_wing_state w;
+    bem_kin_eval(wb, s, &k);
+    bem_body_state_from(&k, 0, &b);
+    bem_wing_state_from(&k, side, &w);
+    bem_element_state_wingbeat(st, wb, mean_chord_hat, 100);
+    bem_element_state_step(st, &b, s);
+    bem_element_state_wing(st, &k, &b, side);
+    const double R = wb->length, c = c_hat * R, xle = xle_hat * R;
+    double omega[3], v[3], a[3], ec[3], n[3];
+    bem_wing_pitch(&w, r_hat, 0, omega);
+    bem_point_kinematics(&b, &w, side, wb->hinge, r_hat * R, xle - f_q * c, omega, NULL, v, NULL,
+                         ec, n);
+    bem_point_kinematics(&b, &w, side, wb->hinge, r_hat * R, xle - 0.5 * c, omega, NULL, NULL, a,
+                         NULL, NULL);
+    bem_element_state_element(st, r_hat, c_hat, R / 20.0, omega, ec, n, -dot3(v, ec), -dot3(v, n),
+                              dot3(a, n));
+}
+
+/* Omega is the rate at which the normal flow changes along the chord:
+ * w_n(x1) - w_n(x2) = Omega (x1 - x2) for any two chord points of a rigid
+ * element, on a moving, rotating body and both wings. */
+static void test_pitch_rate(void)
+{
+    uint64_t seed = 42;
+    double worst = 0.0;
+    for (int trial = 0; trial < 40; trial++) {
+        test_wingbeat t;
+        test_random_wingbeat(&t, &seed);
+        const bem_wingbeat *wb = &t.wb;
+        const double s = test_uniform(&seed, 0.0, 1.0), r_hat = test_uniform(&seed, 0.05, 0.95);
+        for (int side = 0; side < 2; side++) {
+            bem_element_state st;
+            element_at(wb, 0.28, s, (bem_side)side, r_hat, 0.3, 0.02, 0.75, &st);
+            bem_kin k;
+            bem_body_state b;
+            bem_wing_state w;
+            bem_kin_eval(wb, s, &k);
+            bem_body_state_from(&k, 0, &b);
+            bem_wing_state_from(&k, (bem_side)side, &w);
+            double omega[3], v1[3], v2[3], n[3], p0[3], p1[3];
+            bem_wing_pitch(&w, r_hat, 0, omega);
+            const double x1 = 2e-3, x2 = -3e-3;
+            bem_point_kinematics(&b, &w, (bem_side)side, wb->hinge, r_hat * wb->length, x1, omega,
+                                 NULL, v1, NULL, NULL, n);
+            bem_point_kinematics(&b, &w, (bem_side)side, wb->hinge, r_hat * wb->length, x2, omega,
+                                 NULL, v2, NULL, NULL, NULL);
+            const double num = (-dot3(v1, n) + dot3(v2, n)) / (x1 - x2);
+            const double err = fabs(st.pitch_rate - num) / (fabs(num) + 1.0);
+            worst = fmax(worst, err);
+            /* The span axis is the hinge-to-tip direction. */
+            bem_point_kinematics(&b, &w, (bem_side)side, wb->hinge, 0.0, 0.0, omega, p0, NULL, NULL,
+                                 NULL, NULL);
+            bem_point_kinematics(&b, &w, (bem_side)side, wb->hinge, wb->length, 0.0, omega, p1,
+                                 NULL, NULL, NULL, NULL);
+            double e[3] = {p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]}, ne = norm3(e);
+            for (int i = 0; i < 3; i++)
+                CHECK_CLOSE(st.e_s[i], e[i] / ne, 1e-12, 1e-12, "span axis");
+        }
+    }
+    CHECK(worst < 1e-10, "pitch rate differs from the chordwise change of w_n by %.3g", worst);
+}
+
+/* Properties of each regressor's own formula. */
+static void test_formulas(void)
+{
+    bem_element_state st;
+    memset(&st, 0, sizeof st);
+    st.rho = 1.2;
+    st.length = 10e-3;
+    st.mean_chord = 3e-3;
+    st.s_up = 0.5;
+    st.period = 5e-3;
+    st.side = BEM_WING_R;
+    const double ec[3] = {1, 0, 0}, n[3] = {0, 0, 1}, om[3] = {0.5, 0.0, 0.0};
+    double f[3];
+
+    /* LEV: zero at alpha 0 and 90 deg; sin^2 cos at 45 deg, along the normal flow. */
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, 4.0, 0.0, 0.0);
+    bem_effect_lev(&st, f);
+    CHECK(norm3(f) == 0.0, "lev at alpha 0: %g", norm3(f));
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, 0.0, 4.0, 0.0);
+    bem_effect_lev(&st, f);
+    CHECK(norm3(f) == 0.0, "lev at alpha 90: %g", norm3(f));
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, -3.0, 0.0);
+    bem_effect_lev(&st, f);
+    const double U = sqrt(18.0), q = 0.5 * 1.2 * st.c * st.dr * U * U;
+    CHECK_CLOSE(f[2], -q * 0.5 * sqrt(0.5), 1e-14, 0, "lev at alpha 45");
+    CHECK_CLOSE(bem_element_state_alpha(&st), PI / 4, 1e-15, 0, "alpha");
+
+    /* Rotational: zero without pitch rate, -rho U Omega c^2 dr n otherwise. */
+    st.spin = 0.0;
+    double still[3] = {0.5, 0.0, 0.0};
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, still, ec, n, -3.0, 1.0, 0.0);
+    bem_effect_rotational(&st, f);
+    CHECK(norm3(f) == 0.0, "rotational with zero pitch rate: %g", norm3(f));
+    double turning[3] = {0.5, 100.0, 0.0};
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, turning, ec, n, -3.0, 1.0, 0.0);
+    bem_effect_rotational(&st, f);
+    CHECK_CLOSE(f[2], -1.2 * sqrt(10.0) * 100.0 * st.c * st.c * st.dr, 1e-14, 0, "rotational");
+
+    /* Wagner: Phi(0) = 1/2, Phi -> 1 long after the reversal; the regressor
+     * is C_ref (Phi - 1) sigma_Pa. */
+    CHECK_CLOSE(bem_wagner_phi(0.0), 0.5, 1e-15, 0, "Phi(0)");
+    CHECK(1.0 - bem_wagner_phi(1000.0) < 1e-15, "Phi(1000) = %.17g", bem_wagner_phi(1000.0));
+    st.phi_rev[0][0] = 0.0;
+    st.phi[0] = 0.0;
+    st.downstroke = 1;
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
+    bem_effect_wagner(&st, f);
+    CHECK_CLOSE(f[2], BEM_EFFECT_CPA_REF * -0.5 * st.sigma_pa[2], 1e-14, 0, "wagner at reversal");
+    st.phi[0] = 3.0e3; /* a stroke arc of 30 000 semichords: long after */
+    bem_effect_wagner(&st, f);
+    CHECK(fabs(f[2]) < 1e-12 * fabs(st.sigma_pa[2]), "wagner long after: %g", f[2]);
+
+    /* Clap-and-fling: the full gain at zero separation at the start of the
+     * downstroke, nothing at a large separation or in the upstroke. */
+    bem_body_state b;
+    memset(&b, 0, sizeof b);
+    for (int i = 0; i < 9; i++) b.rb.r[i] = i % 4 == 0 ? 1.0 : 0.0;
+    st.tip_sep[0] = 0.0;
+    bem_element_state_step(&st, &b, 0.0);
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
+    bem_effect_clapfling(&st, f);
+    CHECK_CLOSE(f[2], BEM_EFFECT_CPA_REF / BEM_CLAPFLING_NORM * st.sigma_pa[2], 1e-14, 0,
+                "clapfling at zero separation");
+    st.tip_sep[0] = 60.0;
+    bem_element_state_step(&st, &b, 0.0);
+    bem_effect_clapfling(&st, f);
+    CHECK(fabs(f[2]) < 1e-20, "clapfling at 60 chords: %g", f[2]);
+    st.tip_sep[0] = 0.0;
+    bem_element_state_step(&st, &b, 0.7);
+    bem_effect_clapfling(&st, f);
+    CHECK(norm3(f) == 0.0, "clapfling in the upstroke: %g", norm3(f));
+
+    /* Added mass: sigma_A = -(pi/4) rho c^2 dr a_n n. */
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 250.0);
+    bem_effect_amscale(&st, f);
+    CHECK_CLOSE(f[2], -(PI / 4) * 1.2 * st.c * st.c * st.dr * 250.0, 1e-14, 0, "amscale");
+
+    /* Body drag: zero at hover, -|V| V (per mN/(m/s)^2) otherwise. */
+    const double hover[3] = {0, 0, 0}, fwd[3] = {1.5, 0, -0.5};
+    bem_effect_bodydrag(hover, f);
+    CHECK(norm3(f) == 0.0, "body drag at hover");
+    bem_effect_bodydrag(fwd, f);
+    CHECK_CLOSE(f[0], -1e-3 * sqrt(2.5) * 1.5, 1e-15, 0, "body drag x");
+    CHECK_CLOSE(f[2], 1e-3 * sqrt(2.5) * 0.5, 1e-15, 0, "body drag z");
+
+    /* The catalogue: names round-trip and the levels are right. */
+    for (int i = 0; i < BEM_EFFECT_COUNT; i++) {
+        const bem_effect_info *info = bem_effect_info_of((bem_effect_id)i);
+        CHECK(info && bem_effect_lookup(info->name) == i, "catalogue entry %d", i);
+    }
+    CHECK(bem_effect_lookup("nonsense") == -1, "unknown name");
+    CHECK(bem_effect_info_of(BEM_EFFECT_BODYDRAG)->level == BEM_EFFECT_WINGBEAT, "body drag level");
+}
+
+/* The wingbeat layer on the standard hovering wingbeat: upstroke at s = 1/2,
+ * tip separations from the tip positions, the closed-form mean velocity. */
+static void test_wingbeat_layer(const bem_wing_shape *shape)
+{
+    double coef[BEM_SIM_NCOEF];
+    bem_wingbeat wb;
+    bem_sim_hover_wingbeat(&wb, coef);
+    const double mc = bem_wing_shape_mean_chord(shape);
+    bem_element_state st;
+    bem_element_state_wingbeat(&st, &wb, mc, 100);
+    CHECK_CLOSE(st.s_up, 0.5, 0, 1e-12, "upstroke phase of the hover wingbeat");
+    /* Tips at phi = 8 -/+ 41 deg, theta = -4 +/- 39 - 6 sin(4 pi s) deg: symmetric
+     * wings, so the separation is twice the tip's y. */
+    for (int k = 0; k < 2; k++) {
+        const double phi = (8.0 + (k ? 41.0 : -41.0)) * PI / 180, theta = (-4.0 + (k ? -39.0 : 39.0)) * PI / 180;
+        const double y = wb.hinge[1] + wb.length * cos(phi) * cos(theta);
+        CHECK_CLOSE(st.tip_sep[k], 2.0 * y / (mc * wb.length), 1e-12, 0, "tip separation");
+    }
+    /* Mean body velocity against a brute-force mean over the grid. */
+    uint64_t seed = 7;
+    test_wingbeat t;
+    test_random_wingbeat(&t, &seed);
+    const int n_t = 37;
+    bem_element_state_wingbeat(&st, &t.wb, mc, n_t);
+    for (int i = 0; i < 3; i++) {
+        double sum = 0.0;
+        for (int tau = 0; tau < n_t; tau++) {
+            bem_kin k;
+            bem_kin_eval(&t.wb, (double)tau / n_t, &k);
+            sum += k.q[BEM_VAR_X + i][1];
+        }
+        CHECK_CLOSE(st.v_body[i], sum / n_t, 1e-11, 1e-15, "mean body velocity");
+    }
+}
+
+/* The engine: sums without effects unchanged bitwise, the regressors equal
+ * to a plain per-element sum, batches equal to single calls, the clap-and-
+ * fling normalisation, and amscale equal to Sigma_A. */
+static void test_engine(const bem_wing_shape *shape)
+{
+    bem_error err = {0};
+    bem_options o;
+    bem_options_default(&o);
+    bem_engine *plain = bem_engine_new(&o, shape, &err), *fx = bem_engine_new(&o, shape, &err);
+    o.threads = 2;
+    bem_engine *batch = bem_engine_new(&o, shape, &err);
+    CHECK(plain && fx && batch, "engines: %s", err.msg);
+    if (!plain || !fx || !batch) return;
+    bem_effect_id all[BEM_EFFECT_COUNT];
+    for (int i = 0; i < BEM_EFFECT_COUNT; i++) all[i] = (bem_effect_id)i;
+    CHECK(bem_engine_set_effects(fx, all, BEM_EFFECT_COUNT, &err) == BEM_OK, "%s", err.msg);
+    CHECK(bem_engine_set_effects(batch, all, BEM_EFFECT_COUNT, &err) == BEM_OK, "%s", err.msg);
+    const bem_effect_id twice[2] = {BEM_EFFECT_LEV, BEM_EFFECT_LEV};
+    CHECK(bem_engine_set_effects(plain, twice, 2, &err) == BEM_ERR_RANGE, "a repeated effect");
+    CHECK(bem_engine_set_effects(plain, NULL, 0, &err) == BEM_OK, "no effects");
+
+    uint64_t seed = 11;
+    enum { N = 6 };
+    test_wingbeat t[N];
+    bem_wingbeat wbs[N];
+    bem_sums sb[N];
+    for (int i = 0; i < N; i++) {
+        test_random_wingbeat(&t[i], &seed);
+        wbs[i] = t[i].wb;
+    }
+    CHECK(bem_engine_sums_batch(batch, N, wbs, sb, NULL, &err) == BEM_OK, "batch: %s", err.msg);
+    for (int i = 0; i < N; i++) {
+        bem_sums s0, s1;
+        CHECK(bem_engine_sums(plain, &wbs[i], &s0, &err) == BEM_OK, "%s", err.msg);
+        CHECK(bem_engine_sums(fx, &wbs[i], &s1, &err) == BEM_OK, "%s", err.msg);
+        CHECK(s0.n_extra == 0 && s1.n_extra == BEM_EFFECT_COUNT, "n_extra %d %d", s0.n_extra,
+              s1.n_extra);
+        CHECK(!memcmp(s0.pa, s1.pa, sizeof s0.pa) && !memcmp(s0.d0, s1.d0, sizeof s0.d0) &&
+                  !memcmp(s0.am, s1.am, sizeof s0.am) && !memcmp(s0.fmeas, s1.fmeas, sizeof s0.fmeas),
+              "the base sums change when effects are on");
+        double zero = 0.0;
+        for (int q = 0; q < BEM_MAX_EFFECTS; q++)
+            for (int k = 0; k < 6; k++) zero += fabs((&s0.extra[q][0][0])[k]);
+        CHECK(zero == 0.0, "extras without effects");
+        CHECK(!memcmp(s1.pa, sb[i].pa, sizeof s1.pa) && !memcmp(s1.am, sb[i].am, sizeof s1.am) &&
+                  !memcmp(s1.extra, sb[i].extra, sizeof s1.extra) && s1.n_extra == sb[i].n_extra,
+              "batch of %d threads differs", o.threads);
+        for (int side = 0; side < 2; side++)
+            for (int ax = 0; ax < 3; ax++)
+                CHECK_CLOSE(s1.extra[BEM_EFFECT_AMSCALE][side][ax], s1.am[side][ax], 1e-12, 1e-15,
+                            "amscale regressor = Sigma_A");
+    }
+
+    /* The regressors against a plain loop over steps and elements through
+     * the reference point kinematics. */
+    {
+        const bem_wingbeat *wb = &wbs[0];
+        bem_sums s1;
+        bem_engine_sums(fx, wb, &s1, &err);
+        double acc[BEM_EFFECT_COUNT][3] = {{0}};
+        const double mc = bem_wing_shape_mean_chord(shape);
+        for (int tau = 0; tau < 100; tau++)
+            for (int side = 0; side < 2; side++)
+                for (int j = 0; j < 20; j++) {
+                    const double rh = (j + 0.5) / 20;
+                    double ch, xh;
+                    bem_wing_shape_at(shape, rh, &ch, &xh);
+                    bem_element_state st;
+                    element_at(wb, mc, tau / 100.0, (bem_side)side, rh, ch, xh, 0.75, &st);
+                    for (int q = 0; q < BEM_EFFECT_COUNT; q++) {
+                        double f[3];
+                        bem_effect_element((bem_effect_id)q, &st, f);
+                        for (int i = 0; i < 3; i++) acc[q][i] += f[i] * 1e3 / 100;
+                    }
+                }
+        bem_element_state st;
+        bem_element_state_wingbeat(&st, wb, mc, 100);
+        double fw[3];
+        bem_effect_wingbeat(BEM_EFFECT_BODYDRAG, &st, fw);
+        for (int i = 0; i < 3; i++) acc[BEM_EFFECT_BODYDRAG][i] = fw[i] * 1e3;
+        for (int q = 0; q < BEM_EFFECT_COUNT; q++) {
+            double scale = 0.0;
+            for (int i = 0; i < 3; i++) scale = fmax(scale, fabs(acc[q][i]));
+            for (int i = 0; i < 3; i++)
+                CHECK_CLOSE(s1.extra[q][0][i] + s1.extra[q][1][i], acc[q][i], 0, 1e-9 * scale + 1e-18,
+                            bem_effect_info_of((bem_effect_id)q)->name);
+        }
+    }
+
+    /* Clap-and-fling normalisation: at zero separation the hover wingbeat's
+     * vertical pressure force gains exactly the strength. */
+    {
+        double coef[BEM_SIM_NCOEF];
+        bem_wingbeat wb;
+        bem_sim_hover_wingbeat(&wb, coef);
+        const bem_effect_id cf = BEM_EFFECT_CLAPFLING;
+        bem_sums s;
+        bem_engine_set_effects(fx, &cf, 1, &err);
+        CHECK(bem_engine_sums(fx, &wb, &s, &err) == BEM_OK, "%s", err.msg);
+        bem_element_state st;
+        bem_element_state_wingbeat(&st, &wb, bem_wing_shape_mean_chord(shape), 100);
+        const double gain = (s.extra[0][0][2] + s.extra[0][1][2]) *
+                            exp(st.tip_sep[0] / BEM_CLAPFLING_DECAY_CHORDS) /
+                            (BEM_EFFECT_CPA_REF * (s.pa[0][2] + s.pa[1][2]));
+        CHECK_CLOSE(gain, 1.0, 1e-12, 0, "clap-and-fling gain per unit strength at zero separation");
+    }
+    bem_engine_free(plain);
+    bem_engine_free(fx);
+    bem_engine_free(batch);
+}
+
+int main(void)
+{
+    bem_error err = {0};
+    bem_wing_shape shape;
+    if (bem_wing_shape_default(&shape, &err) != BEM_OK) {
+        fprintf(stderr, "%s\n", err.msg);
+        return 1;
+    }
+    test_pitch_rate();
+    test_formulas();
+    test_wingbeat_layer(&shape);
+    test_engine(&shape);
+    bem_wing_shape_free(&shape);
+    return check_summary("test_effects");
+}
