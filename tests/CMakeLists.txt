@@ -36,6 +36,7 @@ endforeach()
 # bemfit power): exact truth, reproducibility, realism, effect signatures.
 bemfit_unit_test(test_effects)
 bemfit_unit_test(test_simulate)
+set_tests_properties(test_simulate PROPERTIES LABELS slow)
 add_test(NAME cli_simulate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_simulate.sh $<TARGET_FILE:bemfit>)
 
 # Issue 5: the analyses (subsampling, ablations, chord scan, hover, polars,
