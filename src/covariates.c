@@ -18,7 +18,7 @@ static const struct {
     [BEM_COV_TIP_SEP_DOWN] = {"tip_separation_down", "distance between the wing tips at s = 0 (start "
                                                      "of the downstroke), in mean chords"},
     [BEM_COV_TIP_SEP_UP] = {"tip_separation_up", "distance between the wing tips at the start of the "
-                                                 "upstroke (maximum mean stroke angle), in mean chords"},
+                                                 "upstroke (maximum mean stroke angle, refined between samples), in mean chords"},
     [BEM_COV_FREQ] = {"frequency_hz", "wingbeat frequency 1/T"},
     [BEM_COV_SPEED] = {"speed_ms", "magnitude of the mean body velocity over the wingbeat, m/s"},
     [BEM_COV_ADVANCE] = {"advance_ratio", "J = |V| / (2 Phi f R), Phi the stroke amplitude in rad"},

@@ -92,7 +92,7 @@ static double rng_trunc_normal(rng *r, double mean, double sd, double lo, double
 void bem_sim_params_default(bem_sim_params *p)
 {
     memset(p, 0, sizeof *p);
-    p->seed = 1;
+    p->seed = BEM_SIM_SEED;
     p->n_insects = BEM_SIM_INSECTS;
     p->n_sequences = BEM_SIM_SEQUENCES;
     p->n_wingbeats = BEM_SIM_WINGBEATS;
@@ -591,6 +591,16 @@ static void new_segment(rng *r, segment *sg, double *yaw_cmd)
     }
 }
 
+/* The segment's target velocity at heading psi (rad): forward along the
+ * heading (cos psi, -sin psi, 0) in the lab, since positive yaw turns the
+ * nose right, towards -Y (MODEL.md §1); sideways to the right of it. */
+static void target_velocity(const segment *sg, double psi, double v[3])
+{
+    v[0] = sg->speed * cos(psi) - sg->side * sin(psi);
+    v[1] = -sg->speed * sin(psi) - sg->side * cos(psi);
+    v[2] = sg->climb;
+}
+
 /* Controller constants. */
 #define TAU_V 0.03          /* s: velocity error time constant */
 #define A_MAX 12.0          /* m/s^2: largest commanded acceleration */
@@ -679,19 +689,14 @@ static bem_status gen_sequence(const gen_ctx *g, bem_engine *eng, size_t si, bem
     bm.ang[1] = fmin(PITCH_MAX, fmax(PITCH_MIN, in->pitch_hover));
     for (int i = 0; i < 2; i++) bm.x[i] = rng_range(&rp, -0.1, 0.1);
     bm.x[2] = rng_range(&rp, -0.05, 0.05);
-    {
-        const double psi = bm.ang[0] * DEG;
-        bm.v[0] = sg.speed * cos(psi) - sg.side * sin(psi);
-        bm.v[1] = -sg.speed * sin(psi) - sg.side * cos(psi);
-        bm.v[2] = sg.climb;
-    }
+    target_velocity(&sg, bm.ang[0] * DEG, bm.v); /* recordings start in flight */
     double amp = in->amp_hover, f_body[3];
     memcpy(f_body, im->f_body, sizeof f_body);
     double noise_state[3];
     for (int i = 0; i < 3; i++) noise_state[i] = rng_normal(&rn);
     solver_state sv;
     memset(&sv, 0, sizeof sv);
-    double a[3] = {0.0, 0.0, 0.0};
+    double a[3];
     const double mean_s = (n_t - 1.0) / (2.0 * n_t); /* grid mean of s_tau */
 
     for (size_t n = 0; n < sq->n; n++) {
@@ -709,11 +714,11 @@ static bem_status gen_sequence(const gen_ctx *g, bem_engine *eng, size_t si, bem
 
         /* Velocity controller: accelerate towards the target at most A_MAX. */
         const double psi = bm.ang[0] * DEG;
-        const double v_tgt[3] = {sg.speed * cos(psi) - sg.side * sin(psi),
-                                 -sg.speed * sin(psi) - sg.side * cos(psi), sg.climb};
-        /* Vertical acceleration is capped symmetrically at A_VERT: an insect can
-         * add force faster than it can shed it, and an asymmetric cap would
-         * make climbs outpace descents. */
+        double v_tgt[3];
+        target_velocity(&sg, psi, v_tgt);
+        /* The vertical part is capped on its own, symmetrically: the amplitude
+         * limits let the insect gain force faster than shed it, and without
+         * the cap climbs would outpace descents and the programme drift up. */
         double a_des[3], an = 0.0;
         for (int i = 0; i < 3; i++) a_des[i] = (v_tgt[i] - bm.v[i]) / TAU_V;
         a_des[2] = fmin(A_VERT, fmax(-A_VERT, a_des[2]));

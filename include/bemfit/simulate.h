@@ -47,9 +47,10 @@ extern "C" {
 #endif
 
 /* Defaults: the size of the paper's data set and its coefficients. */
+#define BEM_SIM_SEED 1
 #define BEM_SIM_INSECTS 36
 #define BEM_SIM_SEQUENCES 854
-#define BEM_SIM_WINGBEATS 26541L
+#define BEM_SIM_WINGBEATS 26541
 #define BEM_SIM_CPA 2.70
 #define BEM_SIM_CD0 0.15
 #define BEM_SIM_NOISE_X 0.185 /* mN, body axes */

@@ -27,8 +27,8 @@ const char cmd_power_usage[] =
     "Strength 0 measures the false-positive rate.\n"
     "\n"
     "Options:\n"
-    "  --reps R           simulated data sets [default: 20]\n"
-    "  --alpha A          two-sided significance level [default: 0.05]\n"
+    "  --reps R           simulated data sets [default: " SIM_STR(DEFAULT_REPS) "]\n"
+    "  --alpha A          two-sided significance level [default: " SIM_STR(DEFAULT_ALPHA) "]\n"
     "  --json             one JSON object on standard output\n"
     "  -q, --quiet        no progress on standard error\n"
     SIM_OPTS_HELP

@@ -11,18 +11,29 @@ typedef struct {
     int have_insects, have_sequences, have_wingbeats;
 } sim_opts;
 
+#define SIM_STR_(x) #x
+#define SIM_STR(x) SIM_STR_(x)
+#define SIM_WB SIM_STR(BEM_SIM_WINGBEATS)
+#define SIM_SEQ SIM_STR(BEM_SIM_SEQUENCES)
+
+/* Help text, its defaults spelled from the constants the code uses. */
 #define SIM_OPTS_HELP                                                                           \
     "\n"                                                                                         \
     "Data set and truth:\n"                                                                      \
-    "  --seed N           random seed; the data are a function of the options alone [default: 1]\n" \
-    "  --wingbeats N      wingbeats in all, at least 2 per sequence [default: 26541]\n"          \
-    "  --sequences N      flight sequences [default: 854, or 854/26541 of --wingbeats]\n"        \
-    "  --insects N        individuals [default: 36, or 36/854 of the sequences]\n"               \
-    "  --coef CPA,CD0     true coefficients [default: 2.70,0.15]\n"                              \
+    "  --seed N           random seed; the data are a function of the options alone\n"          \
+    "                     [default: " SIM_STR(BEM_SIM_SEED) "]\n"                                \
+    "  --wingbeats N      wingbeats in all, at least 2 per sequence [default: " SIM_WB "]\n"    \
+    "  --sequences N      flight sequences [default: " SIM_SEQ ", or " SIM_SEQ "/" SIM_WB        \
+    " of --wingbeats]\n"                                                                         \
+    "  --insects N        individuals [default: " SIM_STR(BEM_SIM_INSECTS) ", or "               \
+    SIM_STR(BEM_SIM_INSECTS) "/" SIM_SEQ " of the sequences]\n"                                 \
+    "  --coef CPA,CD0     true coefficients [default: " SIM_STR(BEM_SIM_CPA) ","                 \
+    SIM_STR(BEM_SIM_CD0) "]\n"                                                                   \
     "  --effect NAME[=S]  hide a catalogue effect at strength S (repeatable; S defaults to its\n" \
     "                     realistic strength): clapfling, rotational, lev, wagner, bodydrag,\n"  \
     "                     amscale (docs/effects.md)\n"                                           \
-    "  --noise X,Y,Z      force noise sd in body axes, mN [default: 0.185,0.105,0.185]\n"        \
+    "  --noise X,Y,Z      force noise sd in body axes, mN [default: " SIM_STR(BEM_SIM_NOISE_X) ","  \
+    SIM_STR(BEM_SIM_NOISE_Y) "," SIM_STR(BEM_SIM_NOISE_Z) "]\n"                                  \
     "  --noise-ar PHI     AR(1) correlation of the noise between successive wingbeats of a\n"    \
     "                     sequence, 0 <= PHI < 1 [default: 0]\n"                                 \
     "  --kin-noise SD     measurement noise added to the written wing-angle coefficients,\n"    \
