@@ -500,7 +500,20 @@ static void frame_add(const double frame[9], double x[3][3], double *acc[3])
  * with q = 1/2 rho c dr U (MODEL.md §6), summed over the m elements of a
  * planar flow into x (frame axes). Even and odd elements go to two partial
  * sums, added at the end: a fixed order, the same on every run and for any
- * thread count, that the compiler can keep in vector registers. */
+ * thread count. With GCC and Clang the two partial sums are the lanes of
+ * vector registers (the compiler will not form them itself, as that would
+ * reorder the sums); the plain loop below computes the same, bitwise. */
+#if defined(__GNUC__)
+typedef double lane2 __attribute__((vector_size(16)));
+
+static lane2 load2(const double *p)
+{
+    lane2 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+#endif
+
 static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
                        const double *restrict wc, const double *restrict wn,
                        const double *restrict an, const double *restrict cs,
@@ -508,6 +521,24 @@ static void sum_planar(size_t m, const double *restrict kq, const double *restri
 {
     double px[2] = {0}, pz[2] = {0}, dx[2] = {0}, dz[2] = {0}, ax[2] = {0}, az[2] = {0};
     size_t k = 0;
+#if defined(__GNUC__)
+    lane2 vpx = {0, 0}, vpz = vpx, vdx = vpx, vdz = vpx, vax = vpx, vaz = vpx;
+    for (; k + 2 <= m; k += 2) {
+        const lane2 c = load2(cs + k), s = load2(sn + k), w_c = load2(wc + k), w_n = load2(wn + k);
+        const lane2 u2 = w_c * w_c + w_n * w_n, u = {sqrt(u2[0]), sqrt(u2[1])};
+        const lane2 q = load2(kq + k) * u, qn = q * w_n, a = load2(ka + k) * load2(an + k);
+        vpx += qn * s;
+        vpz += qn * c;
+        vdx += q * (w_c * c + w_n * s);
+        vdz += q * (w_n * c - w_c * s);
+        vax += a * s;
+        vaz += a * c;
+    }
+    for (int l = 0; l < 2; l++) {
+        px[l] = vpx[l], pz[l] = vpz[l], dx[l] = vdx[l];
+        dz[l] = vdz[l], ax[l] = vax[l], az[l] = vaz[l];
+    }
+#else
     for (; k + 2 <= m; k += 2)
         for (size_t l = 0; l < 2; l++) {
             const double c = cs[k + l], s = sn[k + l], w_c = wc[k + l], w_n = wn[k + l];
@@ -520,6 +551,7 @@ static void sum_planar(size_t m, const double *restrict kq, const double *restri
             ax[l] += a * s;
             az[l] += a * c;
         }
+#endif
     if (k < m) {
         const double c = cs[k], s = sn[k], w_c = wc[k], w_n = wn[k];
         const double q = kq[k] * sqrt(w_c * w_c + w_n * w_n);

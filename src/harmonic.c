@@ -92,3 +92,43 @@ void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, doubl
     if (d1) *d1 = a1;
     if (d2) *d2 = a2;
 }
+
+void bem_sampler_eval_many(const bem_sampler *sm, const bem_series *q, int nq, int tau,
+                           double (*out)[3])
+{
+    enum { KMAX = 64 };
+    const int n = sm->n_t;
+    int kmax = 0;
+    for (int i = 0; i < nq; i++)
+        if (q[i].order > kmax) kmax = q[i].order;
+    if (kmax > KMAX) {
+        for (int i = 0; i < nq; i++)
+            bem_sampler_eval(sm, &q[i], tau, &out[i][0], &out[i][1], &out[i][2]);
+        return;
+    }
+    double ck[KMAX + 1], sk[KMAX + 1];
+    const int step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
+    for (int k = 1, j = 0; k <= kmax; k++) {
+        j += step;
+        if (j >= n) j -= n;
+        ck[k] = sm->cos_tab[j];
+        sk[k] = sm->sin_tab[j];
+    }
+    const double s = (double)tau / n;
+    for (int i = 0; i < nq; i++) {
+        const double *c = q[i].coef;
+        double v, a1, a2;
+        poly_eval(c + 1 + 2 * q[i].order, s, &v, &a1, &a2);
+        v += c[0];
+        for (int k = 1; k <= q[i].order; k++) {
+            double w = TWO_PI * k, ak = c[2 * k - 1], bk = c[2 * k];
+            double f = ak * ck[k] + bk * sk[k];
+            v += f;
+            a1 += w * (bk * ck[k] - ak * sk[k]);
+            a2 -= w * w * f;
+        }
+        out[i][0] = v;
+        out[i][1] = a1;
+        out[i][2] = a2;
+    }
+}

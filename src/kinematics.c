@@ -24,11 +24,9 @@ void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k)
 
 void bem_kin_sample(const bem_wingbeat *wb, const bem_sampler *sm, int tau, bem_kin *k)
 {
-    for (int v = 0; v < BEM_NVAR; v++) {
-        double val, d1, d2;
-        bem_sampler_eval(sm, &wb->q[v], tau, &val, &d1, &d2);
-        to_si(wb, v, val, d1, d2, k->q[v]);
-    }
+    double raw[BEM_NVAR][3];
+    bem_sampler_eval_many(sm, wb->q, BEM_NVAR, tau, raw);
+    for (int v = 0; v < BEM_NVAR; v++) to_si(wb, v, raw[v][0], raw[v][1], raw[v][2], k->q[v]);
 }
 
 void bem_body_state_from(const bem_kin *k, int no_body_motion, bem_body_state *b)

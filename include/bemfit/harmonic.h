@@ -42,6 +42,12 @@ int bem_sampler_steps(const bem_sampler *sm);
 void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau,
                       double *val, double *d1, double *d2);
 
+/* The same for the nq series q[0..nq-1] at one step, out[i] = {value, d1, d2}
+ * of q[i], bitwise as bem_sampler_eval, with the harmonics of the step looked
+ * up once for all of them. */
+void bem_sampler_eval_many(const bem_sampler *sm, const bem_series *q, int nq, int tau,
+                           double (*out)[3]);
+
 #ifdef __cplusplus
 }
 #endif
