@@ -48,7 +48,7 @@ bemfit_embed(data/hover.csv bem_data_hover)
 add_library(bem STATIC
   src/error.c src/harmonic.c src/rotation.c src/wing.c src/wingbeat.c src/kinematics.c
   src/blade.c src/csv.c src/table.c src/dataset.c src/fit.c src/model.c src/defaults.c src/expr.c
-  src/parallel.c src/effects.c src/terms.c src/diagnose.c src/covariates.c
+  src/parallel.c src/effects.c src/terms.c src/diagnose.c src/covariates.c src/rng.c
   src/wbset.c src/subsample.c src/chordscan.c src/ablate.c src/hover.c src/plot.c
   src/simulate.c
   ${BEMFIT_EMBEDDED})

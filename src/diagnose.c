@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "bemfit/diagnose.h"
+#include "bemfit/rng.h"
 
 static double lr_sum(const double a[2][3], int ax) { return a[0][ax] + a[1][ax]; }
 
@@ -188,14 +189,6 @@ done:
     return st;
 }
 
-static uint64_t splitmix(uint64_t *s)
-{
-    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
 /* fold[g] for every sequence g: a seeded Fisher-Yates shuffle dealt round robin. */
 static int *assign_folds(size_t n_clusters, int folds, uint64_t seed)
 {
@@ -209,7 +202,7 @@ static int *assign_folds(size_t n_clusters, int folds, uint64_t seed)
     for (size_t g = 0; g < n_clusters; g++) perm[g] = g;
     uint64_t s = seed;
     for (size_t g = n_clusters; g > 1; g--) {
-        size_t j = (size_t)(splitmix(&s) % g), t = perm[g - 1];
+        size_t j = (size_t)(bem_splitmix64(&s) % g), t = perm[g - 1];
         perm[g - 1] = perm[j];
         perm[j] = t;
     }

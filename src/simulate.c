@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "bemfit/parallel.h"
+#include "bemfit/rng.h"
 #include "bemfit/simulate.h"
 
 #define PI 3.14159265358979323846264338327950288
@@ -14,33 +15,10 @@
 /* ---- random numbers: xoshiro256** (Blackman & Vigna 2018) ---- */
 
 typedef struct {
-    uint64_t s[4];
-    int has_spare;
+    bem_rng g;
+    int has_spare; /* the second normal of a Box-Muller pair */
     double spare;
 } rng;
-
-static uint64_t splitmix64(uint64_t *x)
-{
-    uint64_t z = (*x += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
-static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
-static uint64_t rng_next(rng *r)
-{
-    uint64_t *s = r->s;
-    const uint64_t out = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl(s[3], 45);
-    return out;
-}
 
 /* Purposes of the streams: each (seed, purpose, index) is its own stream. */
 enum { RNG_STRUCTURE = 1, RNG_INSECT, RNG_PROGRAMME, RNG_KINEMATICS, RNG_NOISE, RNG_KIN_NOISE };
@@ -50,14 +28,14 @@ enum { RNG_STRUCTURE = 1, RNG_INSECT, RNG_PROGRAMME, RNG_KINEMATICS, RNG_NOISE, 
 static void rng_seed(rng *r, uint64_t seed, uint64_t purpose, uint64_t index)
 {
     uint64_t x = seed;
-    x = splitmix64(&x) ^ purpose;
-    x = splitmix64(&x) ^ index;
-    for (int i = 0; i < 4; i++) r->s[i] = splitmix64(&x);
+    x = bem_splitmix64(&x) ^ purpose;
+    x = bem_splitmix64(&x) ^ index;
+    for (int i = 0; i < 4; i++) r->g.s[i] = bem_splitmix64(&x);
     r->has_spare = 0;
     r->spare = 0.0;
 }
 
-static double rng_uniform(rng *r) { return (double)(rng_next(r) >> 11) * 0x1.0p-53; }
+static double rng_uniform(rng *r) { return bem_rng_uniform(&r->g); }
 
 static double rng_range(rng *r, double lo, double hi) { return lo + (hi - lo) * rng_uniform(r); }
 

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "bemfit/analysis.h"
+#include "bemfit/rng.h"
 
 const double bem_subsample_pct[BEM_SUBSAMPLE_NPCT] = {2.5, 25.0, 50.0, 75.0, 97.5};
 
@@ -215,56 +216,6 @@ bem_status bem_normeq_solve(const bem_normeq *ne, const size_t *groups, size_t n
     return BEM_OK;
 }
 
-/* ---- random numbers: xoshiro256** (Blackman & Vigna 2018), seeded by
- * splitmix64 so that any 64-bit seed, 0 included, gives a good state. State
- * lives on the caller's stack: no global generator. */
-typedef struct {
-    uint64_t s[4];
-} rng;
-
-static uint64_t splitmix64(uint64_t *x)
-{
-    uint64_t z = (*x += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
-
-static void rng_seed(rng *r, uint64_t seed)
-{
-    for (int i = 0; i < 4; i++) r->s[i] = splitmix64(&seed);
-}
-
-static uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
-
-static uint64_t rng_next(rng *r)
-{
-    uint64_t *s = r->s;
-    const uint64_t out = rotl(s[1] * 5, 7) * 9, t = s[1] << 17;
-    s[2] ^= s[0];
-    s[3] ^= s[1];
-    s[1] ^= s[2];
-    s[0] ^= s[3];
-    s[2] ^= t;
-    s[3] = rotl(s[3], 45);
-    return out;
-}
-
-/* Uniform in [0, n), n < 2^32, without modulo bias (Lemire 2019). */
-static uint32_t rng_below(rng *r, uint32_t n)
-{
-    uint64_t m = (rng_next(r) >> 32) * (uint64_t)n;
-    uint32_t low = (uint32_t)m;
-    if (low < n) {
-        const uint32_t t = (uint32_t)(-n) % n;
-        while (low < t) {
-            m = (rng_next(r) >> 32) * (uint64_t)n;
-            low = (uint32_t)m;
-        }
-    }
-    return (uint32_t)(m >> 32);
-}
-
 void bem_subsample_opts_default(bem_subsample_opts *o)
 {
     o->draws = BEM_SUBSAMPLE_DRAWS;
@@ -327,8 +278,8 @@ bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
     r->p = ne->p;
     r->k = k;
     r->n_groups = g;
-    rng gen;
-    rng_seed(&gen, o->seed);
+    bem_rng gen;
+    bem_rng_seed(&gen, o->seed);
     long clamped[BEM_MAX_REG] = {0};
     double mse_sum = 0.0;
     size_t got = 0;
@@ -336,7 +287,7 @@ bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
         /* A partial Fisher-Yates shuffle: idx[0..k) becomes a uniform
          * k-subset whatever order the previous draw left idx in. */
         for (size_t i = 0; i < k; i++) {
-            const size_t j = i + rng_below(&gen, (uint32_t)(g - i));
+            const size_t j = i + bem_rng_below(&gen, (uint32_t)(g - i));
             const size_t t = idx[i];
             idx[i] = idx[j];
             idx[j] = t;
