@@ -113,6 +113,20 @@ int cli_parse_double(const char *cmd, const char *opt, const char *s, double *ou
     return 1;
 }
 
+int cli_parse_pair(const char *cmd, const char *opt, const char *form, const char *s, double *a,
+                   double *b)
+{
+    const char *comma = strchr(s, ',');
+    char first[64];
+    if (!comma || (size_t)(comma - s) >= sizeof first) {
+        cli_usage_error(cmd, "%s: expected %s, got '%s'", opt, form, s);
+        return 0;
+    }
+    memcpy(first, s, (size_t)(comma - s));
+    first[comma - s] = '\0';
+    return cli_parse_double(cmd, opt, first, a) && cli_parse_double(cmd, opt, comma + 1, b);
+}
+
 const char cli_model_opts_help[] =
     "Model options:\n"
     "  --wing FILE        wing shape table (default: built-in Eristalis shape)\n"

@@ -57,6 +57,12 @@ int cli_value(cli_args *a, const char *name, const char **value);
 int cli_operand(cli_args *a, const char **data);
 int cli_parse_int(const char *cmd, const char *opt, const char *s, long lo, long hi, long *out);
 int cli_parse_double(const char *cmd, const char *opt, const char *s, double *out);
+/* Two numbers "A,B"; form describes them for the message, e.g.
+ * "CPA,CD0 (e.g. 2.7,0.15)". */
+int cli_parse_pair(const char *cmd, const char *opt, const char *form, const char *s, double *a,
+                   double *b);
+#define CLI_COEF_FORM "CPA,CD0 (e.g. 2.7,0.15)"
+#define CLI_SD_FORM "SD_PA,SD_D0 (e.g. 0.04,0.07)"
 
 /* Options shared by every command that evaluates the blade-element model. */
 typedef struct {

@@ -86,7 +86,8 @@ int cmd_converge(int argc, char **argv)
         if (r > 0) continue;
         if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
         else if (cli_value(&a, "--coef", &v)) {
-            if (a.bad || !cli_parse_pair(cmd, "--coef", v, &co.c_pa, &co.c_d0)) return CLI_USAGE;
+            if (a.bad || !cli_parse_pair(cmd, "--coef", CLI_COEF_FORM, v, &co.c_pa, &co.c_d0))
+                return CLI_USAGE;
         } else if (cli_value(&a, "--element-counts", &v)) {
             if (a.bad || !parse_list(cmd, "--element-counts", v, el, &n_el)) return CLI_USAGE;
         } else if (cli_value(&a, "--step-counts", &v)) {

@@ -116,9 +116,11 @@ int cmd_hover(int argc, char **argv)
         if (r > 0) continue;
         if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
         else if (cli_value(&a, "--coef", &v)) {
-            if (a.bad || !cli_parse_pair(cmd, "--coef", v, &co.c_pa, &co.c_d0)) return CLI_USAGE;
+            if (a.bad || !cli_parse_pair(cmd, "--coef", CLI_COEF_FORM, v, &co.c_pa, &co.c_d0))
+                return CLI_USAGE;
         } else if (cli_value(&a, "--sd", &v)) {
-            if (a.bad || !cli_parse_pair(cmd, "--sd", v, &co.sd_pa, &co.sd_d0)) return CLI_USAGE;
+            if (a.bad || !cli_parse_pair(cmd, "--sd", CLI_SD_FORM, v, &co.sd_pa, &co.sd_d0))
+                return CLI_USAGE;
         } else if (cli_value(&a, "--svg", &svg) || cli_value(&a, "--span", &span) ||
                    cli_value(&a, "--output", &output) || cli_value(&a, "-o", &output)) {
             if (a.bad) return CLI_USAGE;

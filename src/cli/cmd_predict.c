@@ -174,20 +174,6 @@ static int history_of(const char *cmd, bem_input *in, long row_no, bem_engine *e
     return run_history(cmd, eng, &row.wb, po, fp);
 }
 
-static int parse_coef(const char *cmd, const char *s, predict_opts *po)
-{
-    const char *comma = strchr(s, ',');
-    char a[64];
-    if (!comma || (size_t)(comma - s) >= sizeof a) {
-        cli_usage_error(cmd, "--coef: expected CPA,CD0 (e.g. 2.7,0.15), got '%s'", s);
-        return 0;
-    }
-    memcpy(a, s, (size_t)(comma - s));
-    a[comma - s] = '\0';
-    return cli_parse_double(cmd, "--coef", a, &po->c_pa) &&
-           cli_parse_double(cmd, "--coef", comma + 1, &po->c_d0);
-}
-
 int cmd_predict(int argc, char **argv)
 {
     static char cmd[] = "predict";
@@ -207,7 +193,8 @@ int cmd_predict(int argc, char **argv)
         else if (cli_flag(&a, "--lab")) po.lab = 1;
         else if (cli_flag(&a, "--no-added-mass")) po.with_am = 0;
         else if (cli_value(&a, "--coef", &v)) {
-            if (a.bad || !parse_coef(cmd, v, &po)) return CLI_USAGE;
+            if (a.bad || !cli_parse_pair(cmd, "--coef", CLI_COEF_FORM, v, &po.c_pa, &po.c_d0))
+                return CLI_USAGE;
         } else if (cli_value(&a, "--history", &v)) {
             if (a.bad || !cli_parse_int(cmd, "--history", v, 1, 1000000000L, &history))
                 return CLI_USAGE;

@@ -230,19 +230,6 @@ const char *cli_pm(char buf[64], double v, double sd, int prec)
     return buf;
 }
 
-int cli_parse_pair(const char *cmd, const char *opt, const char *s, double *a, double *b)
-{
-    const char *comma = strchr(s, ',');
-    char first[64];
-    if (!comma || (size_t)(comma - s) >= sizeof first) {
-        cli_usage_error(cmd, "%s: expected two numbers A,B (e.g. 2.7,0.15), got '%s'", opt, s);
-        return 0;
-    }
-    memcpy(first, s, (size_t)(comma - s));
-    first[comma - s] = '\0';
-    return cli_parse_double(cmd, opt, first, a) && cli_parse_double(cmd, opt, comma + 1, b);
-}
-
 void cli_coef_default(cli_coef *c)
 {
     memset(c, 0, sizeof *c);

@@ -51,8 +51,6 @@ int cli_mkdir(const char *cmd, const char *dir);
 /* Write DIR/ID.svg and DIR/ID.csv atomically. Takes ownership of p (frees it). */
 int cli_write_figure(const char *cmd, const char *dir, bem_plot *p);
 
-/* "A,B" into two numbers (--coef 2.7,0.15); prints a usage error and returns 0. */
-int cli_parse_pair(const char *cmd, const char *opt, const char *s, double *a, double *b);
 
 /* Coefficients for the single-wingbeat analyses (hover, polar): fitted to
  * DATA with their covariance over subsamples, or given (--coef, --sd; the
