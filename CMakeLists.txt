@@ -57,7 +57,10 @@ target_link_libraries(bem PUBLIC PkgConfig::LAPACKE ZLIB::ZLIB Threads::Threads 
 # The library never reads errno after a math call; without this, every sqrt
 # in the blade-element loops keeps a branch to the errno-setting libm call
 # and the loops cannot be vectorised. Values are unchanged.
-target_compile_options(bem PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
+# No fused multiply-add contraction (Clang contracts by default, GCC in GNU
+# mode): the chord scan's loop is compiled for several instruction sets and
+# must round the same in each, and results should not depend on the machine.
+target_compile_options(bem PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-fno-math-errno -ffp-contract=off>)
 
 add_executable(bemfit
   src/cli/main.c src/cli/cli.c src/cli/cmd_sums.c src/cli/cmd_fit.c src/cli/cmd_predict.c src/cli/terms_cli.c src/cli/cmd_diagnose.c src/cli/diagnosis.c src/cli/cmd_compare.c src/cli/cmd_terms.c

@@ -43,6 +43,7 @@ struct bem_engine {
     /* per element, for the current wingbeat (SI units) */
     double *r;       /* span position r_i */
     double *xq, *xa; /* chordwise offset x_LE - f c of the points at f_q and f_a */
+    double *x0, *x1; /* the same at the leading and trailing edge (chord scan) */
     double *kq;      /* 1/2 rho c dr: sigma_Pa = kq U w_n n, sigma_D0 = kq U u */
     double *ka;      /* -(pi/4) rho c^2 dr: sigma_A = ka (a.n) n */
     /* per element of the current chunk, step and wing */
@@ -50,6 +51,7 @@ struct bem_engine {
     double *wc, *wn, *an;         /* w.e_c, w.n (m/s) and a(f_a).n (m/s^2) */
     double *ec_ref[3], *n_ref[3]; /* reference kernel: e_c and n, lab */
     double pitch_step;            /* r_hat spacing of the pitch: 1/n_e, 0 for the flat plate */
+    bem_chord_element *chord;     /* 2 n_e: the elements a chord sweep hands its visitor */
     /* bem_engine_sums_batch, started on first use */
     bem_workers *workers;
     batch_slot *slots;            /* one per thread; slot 0 is this engine */
@@ -102,6 +104,7 @@ void bem_engine_free(bem_engine *e)
     free(e->slots);
     bem_sampler_free(e->sampler);
     free(e->mem);
+    free(e->chord);
     free(e);
 }
 
@@ -114,14 +117,16 @@ static bem_engine *engine_alloc(const bem_options *o)
     const size_t n = (size_t)o->n_e;
     e->n = n;
     e->sampler = bem_sampler_new(o->n_t);
-    e->mem = malloc((9 * n + 11 * CHUNK) * sizeof *e->mem);
-    if (!e->sampler || !e->mem) {
+    e->mem = malloc((11 * n + 11 * CHUNK) * sizeof *e->mem);
+    e->chord = malloc(2 * n * sizeof *e->chord);
+    if (!e->sampler || !e->mem || !e->chord) {
         bem_engine_free(e);
         return NULL;
     }
     double *p = e->mem;
     double **per_element[] = {&e->r_hat, &e->c_hat, &e->xle_hat, &e->rh, &e->r,
-                              &e->xq,    &e->xa,    &e->kq,      &e->ka};
+                              &e->xq,    &e->xa,    &e->x0,      &e->x1,
+                              &e->kq,    &e->ka};
     for (size_t k = 0; k < sizeof per_element / sizeof *per_element; k++, p += n)
         *per_element[k] = p;
     double **per_chunk[] = {&e->cs,        &e->sn,       &e->wc,       &e->wn,
@@ -164,6 +169,8 @@ static void engine_begin(bem_engine *e, const bem_wingbeat *wb)
         e->r[i] = e->r_hat[i] * R;
         e->xq[i] = xle - e->opt.f_q * c;
         e->xa[i] = xle - BEM_ADDED_MASS_CHORD * c;
+        e->x0[i] = xle;
+        e->x1[i] = xle - c;
         e->kq[i] = 0.5 * rho * c * dr;
         e->ka[i] = -(PI / 4.0) * rho * c * c * dr;
     }
@@ -443,23 +450,33 @@ static void flow_fast_elements(const wing_step *ws, size_t m, const double *rest
     }
 }
 
-static void flow_fast(bem_engine *e, const wing_step *ws, size_t j0, size_t m, wing_flow *fl)
+/* The change of w_n of the form above when the chord offset of an element
+ * at pitch coordinate rh changes by dx: d w_n / d x_c = W_xz + omega' (w_c
+ * does not depend on x_c). */
+static double flow_fast_dwn(const wing_step *ws, double rh, double dx)
+{
+    return (ws->rate + (ws->w.omega0[1] + ws->w.omegar[1] * rh)) * dx;
+}
+
+static void flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
+                      wing_flow *fl)
 {
     pitch_cos_sin(ws, e->rh + j0, m, e->cs, e->sn);
-    flow_fast_elements(ws, m, e->cs, e->sn, e->rh + j0, e->r + j0, e->xq + j0, e->xa + j0, e->wc,
+    flow_fast_elements(ws, m, e->cs, e->sn, e->rh + j0, e->r + j0, xq + j0, e->xa + j0, e->wc,
                        e->wn, e->an);
     *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};
 }
 
 /* The reference kernel: every point through the public, generic path. */
 static void flow_reference(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
-                           const wing_step *ws, size_t j0, size_t m, wing_flow *fl)
+                           const wing_step *ws, const double *xq, size_t j0, size_t m,
+                           wing_flow *fl)
 {
     for (size_t k = 0; k < m; k++) {
         const size_t j = j0 + k;
         double omega[3], vq[3], aa[3], ec[3], n[3];
         bem_wing_pitch(&ws->w, e->r_hat[j], e->opt.flat_plate, omega);
-        bem_point_kinematics(b, &ws->w, ws->side, wb->hinge, e->r[j], e->xq[j], omega, NULL, vq,
+        bem_point_kinematics(b, &ws->w, ws->side, wb->hinge, e->r[j], xq[j], omega, NULL, vq,
                              NULL, ec, n);
         bem_point_kinematics(b, &ws->w, ws->side, wb->hinge, e->r[j], e->xa[j], omega, NULL, NULL,
                              aa, NULL, NULL);
@@ -478,11 +495,13 @@ static void flow_reference(bem_engine *e, const bem_wingbeat *wb, const bem_body
                       .an = e->an};
 }
 
+/* The flow at the points of elements j0..j0+m-1 whose chordwise offsets are
+ * xq[j0..j0+m) (e->xq for the reference point f_q). */
 static void flow_eval(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
-                      const wing_step *ws, size_t j0, size_t m, wing_flow *fl)
+                      const wing_step *ws, const double *xq, size_t j0, size_t m, wing_flow *fl)
 {
-    if (e->opt.kernel == BEM_KERNEL_REFERENCE) flow_reference(e, wb, b, ws, j0, m, fl);
-    else flow_fast(e, ws, j0, m, fl);
+    if (e->opt.kernel == BEM_KERNEL_REFERENCE) flow_reference(e, wb, b, ws, xq, j0, m, fl);
+    else flow_fast(e, ws, xq, j0, m, fl);
 }
 
 /* acc[i] += frame x[i] for the three vectors x given in frame components. */
@@ -700,7 +719,42 @@ static void effect_finish(const bem_engine *e, const bem_element_state *st, cons
     }
 }
 
-bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err)
+/* The elements of one chunk of a wing as a chord sweep hands them on (see
+ * bem_chord_element), from the flow fl at their leading edges. The
+ * reference kernel's second flow, at the trailing edges, overwrites fl. */
+static void chord_elements(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
+                           const wing_step *ws, const double u[2][3], size_t j0, size_t m,
+                           wing_flow *fl, bem_chord_element *o)
+{
+    for (size_t i = 0; i < m; i++) {
+        o[i].q = e->kq[j0 + i] * MN;
+        o[i].w_c = fl->wc[i];
+        o[i].w_n = fl->wn[i];
+    }
+    if (fl->planar) {
+        for (size_t i = 0; i < m; i++) {
+            const size_t j = j0 + i;
+            o[i].dw_n = flow_fast_dwn(ws, e->rh[j], e->x1[j] - e->x0[j]);
+            o[i].c = fl->cs[i];
+            o[i].s = fl->sn[i];
+        }
+        return;
+    }
+    for (size_t i = 0; i < m; i++) {
+        double ec[3], nv[3];
+        flow_axes(fl, i, ec, nv);
+        o[i].c = ec[0] * u[0][0] + ec[1] * u[0][1] + ec[2] * u[0][2];
+        o[i].s = nv[0] * u[0][0] + nv[1] * u[0][1] + nv[2] * u[0][2];
+    }
+    flow_eval(e, wb, b, ws, e->x1, j0, m, fl);
+    for (size_t i = 0; i < m; i++) o[i].dw_n = fl->wn[i] - o[i].w_n;
+}
+
+/* The stroke averages of wb with the quasi-steady point at the offsets xq
+ * (e->xq for f_q). With visit, at every step the elements of both wings
+ * also go to visit, at their leading edges (xq must then be e->x0). */
+static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, const double *xq,
+                        bem_chord_visit_fn visit, void *ctx, bem_sums *out, bem_error *err)
 {
     const int n_t = e->opt.n_t;
     double pa[2][3] = {{0}}, d0[2][3] = {{0}}, am[2][3] = {{0}}, acc[3] = {0}, att[3] = {0};
@@ -713,6 +767,7 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
         bem_kin k;
         bem_body_state b;
         body_step bs;
+        double basis[2][2][3];
         bem_kin_sample(wb, e->sampler, tau, &k);
         body_prepare(e, &k, e->opt.kernel == BEM_KERNEL_REFERENCE || e->element_effects, &b, &bs);
         if (e->element_effects) bem_element_state_step(&est, &b, (double)tau / n_t);
@@ -722,21 +777,37 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
         }
         for (int side = 0; side < 2; side++) {
             wing_step ws;
-            double x[3][3] = {{0}}, xe[BEM_MAX_EXTRA][3];
+            double x[3][3] = {{0}}, xe[BEM_MAX_EXTRA][3], u[2][3];
             if (e->n_effects) memset(xe, 0, sizeof xe); /* not in every step without them */
             step_prepare(e, wb, &k, &bs, (bem_side)side, &ws);
             if (e->element_effects) bem_element_state_wing(&est, &k, &b, (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;
-                flow_eval(e, wb, &b, &ws, j0, m, &fl);
+                flow_eval(e, wb, &b, &ws, xq, j0, m, &fl);
                 sum_elements(e, &fl, j0, m, x);
                 if (e->element_effects) effect_elements(e, &ws, &fl, j0, m, dr, &est, xe);
+                if (!visit) continue;
+                if (j0 == 0) { /* the basis: the frame's x and z axes, or the first element's axes */
+                    if (fl.planar) {
+                        const double u1[3] = {1.0, 0.0, 0.0}, u2[3] = {0.0, 0.0, 1.0};
+                        memcpy(u[0], u1, sizeof u1);
+                        memcpy(u[1], u2, sizeof u2);
+                    } else {
+                        flow_axes(&fl, 0, u[0], u[1]);
+                    }
+                    bem_mat3_vec(ws.frame, u[0], basis[side][0]);
+                    bem_mat3_vec(ws.frame, u[1], basis[side][1]);
+                }
+                chord_elements(e, wb, &b, &ws, (const double(*)[3])u, j0, m, &fl,
+                               e->chord + (size_t)side * e->n + j0);
             }
             for (int q = 0; q < e->n_effects; q++)
                 for (int i = 0; i < 3; i++) extra[q][side][i] += xe[q][i];
             frame_add(ws.frame, x, (double *[3]){pa[side], d0[side], am[side]});
         }
+        if (visit)
+            visit(ctx, (const double(*)[2][3])basis, e->chord);
     }
     const double scale = MN / n_t;
     for (int side = 0; side < 2; side++)
@@ -760,6 +831,17 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
         !all_finite(&out->extra[0][0][0], 6 * (size_t)BEM_MAX_EXTRA))
         return bem_error_set(err, BEM_ERR_NUMERIC, "blade-element sums are not finite");
     return BEM_OK;
+}
+
+bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err)
+{
+    return sweep(e, wb, e->xq, NULL, NULL, out, err);
+}
+
+bem_status bem_engine_chord_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit,
+                                  void *ctx, bem_sums *out, bem_error *err)
+{
+    return sweep(e, wb, e->x0, visit, ctx, out, err);
 }
 
 /* ---- many wingbeats on several threads ---- */
@@ -922,7 +1004,7 @@ bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;
-                flow_eval(e, wb, &b, &ws, j0, m, &fl);
+                flow_eval(e, wb, &b, &ws, e->xq, j0, m, &fl);
                 history_elements(e, &fl, j0, m, &h, x);
             }
             frame_add(ws.frame, x, (double *[3]){lift, drag, am});
@@ -969,7 +1051,7 @@ bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin 
         for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
             const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
             wing_flow fl;
-            flow_eval(e, wb, &b, &ws, j0, m, &fl);
+            flow_eval(e, wb, &b, &ws, e->xq, j0, m, &fl);
             for (size_t i = 0; i < m; i++) {
                 const size_t j = j0 + i;
                 bem_element *o = &out[(size_t)side * e->n + j];

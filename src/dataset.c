@@ -2,6 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bemfit/analysis.h"
 #include "bemfit/csv.h"
 #include "bemfit/dataset.h"
 
@@ -103,6 +104,7 @@ typedef struct {
     size_t cap;
     long *line;
     hmap seqs, insects, keys;
+    int no_sums;  /* bem_dataset_load_kinematics: ds->sums stays NULL */
 } loader;
 
 static int grow(loader *ld)
@@ -115,7 +117,7 @@ static int grow(loader *ld)
         if (!p_) return 0;                                               \
         memcpy(&(ptr), &p_, sizeof p_);                                  \
     } while (0)
-    GROW(ds->sums);
+    if (!ld->no_sums) GROW(ds->sums);
     GROW(ds->insect);
     GROW(ds->sequence);
     GROW(ds->wingbeat);
@@ -169,7 +171,7 @@ static bem_status add_row(loader *ld, bem_input *in, const bem_row *row, const b
     }
     ds->wingbeat[i] = row->wingbeat;
     ld->line[i] = row->line;
-    ds->sums[i] = *sums;
+    if (!ld->no_sums) ds->sums[i] = *sums;
     for (size_t j = 0; j < ds->n_extra; j++) {
         const char *v = pool_strdup(ds->pool, bem_input_extra_value(in, j));
         if (!v) goto nomem;
@@ -294,12 +296,31 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
     return st;
 }
 
-bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn warn, void *warn_ctx,
-                            bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
-                            bem_error *err)
+/* Every row with its kinematics kept in set, and no sums. */
+static bem_status load_kinematics(loader *ld, bem_input *in, bem_wingbeat_set *set,
+                                  bem_error *err)
+{
+    for (;;) {
+        bem_row row;
+        int got;
+        bem_status st = bem_input_next(in, &row, &got, err);
+        if (st != BEM_OK || !got) return st;
+        if (!bem_wingbeat_set_push(set, &row.wb))
+            return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows",
+                                 bem_input_name(in), ld->ds->n);
+        st = add_row(ld, in, &row, NULL, err);
+        if (st != BEM_OK) return st;
+    }
+}
+
+/* bem_dataset_load, or with set bem_dataset_load_kinematics. */
+static bem_status load(const char *path, bem_engine *engine, bem_wingbeat_set *set,
+                       bem_log_fn warn, void *warn_ctx, bem_progress_fn progress,
+                       void *progress_ctx, bem_dataset *ds, bem_error *err)
 {
     memset(ds, 0, sizeof *ds);
-    loader ld = {.ds = ds};
+    if (set) memset(set, 0, sizeof *set);
+    loader ld = {.ds = ds, .no_sums = set != NULL};
     bem_status st = BEM_OK;
     bem_input *in = bem_input_open(path, warn, warn_ctx, err);
     if (!in) return err ? err->code : BEM_ERR_IO;
@@ -316,12 +337,21 @@ bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn war
             st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
             goto done;
         }
-    if (ds->kind == BEM_INPUT_WINGBEATS && !engine) {
+    if (set && ds->kind != BEM_INPUT_WINGBEATS) {
+        st = bem_error_set(err, BEM_ERR_FORMAT,
+                           "%s: a sums table carries no kinematics; this analysis needs the "
+                           "wingbeat table it was computed from",
+                           bem_input_name(in));
+        goto done;
+    }
+    if (!set && ds->kind == BEM_INPUT_WINGBEATS && !engine) {
         st = bem_error_set(err, BEM_ERR_RANGE, "%s: a wingbeat table needs a blade-element engine",
                            bem_input_name(in));
         goto done;
     }
-    if (ds->kind == BEM_INPUT_WINGBEATS)
+    if (set)
+        st = load_kinematics(&ld, in, set, err);
+    else if (ds->kind == BEM_INPUT_WINGBEATS)
         st = load_wingbeats(&ld, in, engine, progress, progress_ctx, err);
     else
         st = load_sums(&ld, in, progress, progress_ctx, err);
@@ -334,8 +364,22 @@ done:
     free(ld.insects.slots);
     free(ld.keys.slots);
     bem_input_close(in);
+    if (set && st != BEM_OK) bem_wingbeat_set_free(set);
     if (st != BEM_OK) bem_dataset_free(ds);
     return st;
+}
+
+bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn warn, void *warn_ctx,
+                            bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
+                            bem_error *err)
+{
+    return load(path, engine, NULL, warn, warn_ctx, progress, progress_ctx, ds, err);
+}
+
+bem_status bem_dataset_load_kinematics(const char *path, bem_log_fn warn, void *warn_ctx,
+                                       bem_dataset *ds, bem_wingbeat_set *set, bem_error *err)
+{
+    return load(path, NULL, set, warn, warn_ctx, NULL, NULL, ds, err);
 }
 
 void bem_dataset_free(bem_dataset *ds)

@@ -26,9 +26,33 @@ static void rebase(bem_wingbeat_set *set)
         }
 }
 
+int bem_wingbeat_set_push(bem_wingbeat_set *set, const bem_wingbeat *wb)
+{
+    const size_t m = bem_wingbeat_ncoef(wb);
+    if (set->n == set->cap) {
+        const size_t cap = set->cap ? 2 * set->cap : 256;
+        bem_wingbeat *p = realloc(set->wb, cap * sizeof *p);
+        if (!p) return 0;
+        set->wb = p;
+        set->cap = cap;
+    }
+    if (set->coef_used + m > set->coef_cap) {
+        size_t cap = set->coef_cap ? 2 * set->coef_cap : 256 * m;
+        if (cap < set->coef_used + m) cap = set->coef_used + m;
+        double *p = realloc(set->coef, cap * sizeof *p);
+        if (!p) return 0;
+        set->coef = p;
+        set->coef_cap = cap;
+        rebase(set);
+    }
+    bem_wingbeat_copy(&set->wb[set->n], set->coef + set->coef_used, wb);
+    set->coef_used += m;
+    set->n++;
+    return 1;
+}
+
 static bem_status read_all(bem_input *in, bem_wingbeat_set *set, bem_error *err)
 {
-    size_t cap = 0, used = 0, ccap = 0;
     memset(set, 0, sizeof *set);
     if (bem_input_kind_of(in) != BEM_INPUT_WINGBEATS)
         return bem_error_set(err, BEM_ERR_FORMAT,
@@ -43,31 +67,14 @@ static bem_status read_all(bem_input *in, bem_wingbeat_set *set, bem_error *err)
             bem_wingbeat_set_free(set);
             return st;
         }
-        if (!got) break;
-        const size_t m = bem_wingbeat_ncoef(&row.wb);
-        if (set->n == cap) {
-            cap = cap ? 2 * cap : 256;
-            bem_wingbeat *p = realloc(set->wb, cap * sizeof *p);
-            if (!p) goto nomem;
-            set->wb = p;
+        if (!got) return BEM_OK;
+        if (!bem_wingbeat_set_push(set, &row.wb)) {
+            bem_wingbeat_set_free(set);
+            return bem_error_set(err, BEM_ERR_NOMEM,
+                                 "%s: out of memory keeping the kinematics in memory",
+                                 bem_input_name(in));
         }
-        if (used + m > ccap) {
-            ccap = ccap ? 2 * ccap : 256 * m;
-            if (ccap < used + m) ccap = used + m;
-            double *p = realloc(set->coef, ccap * sizeof *p);
-            if (!p) goto nomem;
-            set->coef = p;
-        }
-        bem_wingbeat_copy(&set->wb[set->n], set->coef + used, &row.wb);
-        used += m;
-        set->n++;
     }
-    rebase(set);
-    return BEM_OK;
-nomem:
-    bem_wingbeat_set_free(set);
-    return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory keeping the kinematics in memory",
-                         bem_input_name(in));
 }
 
 bem_status bem_wingbeat_set_load(const char *path, bem_log_fn warn, void *warn_ctx,

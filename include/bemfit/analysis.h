@@ -41,14 +41,23 @@ typedef struct {
     size_t n;
     bem_wingbeat *wb; /* n; their series view coef */
     double *coef;
+    size_t cap, coef_used, coef_cap; /* allocated and used sizes */
 } bem_wingbeat_set;
 
 /* Read every row of a wingbeat table (BEM_ERR_FORMAT for a sums table,
  * which carries no kinematics). */
 bem_status bem_wingbeat_set_load(const char *path, bem_log_fn warn, void *warn_ctx,
                                  bem_wingbeat_set *set, bem_error *err);
+/* The rows of a wingbeat table checked and indexed as bem_dataset_load does
+ * them (ds, but with sums NULL: none are computed) and their kinematics
+ * (set), in one reading: for analyses that compute their own sums, such as
+ * the chord scan. BEM_ERR_FORMAT for a sums table. */
+bem_status bem_dataset_load_kinematics(const char *path, bem_log_fn warn, void *warn_ctx,
+                                       bem_dataset *ds, bem_wingbeat_set *set, bem_error *err);
 /* The built-in standard hovering wingbeat (data/hover.csv), n = 1. */
 bem_status bem_wingbeat_set_hover(bem_wingbeat_set *set, bem_error *err);
+/* A copy of wb appended to set; 0 when out of memory (set unchanged). */
+int bem_wingbeat_set_push(bem_wingbeat_set *set, const bem_wingbeat *wb);
 void bem_wingbeat_set_free(bem_wingbeat_set *set);
 
 /* ---- Per-sequence normal equations -----------------------------------
@@ -148,20 +157,19 @@ typedef struct {
     size_t n_obs;           /* 3N */
 } bem_chordscan_result;
 
-/* Scan wingbeats wb[0..ds->n) (the rows of ds; ds gives F_meas and Sigma_A,
- * which do not depend on the reference point) on options base with the
- * reference point f = 0, step, 2 step, ..., 1, then refine each optimum on a
- * local grid of BEM_CHORDSCAN_TOL spacing. The velocity of a chord point is
- * affine in its chord fraction (MODEL.md §4-§5), so two engines, at the
- * leading and trailing edge, give the flow at every f exactly; the sums at
- * each f agree with bem_engine_sums at that f to rounding. Runs on
- * base->threads threads; results do not depend on the thread count.
- * progress (may be NULL) receives the wingbeats done, counting both passes
- * (0 to 2 ds->n). */
-bem_status bem_chordscan_run(const bem_dataset *ds, const bem_wingbeat *wb,
-                             const bem_options *base, const bem_wing_shape *shape, double step,
-                             bem_progress_fn progress, void *progress_ctx,
-                             bem_chordscan_result *r, bem_error *err);
+/* Scan wingbeats wb[0..n) on options base with the reference point
+ * f = 0, step, 2 step, ..., 1, then locate each optimum on the grid of
+ * BEM_CHORDSCAN_TOL spacing. The velocity of a chord point is affine in its
+ * chord fraction (MODEL.md §4-§5), so one evaluation of the kinematics per
+ * pass gives the flow at every f exactly (bem_engine_chord_sweep); the
+ * sums at each f agree with bem_engine_sums at that f to rounding, and
+ * F_meas and Sigma_A, which do not depend on f, come from the same pass.
+ * Runs on base->threads threads; results do not depend on the thread
+ * count. progress (may be NULL) receives the wingbeats done, counting the
+ * scan and the first refining pass (0 to 2 n). */
+bem_status bem_chordscan_run(size_t n, const bem_wingbeat *wb, const bem_options *base,
+                             const bem_wing_shape *shape, double step, bem_progress_fn progress,
+                             void *progress_ctx, bem_chordscan_result *r, bem_error *err);
 void bem_chordscan_free(bem_chordscan_result *r);
 
 /* ---- Ablations (table 1) ----------------------------------------------- */

@@ -164,6 +164,37 @@ typedef struct {
 bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
                            bem_element *out, bem_error *err);
 
+/* One blade element as the chord scan needs it. The point at chord fraction
+ * f moves with the element, so its velocity is affine in f (MODEL.md §4-§5):
+ * the relative flow there is w_c along e_c and w_n + f dw_n along n. w_c does
+ * not depend on f, as the velocity changes along the chord by a rotation of
+ * e_c, which is normal to e_c. All the elements of a wing have e_c and n in
+ * the plane normal to its span axis (they differ only by the pitch about it,
+ * MODEL.md §2): in a basis (u1, u2) of that plane, e_c = (c, -s) and
+ * n = (s, c). */
+typedef struct {
+    double q;        /* 1/2 rho c dr in mN s^2 m^-2: sigma_Pa = q U w_n n, sigma_D0 = q U u */
+    double w_c;      /* relative air velocity along e_c, m/s */
+    double w_n;      /* ... along n at the leading edge (f = 0), m/s */
+    double dw_n;     /* the change of w_n from the leading to the trailing edge (f = 1) */
+    double c, s;     /* the element's axes in the basis of its wing */
+} bem_chord_element;
+
+/* What a chord sweep hands on at each time step: the elements of both
+ * wings, el[side n_e + j], and each wing's basis as lab unit vectors
+ * basis[side][0] and basis[side][1]. Both stay valid only during the call. */
+typedef void (*bem_chord_visit_fn)(void *ctx, const double basis[2][2][3],
+                                   const bem_chord_element *el);
+
+/* bem_engine_sums of wb with the quasi-steady point at the leading edge
+ * (f = 0; Sigma_A and F_meas do not depend on it), calling visit at every
+ * time step with the elements: one evaluation of the kinematics serves any
+ * number of chord points. BEM_ERR_NUMERIC if the sums are not finite; the
+ * elements are handed on unchecked (a visitor's sums of them are not finite
+ * either if any of them is not). */
+bem_status bem_engine_chord_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit,
+                                  void *ctx, bem_sums *out, bem_error *err);
+
 /* Body-axis resolution of a stroke-averaged lab vector: R_b(mean attitude)^T f
  * (MODEL.md §7), attitude in degrees (yaw, pitch, roll). */
 void bem_lab_to_body(const double att_deg[3], const double f_lab[3], double f_body[3]);

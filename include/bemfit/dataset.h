@@ -21,7 +21,7 @@ typedef struct bem_pool bem_pool; /* string storage, internal */
 
 typedef struct {
     size_t n;                 /* wingbeats */
-    bem_sums *sums;           /* n */
+    bem_sums *sums;           /* n; NULL from bem_dataset_load_kinematics */
     const char **insect;      /* n */
     const char **sequence;    /* n */
     long *wingbeat;           /* n */

@@ -17,8 +17,8 @@ const char cmd_chordscan_usage[] =
     "C_Pa and C_D0 free, C_D0 >= 0 enforced (MODEL.md section 7), and without the drag\n"
     "offset; then locate each optimum (least MSE) to 0.1 % of the chord. Walker & Taylor\n"
     "(2021, fig. 7) find the constrained optimum at 87 % chord. The velocity of a chord\n"
-    "point is affine in its position, so the whole scan costs about two evaluations of\n"
-    "the data set. Needs a wingbeat table.\n"
+    "point is affine in its position, so the whole scan reads the table once and takes\n"
+    "its kinematics twice (the scan, then the refinement). Needs a wingbeat table.\n"
     "\n"
     "Writes the scan as CSV (one row per chord position: chord, C_Pa, C_D0, MSE for the\n"
     "free fit; C_Pa_c, C_D0_c, MSE_c, constrained for C_D0 >= 0; C_Pa_noD0, MSE_noD0)\n"
@@ -111,7 +111,7 @@ int cmd_chordscan(int argc, char **argv)
     cli_progress_stage(&pr, pr.stage, 2 * s.ds.n);
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    bem_status st = bem_chordscan_run(&s.ds, s.set.wb, &s.mo.opt, &s.shape, step, cli_progress_cb,
+    bem_status st = bem_chordscan_run(s.ds.n, s.set.wb, &s.mo.opt, &s.shape, step, cli_progress_cb,
                                       &pr, &r, &err);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     cli_progress_done(&pr);

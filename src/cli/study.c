@@ -127,6 +127,16 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     char name[64]; /* the warning callback's context */
     snprintf(name, sizeof name, "%s", cmd);
     if (!eng) goto done;
+    if (need_kin) { /* one reading: the analysis computes its own sums */
+        bem_engine_free(eng);
+        if (bem_dataset_load_kinematics(path, quiet ? NULL : cli_warn, name, &s->ds, &s->set,
+                                        &err) != BEM_OK) {
+            cli_fail(cmd, &err);
+            goto done;
+        }
+        rc = CLI_OK;
+        goto done;
+    }
     cli_progress pr = {cmd, "reading wingbeats", 0, isatty(2), quiet, 0};
     bem_status st = bem_dataset_load(path, eng, quiet ? NULL : cli_warn, name,
                                      pr.tty && !quiet ? cli_progress_cb : NULL, &pr, &s->ds, &err);
@@ -137,12 +147,6 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
         goto done;
     }
     if (s->ds.kind == BEM_INPUT_SUMS) {
-        if (need_kin) {
-            cli_msg(cmd, "%s: a sums table carries no kinematics; this analysis recomputes the "
-                         "blade-element sums and needs the wingbeat table they came from",
-                    data);
-            goto done;
-        }
         if (mo->any && !quiet)
             cli_warn(name, "model options (--steps, --chord, ...) have no effect on a sums "
                                   "table: its sums were computed when it was written");

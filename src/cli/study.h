@@ -21,8 +21,10 @@ typedef struct {
     bem_wingbeat_set set;
 } cli_study;
 
-/* Load DATA with the model options. need_kin: a sums table is an error.
- * quiet: no warnings. Prints its own errors; returns CLI_OK or CLI_DATA. */
+/* Load DATA with the model options. need_kin: the kinematics alone, for an
+ * analysis that computes its own sums: a sums table is an error and ds.sums
+ * is NULL. quiet: no warnings. Prints its own errors; returns CLI_OK or
+ * CLI_DATA. */
 int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, int need_kin,
                    int quiet, cli_study *s);
 void cli_study_free(cli_study *s);

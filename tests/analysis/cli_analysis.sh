@@ -62,6 +62,11 @@ check "chordscan: optimum $f near the truth 0.6" near "$f" 0.6 0.01
 check "chordscan: figure" "$xmlcheck" "$work/fig/chordscan.svg" 8
 expect 0 "chordscan CSV" "$bemfit" chordscan "$data" -q
 check "chordscan: 101 rows and a header" test "$(wc -l <"$work/out")" -eq 102
+cp "$work/out" "$work/scan.csv"
+expect 0 "chordscan from stdin" sh -c "'$bemfit' chordscan - -q < '$data'"
+check "chordscan: stdin gives the same" cmp -s "$work/out" "$work/scan.csv"
+expect 0 "chordscan on one thread" "$bemfit" chordscan "$data" -q --threads 1
+check "chordscan: one thread gives the same" cmp -s "$work/out" "$work/scan.csv"
 expect 1 "chordscan of a sums table" "$bemfit" chordscan "$work/sums.csv"
 check "chordscan: says why" grep -q "carries no kinematics" "$work/err"
 

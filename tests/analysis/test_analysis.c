@@ -165,6 +165,138 @@ static void test_subsample(const data *d)
     bem_normeq_free(&ne);
 }
 
+static void same_fit(double f, const char *how, double c_pa, double c_d0, double mse,
+                     const bem_normeq_fit *r, double tol)
+{
+    char what[96];
+    snprintf(what, sizeof what, "f = %.3f, %s: C_Pa", f, how);
+    CHECK_CLOSE(c_pa, r->beta[0], tol, 0, what);
+    snprintf(what, sizeof what, "f = %.3f, %s: C_D0", f, how);
+    CHECK_CLOSE(c_d0, r->beta[1], tol, 1e-13, what);
+    snprintf(what, sizeof what, "f = %.3f, %s: MSE", f, how);
+    CHECK_CLOSE(mse, r->mse, tol, 0, what);
+}
+
+/* The scan's fits at chord point f against the same fits of the engine's own
+ * sums with the reference point there (bem_engine_sums at f_q = f), through
+ * the same normal-equation solver: the flow is affine in f, so only rounding
+ * separates them. Returns the constrained MSE of the engine's fit. */
+static double scan_vs_engine(const data *d, const bem_options *opt, const bem_chord_point *p,
+                             double tol)
+{
+    bem_options o = *opt;
+    o.f_q = p->f;
+    bem_error err = {0};
+    bem_engine *e = bem_engine_new(&o, &d->shape, &err);
+    bem_sums *s = malloc(d->ds.n * sizeof *s);
+    double mse_c = NAN;
+    if (!e || !s || bem_engine_sums_batch(e, d->ds.n, d->set.wb, s, NULL, &err) != BEM_OK) {
+        CHECK(0, "engine sums at f = %.3f: %s", p->f, err.msg);
+        goto done;
+    }
+    bem_dataset at = d->ds;
+    at.sums = s;
+    const bem_model_spec full = {0, 0};
+    bem_normeq ne;
+    bem_normeq_fit r;
+    if (bem_normeq_model(&at, &full, &ne, &err) != BEM_OK) {
+        CHECK(0, "normal equations at f = %.3f: %s", p->f, err.msg);
+        goto done;
+    }
+    CHECK(bem_normeq_solve(&ne, NULL, 0, &r, &err) == BEM_OK, "solve: %s", err.msg);
+    same_fit(p->f, "C_D0 >= 0", p->c_pa_c, p->c_d0_c, p->mse_c, &r, tol);
+    mse_c = r.mse;
+    ne.nonneg[1] = 0;
+    CHECK(bem_normeq_solve(&ne, NULL, 0, &r, &err) == BEM_OK, "solve: %s", err.msg);
+    same_fit(p->f, "free", p->c_pa, p->c_d0, p->mse, &r, tol);
+    bem_normeq_free(&ne);
+done:
+    bem_engine_free(e);
+    free(s);
+    return mse_c;
+}
+
+/* Every field bitwise (the struct has padding). */
+static int same_point(const bem_chord_point *a, const bem_chord_point *b)
+{
+    const double x[] = {a->f, a->c_pa, a->c_d0, a->mse, a->c_pa_c, a->c_d0_c, a->mse_c,
+                        a->c_pa_1, a->mse_1};
+    const double y[] = {b->f, b->c_pa, b->c_d0, b->mse, b->c_pa_c, b->c_d0_c, b->mse_c,
+                        b->c_pa_1, b->mse_1};
+    return memcmp(x, y, sizeof x) == 0 && a->constrained == b->constrained;
+}
+
+/* The scan against the engine at grid points, the leading and trailing
+ * edges included, and at its refined optimum, which must be a minimum of
+ * the fine grid: both fine neighbours fit no better. The same scan on one
+ * thread is bitwise the same, and the reference kernel (every point through
+ * the plain point kinematics, both edges evaluated) agrees to rounding. */
+static void test_chordscan_exact(const data *d)
+{
+    bem_error err = {0};
+    bem_chordscan_result r2, r1;
+    bem_options o = d->opt;
+    o.threads = 2;
+    CHECK(bem_chordscan_run(d->ds.n, d->set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, NULL, NULL,
+                            &r2, &err) == BEM_OK,
+          "chord scan, 2 threads: %s", err.msg);
+    o.threads = 1;
+    CHECK(bem_chordscan_run(d->ds.n, d->set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, NULL, NULL,
+                            &r1, &err) == BEM_OK,
+          "chord scan, 1 thread: %s", err.msg);
+    int same = r1.n == r2.n && same_point(&r1.opt, &r2.opt) &&
+               same_point(&r1.opt_free, &r2.opt_free) && same_point(&r1.opt_1, &r2.opt_1);
+    for (size_t i = 0; same && i < r1.n; i++) same = same_point(&r1.pt[i], &r2.pt[i]);
+    CHECK(same, "chord scan: 1 and 2 threads bitwise the same");
+    const size_t at[] = {0, 13, 50, 88, 100};
+    for (size_t k = 0; k < sizeof at / sizeof *at; k++) scan_vs_engine(d, &d->opt, &r2.pt[at[k]], 1e-11);
+    const double best = scan_vs_engine(d, &d->opt, &r2.opt, 1e-11);
+    for (int side = -1; side <= 1; side += 2) {
+        bem_chord_point nb = r2.opt;
+        nb.f = r2.opt.f + side * BEM_CHORDSCAN_TOL;
+        if (nb.f < 0.0 || nb.f > 1.0) continue;
+        bem_options on = d->opt;
+        on.f_q = nb.f;
+        bem_error e2 = {0};
+        bem_engine *e = bem_engine_new(&on, &d->shape, &e2);
+        bem_sums *s = malloc(d->ds.n * sizeof *s);
+        bem_model_fit m;
+        bem_dataset ds = d->ds;
+        ds.sums = s;
+        const bem_model_spec full = {0, 0};
+        CHECK(e && s && bem_engine_sums_batch(e, d->ds.n, d->set.wb, s, NULL, &e2) == BEM_OK &&
+                  bem_model_fit_run(&ds, &full, &m, &e2) == BEM_OK,
+              "fit at the optimum's neighbour: %s", e2.msg);
+        CHECK(m.fit.mse >= best * (1 - 1e-12), "optimum %.3f: its neighbour %.3f fits better "
+              "(%.12g < %.12g)", r2.opt.f, nb.f, m.fit.mse, best);
+        bem_engine_free(e);
+        free(s);
+    }
+    bem_chordscan_free(&r1);
+    bem_chordscan_free(&r2);
+    /* The reference kernel on a part of the data set (it is ten times slower). */
+    data part = *d;
+    part.ds.n = part.set.n = d->ds.n < 300 ? d->ds.n : 300;
+    o.kernel = BEM_KERNEL_REFERENCE;
+    o.threads = 2;
+    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, 0.05, NULL, NULL, &r1, &err) ==
+              BEM_OK,
+          "chord scan, reference kernel: %s", err.msg);
+    o.kernel = BEM_KERNEL_FAST;
+    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, 0.05, NULL, NULL, &r2, &err) ==
+              BEM_OK,
+          "chord scan, fast kernel: %s", err.msg);
+    for (size_t i = 0; i < r1.n; i++) {
+        CHECK_CLOSE(r1.pt[i].c_pa_c, r2.pt[i].c_pa_c, 1e-11, 0, "reference kernel: C_Pa");
+        CHECK_CLOSE(r1.pt[i].mse_c, r2.pt[i].mse_c, 1e-11, 0, "reference kernel: MSE");
+    }
+    CHECK(r1.opt.f == r2.opt.f, "reference kernel: the same optimum (%.3f, %.3f)", r1.opt.f,
+          r2.opt.f);
+    scan_vs_engine(&part, &o, &r2.pt[7], 1e-11);
+    bem_chordscan_free(&r1);
+    bem_chordscan_free(&r2);
+}
+
 /* The scan finds the reference point of the truth, and its sums at the
  * default point agree with the engine's. */
 static void test_chordscan(double truth, double c_d0, int sequences)
@@ -185,7 +317,7 @@ static void test_chordscan(double truth, double c_d0, int sequences)
     }
     bem_error err = {0};
     bem_chordscan_result r;
-    CHECK(bem_chordscan_run(&d.ds, d.set.wb, &d.opt, &d.shape, BEM_CHORDSCAN_STEP, NULL, NULL, &r,
+    CHECK(bem_chordscan_run(d.ds.n, d.set.wb, &d.opt, &d.shape, BEM_CHORDSCAN_STEP, NULL, NULL, &r,
                             &err) == BEM_OK,
           "chord scan: %s", err.msg);
     CHECK(r.n == 101, "101 points");
@@ -211,8 +343,9 @@ static void test_chordscan(double truth, double c_d0, int sequences)
         CHECK(r.pt[i].mse_1 >= r.pt[i].mse - 1e-12, "dropping C_D0 cannot lower the MSE");
         if (!r.pt[i].constrained) CHECK(r.pt[i].c_d0 >= 0, "unconstrained points have C_D0 >= 0");
     }
+    test_chordscan_exact(&d);
     bem_chordscan_free(&r);
-    CHECK(bem_chordscan_run(&d.ds, NULL, &d.opt, &d.shape, 0.01, NULL, NULL, &r, &err) ==
+    CHECK(bem_chordscan_run(d.ds.n, NULL, &d.opt, &d.shape, 0.01, NULL, NULL, &r, &err) ==
               BEM_ERR_FORMAT,
           "no kinematics: a clear error");
     unload(&d);

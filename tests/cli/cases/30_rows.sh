@@ -34,3 +34,8 @@ check "duplicate (sequence, wingbeat)" 1 \
     --stdout-empty -- fit dup_key.csv
 check "duplicate key via predict" 1 "^bemfit predict: dup_key\.csv:4: duplicate wingbeat" \
     --stdout-empty -- predict dup_key.csv
+check "duplicate key via chordscan (kinematics only)" 1 \
+    "^bemfit chordscan: dup_key\.csv:4: duplicate wingbeat: sequence 'E01_S001' wingbeat 3 already appears on line 3$" \
+    --stdout-empty -- chordscan dup_key.csv
+check "ragged row via chordscan" 1 "^bemfit chordscan: ragged_short\.csv:3: expected 158 fields as in the header, got 157$" \
+    --stdout-empty -- chordscan ragged_short.csv
