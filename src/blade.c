@@ -612,6 +612,19 @@ static void sum_elements(const bem_engine *e, const wing_flow *fl, size_t j0, si
     }
 }
 
+/* sigma_A alone into x[2] (frame axes): what a chord sweep needs of the
+ * sums, as the quasi-steady terms depend on the chord point. */
+static void sum_added_mass(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
+                           double x[3][3])
+{
+    for (size_t k = 0; k < m; k++) {
+        const double a = e->ka[j0 + k] * fl->an[k];
+        double ec[3], n[3];
+        flow_axes(fl, k, ec, n);
+        for (int i = 0; i < 3; i++) x[2][i] += a * n[i];
+    }
+}
+
 static int all_finite(const double *x, size_t n)
 {
     for (size_t i = 0; i < n; i++)
@@ -751,8 +764,9 @@ static void chord_elements(bem_engine *e, const bem_wingbeat *wb, const bem_body
 }
 
 /* The stroke averages of wb with the quasi-steady point at the offsets xq
- * (e->xq for f_q). With visit, at every step the elements of both wings
- * also go to visit, at their leading edges (xq must then be e->x0). */
+ * (e->xq for f_q). With visit, at every step the elements of both wings go
+ * to visit instead, at their leading edges (xq must then be e->x0), and of
+ * the blade-element sums only Sigma_A is formed. */
 static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, const double *xq,
                         bem_chord_visit_fn visit, void *ctx, bem_sums *out, bem_error *err)
 {
@@ -785,7 +799,8 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, const double *xq,
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;
                 flow_eval(e, wb, &b, &ws, xq, j0, m, &fl);
-                sum_elements(e, &fl, j0, m, x);
+                if (visit) sum_added_mass(e, &fl, j0, m, x);
+                else sum_elements(e, &fl, j0, m, x);
                 if (e->element_effects) effect_elements(e, &ws, &fl, j0, m, dr, &est, xe);
                 if (!visit) continue;
                 if (j0 == 0) { /* the basis: the frame's x and z axes, or the first element's axes */

@@ -150,7 +150,7 @@ bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa
                               bem_error *err);
 
 /* One blade element at one instant (MODEL.md §4, §6), lab axes: the terms
- * that the stroke averages sum, for spanwise distributions and the chord scan. */
+ * that the stroke averages sum, for spanwise distributions. */
 typedef struct {
     double r, c, dr;            /* span position of the centre, chord, width; m */
     double e_c[3], n[3];        /* chord axis and normal */
@@ -186,12 +186,13 @@ typedef struct {
 typedef void (*bem_chord_visit_fn)(void *ctx, const double basis[2][2][3],
                                    const bem_chord_element *el);
 
-/* bem_engine_sums of wb with the quasi-steady point at the leading edge
- * (f = 0; Sigma_A and F_meas do not depend on it), calling visit at every
- * time step with the elements: one evaluation of the kinematics serves any
- * number of chord points. BEM_ERR_NUMERIC if the sums are not finite; the
- * elements are handed on unchecked (a visitor's sums of them are not finite
- * either if any of them is not). */
+/* Walks the time steps of wb as bem_engine_sums does, calling visit at each
+ * with the elements, so that one evaluation of the kinematics serves any
+ * number of chord points. out receives what does not depend on the chord
+ * point, F_meas, Sigma_A and the mean attitude; its Sigma_Pa and Sigma_D0
+ * are zero. BEM_ERR_NUMERIC if out is not finite; the elements are handed
+ * on unchecked (a visitor's sums of them are not finite either if any of
+ * them is not). */
 bem_status bem_engine_chord_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit,
                                   void *ctx, bem_sums *out, bem_error *err);
 
