@@ -295,6 +295,21 @@ static void test_chordscan_exact(const data *d)
     scan_vs_engine(&part, &o, &r2.pt[7], 1e-11);
     bem_chordscan_free(&r1);
     bem_chordscan_free(&r2);
+    /* The refinement finds the minimum of the whole fine grid: a scan at the
+     * fine spacing itself (1001 points, no refinement) has the same optima. */
+    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, NULL, NULL,
+                            &r1, &err) == BEM_OK &&
+              bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, BEM_CHORDSCAN_TOL, NULL,
+                                NULL, &r2, &err) == BEM_OK,
+          "chord scans at 1 %% and 0.1 %%: %s", err.msg);
+    CHECK(r2.n == 1001, "the fine grid has 1001 points");
+    CHECK(fabs(r1.opt.f - r2.opt.f) < 1e-12 && fabs(r1.opt_free.f - r2.opt_free.f) < 1e-12 &&
+              fabs(r1.opt_1.f - r2.opt_1.f) < 1e-12,
+          "refined optima %.3f %.3f %.3f, fine-grid optima %.3f %.3f %.3f", r1.opt.f,
+          r1.opt_free.f, r1.opt_1.f, r2.opt.f, r2.opt_free.f, r2.opt_1.f);
+    CHECK_CLOSE(r1.opt.mse_c, r2.opt.mse_c, 1e-12, 0, "refined optimum's MSE");
+    bem_chordscan_free(&r1);
+    bem_chordscan_free(&r2);
 }
 
 /* The scan finds the reference point of the truth, and its sums at the
