@@ -107,7 +107,7 @@ bem_status bem_ablation_run(const bem_dataset *ds, const bem_wingbeat *wb,
             double f = o->chord_opt;
             if (isnan(f)) {
                 bem_chordscan_result cs;
-                st = bem_chordscan_run(ds->n, wb, &o->base, o->shape, BEM_CHORDSCAN_STEP, NULL,
+                st = bem_chordscan_run(ds->n, wb, &o->base, o->shape, BEM_CHORDSCAN_STEP, 1, NULL,
                                        NULL, &cs, err);
                 if (st != BEM_OK) break;
                 f = cs.opt.f;

@@ -407,7 +407,7 @@ void bem_chordscan_free(bem_chordscan_result *r)
 
 bem_status bem_chordscan_run(size_t n_wb, const bem_wingbeat *wb,
                              const bem_options *base, const bem_wing_shape *shape, double step,
-                             bem_progress_fn progress, void *progress_ctx,
+                             int refine_optima, bem_progress_fn progress, void *progress_ctx,
                              bem_chordscan_result *r, bem_error *err)
 {
     memset(r, 0, sizeof *r);
@@ -451,7 +451,15 @@ bem_status bem_chordscan_run(size_t n_wb, const bem_wingbeat *wb,
     free(f);
     if (st != BEM_OK) goto done;
 
-    st = refine(&s, n_wb, wb, base, r, progress, progress_ctx, err);
+    if (refine_optima) {
+        r->tol = BEM_CHORDSCAN_TOL;
+        st = refine(&s, n_wb, wb, base, r, progress, progress_ctx, err);
+    } else {
+        r->tol = r->step;
+        r->opt = r->pt[argmin(r->pt, n, 0)];
+        r->opt_free = r->pt[argmin(r->pt, n, 1)];
+        r->opt_1 = r->pt[argmin(r->pt, n, 2)];
+    }
     goto done;
 fail:
     st = err ? err->code : BEM_ERR_NOMEM;

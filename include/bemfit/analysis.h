@@ -154,22 +154,26 @@ typedef struct {
     bem_chord_point opt_free; /* minimum of mse */
     bem_chord_point opt_1;  /* minimum of mse_1 */
     double step;
+    double tol;             /* the optima are located to this: BEM_CHORDSCAN_TOL, or step */
     size_t n_obs;           /* 3N */
 } bem_chordscan_result;
 
 /* Scan wingbeats wb[0..n) on options base with the reference point
- * f = 0, step, 2 step, ..., 1, then locate each optimum on the grid of
- * BEM_CHORDSCAN_TOL spacing. The velocity of a chord point is affine in its
- * chord fraction (MODEL.md §4-§5), so one evaluation of the kinematics per
- * pass gives the flow at every f exactly (bem_engine_chord_sweep); the
- * sums at each f agree with bem_engine_sums at that f to rounding, and
- * F_meas and Sigma_A, which do not depend on f, come from the same pass.
- * Runs on base->threads threads; results do not depend on the thread
- * count. progress (may be NULL) receives the wingbeats done, counting the
- * scan and the first refining pass (0 to 2 n). */
+ * f = 0, step, 2 step, ..., 1; with refine_optima, then locate each optimum
+ * on the grid of BEM_CHORDSCAN_TOL spacing (a second pass over the
+ * kinematics), else the optima are the best points of the scan. The
+ * velocity of a chord point is affine in its chord fraction (MODEL.md
+ * §4-§5), so one evaluation of the kinematics per pass gives the flow at
+ * every f exactly (bem_engine_chord_sweep); the sums at each f agree with
+ * bem_engine_sums at that f to rounding, and F_meas and Sigma_A, which do
+ * not depend on f, come from the same pass. Runs on base->threads threads;
+ * results do not depend on the thread count. progress (may be NULL)
+ * receives the wingbeats done, counting the scan and the first refining
+ * pass (0 to 2 n; to n without refining). */
 bem_status bem_chordscan_run(size_t n, const bem_wingbeat *wb, const bem_options *base,
-                             const bem_wing_shape *shape, double step, bem_progress_fn progress,
-                             void *progress_ctx, bem_chordscan_result *r, bem_error *err);
+                             const bem_wing_shape *shape, double step, int refine_optima,
+                             bem_progress_fn progress, void *progress_ctx,
+                             bem_chordscan_result *r, bem_error *err);
 void bem_chordscan_free(bem_chordscan_result *r);
 
 /* ---- Ablations (table 1) ----------------------------------------------- */

@@ -135,7 +135,7 @@ int cmd_ablate(int argc, char **argv)
     if (cli_study_has_kinematics(&s) && isnan(ao.chord_opt)) {
         bem_chordscan_result cs;
         cli_progress_stage(&pr, "chord scan (two passes)", 2 * s.ds.n);
-        st = bem_chordscan_run(s.ds.n, s.set.wb, &ao.base, &s.shape, BEM_CHORDSCAN_STEP,
+        st = bem_chordscan_run(s.ds.n, s.set.wb, &ao.base, &s.shape, BEM_CHORDSCAN_STEP, 1,
                                cli_progress_cb, &pr, &cs, &err);
         cli_progress_done(&pr);
         if (st != BEM_OK) {

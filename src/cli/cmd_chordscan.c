@@ -26,6 +26,8 @@ const char cmd_chordscan_usage[] =
     "\n"
     "Options:\n"
     "  --step S           scan step as a chord fraction [default: 0.01]\n"
+    "  --no-refine        report the best points of the scan itself, to --step, and skip\n"
+    "                     the second pass that locates the optima to 0.1 %\n"
     "  --summary          print only the summary, on standard output\n"
     "  --json             the optima as one JSON object on standard output\n"
     "  --svg DIR          the figure: DIR/chordscan.svg and DIR/chordscan.csv\n"
@@ -46,8 +48,8 @@ static void print_point_csv(FILE *fp, const bem_chord_point *p)
 
 static void print_summary(FILE *fp, const bem_chordscan_result *r, double secs)
 {
-    fprintf(fp, "# chord scan: %zu points, step %.3g %%, optima to %.1f %% (%.2f s)\n", r->n,
-            100.0 * r->step, 100.0 * BEM_CHORDSCAN_TOL, secs);
+    fprintf(fp, "# chord scan: %zu points, step %.3g %%, optima to %.3g %% (%.2f s)\n", r->n,
+            100.0 * r->step, 100.0 * r->tol, secs);
     fprintf(fp, "# C_D0 >= 0:      optimum %5.1f %% chord: C_Pa %.4f, C_D0 %.4f%s, MSE %.6g mN^2\n",
             100.0 * r->opt.f, r->opt.c_pa_c, r->opt.c_d0_c,
             r->opt.constrained ? " (at its bound)" : "", r->opt.mse_c);
@@ -72,7 +74,7 @@ int cmd_chordscan(int argc, char **argv)
 {
     static char cmd[] = "chordscan";
     const char *data = NULL, *svg = NULL, *output = "-", *v;
-    int json = 0, quiet = 0, summary = 0;
+    int json = 0, quiet = 0, summary = 0, refine = 1;
     double step = BEM_CHORDSCAN_STEP;
     cli_model_opts mo;
     cli_model_opts_init(&mo);
@@ -83,6 +85,7 @@ int cmd_chordscan(int argc, char **argv)
         if (r > 0) continue;
         if (cli_flag(&a, "--json")) json = 1;
         else if (cli_flag(&a, "--summary")) summary = 1;
+        else if (cli_flag(&a, "--no-refine")) refine = 0;
         else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
         else if (cli_value(&a, "--step", &v)) {
             if (a.bad || !cli_parse_double(cmd, "--step", v, &step)) return CLI_USAGE;
@@ -107,12 +110,13 @@ int cmd_chordscan(int argc, char **argv)
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_chordscan_result r = {0};
-    cli_progress pr = {cmd, "chord scan (two passes)", 0, isatty(2), quiet, 0};
-    cli_progress_stage(&pr, pr.stage, 2 * s.ds.n);
+    cli_progress pr = {cmd, refine ? "chord scan (two passes)" : "chord scan", 0, isatty(2),
+                       quiet, 0};
+    cli_progress_stage(&pr, pr.stage, (refine ? 2 : 1) * s.ds.n);
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
-    bem_status st = bem_chordscan_run(s.ds.n, s.set.wb, &s.mo.opt, &s.shape, step, cli_progress_cb,
-                                      &pr, &r, &err);
+    bem_status st = bem_chordscan_run(s.ds.n, s.set.wb, &s.mo.opt, &s.shape, step, refine,
+                                      cli_progress_cb, &pr, &r, &err);
     clock_gettime(CLOCK_MONOTONIC, &t1);
     cli_progress_done(&pr);
     if (st != BEM_OK) {
@@ -126,7 +130,7 @@ int cmd_chordscan(int argc, char **argv)
         cli_json_begin(&j, stdout);
         cli_json_int(&j, "points", (long)r.n);
         cli_json_num(&j, "step", r.step);
-        cli_json_num(&j, "tolerance", BEM_CHORDSCAN_TOL);
+        cli_json_num(&j, "tolerance", r.tol);
         json_point(&j, "optimum_constrained", &r.opt, 0);
         json_point(&j, "optimum_free", &r.opt_free, 1);
         json_point(&j, "optimum_no_drag_offset", &r.opt_1, 2);

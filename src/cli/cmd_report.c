@@ -221,7 +221,7 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
     bem_ablation_opts ao = {r->s.mo.opt, &r->s.shape, r->so, (double)NAN};
     if (kin) {
         stage(&pr, 4, N, "chord scan (two passes)", 2 * r->s.ds.n);
-        if (bem_chordscan_run(r->s.ds.n, r->s.set.wb, &r->s.mo.opt, &r->s.shape, chord_step,
+        if (bem_chordscan_run(r->s.ds.n, r->s.set.wb, &r->s.mo.opt, &r->s.shape, chord_step, 1,
                               cli_progress_cb, &pr, &r->scan, &err) != BEM_OK)
             goto fail;
         cli_progress_done(&pr);

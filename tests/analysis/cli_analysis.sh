@@ -67,6 +67,10 @@ expect 0 "chordscan from stdin" sh -c "'$bemfit' chordscan - -q < '$data'"
 check "chordscan: stdin gives the same" cmp -s "$work/out" "$work/scan.csv"
 expect 0 "chordscan on one thread" "$bemfit" chordscan "$data" -q --threads 1
 check "chordscan: one thread gives the same" cmp -s "$work/out" "$work/scan.csv"
+expect 0 "chordscan --no-refine" "$bemfit" chordscan "$data" -q --no-refine
+check "chordscan --no-refine: the same scan" cmp -s "$work/out" "$work/scan.csv"
+expect 0 "chordscan --no-refine --json" "$bemfit" chordscan "$data" --no-refine --json
+check "chordscan --no-refine: optima to the step" grep -q '"tolerance": 0.01' "$work/out"
 expect 1 "chordscan of a sums table" "$bemfit" chordscan "$work/sums.csv"
 check "chordscan: says why" grep -q "carries no kinematics" "$work/err"
 

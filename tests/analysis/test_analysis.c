@@ -237,11 +237,11 @@ static void test_chordscan_exact(const data *d)
     bem_chordscan_result r2, r1;
     bem_options o = d->opt;
     o.threads = 2;
-    CHECK(bem_chordscan_run(d->ds.n, d->set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, NULL, NULL,
+    CHECK(bem_chordscan_run(d->ds.n, d->set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, 1, NULL, NULL,
                             &r2, &err) == BEM_OK,
           "chord scan, 2 threads: %s", err.msg);
     o.threads = 1;
-    CHECK(bem_chordscan_run(d->ds.n, d->set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, NULL, NULL,
+    CHECK(bem_chordscan_run(d->ds.n, d->set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, 1, NULL, NULL,
                             &r1, &err) == BEM_OK,
           "chord scan, 1 thread: %s", err.msg);
     int same = r1.n == r2.n && same_point(&r1.opt, &r2.opt) &&
@@ -279,11 +279,11 @@ static void test_chordscan_exact(const data *d)
     part.ds.n = part.set.n = d->ds.n < 300 ? d->ds.n : 300;
     o.kernel = BEM_KERNEL_REFERENCE;
     o.threads = 2;
-    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, 0.05, NULL, NULL, &r1, &err) ==
+    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, 0.05, 1, NULL, NULL, &r1, &err) ==
               BEM_OK,
           "chord scan, reference kernel: %s", err.msg);
     o.kernel = BEM_KERNEL_FAST;
-    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, 0.05, NULL, NULL, &r2, &err) ==
+    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, 0.05, 1, NULL, NULL, &r2, &err) ==
               BEM_OK,
           "chord scan, fast kernel: %s", err.msg);
     for (size_t i = 0; i < r1.n; i++) {
@@ -297,9 +297,9 @@ static void test_chordscan_exact(const data *d)
     bem_chordscan_free(&r2);
     /* The refinement finds the minimum of the whole fine grid: a scan at the
      * fine spacing itself (1001 points, no refinement) has the same optima. */
-    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, NULL, NULL,
+    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, 1, NULL, NULL,
                             &r1, &err) == BEM_OK &&
-              bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, BEM_CHORDSCAN_TOL, NULL,
+              bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, BEM_CHORDSCAN_TOL, 1, NULL,
                                 NULL, &r2, &err) == BEM_OK,
           "chord scans at 1 %% and 0.1 %%: %s", err.msg);
     CHECK(r2.n == 1001, "the fine grid has 1001 points");
@@ -308,6 +308,21 @@ static void test_chordscan_exact(const data *d)
           "refined optima %.3f %.3f %.3f, fine-grid optima %.3f %.3f %.3f", r1.opt.f,
           r1.opt_free.f, r1.opt_1.f, r2.opt.f, r2.opt_free.f, r2.opt_1.f);
     CHECK_CLOSE(r1.opt.mse_c, r2.opt.mse_c, 1e-12, 0, "refined optimum's MSE");
+    CHECK(r1.tol == BEM_CHORDSCAN_TOL, "refined to %g", r1.tol);
+    bem_chordscan_free(&r2);
+    /* Without refining: the same grid, bitwise, and each optimum its best point. */
+    CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, 0, NULL,
+                            NULL, &r2, &err) == BEM_OK,
+          "chord scan without refining: %s", err.msg);
+    same = r1.n == r2.n && r2.tol == r2.step;
+    for (size_t i = 0; same && i < r1.n; i++) same = same_point(&r1.pt[i], &r2.pt[i]);
+    CHECK(same, "the grid does not depend on the refinement");
+    for (size_t i = 0; i < r2.n; i++)
+        CHECK(r2.opt.mse_c <= r2.pt[i].mse_c && r2.opt_free.mse <= r2.pt[i].mse &&
+                  r2.opt_1.mse_1 <= r2.pt[i].mse_1,
+              "unrefined optima are the best grid points (point %zu)", i);
+    CHECK(same_point(&r2.opt, &r2.pt[(size_t)floor(r2.opt.f / r2.step + 0.5)]),
+          "unrefined optimum is a grid point");
     bem_chordscan_free(&r1);
     bem_chordscan_free(&r2);
 }
@@ -332,7 +347,7 @@ static void test_chordscan(double truth, double c_d0, int sequences)
     }
     bem_error err = {0};
     bem_chordscan_result r;
-    CHECK(bem_chordscan_run(d.ds.n, d.set.wb, &d.opt, &d.shape, BEM_CHORDSCAN_STEP, NULL, NULL, &r,
+    CHECK(bem_chordscan_run(d.ds.n, d.set.wb, &d.opt, &d.shape, BEM_CHORDSCAN_STEP, 1, NULL, NULL, &r,
                             &err) == BEM_OK,
           "chord scan: %s", err.msg);
     CHECK(r.n == 101, "101 points");
@@ -360,7 +375,7 @@ static void test_chordscan(double truth, double c_d0, int sequences)
     }
     test_chordscan_exact(&d);
     bem_chordscan_free(&r);
-    CHECK(bem_chordscan_run(d.ds.n, NULL, &d.opt, &d.shape, 0.01, NULL, NULL, &r, &err) ==
+    CHECK(bem_chordscan_run(d.ds.n, NULL, &d.opt, &d.shape, 0.01, 1, NULL, NULL, &r, &err) ==
               BEM_ERR_FORMAT,
           "no kinematics: a clear error");
     unload(&d);
