@@ -57,7 +57,7 @@ typedef struct {
     const bem_wingbeat *wb;
     const double *f;
     size_t nf;
-    int n_t, n_e;
+    int n_t;
     worker *w;
     double *block;       /* n_blocks x NQ x nf */
     size_t first_block;  /* of the current round */
@@ -233,7 +233,7 @@ static bem_status scan_pass(scan_state *s, size_t n, const bem_wingbeat *wb,
 {
     const size_t nb = (n + BLOCK - 1) / BLOCK, np = (nf + LANES - 1) / LANES * LANES;
     double *fp = malloc(np * sizeof *fp);
-    scan_ctx c = {n, wb, fp, np, o->n_t, o->n_e, s->w, NULL, 0};
+    scan_ctx c = {n, wb, fp, np, o->n_t, s->w, NULL, 0};
     c.block = malloc(nb * NQ * np * sizeof *c.block);
     bem_status st = BEM_OK;
     for (int i = 0; i < s->nt && st == BEM_OK; i++) {

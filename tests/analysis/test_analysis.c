@@ -310,6 +310,14 @@ static void test_chordscan_exact(const data *d)
     CHECK_CLOSE(r1.opt.mse_c, r2.opt.mse_c, 1e-12, 0, "refined optimum's MSE");
     CHECK(r1.tol == BEM_CHORDSCAN_TOL, "refined to %g", r1.tol);
     bem_chordscan_free(&r2);
+    /* A wingbeat whose flow overflows is an error that names it, not NaN in the scan. */
+    bem_wingbeat bad[3] = {d->set.wb[0], d->set.wb[1], d->set.wb[2]};
+    bad[1].length = 1e160;
+    bem_chordscan_result r3;
+    CHECK(bem_chordscan_run(3, bad, &o, &d->shape, BEM_CHORDSCAN_STEP, 1, NULL, NULL, &r3, &err) ==
+              BEM_ERR_NUMERIC &&
+              strstr(err.msg, "wingbeat 2") != NULL,
+          "overflowing wingbeat: %s", err.msg);
     /* Without refining: the same grid, bitwise, and each optimum its best point. */
     CHECK(bem_chordscan_run(part.ds.n, part.set.wb, &o, &d->shape, BEM_CHORDSCAN_STEP, 0, NULL,
                             NULL, &r2, &err) == BEM_OK,
