@@ -190,7 +190,7 @@ typedef void (*bem_chord_visit_fn)(void *ctx, const double basis[2][2][3],
  * with the elements, so that one evaluation of the kinematics serves any
  * number of chord points. out receives what does not depend on the chord
  * point, F_meas, Sigma_A and the mean attitude; its Sigma_Pa and Sigma_D0
- * are zero. BEM_ERR_NUMERIC if out is not finite; the elements are handed
+ * are zero, and terms set on e are evaluated at the leading edge. BEM_ERR_NUMERIC if out is not finite; the elements are handed
  * on unchecked (a visitor's sums of them are not finite either if any of
  * them is not). */
 bem_status bem_engine_chord_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit,
