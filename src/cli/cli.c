@@ -211,15 +211,19 @@ int cli_model_opts_parse(cli_args *a, cli_model_opts *m)
     return used;
 }
 
-bem_engine *cli_engine(const char *cmd, const cli_model_opts *m, bem_wing_shape *shape)
+int cli_wing_shape(const char *cmd, const cli_model_opts *m, bem_wing_shape *shape)
 {
     bem_error err = {0};
     bem_status st = m->wing ? bem_wing_shape_load(m->wing, shape, &err)
                             : bem_wing_shape_default(shape, &err);
-    if (st != BEM_OK) {
-        cli_fail(cmd, &err);
-        return NULL;
-    }
+    if (st != BEM_OK) cli_fail(cmd, &err);
+    return st == BEM_OK;
+}
+
+bem_engine *cli_engine(const char *cmd, const cli_model_opts *m, bem_wing_shape *shape)
+{
+    if (!cli_wing_shape(cmd, m, shape)) return NULL;
+    bem_error err = {0};
     bem_engine *e = bem_engine_new(&m->opt, shape, &err);
     if (!e) cli_fail(cmd, &err);
     return e;

@@ -108,9 +108,8 @@ int cmd_converge(int argc, char **argv)
     int rc = CLI_DATA;
     bem_conv_point pe[MAX_COUNTS], ps[MAX_COUNTS];
     if (cli_load_wingbeat(cmd, file, row, &one) != CLI_OK) return CLI_DATA;
-    if ((mo.wing ? bem_wing_shape_load(mo.wing, &shape, &err)
-                 : bem_wing_shape_default(&shape, &err)) != BEM_OK ||
-        bem_convergence_run(&one.wb[0], &shape, &mo.opt, co.c_pa, co.c_d0, el, n_el, st, n_st,
+    if (!cli_wing_shape(cmd, &mo, &shape)) goto done;
+    if (bem_convergence_run(&one.wb[0], &shape, &mo.opt, co.c_pa, co.c_d0, el, n_el, st, n_st,
                             pe, ps, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;

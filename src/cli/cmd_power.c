@@ -100,21 +100,15 @@ int cmd_power(int argc, char **argv)
                                so.p.n_effects);
     bem_sim_params p;
     if (!sim_opts_params(cmd, &so, &mo, &p)) return CLI_USAGE;
-    bem_error err = {0};
-    if (bem_sim_params_check(&p, &err) != BEM_OK) {
-        cli_msg(cmd, "%s", err.msg);
-        return CLI_USAGE;
-    }
     bem_wing_shape shape;
-    bem_status st = mo.wing ? bem_wing_shape_load(mo.wing, &shape, &err)
-                            : bem_wing_shape_default(&shape, &err);
-    if (st != BEM_OK) return cli_fail(cmd, &err);
+    if (!cli_wing_shape(cmd, &mo, &shape)) return CLI_DATA;
+    bem_error err = {0};
     const bem_power_spec spec = {p.effect[0], p.strength[0], (int)reps, z_two_sided(alpha)};
     const bem_effect_info *info = bem_effect_info_of(spec.effect);
     const int show = !quiet && isatty(2);
     int nreps = (int)reps;
     bem_power_result r;
-    st = bem_sim_power(&p, &shape, &spec, show ? progress : NULL, &nreps, &r, &err);
+    bem_status st = bem_sim_power(&p, &shape, &spec, show ? progress : NULL, &nreps, &r, &err);
     if (show) fputs("\r\033[K", stderr);
     bem_wing_shape_free(&shape);
     if (st != BEM_OK) return cli_fail(cmd, &err);

@@ -447,20 +447,14 @@ int cmd_simulate(int argc, char **argv)
         return cli_usage_error(cmd, "an output file is the --wing file; it would be replaced");
     bem_sim_params p;
     if (!sim_opts_params(cmd, &so, &mo, &p)) return CLI_USAGE;
-    bem_error err = {0};
-    if (bem_sim_params_check(&p, &err) != BEM_OK) {
-        cli_msg(cmd, "%s", err.msg);
-        return CLI_USAGE;
-    }
     bem_wing_shape shape;
-    bem_status st = mo.wing ? bem_wing_shape_load(mo.wing, &shape, &err)
-                            : bem_wing_shape_default(&shape, &err);
-    if (st != BEM_OK) return cli_fail(cmd, &err);
+    if (!cli_wing_shape(cmd, &mo, &shape)) return CLI_DATA;
+    bem_error err = {0};
     const int show = !quiet && isatty(2);
     size_t total = (size_t)p.n_wingbeats;
     bem_sim_data d;
     const double t0 = seconds();
-    st = bem_simulate(&p, &shape, show ? progress : NULL, &total, &d, &err);
+    bem_status st = bem_simulate(&p, &shape, show ? progress : NULL, &total, &d, &err);
     if (show) fputs("\r\033[K", stderr);
     if (st != BEM_OK) {
         bem_wing_shape_free(&shape);

@@ -155,5 +155,10 @@ int sim_opts_params(const char *cmd, const sim_opts *so, const cli_model_opts *m
                         p->n_wingbeats, p->n_sequences);
         return 0;
     }
+    bem_error err = {0};
+    if (bem_sim_params_check(p, &err) != BEM_OK) {
+        cli_msg(cmd, "%s", err.msg);
+        return 0;
+    }
     return 1;
 }

@@ -43,8 +43,8 @@ void sim_opts_init(sim_opts *so);
 /* Consume one option at a->i: 1 if consumed, 0 if not, -1 on a bad value. */
 int sim_opts_parse(cli_args *a, sim_opts *so);
 /* The parameters, with the structure scaled to the paper's proportions for
- * what was not given and the truth engine from the model options. 0 after
- * a usage error. */
+ * what was not given and the truth engine from the model options, checked
+ * (bem_sim_params_check). 0 after a usage error. */
 int sim_opts_params(const char *cmd, const sim_opts *so, const cli_model_opts *mo,
                     bem_sim_params *p);
 

@@ -122,13 +122,11 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
         if (!(spooled = spool_stdin(cmd))) return CLI_DATA;
         path = spooled;
     }
-    bem_engine *eng = cli_engine(cmd, mo, &s->shape);
     int rc = CLI_DATA;
     char name[64]; /* the warning callback's context */
     snprintf(name, sizeof name, "%s", cmd);
-    if (!eng) goto done;
-    if (need_kin) { /* one reading: the analysis computes its own sums */
-        bem_engine_free(eng);
+    if (need_kin) { /* one reading, no engine: the analysis computes its own sums */
+        if (!cli_wing_shape(cmd, mo, &s->shape)) goto done;
         if (bem_dataset_load_kinematics(path, quiet ? NULL : cli_warn, name, &s->ds, &s->set,
                                         &err) != BEM_OK) {
             cli_fail(cmd, &err);
@@ -137,6 +135,8 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
         rc = CLI_OK;
         goto done;
     }
+    bem_engine *eng = cli_engine(cmd, mo, &s->shape);
+    if (!eng) goto done;
     cli_progress pr = {cmd, "reading wingbeats", 0, isatty(2), quiet, 0};
     bem_status st = bem_dataset_load(path, eng, quiet ? NULL : cli_warn, name,
                                      pr.tty && !quiet ? cli_progress_cb : NULL, &pr, &s->ds, &err);
