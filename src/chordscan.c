@@ -121,8 +121,6 @@ static int wingbeat_sums(scan_ctx *c, worker *w, const bem_wingbeat *wb, double 
     const size_t nf = c->nf;
     bem_sums s;
     memset(w->acc, 0, NQ * nf * sizeof *w->acc);
-    w->f = c->f;
-    w->nf = nf;
     if (bem_engine_chord_sweep(w->eng, wb, visit_step, w, &s, &w->err) != BEM_OK) return 0;
     const double inv = 1.0 / c->n_t;
     int finite = 1;
@@ -237,6 +235,8 @@ static bem_status scan_pass(scan_state *s, size_t n, const bem_wingbeat *wb,
     c.block = malloc(nb * NQ * np * sizeof *c.block);
     bem_status st = BEM_OK;
     for (int i = 0; i < s->nt && st == BEM_OK; i++) {
+        s->w[i].f = fp;
+        s->w[i].nf = np;
         free(s->w[i].acc);
         if (!(s->w[i].acc = malloc((NQ + 4) * np * sizeof *s->w[i].acc))) st = BEM_ERR_NOMEM;
     }

@@ -118,7 +118,8 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     bem_error err = {0};
     char *spooled = NULL;
     const char *path = data;
-    if (strcmp(data, "-") == 0) {
+    /* Only the two readings below need standard input in a file. */
+    if (strcmp(data, "-") == 0 && !need_kin) {
         if (!(spooled = spool_stdin(cmd))) return CLI_DATA;
         path = spooled;
     }

@@ -14,7 +14,7 @@
 /* A data set in memory: sums (ds) and, for a wingbeat table, the kinematics
  * of the same rows (set.n == ds.n; set.n == 0 for a sums table). */
 typedef struct {
-    const char *data;   /* as given; "-" was spooled to a temporary file */
+    const char *data;   /* as given; "-" is spooled to a temporary file when read twice */
     cli_model_opts mo;
     bem_wing_shape shape;
     bem_dataset ds;
