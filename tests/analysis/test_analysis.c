@@ -181,19 +181,31 @@ static void same_fit(double f, const char *how, double c_pa, double c_d0, double
  * sums with the reference point there (bem_engine_sums at f_q = f), through
  * the same normal-equation solver: the flow is affine in f, so only rounding
  * separates them. Returns the constrained MSE of the engine's fit. */
-static double scan_vs_engine(const data *d, const bem_options *opt, const bem_chord_point *p,
-                             double tol)
+/* The engine's sums of d's wingbeats with the reference point at f (the
+ * caller frees them), or NULL after a failed check. */
+static bem_sums *sums_at(const data *d, const bem_options *opt, double f)
 {
     bem_options o = *opt;
-    o.f_q = p->f;
+    o.f_q = f;
     bem_error err = {0};
     bem_engine *e = bem_engine_new(&o, &d->shape, &err);
     bem_sums *s = malloc(d->ds.n * sizeof *s);
-    double mse_c = NAN;
     if (!e || !s || bem_engine_sums_batch(e, d->ds.n, d->set.wb, s, NULL, &err) != BEM_OK) {
-        CHECK(0, "engine sums at f = %.3f: %s", p->f, err.msg);
-        goto done;
+        CHECK(0, "engine sums at f = %.3f: %s", f, err.msg);
+        free(s);
+        s = NULL;
     }
+    bem_engine_free(e);
+    return s;
+}
+
+static double scan_vs_engine(const data *d, const bem_options *opt, const bem_chord_point *p,
+                             double tol)
+{
+    bem_error err = {0};
+    bem_sums *s = sums_at(d, opt, p->f);
+    double mse_c = NAN;
+    if (!s) return mse_c;
     bem_dataset at = d->ds;
     at.sums = s;
     const bem_model_spec full = {0, 0};
@@ -211,7 +223,6 @@ static double scan_vs_engine(const data *d, const bem_options *opt, const bem_ch
     same_fit(p->f, "free", p->c_pa, p->c_d0, p->mse, &r, tol);
     bem_normeq_free(&ne);
 done:
-    bem_engine_free(e);
     free(s);
     return mse_c;
 }
@@ -255,21 +266,18 @@ static void test_chordscan_exact(const data *d)
         bem_chord_point nb = r2.opt;
         nb.f = r2.opt.f + side * BEM_CHORDSCAN_TOL;
         if (nb.f < 0.0 || nb.f > 1.0) continue;
-        bem_options on = d->opt;
-        on.f_q = nb.f;
+        bem_sums *s = sums_at(d, &d->opt, nb.f);
+        if (!s) continue;
         bem_error e2 = {0};
-        bem_engine *e = bem_engine_new(&on, &d->shape, &e2);
-        bem_sums *s = malloc(d->ds.n * sizeof *s);
         bem_model_fit m;
         bem_dataset ds = d->ds;
         ds.sums = s;
         const bem_model_spec full = {0, 0};
-        CHECK(e && s && bem_engine_sums_batch(e, d->ds.n, d->set.wb, s, NULL, &e2) == BEM_OK &&
-                  bem_model_fit_run(&ds, &full, &m, &e2) == BEM_OK,
-              "fit at the optimum's neighbour: %s", e2.msg);
-        CHECK(m.fit.mse >= best * (1 - 1e-12), "optimum %.3f: its neighbour %.3f fits better "
-              "(%.12g < %.12g)", r2.opt.f, nb.f, m.fit.mse, best);
-        bem_engine_free(e);
+        const int fitted = bem_model_fit_run(&ds, &full, &m, &e2) == BEM_OK;
+        CHECK(fitted, "fit at the optimum's neighbour: %s", e2.msg);
+        if (fitted)
+            CHECK(m.fit.mse >= best * (1 - 1e-12), "optimum %.3f: its neighbour %.3f fits better "
+                  "(%.12g < %.12g)", r2.opt.f, nb.f, m.fit.mse, best);
         free(s);
     }
     bem_chordscan_free(&r1);
