@@ -36,9 +36,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         for (const unsigned char *p = (const unsigned char *)err.msg; *p; p++)
             require(*p != '\n', "a message of more than one line");
         /* The message echoes the argument, so its column is checked only when
-         * the argument cannot itself contain a "column N". */
+         * the echo cannot itself contain a "column N". Control bytes are
+         * echoed as hex escapes such as \x1c, whose last digit can supply the
+         * 'c', so any "olumn" in the argument rules the check out. */
         size_t col;
-        const char *c = strstr(spec, "column") ? NULL : strstr(err.msg, "column ");
+        const char *c = strstr(spec, "olumn") ? NULL : strstr(err.msg, "column ");
         if (c && sscanf(c, "column %zu", &col) == 1)
             require(col >= 1 && col <= strlen(spec) + 1, "a column outside the argument");
         free(spec);
