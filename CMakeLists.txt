@@ -46,11 +46,14 @@ bemfit_embed(data/eristalis_wing.csv bem_data_eristalis_wing)
 bemfit_embed(data/hover.csv bem_data_hover)
 
 add_library(bem STATIC
-  src/error.c src/harmonic.c src/rotation.c src/wing.c src/wingbeat.c src/kinematics.c
-  src/blade.c src/csv.c src/table.c src/dataset.c src/fit.c src/model.c src/defaults.c src/expr.c
-  src/parallel.c src/effects.c src/terms.c src/diagnose.c src/covariates.c src/rng.c
-  src/wbset.c src/subsample.c src/chordscan.c src/ablate.c src/hover.c src/plot.c
-  src/simulate.c
+  src/core/error.c src/core/numbers.c src/core/parallel.c src/core/quote.c src/core/rng.c
+  src/kin/harmonic.c src/kin/kinematics.c src/kin/rotation.c src/kin/wing.c src/kin/wingbeat.c
+  src/engine/blade.c src/engine/effects.c src/engine/expr.c src/engine/terms.c
+  src/io/csv.c src/io/dataset.c src/io/shipped.c src/io/table.c src/io/wbset.c src/io/wing_table.c
+  src/fit/design.c src/fit/lsq.c src/fit/model.c src/fit/normeq.c
+  src/analysis/ablate.c src/analysis/chordscan.c src/analysis/convergence.c src/analysis/covariates.c src/analysis/describe.c src/analysis/diagnose.c src/analysis/hover.c src/analysis/polar.c src/analysis/subsample.c
+  src/sim/simulate.c
+  src/plot/plot.c
   ${BEMFIT_EMBEDDED})
 target_include_directories(bem PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(bem PUBLIC PkgConfig::LAPACKE ZLIB::ZLIB Threads::Threads m PRIVATE bemfit_options)

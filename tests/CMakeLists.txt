@@ -73,3 +73,6 @@ bemfit_unit_test(test_speed ${BEMFIT_TEST_DATA})
 bemfit_unit_test(test_numbers)
 add_test(NAME cli_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_threads.sh $<TARGET_FILE:bemfit>
          ${BEMFIT_TEST_DATA})
+
+# Issue 11: the include graph points downward only (docs/ARCHITECTURE.md).
+add_test(NAME layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})

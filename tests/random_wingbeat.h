@@ -6,7 +6,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "bemfit/wingbeat.h"
+#include "bemfit/kin/wingbeat.h"
 
 #define TEST_MAX_ORDER 7
 

@@ -20,10 +20,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/covariates.h"
-#include "bemfit/defaults.h"
-#include "bemfit/diagnose.h"
-#include "bemfit/simulate.h"
+#include "bemfit/analysis/covariates.h"
+#include "bemfit/analysis/diagnose.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/engine/effects.h"
+#include "bemfit/engine/terms.h"
+#include "bemfit/fit/design.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/sim/simulate.h"
 #include "check.h"
 
 #define N_CAT BEM_EFFECT_COUNT

@@ -7,11 +7,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/blade.h"
-#include "bemfit/defaults.h"
-#include "bemfit/effects.h"
-#include "bemfit/kinematics.h"
-#include "bemfit/simulate.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/engine/effects.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/kin/kinematics.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
+#include "bemfit/sim/simulate.h"
 #include "check.h"
 #include "random_wingbeat.h"
 

@@ -4,7 +4,7 @@
  */
 #include <string.h>
 
-#include "bemfit/expr.h"
+#include "bemfit/engine/expr.h"
 #include "check.h"
 
 static const bem_expr_var vars[] = {

@@ -7,10 +7,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/csv.h"
-#include "bemfit/dataset.h"
-#include "bemfit/model.h"
-#include "bemfit/table.h"
+#include "bemfit/core/error.h"
+#include "bemfit/core/numbers.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/fit/lsq.h"
+#include "bemfit/fit/model.h"
+#include "bemfit/io/csv.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/table.h"
+#include "bemfit/io/wing_table.h"
+#include "bemfit/kin/wing.h"
 #include "check.h"
 
 #define REL 1e-9

@@ -6,7 +6,7 @@
  */
 #include <math.h>
 
-#include "bemfit/kinematics.h"
+#include "bemfit/kin/kinematics.h"
 #include "check.h"
 #include "random_wingbeat.h"
 

@@ -8,11 +8,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/blade.h"
-#include "bemfit/defaults.h"
-#include "bemfit/fit.h"
-#include "bemfit/model.h"
-#include "bemfit/table.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/fit/lsq.h"
+#include "bemfit/fit/model.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/io/table.h"
+#include "bemfit/kin/harmonic.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
 #include "check.h"
 #include "random_wingbeat.h"
 

@@ -13,7 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/csv.h"
+#include "bemfit/core/error.h"
+#include "bemfit/core/numbers.h"
 #include "check.h"
 
 static uint64_t rng_state = 0x9E3779B97F4A7C15u;

@@ -8,9 +8,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/defaults.h"
-#include "bemfit/simulate.h"
-#include "bemfit/table.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/effects.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/io/table.h"
+#include "bemfit/kin/harmonic.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
+#include "bemfit/sim/simulate.h"
 #include "check.h"
 
 static bem_wing_shape shape;

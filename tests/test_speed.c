@@ -12,10 +12,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/blade.h"
-#include "bemfit/parallel.h"
-#include "bemfit/table.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/core/parallel.h"
+#include "bemfit/io/table.h"
 #include "check.h"
+#include "bemfit/io/wing_table.h"
 
 #define MAX_WB 64
 

@@ -6,7 +6,7 @@
  */
 #include <string.h>
 
-#include "bemfit/table.h"
+#include "bemfit/io/table.h"
 #include "check.h"
 
 static const char *const base_vars[] = {"x",      "y",      "z",       "yaw",     "pitch",

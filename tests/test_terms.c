@@ -5,8 +5,12 @@
  */
 #include <string.h>
 
-#include "bemfit/blade.h"
-#include "bemfit/defaults.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/engine/effects.h"
+#include "bemfit/engine/terms.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/kin/wing.h"
 #include "check.h"
 #include "random_wingbeat.h"
 

@@ -10,10 +10,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "bemfit/csv.h"
-#include "bemfit/defaults.h"
-#include "bemfit/model.h"
-#include "bemfit/parallel.h"
+#include "bemfit/core/error.h"
+#include "bemfit/core/numbers.h"
+#include "bemfit/core/parallel.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/fit/design.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/io/wing_table.h"
+#include "bemfit/kin/wing.h"
 #include "cli.h"
 
 void cli_msg(const char *cmd, const char *fmt, ...)

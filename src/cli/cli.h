@@ -8,12 +8,12 @@
 
 #include <stdio.h>
 
-#include "bemfit/blade.h"
-#include "bemfit/dataset.h"
-#include "bemfit/diagnose.h"
-#include "bemfit/terms.h"
-#include "bemfit/error.h"
-#include "bemfit/wing.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/engine/terms.h"
+#include "bemfit/fit/design.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/kin/wing.h"
 
 /* Exit codes (README "Exit codes"). */
 enum { CLI_OK = 0, CLI_DATA = 1, CLI_USAGE = 2 };

@@ -7,6 +7,8 @@
 #include "commands.h"
 #include "figures.h"
 #include "study.h"
+#include "bemfit/analysis/ablate.h"
+#include "bemfit/analysis/chordscan.h"
 
 const char cmd_ablate_usage[] =
     "Usage: bemfit ablate [OPTIONS] DATA\n"

@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "figures.h"
 #include "study.h"
+#include "bemfit/analysis/chordscan.h"
 
 const char cmd_chordscan_usage[] =
     "Usage: bemfit chordscan [OPTIONS] DATA\n"

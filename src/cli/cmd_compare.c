@@ -5,7 +5,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/diagnose.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/effects.h"
+#include "bemfit/engine/terms.h"
+#include "bemfit/fit/design.h"
+#include "bemfit/io/dataset.h"
 #include "cli.h"
 #include "commands.h"
 

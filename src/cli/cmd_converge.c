@@ -3,7 +3,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/defaults.h"
+#include "bemfit/analysis/convergence.h"
+#include "bemfit/core/error.h"
+#include "bemfit/io/wbset.h"
+#include "bemfit/kin/wing.h"
 #include "commands.h"
 #include "figures.h"
 #include "study.h"

@@ -4,9 +4,12 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/dataset.h"
-#include "bemfit/diagnose.h"
-#include "bemfit/model.h"
+#include "bemfit/core/error.h"
+#include "bemfit/fit/design.h"
+#include "bemfit/fit/lsq.h"
+#include "bemfit/fit/model.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/table.h"
 #include "cli.h"
 #include "commands.h"
 

@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "figures.h"
 #include "study.h"
+#include "bemfit/analysis/hover.h"
 
 const char cmd_hover_usage[] =
     "Usage: bemfit hover [OPTIONS] [DATA]\n"

@@ -7,6 +7,8 @@
 #include "commands.h"
 #include "figures.h"
 #include "study.h"
+#include "bemfit/analysis/hover.h"
+#include "bemfit/analysis/polar.h"
 
 const char cmd_polar_usage[] =
     "Usage: bemfit polar [OPTIONS] [DATA]\n"

@@ -4,8 +4,10 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "bemfit/defaults.h"
-#include "bemfit/simulate.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/effects.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/sim/simulate.h"
 #include "cli.h"
 #include "commands.h"
 #include "sim_opts.h"

@@ -4,11 +4,14 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/dataset.h"
-#include "bemfit/defaults.h"
-#include "bemfit/diagnose.h"
-#include "bemfit/model.h"
-#include "bemfit/table.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/fit/design.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/io/table.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
 #include "cli.h"
 #include "commands.h"
 

@@ -9,6 +9,11 @@
 #include "figures.h"
 #include "diagnosis.h"
 #include "study.h"
+#include "bemfit/analysis/ablate.h"
+#include "bemfit/analysis/chordscan.h"
+#include "bemfit/analysis/convergence.h"
+#include "bemfit/analysis/hover.h"
+#include "bemfit/analysis/polar.h"
 
 const char cmd_report_usage[] =
     "Usage: bemfit report [OPTIONS] DATA -o DIR\n"

@@ -7,10 +7,14 @@
 #include <unistd.h>
 #include <zlib.h>
 
-#include "bemfit/csv.h"
-#include "bemfit/defaults.h"
-#include "bemfit/parallel.h"
-#include "bemfit/simulate.h"
+#include "bemfit/core/error.h"
+#include "bemfit/core/parallel.h"
+#include "bemfit/engine/effects.h"
+#include "bemfit/fit/model.h"
+#include "bemfit/kin/harmonic.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
+#include "bemfit/sim/simulate.h"
 #include "cli.h"
 #include "commands.h"
 #include "sim_opts.h"

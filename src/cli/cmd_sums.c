@@ -2,7 +2,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/table.h"
+#include "bemfit/io/table.h"
 #include "cli.h"
 #include "commands.h"
 

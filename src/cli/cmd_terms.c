@@ -3,7 +3,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "bemfit/terms.h"
+#include "bemfit/engine/terms.h"
 #include "cli.h"
 #include "commands.h"
 

@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/table.h"
+#include "bemfit/io/table.h"
 #include "diagnosis.h"
 
 const char *const cli_evidence_names[3] = {"none", "weak", "strong"};

@@ -7,8 +7,12 @@
 #ifndef BEMFIT_CLI_DIAGNOSIS_H
 #define BEMFIT_CLI_DIAGNOSIS_H
 
-#include "bemfit/covariates.h"
-#include "bemfit/diagnose.h"
+#include "bemfit/analysis/covariates.h"
+#include "bemfit/analysis/diagnose.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/fit/design.h"
+#include "bemfit/fit/model.h"
+#include "bemfit/io/dataset.h"
 #include "cli.h"
 
 typedef struct {

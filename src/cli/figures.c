@@ -5,6 +5,12 @@
 #include <string.h>
 
 #include "figures.h"
+#include "bemfit/analysis/ablate.h"
+#include "bemfit/analysis/chordscan.h"
+#include "bemfit/analysis/convergence.h"
+#include "bemfit/analysis/describe.h"
+#include "bemfit/analysis/hover.h"
+#include "bemfit/analysis/polar.h"
 
 static const char *const body_axis[3] = {"x_{b}", "y_{b}", "z_{b}"};
 static const char *const part_name[BEM_NPART] = {"lift", "drag", "added mass", "total"};

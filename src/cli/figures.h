@@ -8,6 +8,11 @@
 #define BEMFIT_CLI_FIGURES_H
 
 #include "study.h"
+#include "bemfit/analysis/ablate.h"
+#include "bemfit/analysis/chordscan.h"
+#include "bemfit/analysis/convergence.h"
+#include "bemfit/analysis/hover.h"
+#include "bemfit/analysis/polar.h"
 
 /* Figure ids, as they appear in file names and in the report's DOM. */
 #define FIG_FORCES "forces"           /* fig. 3 */

@@ -2,7 +2,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/csv.h"
+#include "bemfit/core/error.h"
+#include "bemfit/core/numbers.h"
+#include "bemfit/engine/effects.h"
+#include "bemfit/sim/simulate.h"
 #include "sim_opts.h"
 
 void sim_opts_init(sim_opts *so)

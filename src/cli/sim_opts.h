@@ -3,7 +3,7 @@
 #ifndef BEMFIT_SIM_OPTS_H
 #define BEMFIT_SIM_OPTS_H
 
-#include "bemfit/simulate.h"
+#include "bemfit/sim/simulate.h"
 #include "cli.h"
 
 typedef struct {

@@ -7,7 +7,17 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "bemfit/defaults.h"
+#include "bemfit/analysis/subsample.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/fit/model.h"
+#include "bemfit/fit/normeq.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/table.h"
+#include "bemfit/io/wbset.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
+#include "bemfit/plot/plot.h"
 #include "study.h"
 
 const char cli_subsample_opts_help[] =

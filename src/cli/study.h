@@ -7,8 +7,11 @@
 #ifndef BEMFIT_CLI_STUDY_H
 #define BEMFIT_CLI_STUDY_H
 
-#include "bemfit/analysis.h"
-#include "bemfit/plot.h"
+#include "bemfit/analysis/subsample.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/wbset.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/plot/plot.h"
 #include "cli.h"
 
 /* A data set in memory: sums (ds) and, for a wingbeat table, the kinematics

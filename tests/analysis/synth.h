@@ -17,8 +17,11 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "bemfit/blade.h"
-#include "bemfit/defaults.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
 #include "../random_wingbeat.h"
 
 typedef struct {

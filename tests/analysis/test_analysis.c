@@ -8,9 +8,23 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "bemfit/analysis.h"
-#include "bemfit/defaults.h"
-#include "bemfit/plot.h"
+#include "bemfit/analysis/ablate.h"
+#include "bemfit/analysis/chordscan.h"
+#include "bemfit/analysis/convergence.h"
+#include "bemfit/analysis/hover.h"
+#include "bemfit/analysis/polar.h"
+#include "bemfit/analysis/subsample.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/fit/lsq.h"
+#include "bemfit/fit/model.h"
+#include "bemfit/fit/normeq.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/shipped.h"
+#include "bemfit/io/wbset.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
+#include "bemfit/plot/plot.h"
 #include "../check.h"
 #include "synth.h"
 

@@ -10,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/terms.h"
+#include "bemfit/engine/terms.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -15,8 +15,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/csv.h"
-#include "bemfit/table.h"
+#include "bemfit/core/error.h"
+#include "bemfit/core/numbers.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/io/csv.h"
+#include "bemfit/io/table.h"
+#include "bemfit/kin/harmonic.h"
+#include "bemfit/kin/wingbeat.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

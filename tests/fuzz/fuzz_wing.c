@@ -9,8 +9,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "bemfit/defaults.h"
-#include "bemfit/wing.h"
+#include "bemfit/core/error.h"
+#include "bemfit/io/wing_table.h"
+#include "bemfit/kin/wing.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -1,0 +1,62 @@
+/*
+ * One wingbeat in detail: time histories with uncertainty bands (the
+ * paper's fig. 10) and spanwise force distributions (fig. 11). Forces mN,
+ * angles deg.
+ */
+#ifndef BEMFIT_ANALYSIS_HOVER_H
+#define BEMFIT_ANALYSIS_HOVER_H
+
+#include "bemfit/engine/blade.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+enum { BEM_PART_LIFT, BEM_PART_DRAG, BEM_PART_AM, BEM_PART_TOTAL, BEM_NPART };
+enum { BEM_COMP_XB, BEM_COMP_YB, BEM_COMP_ZB, BEM_COMP_VERT, BEM_NCOMP };
+
+typedef struct {
+    double s, t;                    /* phase, time (s) */
+    double f[BEM_NPART][BEM_NCOMP]; /* both wings; body axes at the instantaneous
+                                     * attitude, and lab Z (vertical) */
+    double sd[BEM_NPART][BEM_NCOMP];/* sqrt(g^T Cov g): forces are linear in C_Pa, C_D0 */
+    double alpha_mid[2];            /* mid-span angle of attack, R and L */
+} bem_hover_step;
+
+typedef struct {
+    double weight;                /* m g0, mN */
+    double vert[BEM_NPART];       /* stroke means of the vertical force */
+    double share[3];              /* lift, drag, added mass shares of the mean vertical force */
+    double mean_abs_f;            /* time mean of |L + D + A| */
+    double below45;               /* share of |L + D| at alpha < 45 deg */
+    int mode_alpha;               /* bin [mode, mode + 1) deg with the most |L + D| */
+    bem_alpha_hist hist;
+} bem_hover_summary;
+
+/* History of wb on engine e (its n_t steps) for c_pa, c_d0 with covariance
+ * cov (2 x 2 row-major, C_Pa then C_D0; NULL for no band). steps: n_t. */
+bem_status bem_hover_run(bem_engine *e, const bem_wingbeat *wb, double c_pa, double c_d0,
+                         const double cov[4], bem_hover_step *steps, bem_hover_summary *sum,
+                         bem_error *err);
+
+/* Phases of fig. 11: start and middle of the downstroke and of the upstroke.
+ * The downstroke starts at s = 0 (MODEL.md §3); the upstroke starts where
+ * the right wing's stroke angle phi is largest (the tip most anterior). */
+void bem_stroke_phases(const bem_wingbeat *wb, double s[4]);
+
+/* Force per unit span of one element, body axes at the instant, mN/mm. */
+typedef struct {
+    double r_hat;                   /* element centre r/R */
+    double alpha;                   /* deg */
+    double speed;                   /* U, m/s */
+    double f[BEM_NPART][3];         /* lift, drag, added mass, total */
+} bem_span_point;
+
+/* Elements of wing `side` of wb at phase s; out: the engine's n_e entries. */
+bem_status bem_span_run(bem_engine *e, const bem_wingbeat *wb, double s, bem_side side,
+                        double c_pa, double c_d0, bem_span_point *out, bem_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,59 @@
+/*
+ * Subsampling by flight sequence, the paper's robustness test (§2.7).
+ * Ownership: every *_free releases what the matching function allocated
+ * into a caller-provided struct and accepts a zeroed struct. Nothing here
+ * prints; long runs report through a bem_progress_fn (io/dataset.h).
+ */
+#ifndef BEMFIT_ANALYSIS_SUBSAMPLE_H
+#define BEMFIT_ANALYSIS_SUBSAMPLE_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include "bemfit/fit/normeq.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define BEM_SUBSAMPLE_DRAWS 100000
+#define BEM_SUBSAMPLE_FRACTION 0.10
+#define BEM_SUBSAMPLE_SEED 20210103u
+#define BEM_SUBSAMPLE_NPCT 5
+/* Percentiles reported for every coefficient: 2.5, 25, 50, 75, 97.5. */
+extern const double bem_subsample_pct[BEM_SUBSAMPLE_NPCT];
+
+typedef struct {
+    long draws;      /* R >= 1 */
+    double fraction; /* of the flight sequences per draw, (0, 1] */
+    uint64_t seed;   /* the draws are a function of the seed alone */
+} bem_subsample_opts;
+
+void bem_subsample_opts_default(bem_subsample_opts *o);
+
+typedef struct {
+    int p;
+    long draws;         /* draws solved */
+    long singular;      /* draws skipped: X^T X of the subsample singular */
+    size_t k;           /* sequences per draw: round(fraction * groups), at least 1 */
+    size_t n_groups;
+    double mean[BEM_MAX_REG], sd[BEM_MAX_REG]; /* sd with the R - 1 divisor */
+    double cov[BEM_MAX_REG * BEM_MAX_REG];     /* row-major, R - 1 divisor */
+    double pct[BEM_MAX_REG][BEM_SUBSAMPLE_NPCT];
+    double clamped_share[BEM_MAX_REG];         /* share of draws with the coefficient at 0 */
+    double mse_mean;                           /* mean in-subsample MSE, mN^2 */
+    double *draw;                              /* draws x p coefficients, row-major */
+} bem_subsample_result;
+
+/* R draws of k sequences without replacement (partial Fisher-Yates on a
+ * private xoshiro256** generator seeded through splitmix64); each draw is
+ * refitted from the summed normal equations with C_D0 >= 0 enforced (a
+ * negative C_D0 refits without it, MODEL.md §7). BEM_ERR_RANK when no draw
+ * could be solved. */
+bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
+                             bem_subsample_result *r, bem_error *err);
+void bem_subsample_free(bem_subsample_result *r);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

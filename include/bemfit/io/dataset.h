@@ -1,0 +1,53 @@
+/*
+ * A data set in memory: the blade-element sums of every wingbeat with its
+ * ids, ready for fitting (MODEL.md §7). Loaded from a wingbeat table (the
+ * sums are computed with an engine) or from a sums table.
+ *
+ * Ownership: bem_dataset_load fills a caller-provided struct; release it with
+ * bem_dataset_free, which accepts a zeroed struct.
+ */
+#ifndef BEMFIT_DATASET_H
+#define BEMFIT_DATASET_H
+
+#include <stddef.h>
+#include "bemfit/engine/blade.h"
+#include "bemfit/io/table.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct bem_pool bem_pool; /* string storage, internal */
+
+typedef struct {
+    size_t n;                 /* wingbeats */
+    bem_sums *sums;           /* n; NULL from bem_dataset_load_kinematics */
+    const char **insect;      /* n */
+    const char **sequence;    /* n */
+    long *wingbeat;           /* n */
+    int *seq_id;              /* n: index of the sequence, 0..n_seq-1, in order of appearance */
+    int *insect_id;           /* n: index of the insect, 0..n_insect-1 */
+    size_t n_seq, n_insect;
+    size_t n_extra;           /* carried-through columns */
+    const char **extra_name;  /* n_extra */
+    const char **extra;       /* n x n_extra, row-major */
+    bem_input_kind kind;      /* what the file was */
+    bem_pool *pool;
+} bem_dataset;
+
+/* Progress: called now and then with the rows done so far. May be NULL. */
+typedef void (*bem_progress_fn)(void *ctx, size_t done);
+
+/* Load path. For a wingbeat table the sums are computed with engine (which
+ * may be NULL only for sums tables), on its options.threads threads while
+ * the next rows are read; the result does not depend on the thread count.
+ * Duplicate (sequence, wingbeat) keys are an error. */
+bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn warn, void *warn_ctx,
+                            bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
+                            bem_error *err);
+void bem_dataset_free(bem_dataset *ds);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

@@ -1,0 +1,139 @@
+/* The ablations of the paper's table 1 on a user's data set. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/analysis/ablate.h"
+#include "bemfit/analysis/chordscan.h"
+#include "bemfit/analysis/subsample.h"
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/fit/model.h"
+#include "bemfit/fit/normeq.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/kin/wing.h"
+#include "bemfit/kin/wingbeat.h"
+
+const char *bem_ablation_name(bem_ablation a)
+{
+    static const char *const names[BEM_ABL_COUNT] = {
+        [BEM_ABL_FULL] = "full model",
+        [BEM_ABL_NO_D0] = "no drag offset",
+        [BEM_ABL_NO_D0_AM] = "no drag offset or added mass",
+        [BEM_ABL_FLAT_PLATE] = "flat plate",
+        [BEM_ABL_NO_BODY] = "no body motion",
+        [BEM_ABL_CHORD_OPT] = "chord point optimised",
+    };
+    return (unsigned)a < BEM_ABL_COUNT ? names[a] : "?";
+}
+
+/* Wingbeats per batch between progress reports. */
+#define BATCH 512
+
+/* Sums of every wingbeat on options o, into out (ds->n). */
+static bem_status recompute(const bem_dataset *ds, const bem_wingbeat *wb, const bem_options *o,
+                            const bem_wing_shape *shape, bem_sums *out, bem_progress_fn progress,
+                            void *pctx, size_t *done, bem_error *err)
+{
+    bem_engine *e = bem_engine_new(o, shape, err);
+    if (!e) return err ? err->code : BEM_ERR_NOMEM;
+    bem_status st = BEM_OK;
+    for (size_t i = 0; i < ds->n && st == BEM_OK; i += BATCH) {
+        const size_t m = ds->n - i < BATCH ? ds->n - i : BATCH;
+        size_t bad = 0;
+        st = bem_engine_sums_batch(e, m, wb + i, out + i, &bad, err);
+        if (st != BEM_OK && err) {
+            char why[BEM_ERROR_MSG_MAX];
+            memcpy(why, err->msg, sizeof why);
+            bem_error_set(err, st, "ablation: wingbeat %zu: %s", i + bad + 1, why);
+        }
+        *done += m;
+        if (progress) progress(pctx, *done);
+    }
+    bem_engine_free(e);
+    return st;
+}
+
+/* Fit, subsample and fill one row; ds_sums is ds with the row's sums. */
+static bem_status fill_row(const bem_dataset *dsv, const bem_model_spec *spec,
+                           const bem_subsample_opts *sub, bem_ablation_row *row, bem_error *err)
+{
+    bem_model_fit m;
+    bem_status st = bem_model_fit_run(dsv, spec, &m, err);
+    if (st != BEM_OK) return st;
+    row->available = 1;
+    row->c_pa = m.c_pa;
+    row->c_d0 = m.c_d0;
+    row->c_d0_constrained = m.c_d0_constrained;
+    row->mse = m.fit.mse;
+    for (int ax = 0; ax < 3; ax++) row->r2[ax] = m.axis[ax].r2;
+    row->n_param += spec->no_drag_offset ? 1 : 2;
+    bem_normeq ne;
+    st = bem_normeq_model(dsv, spec, &ne, err);
+    if (st != BEM_OK) return st;
+    bem_subsample_result r;
+    st = bem_subsample_run(&ne, sub, &r, err);
+    bem_normeq_free(&ne);
+    if (st != BEM_OK) return st;
+    row->sd_pa = r.sd[BEM_COEF_PA];
+    row->sd_d0 = spec->no_drag_offset ? (double)NAN : r.sd[BEM_COEF_D0];
+    bem_subsample_free(&r);
+    return BEM_OK;
+}
+
+bem_status bem_ablation_run(const bem_dataset *ds, const bem_wingbeat *wb,
+                            const bem_ablation_opts *o, bem_progress_fn progress,
+                            void *progress_ctx, bem_ablation_row rows[BEM_ABL_COUNT],
+                            bem_error *err)
+{
+    for (int k = 0; k < BEM_ABL_COUNT; k++) {
+        bem_ablation_row *r = &rows[k];
+        memset(r, 0, sizeof *r);
+        r->kind = (bem_ablation)k;
+        r->f_q = o->base.f_q;
+        r->c_pa = r->c_d0 = r->sd_pa = r->sd_d0 = r->mse = r->mse_change_pct = (double)NAN;
+        for (int ax = 0; ax < 3; ax++) r->r2[ax] = (double)NAN;
+    }
+    const bem_model_spec full = {0, 0}, no_d0 = {1, 0}, no_d0_am = {1, 1};
+    bem_status st = fill_row(ds, &full, &o->sub, &rows[BEM_ABL_FULL], err);
+    if (st == BEM_OK) st = fill_row(ds, &no_d0, &o->sub, &rows[BEM_ABL_NO_D0], err);
+    if (st == BEM_OK) st = fill_row(ds, &no_d0_am, &o->sub, &rows[BEM_ABL_NO_D0_AM], err);
+    if (st != BEM_OK || !wb) goto finish;
+
+    /* The kinematic ablations change the sums, not the measurement: the same
+     * wingbeats on other engine options, fitted as the full model. */
+    bem_sums *alt = malloc(ds->n * sizeof *alt);
+    if (!alt) return bem_error_set(err, BEM_ERR_NOMEM, "ablation: out of memory");
+    bem_dataset view = *ds;
+    view.sums = alt;
+    size_t done = 0;
+    for (int k = BEM_ABL_FLAT_PLATE; k <= BEM_ABL_CHORD_OPT && st == BEM_OK; k++) {
+        bem_options opt = o->base;
+        bem_ablation_row *row = &rows[k];
+        if (k == BEM_ABL_FLAT_PLATE) opt.flat_plate = 1;
+        if (k == BEM_ABL_NO_BODY) opt.no_body_motion = 1;
+        if (k == BEM_ABL_CHORD_OPT) {
+            double f = o->chord_opt;
+            if (isnan(f)) {
+                bem_chordscan_result cs;
+                st = bem_chordscan_run(ds->n, wb, &o->base, o->shape, BEM_CHORDSCAN_STEP, 1, NULL,
+                                       NULL, &cs, err);
+                if (st != BEM_OK) break;
+                f = cs.opt.f;
+                bem_chordscan_free(&cs);
+            }
+            opt.f_q = f;
+            row->n_param = 1; /* the reference point is fitted too */
+        }
+        row->f_q = opt.f_q;
+        st = recompute(ds, wb, &opt, o->shape, alt, progress, progress_ctx, &done, err);
+        if (st == BEM_OK) st = fill_row(&view, &full, &o->sub, row, err);
+    }
+    free(alt);
+finish:
+    if (st != BEM_OK) return st;
+    const double ref = rows[BEM_ABL_FULL].mse;
+    for (int k = 0; k < BEM_ABL_COUNT; k++)
+        if (rows[k].available) rows[k].mse_change_pct = 100.0 * (rows[k].mse - ref) / ref;
+    return BEM_OK;
+}

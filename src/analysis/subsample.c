@@ -1,0 +1,134 @@
+/* Subsampling by flight sequence (subsample.h). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/analysis/subsample.h"
+#include "bemfit/core/error.h"
+#include "bemfit/core/rng.h"
+#include "bemfit/fit/lsq.h"
+#include "bemfit/fit/normeq.h"
+
+const double bem_subsample_pct[BEM_SUBSAMPLE_NPCT] = {2.5, 25.0, 50.0, 75.0, 97.5};
+
+void bem_subsample_opts_default(bem_subsample_opts *o)
+{
+    o->draws = BEM_SUBSAMPLE_DRAWS;
+    o->fraction = BEM_SUBSAMPLE_FRACTION;
+    o->seed = BEM_SUBSAMPLE_SEED;
+}
+
+void bem_subsample_free(bem_subsample_result *r)
+{
+    if (!r) return;
+    free(r->draw);
+    memset(r, 0, sizeof *r);
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* Percentile q (0..100) of sorted v[0..n) by linear interpolation between
+ * order statistics (Hyndman & Fan type 7, the default of R and NumPy). */
+static double percentile(const double *v, size_t n, double q)
+{
+    const double h = (double)(n - 1) * q / 100.0;
+    const size_t lo = (size_t)floor(h);
+    const size_t hi = lo + 1 < n ? lo + 1 : lo;
+    return v[lo] + (h - (double)lo) * (v[hi] - v[lo]);
+}
+
+bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
+                             bem_subsample_result *r, bem_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (o->draws < 1)
+        return bem_error_set(err, BEM_ERR_RANGE, "subsample: %ld draws, expected at least 1",
+                             o->draws);
+    if (!(o->fraction > 0.0 && o->fraction <= 1.0))
+        return bem_error_set(err, BEM_ERR_RANGE,
+                             "subsample: fraction %g of the sequences, expected (0, 1]",
+                             o->fraction);
+    const size_t g = ne->n_groups, p = (size_t)ne->p;
+    if (g > UINT32_MAX)
+        return bem_error_set(err, BEM_ERR_RANGE, "subsample: %zu sequences is too many", g);
+    size_t k = (size_t)floor(o->fraction * (double)g + 0.5);
+    if (k < 1) k = 1;
+    if (k > g) k = g;
+    const size_t R = (size_t)o->draws;
+    size_t *idx = malloc(g * sizeof *idx);
+    double *col = malloc(R * sizeof *col);
+    r->draw = malloc(R * p * sizeof *r->draw);
+    if (!idx || !col || !r->draw) {
+        free(idx);
+        free(col);
+        bem_subsample_free(r);
+        return bem_error_set(err, BEM_ERR_NOMEM, "subsample: out of memory for %ld draws",
+                             o->draws);
+    }
+    for (size_t i = 0; i < g; i++) idx[i] = i;
+    r->p = ne->p;
+    r->k = k;
+    r->n_groups = g;
+    bem_rng gen;
+    bem_rng_seed(&gen, o->seed);
+    long clamped[BEM_MAX_REG] = {0};
+    double mse_sum = 0.0;
+    size_t got = 0;
+    for (size_t d = 0; d < R; d++) {
+        /* A partial Fisher-Yates shuffle: idx[0..k) becomes a uniform
+         * k-subset whatever order the previous draw left idx in. */
+        for (size_t i = 0; i < k; i++) {
+            const size_t j = i + bem_rng_below(&gen, (uint32_t)(g - i));
+            const size_t t = idx[i];
+            idx[i] = idx[j];
+            idx[j] = t;
+        }
+        bem_normeq_fit f;
+        if (bem_normeq_solve(ne, idx, k, &f, NULL) != BEM_OK) {
+            r->singular++;
+            continue;
+        }
+        memcpy(r->draw + got * p, f.beta, p * sizeof *f.beta);
+        for (size_t j = 0; j < p; j++) clamped[j] += f.clamped[j];
+        mse_sum += f.mse;
+        got++;
+    }
+    free(idx);
+    r->draws = (long)got;
+    if (got == 0) {
+        free(col);
+        bem_subsample_free(r);
+        return bem_error_set(err, BEM_ERR_RANK,
+                             "subsample: no draw of %zu of the %zu sequences determines the "
+                             "coefficients; use a larger --fraction",
+                             k, g);
+    }
+    for (size_t j = 0; j < p; j++) {
+        double m = 0.0;
+        for (size_t d = 0; d < got; d++) m += r->draw[d * p + j];
+        r->mean[j] = m / (double)got;
+        r->clamped_share[j] = (double)clamped[j] / (double)got;
+    }
+    for (size_t a = 0; a < p; a++)
+        for (size_t b = 0; b <= a; b++) {
+            double s = 0.0;
+            for (size_t d = 0; d < got; d++)
+                s += (r->draw[d * p + a] - r->mean[a]) * (r->draw[d * p + b] - r->mean[b]);
+            s = got > 1 ? s / (double)(got - 1) : 0.0;
+            r->cov[a * p + b] = r->cov[b * p + a] = s;
+        }
+    for (size_t j = 0; j < p; j++) {
+        r->sd[j] = sqrt(r->cov[j * p + j]);
+        for (size_t d = 0; d < got; d++) col[d] = r->draw[d * p + j];
+        qsort(col, got, sizeof *col, cmp_double);
+        for (int q = 0; q < BEM_SUBSAMPLE_NPCT; q++)
+            r->pct[j][q] = percentile(col, got, bem_subsample_pct[q]);
+    }
+    r->mse_mean = mse_sum / (double)got;
+    free(col);
+    return BEM_OK;
+}

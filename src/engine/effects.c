@@ -1,0 +1,287 @@
+/* The catalogue of hidden effects as regressors (effects.h, docs/effects.md). */
+#include <math.h>
+#include <string.h>
+
+#include "bemfit/engine/effects.h"
+#include "bemfit/core/constants.h"
+
+
+static const bem_effect_info catalogue[BEM_EFFECT_COUNT] = {
+    [BEM_EFFECT_CLAPFLING] = {"clapfling", BEM_EFFECT_ELEMENT, "1", 0.17,
+                              "clap-and-fling: (C_ref/N_cf) exp(-d/d_cf) exp(-(s/s_up)/x_cf) "
+                              "sigma_Pa in the downstroke, d = tip separation at its start"},
+    [BEM_EFFECT_ROTATIONAL] = {"rotational", BEM_EFFECT_ELEMENT, "1", 1.0,
+                               "rotational circulation: -rho U Omega c^2 dr n, Omega = pitch "
+                               "rate about the span"},
+    [BEM_EFFECT_LEV] = {"lev", BEM_EFFECT_ELEMENT, "1", 1.0,
+                        "leading-edge vortex (Polhamus): 1/2 rho U^2 c dr sin^2(alpha) "
+                        "cos(alpha) along the normal flow"},
+    [BEM_EFFECT_WAGNER] = {"wagner", BEM_EFFECT_ELEMENT, "1", 0.5,
+                           "Wagner delay: C_ref (Phi(tau) - 1) sigma_Pa, tau = semichords "
+                           "travelled since the last stroke reversal"},
+    [BEM_EFFECT_BODYDRAG] = {"bodydrag", BEM_EFFECT_WINGBEAT, "mN/(m/s)^2", 0.02,
+                             "body drag: -|V| V per mN/(m/s)^2, V = mean body velocity"},
+    [BEM_EFFECT_AMSCALE] = {"amscale", BEM_EFFECT_ELEMENT, "1", 0.2,
+                            "added-mass scale: sigma_A, strength = scale - 1"},
+};
+
+const bem_effect_info *bem_effect_info_of(bem_effect_id id)
+{
+    if ((int)id < 0 || id >= BEM_EFFECT_COUNT) return NULL;
+    return &catalogue[id];
+}
+
+int bem_effect_lookup(const char *name)
+{
+    for (int i = 0; i < BEM_EFFECT_COUNT; i++)
+        if (strcmp(catalogue[i].name, name) == 0) return i;
+    return -1;
+}
+
+static double dot3(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+/* Span axis of a wing in its own frame (MODEL.md §2): W (0, 1, 0). */
+static void span_axis(double phi, double theta, double e[3])
+{
+    e[0] = sin(phi) * cos(theta);
+    e[1] = cos(phi) * cos(theta);
+    e[2] = -sin(theta);
+}
+
+/* Mean stroke angle of the two wings and its s-derivatives, deg. */
+static void mean_stroke(const bem_wingbeat *wb, double s, double *v, double *d1, double *d2)
+{
+    double vr, d1r, d2r, vl, d1l, d2l;
+    bem_series_eval(&wb->q[BEM_VAR_PHI_R], s, &vr, &d1r, &d2r);
+    bem_series_eval(&wb->q[BEM_VAR_PHI_L], s, &vl, &d1l, &d2l);
+    *v = 0.5 * (vr + vl);
+    *d1 = 0.5 * (d1r + d1l);
+    *d2 = 0.5 * (d2r + d2l);
+}
+
+/* Phase of the upstroke start: the maximum of the mean stroke angle on a
+ * grid of UP_GRID phases inside (0, 1), refined by Newton's method on its
+ * derivative as long as the iterate stays within one grid step (so the
+ * result does not depend on N_t). A wingbeat whose mean stroke angle has no
+ * maximum inside the grid keeps the grid's best phase. */
+#define UP_GRID 32
+static double upstroke_phase(const bem_wingbeat *wb)
+{
+    double best = -(double)INFINITY, s_best = 0.5, v, d1, d2;
+    for (int i = 1; i < UP_GRID; i++) {
+        double s = (double)i / UP_GRID;
+        mean_stroke(wb, s, &v, &d1, &d2);
+        if (v > best) {
+            best = v;
+            s_best = s;
+        }
+    }
+    double s = s_best;
+    for (int it = 0; it < 20; it++) {
+        mean_stroke(wb, s, &v, &d1, &d2);
+        if (!(d2 < 0.0)) return s_best;
+        double next = s - d1 / d2;
+        if (fabs(next - s_best) > 1.0 / UP_GRID) return s_best;
+        if (next == s) break;
+        s = next;
+    }
+    return s;
+}
+
+/* Tip separation at phase s, m: the tips are h_R + R e_s (right) and
+ * M (h_R + R e_s) (left) in body axes, e_s from each wing's own angles. */
+static double tip_separation(const bem_wingbeat *wb, double s)
+{
+    double tip[2][3];
+    for (int side = 0; side < 2; side++) {
+        const bem_var vp = side == 0 ? BEM_VAR_PHI_R : BEM_VAR_PHI_L;
+        const bem_var vt = side == 0 ? BEM_VAR_THETA_R : BEM_VAR_THETA_L;
+        double phi, theta, e[3];
+        bem_series_eval(&wb->q[vp], s, &phi, NULL, NULL);
+        bem_series_eval(&wb->q[vt], s, &theta, NULL, NULL);
+        span_axis(phi * BEM_DEG, theta * BEM_DEG, e);
+        for (int i = 0; i < 3; i++) tip[side][i] = wb->hinge[i] + wb->length * e[i];
+        if (side == 1) tip[side][1] = -tip[side][1];
+    }
+    double d[3] = {tip[0][0] - tip[1][0], tip[0][1] - tip[1][1], tip[0][2] - tip[1][2]};
+    return sqrt(dot3(d, d));
+}
+
+void bem_element_state_wingbeat(bem_element_state *st, const bem_wingbeat *wb,
+                                double mean_chord_hat, int n_t)
+{
+    st->period = wb->period;
+    st->rho = wb->rho;
+    st->length = wb->length;
+    st->mean_chord = mean_chord_hat * wb->length;
+    st->s_up = upstroke_phase(wb);
+    const double rev[2] = {0.0, st->s_up};
+    for (int k = 0; k < 2; k++) {
+        const double d = tip_separation(wb, rev[k]);
+        st->tip_sep[k] = st->mean_chord > 0.0 ? d / st->mean_chord : (double)INFINITY;
+        for (int side = 0; side < 2; side++) {
+            double phi;
+            bem_series_eval(&wb->q[side == 0 ? BEM_VAR_PHI_R : BEM_VAR_PHI_L], rev[k], &phi,
+                            NULL, NULL);
+            st->phi_rev[side][k] = phi * BEM_DEG;
+        }
+    }
+    /* The discrete mean of dX_b/dt at s_tau = tau/n_t, like F_meas (MODEL.md
+     * §7), in closed form: a harmonic k averages to zero on the grid unless
+     * n_t divides k (then it sits at s = 0), and the polynomial part needs
+     * the grid means of s and s^2. */
+    const double n = n_t, ms = (n - 1.0) / (2.0 * n), ms2 = (n - 1.0) * (2.0 * n - 1.0) / (6.0 * n * n);
+    for (int i = 0; i < 3; i++) {
+        const bem_series *q = &wb->q[BEM_VAR_X + i];
+        const double *p = q->coef + 1 + 2 * q->order;
+        double d1 = p[0] + 2.0 * p[1] * ms + 3.0 * p[2] * ms2;
+        for (int k = n_t; k <= q->order; k += n_t) d1 += 2.0 * BEM_PI * k * q->coef[2 * k];
+        st->v_body[i] = d1 / wb->period;
+    }
+}
+
+void bem_element_state_step(bem_element_state *st, const bem_body_state *b, double s)
+{
+    st->s = s;
+    st->t = s * st->period;
+    st->downstroke = s < st->s_up;
+    st->t_rev = (st->downstroke ? s : s - st->s_up) * st->period;
+    /* [omega]x = R' R^T, a skew matrix; its antisymmetric part is taken so
+     * that rounding in R' R^T cannot leak a symmetric part into omega. */
+    const double *r = b->rb.r, *d = b->rb.d1;
+    double w[9];
+    for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+            w[3 * i + j] = d[3 * i] * r[3 * j] + d[3 * i + 1] * r[3 * j + 1] +
+                           d[3 * i + 2] * r[3 * j + 2];
+    st->omega_body[0] = 0.5 * (w[7] - w[5]);
+    st->omega_body[1] = 0.5 * (w[2] - w[6]);
+    st->omega_body[2] = 0.5 * (w[3] - w[1]);
+    st->fling = st->downstroke ? exp(-st->tip_sep[0] / BEM_CLAPFLING_DECAY_CHORDS) *
+                                     exp(-(s / st->s_up) / BEM_CLAPFLING_DECAY_DOWNSTROKE)
+                               : 0.0;
+}
+
+void bem_element_state_wing(bem_element_state *st, const bem_kin *k, const bem_body_state *b,
+                            bem_side side)
+{
+    const bem_var vp = side == BEM_WING_R ? BEM_VAR_PHI_R : BEM_VAR_PHI_L;
+    const bem_var vt = side == BEM_WING_R ? BEM_VAR_THETA_R : BEM_VAR_THETA_L;
+    st->side = side;
+    for (int i = 0; i < 3; i++) {
+        st->phi[i] = k->q[vp][i];
+        st->theta[i] = k->q[vt][i];
+    }
+    double e[3];
+    span_axis(st->phi[0], st->theta[0], e);
+    if (side == BEM_WING_L) e[1] = -e[1]; /* S = M for the left wing (MODEL.md §1) */
+    bem_mat3_vec(b->rb.r, e, st->e_s);
+    const double sgn = side == BEM_WING_R ? 1.0 : -1.0;
+    st->spin = st->phi[1] * sin(st->theta[0]) + sgn * dot3(st->omega_body, st->e_s);
+}
+
+void bem_element_state_element(bem_element_state *st, double r_hat, double c_hat, double dr,
+                               const double omega[3], const double e_c[3], const double n[3],
+                               double w_c, double w_n, double a_n)
+{
+    st->r_hat = r_hat;
+    st->r = r_hat * st->length;
+    st->c = c_hat * st->length;
+    st->dr = dr;
+    for (int i = 0; i < 3; i++) {
+        st->omega[i] = omega[i];
+        st->e_c[i] = e_c[i];
+        st->n[i] = n[i];
+        st->u[i] = w_c * e_c[i] + w_n * n[i];
+    }
+    st->w_c = w_c;
+    st->w_n = w_n;
+    st->a_n = a_n;
+    st->U = sqrt(w_c * w_c + w_n * w_n);
+    st->pitch_rate = omega[1] + st->spin;
+    const double q = 0.5 * st->rho * st->c * dr * st->U;
+    for (int i = 0; i < 3; i++) st->sigma_pa[i] = q * w_n * n[i];
+}
+
+double bem_element_state_alpha(const bem_element_state *st)
+{
+    return atan2(fabs(st->w_n), fabs(st->w_c));
+}
+
+/* ---- regressors ---- */
+
+static void scaled(const double v[3], double k, double f[3])
+{
+    for (int i = 0; i < 3; i++) f[i] = k * v[i];
+}
+
+void bem_effect_clapfling(const bem_element_state *st, double f[3])
+{
+    scaled(st->sigma_pa, BEM_EFFECT_CPA_REF / BEM_CLAPFLING_NORM * st->fling, f);
+}
+
+void bem_effect_rotational(const bem_element_state *st, double f[3])
+{
+    scaled(st->n, -st->rho * st->U * st->pitch_rate * st->c * st->c * st->dr, f);
+}
+
+void bem_effect_lev(const bem_element_state *st, double f[3])
+{
+    /* U^2 sin^2(alpha) cos(alpha) sign(w_n) = |w_n| w_n |w_c| / U. */
+    double k = 0.0;
+    if (st->U > 0.0)
+        k = 0.5 * st->rho * st->c * st->dr * fabs(st->w_n) * st->w_n * fabs(st->w_c) / st->U;
+    scaled(st->n, k, f);
+}
+
+double bem_wagner_phi(double tau)
+{
+    return 1.0 - BEM_WAGNER_A1 * exp(-BEM_WAGNER_B1 * tau) - BEM_WAGNER_A2 * exp(-BEM_WAGNER_B2 * tau);
+}
+
+void bem_effect_wagner(const bem_element_state *st, double f[3])
+{
+    /* Distance travelled since the reversal: the stroke-angle arc at radius
+     * r, exact while phi is monotonic within the half-stroke. */
+    const double phi_rev = st->phi_rev[st->side][st->downstroke ? 0 : 1];
+    const double tau = st->c > 0.0 ? 2.0 * st->r * fabs(st->phi[0] - phi_rev) / st->c : 0.0;
+    scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (bem_wagner_phi(tau) - 1.0), f);
+}
+
+void bem_effect_amscale(const bem_element_state *st, double f[3])
+{
+    /* The product in the order of the engine's sigma_A (MODEL.md §6). */
+    const double ka = -(BEM_PI / 4.0) * st->rho * st->c * st->c * st->dr;
+    scaled(st->n, ka * st->a_n, f);
+}
+
+void bem_effect_bodydrag(const double v_body[3], double f[3])
+{
+    scaled(v_body, -1e-3 * sqrt(dot3(v_body, v_body)), f);
+}
+
+void bem_effect_element(bem_effect_id id, const bem_element_state *st, double f[3])
+{
+    switch (id) {
+    case BEM_EFFECT_CLAPFLING: bem_effect_clapfling(st, f); return;
+    case BEM_EFFECT_ROTATIONAL: bem_effect_rotational(st, f); return;
+    case BEM_EFFECT_LEV: bem_effect_lev(st, f); return;
+    case BEM_EFFECT_WAGNER: bem_effect_wagner(st, f); return;
+    case BEM_EFFECT_AMSCALE: bem_effect_amscale(st, f); return;
+    case BEM_EFFECT_BODYDRAG:
+    case BEM_EFFECT_COUNT: break;
+    }
+    f[0] = f[1] = f[2] = 0.0;
+}
+
+void bem_effect_wingbeat(bem_effect_id id, const bem_element_state *st, double f[3])
+{
+    if (id == BEM_EFFECT_BODYDRAG) {
+        bem_effect_bodydrag(st->v_body, f);
+        return;
+    }
+    f[0] = f[1] = f[2] = 0.0;
+}

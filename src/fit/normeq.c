@@ -1,0 +1,214 @@
+/* Per-sequence normal equations and their constrained solution (normeq.h). */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/fit/normeq.h"
+
+void bem_normeq_free(bem_normeq *ne)
+{
+    if (!ne) return;
+    free(ne->xtx);
+    free(ne->xty);
+    free(ne->yty);
+    free(ne->n_obs);
+    memset(ne, 0, sizeof *ne);
+}
+
+static bem_status normeq_alloc(bem_normeq *ne, int p, size_t g, bem_error *err)
+{
+    memset(ne, 0, sizeof *ne);
+    if (p < 1 || p > BEM_MAX_REG)
+        return bem_error_set(err, BEM_ERR_RANGE, "normal equations: %d regressors, expected 1..%d",
+                             p, BEM_MAX_REG);
+    if (g < 1)
+        return bem_error_set(err, BEM_ERR_RANGE, "normal equations: no flight sequences");
+    const size_t pp = (size_t)p;
+    ne->p = p;
+    ne->n_groups = g;
+    ne->xtx = calloc(g * pp * pp, sizeof *ne->xtx);
+    ne->xty = calloc(g * pp, sizeof *ne->xty);
+    ne->yty = calloc(g, sizeof *ne->yty);
+    ne->n_obs = calloc(g, sizeof *ne->n_obs);
+    if (!ne->xtx || !ne->xty || !ne->yty || !ne->n_obs) {
+        bem_normeq_free(ne);
+        return bem_error_set(err, BEM_ERR_NOMEM, "normal equations: out of memory for %zu "
+                             "sequences", g);
+    }
+    return BEM_OK;
+}
+
+bem_status bem_normeq_build(const bem_fit_problem *pb, bem_normeq *ne, bem_error *err)
+{
+    if (!pb->cluster)
+        return bem_error_set(err, BEM_ERR_RANGE, "normal equations: the problem has no clusters");
+    bem_status st = normeq_alloc(ne, pb->p, pb->n_clusters, err);
+    if (st != BEM_OK) return st;
+    const size_t p = (size_t)pb->p;
+    for (size_t j = 0; j < p; j++) ne->nonneg[j] = pb->nonneg ? pb->nonneg[j] : 0;
+    for (size_t w = 0; w < pb->n; w++) {
+        const int g = pb->cluster[w];
+        if (g < 0 || (size_t)g >= pb->n_clusters) {
+            bem_normeq_free(ne);
+            return bem_error_set(err, BEM_ERR_RANGE, "normal equations: wingbeat %zu has cluster "
+                                 "%d outside 0..%zu", w + 1, g, pb->n_clusters - 1);
+        }
+        double *a = ne->xtx + (size_t)g * p * p, *b = ne->xty + (size_t)g * p;
+        for (size_t ax = 0; ax < 3; ax++) {
+            const size_t i = 3 * w + ax;
+            const double *x = pb->x + i * p, y = pb->y[i];
+            for (size_t r = 0; r < p; r++) {
+                for (size_t c = 0; c < p; c++) a[r * p + c] += x[r] * x[c];
+                b[r] += x[r] * y;
+            }
+            ne->yty[g] += y * y;
+        }
+        ne->n_obs[g] += 3;
+    }
+    return BEM_OK;
+}
+
+bem_status bem_normeq_model(const bem_dataset *ds, const bem_model_spec *spec, bem_normeq *ne,
+                            bem_error *err)
+{
+    const int p = spec->no_drag_offset ? 1 : 2;
+    bem_status st = normeq_alloc(ne, p, ds->n_seq, err);
+    if (st != BEM_OK) return st;
+    ne->nonneg[BEM_COEF_PA] = 0;
+    if (p == 2) ne->nonneg[BEM_COEF_D0] = 1;
+    /* The rows of MODEL.md §7, accumulated directly rather than through a
+     * 3N x p design matrix. */
+    for (size_t w = 0; w < ds->n; w++) {
+        const bem_sums *s = &ds->sums[w];
+        const size_t g = (size_t)ds->seq_id[w], pp = (size_t)p;
+        double *a = ne->xtx + g * pp * pp, *b = ne->xty + g * pp;
+        for (int ax = 0; ax < 3; ax++) {
+            const double x[2] = {s->pa[0][ax] + s->pa[1][ax], s->d0[0][ax] + s->d0[1][ax]};
+            const double y =
+                s->fmeas[ax] - (spec->no_added_mass ? 0.0 : s->am[0][ax] + s->am[1][ax]);
+            for (size_t r = 0; r < pp; r++) {
+                for (size_t c = 0; c < pp; c++) a[r * pp + c] += x[r] * x[c];
+                b[r] += x[r] * y;
+            }
+            ne->yty[g] += y * y;
+        }
+        ne->n_obs[g] += 3;
+    }
+    return BEM_OK;
+}
+
+/* Cholesky solve of A_FF beta_F = b_F over the free columns, on the
+ * diagonally scaled matrix so that the pivot test measures collinearity,
+ * not units; a pivot below BEM_RANK_RCOND^2 is the normal-equation image of
+ * the singular-value test of bem_lsq. Returns 0 when singular. */
+static int chol_solve(int p, const double *a, const double *b, const int *free_col, double *beta)
+{
+    int idx[BEM_MAX_REG], q = 0;
+    for (int j = 0; j < p; j++)
+        if (free_col[j]) idx[q++] = j;
+    double l[BEM_MAX_REG * BEM_MAX_REG], d[BEM_MAX_REG], z[BEM_MAX_REG];
+    for (int i = 0; i < q; i++) {
+        const double aii = a[idx[i] * p + idx[i]];
+        if (!(aii > 0.0)) return 0;
+        d[i] = 1.0 / sqrt(aii);
+    }
+    for (int i = 0; i < q; i++)
+        for (int j = 0; j <= i; j++) {
+            double s = a[idx[i] * p + idx[j]] * d[i] * d[j];
+            for (int k = 0; k < j; k++) s -= l[i * q + k] * l[j * q + k];
+            if (i == j) {
+                if (!(s > BEM_RANK_RCOND * BEM_RANK_RCOND)) return 0;
+                l[i * q + i] = sqrt(s);
+            } else {
+                l[i * q + j] = s / l[j * q + j];
+            }
+        }
+    for (int i = 0; i < q; i++) {
+        double s = b[idx[i]] * d[i];
+        for (int k = 0; k < i; k++) s -= l[i * q + k] * z[k];
+        z[i] = s / l[i * q + i];
+    }
+    for (int i = q - 1; i >= 0; i--) {
+        double s = z[i];
+        for (int k = i + 1; k < q; k++) s -= l[k * q + i] * z[k];
+        z[i] = s / l[i * q + i];
+    }
+    for (int j = 0; j < p; j++) beta[j] = 0.0;
+    for (int i = 0; i < q; i++) beta[idx[i]] = z[i] * d[i];
+    return 1;
+}
+
+/* The constrained solve of bem_fit_solve on summed normal equations: hold
+ * the most negative constrained coefficient at zero and refit, until none is
+ * negative. Returns 0 when singular. */
+static int solve_sums(int p, const double *a, const double *b, double yty, size_t n_obs,
+                      const int *nonneg, bem_normeq_fit *out)
+{
+    int free_col[BEM_MAX_REG], n_free = p;
+    for (int j = 0; j < p; j++) {
+        free_col[j] = 1;
+        out->clamped[j] = 0;
+    }
+    out->p = p;
+    for (;;) {
+        if (!chol_solve(p, a, b, free_col, out->beta)) return 0;
+        int worst = -1;
+        for (int j = 0; j < p; j++)
+            if (free_col[j] && nonneg[j] && out->beta[j] < 0.0 &&
+                (worst < 0 || out->beta[j] < out->beta[worst]))
+                worst = j;
+        if (worst < 0) break;
+        if (n_free == 1) return 0;
+        free_col[worst] = 0;
+        out->clamped[worst] = 1;
+        n_free--;
+    }
+    double rss = yty;
+    for (int r = 0; r < p; r++) {
+        rss -= 2.0 * out->beta[r] * b[r];
+        for (int c = 0; c < p; c++) rss += out->beta[r] * a[r * p + c] * out->beta[c];
+    }
+    /* Cancellation can leave a tiny negative number for an exact fit. */
+    out->rss = rss > 0.0 ? rss : 0.0;
+    out->n_obs = n_obs;
+    out->mse = n_obs ? out->rss / (double)n_obs : (double)NAN;
+    return 1;
+}
+
+/* Sum the blocks of the selected groups into a, b. */
+static void sum_groups(const bem_normeq *ne, const size_t *groups, size_t n_sel, double *a,
+                       double *b, double *yty, size_t *n_obs)
+{
+    const size_t p = (size_t)ne->p, pp = p * p;
+    memset(a, 0, pp * sizeof *a);
+    memset(b, 0, p * sizeof *b);
+    *yty = 0.0;
+    *n_obs = 0;
+    for (size_t k = 0; k < n_sel; k++) {
+        const size_t g = groups ? groups[k] : k;
+        const double *ag = ne->xtx + g * pp, *bg = ne->xty + g * p;
+        for (size_t i = 0; i < pp; i++) a[i] += ag[i];
+        for (size_t i = 0; i < p; i++) b[i] += bg[i];
+        *yty += ne->yty[g];
+        *n_obs += ne->n_obs[g];
+    }
+}
+
+bem_status bem_normeq_solve(const bem_normeq *ne, const size_t *groups, size_t n_sel,
+                            bem_normeq_fit *out, bem_error *err)
+{
+    double a[BEM_MAX_REG * BEM_MAX_REG], b[BEM_MAX_REG], yty;
+    size_t n_obs;
+    if (!groups) n_sel = ne->n_groups;
+    for (size_t k = 0; groups && k < n_sel; k++)
+        if (groups[k] >= ne->n_groups)
+            return bem_error_set(err, BEM_ERR_RANGE, "normal equations: group %zu of %zu",
+                                 groups[k] + 1, ne->n_groups);
+    sum_groups(ne, groups, n_sel, a, b, &yty, &n_obs);
+    if (!solve_sums(ne->p, a, b, yty, n_obs, ne->nonneg, out))
+        return bem_error_set(err, BEM_ERR_RANK,
+                             "normal equations: the %zu selected sequence%s do not determine "
+                             "the %d coefficient%s",
+                             n_sel, n_sel == 1 ? "" : "s", ne->p, ne->p == 1 ? "" : "s");
+    return BEM_OK;
+}

@@ -1,0 +1,402 @@
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/core/error.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/io/dataset.h"
+#include "bemfit/io/table.h"
+#include "bemfit/io/wbset.h"
+#include "bemfit/kin/wingbeat.h"
+#include "bemfit/core/quote.h"
+
+/* ---- string pool: strings live until the data set is freed ---- */
+
+struct bem_pool {
+    struct block *head;
+};
+struct block {
+    struct block *next;
+    size_t used, cap;
+    char data[];
+};
+
+static const char *pool_strdup(bem_pool *p, const char *s)
+{
+    size_t n = strlen(s) + 1;
+    if (!p->head || p->head->cap - p->head->used < n) {
+        size_t cap = n > 65536 ? n : 65536;
+        struct block *b = malloc(sizeof *b + cap);
+        if (!b) return NULL;
+        b->next = p->head;
+        b->used = 0;
+        b->cap = cap;
+        p->head = b;
+    }
+    char *dst = p->head->data + p->head->used;
+    memcpy(dst, s, n);
+    p->head->used += n;
+    return dst;
+}
+
+static void pool_free(bem_pool *p)
+{
+    if (!p) return;
+    for (struct block *b = p->head; b;) {
+        struct block *next = b->next;
+        free(b);
+        b = next;
+    }
+    free(p);
+}
+
+/* ---- open-addressing hash of (string, integer) keys ---- */
+
+typedef struct {
+    const char *key;
+    long num;
+    int value;
+} slot;
+
+typedef struct {
+    slot *slots;
+    size_t cap, count;
+} hmap;
+
+static uint64_t hash_key(const char *s, long num)
+{
+    uint64_t h = 1469598103934665603ull ^ (uint64_t)num;
+    for (; *s; s++) h = (h ^ (unsigned char)*s) * 1099511628211ull;
+    return h ^ (h >> 29);
+}
+
+/* Find (key, num); if absent insert it with value `value`. Returns the slot, NULL on OOM. */
+static slot *hmap_get(hmap *m, const char *key, long num, int value, int *inserted)
+{
+    if (2 * (m->count + 1) > m->cap) {
+        size_t cap = m->cap ? 2 * m->cap : 1024;
+        slot *s = calloc(cap, sizeof *s);
+        if (!s) return NULL;
+        for (size_t i = 0; i < m->cap; i++)
+            if (m->slots[i].key) {
+                size_t j = hash_key(m->slots[i].key, m->slots[i].num) & (cap - 1);
+                while (s[j].key) j = (j + 1) & (cap - 1);
+                s[j] = m->slots[i];
+            }
+        free(m->slots);
+        m->slots = s;
+        m->cap = cap;
+    }
+    size_t j = hash_key(key, num) & (m->cap - 1);
+    while (m->slots[j].key) {
+        if (m->slots[j].num == num && strcmp(m->slots[j].key, key) == 0) {
+            *inserted = 0;
+            return &m->slots[j];
+        }
+        j = (j + 1) & (m->cap - 1);
+    }
+    m->slots[j] = (slot){key, num, value};
+    m->count++;
+    *inserted = 1;
+    return &m->slots[j];
+}
+
+/* ---- loading ---- */
+
+typedef struct {
+    bem_dataset *ds;
+    size_t cap;
+    long *line;
+    hmap seqs, insects, keys;
+    int no_sums;  /* bem_dataset_load_kinematics: ds->sums stays NULL */
+} loader;
+
+static int grow(loader *ld)
+{
+    bem_dataset *ds = ld->ds;
+    size_t cap = ld->cap ? 2 * ld->cap : 1024;
+#define GROW(ptr)                                                        \
+    do {                                                                 \
+        void *p_ = realloc((void *)(ptr), cap * sizeof *(ptr));          \
+        if (!p_) return 0;                                               \
+        memcpy(&(ptr), &p_, sizeof p_);                                  \
+    } while (0)
+    if (!ld->no_sums) GROW(ds->sums);
+    GROW(ds->insect);
+    GROW(ds->sequence);
+    GROW(ds->wingbeat);
+    GROW(ds->seq_id);
+    GROW(ds->insect_id);
+    GROW(ld->line);
+#undef GROW
+    if (ds->n_extra) {
+        void *p = realloc((void *)ds->extra, cap * ds->n_extra * sizeof *ds->extra);
+        if (!p) return 0;
+        ds->extra = p;
+    }
+    ld->cap = cap;
+    return 1;
+}
+
+static bem_status add_row(loader *ld, bem_input *in, const bem_row *row, const bem_sums *sums,
+                          bem_error *err)
+{
+    bem_dataset *ds = ld->ds;
+    const char *name = bem_input_name(in);
+    if (ds->n == ld->cap && !grow(ld)) goto nomem;
+    size_t i = ds->n;
+    int ins;
+    slot *sq = hmap_get(&ld->seqs, row->sequence, 0, (int)ds->n_seq, &ins);
+    if (!sq) goto nomem;
+    if (ins) {
+        if (!(sq->key = pool_strdup(ds->pool, row->sequence))) goto nomem;
+        ds->n_seq++;
+    }
+    ds->sequence[i] = sq->key;
+    ds->seq_id[i] = sq->value;
+    slot *it = hmap_get(&ld->insects, row->insect, 0, (int)ds->n_insect, &ins);
+    if (!it) goto nomem;
+    if (ins) {
+        if (!(it->key = pool_strdup(ds->pool, row->insect))) goto nomem;
+        ds->n_insect++;
+    }
+    ds->insect[i] = it->key;
+    ds->insect_id[i] = it->value;
+    slot *k = hmap_get(&ld->keys, ds->sequence[i], row->wingbeat, (int)i, &ins);
+    if (!k) goto nomem;
+    if (!ins) {
+        char seq[BEM_QUOTE_MAX];
+        return bem_error_set(err, BEM_ERR_FORMAT,
+                             "%s:%ld: duplicate wingbeat: sequence '%s' wingbeat %ld already "
+                             "appears on line %ld",
+                             name, row->line,
+                             bem_quote(row->sequence, strlen(row->sequence), seq),
+                             row->wingbeat, ld->line[k->value]);
+    }
+    ds->wingbeat[i] = row->wingbeat;
+    ld->line[i] = row->line;
+    if (!ld->no_sums) ds->sums[i] = *sums;
+    for (size_t j = 0; j < ds->n_extra; j++) {
+        const char *v = pool_strdup(ds->pool, bem_input_extra_value(in, j));
+        if (!v) goto nomem;
+        ds->extra[i * ds->n_extra + j] = v;
+    }
+    ds->n++;
+    return BEM_OK;
+nomem:
+    return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows", name, ds->n);
+}
+
+static bem_status load_sums(loader *ld, bem_input *in, bem_progress_fn progress,
+                           void *progress_ctx, bem_error *err)
+{
+    for (;;) {
+        bem_row row;
+        int got;
+        bem_status st = bem_input_next(in, &row, &got, err);
+        if (st != BEM_OK || !got) return st;
+        st = add_row(ld, in, &row, &row.sums, err);
+        if (st != BEM_OK) return st;
+        if (progress && ld->ds->n % 4096 == 0) progress(progress_ctx, ld->ds->n);
+    }
+}
+
+/* Rows are read LOAD_BATCH at a time and their sums computed together on
+ * the engine's threads, while the calling thread reads the next batch
+ * (bem_engine_sums_start/_finish). A row's coefficients live only until the
+ * next row is read, so a batch keeps copies. */
+#define LOAD_BATCH 1024
+
+typedef struct {
+    bem_wingbeat_batch wb;
+    long *line;
+    bem_sums *out;
+    size_t base, added; /* its rows in the data set: base .. base + added - 1 */
+    bem_status st;      /* how reading it ended (the message is in the caller's err) */
+    int eof;
+} load_batch;
+
+/* Read up to LOAD_BATCH rows into b, adding their keys to the data set. A
+ * row with a duplicate key stays in the batch (its own sums, if they fail,
+ * are the error to report) but is not added. */
+static void read_batch(loader *ld, bem_input *in, load_batch *b, bem_error *err)
+{
+    bem_dataset *ds = ld->ds;
+    b->wb.n = 0;
+    b->base = ds->n;
+    b->added = 0;
+    b->st = BEM_OK;
+    b->eof = 0;
+    while (b->wb.n < LOAD_BATCH) {
+        bem_row row;
+        int got = 0;
+        b->st = bem_input_next(in, &row, &got, err);
+        if (b->st != BEM_OK) return;
+        if (!got) {
+            b->eof = 1;
+            return;
+        }
+        b->line[b->wb.n] = row.line;
+        if (!bem_wingbeat_batch_push(&b->wb, &row.wb)) {
+            b->st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows",
+                                  bem_input_name(in), ds->n);
+            return;
+        }
+        b->st = add_row(ld, in, &row, &row.sums, err);
+        if (b->st != BEM_OK) return;
+        b->added++;
+    }
+}
+
+/* The order of errors is that of reading one row at a time: a row whose sums
+ * fail is reported before any later row's format error or duplicate key,
+ * and a row's own failing sums before its duplicate key. */
+static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
+                                 bem_progress_fn progress, void *progress_ctx, bem_error *err)
+{
+    bem_dataset *ds = ld->ds;
+    load_batch bb[2] = {{.wb = {.cap = LOAD_BATCH}}, {.wb = {.cap = LOAD_BATCH}}};
+    load_batch *cur = &bb[0], *next = &bb[1];
+    bem_status st = BEM_OK;
+    for (int k = 0; k < 2; k++) {
+        bb[k].line = malloc(LOAD_BATCH * sizeof *bb[k].line);
+        bb[k].out = malloc(LOAD_BATCH * sizeof *bb[k].out);
+        if (!bb[k].line || !bb[k].out)
+            st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
+    }
+    if (st == BEM_OK) read_batch(ld, in, cur, err);
+    while (st == BEM_OK) {
+        if (cur->wb.n == 0 || cur->st == BEM_ERR_NOMEM) {
+            st = cur->st;
+            break;
+        }
+        st = bem_engine_sums_start(engine, cur->wb.n, cur->wb.wb, cur->out, err);
+        if (st != BEM_OK) break;
+        const int more = cur->st == BEM_OK && !cur->eof;
+        if (more) read_batch(ld, in, next, err);
+        size_t failed = 0;
+        bem_error cerr = {0};
+        bem_status cst = bem_engine_sums_finish(engine, &failed, &cerr);
+        if (cst != BEM_OK) {
+            st = bem_error_set(err, cst, "%s:%ld: %s", bem_input_name(in), cur->line[failed],
+                               cerr.msg);
+            break;
+        }
+        memcpy(ds->sums + cur->base, cur->out, cur->added * sizeof *cur->out);
+        if (progress && cur->added) progress(progress_ctx, cur->base + cur->added);
+        if (!more) {
+            st = cur->st;
+            break;
+        }
+        load_batch *t = cur;
+        cur = next;
+        next = t;
+    }
+    for (int k = 0; k < 2; k++) {
+        bem_wingbeat_batch_free(&bb[k].wb);
+        free(bb[k].line);
+        free(bb[k].out);
+    }
+    return st;
+}
+
+/* Every row with its kinematics kept in set, and no sums. */
+static bem_status load_kinematics(loader *ld, bem_input *in, bem_wingbeat_set *set,
+                                  bem_error *err)
+{
+    for (;;) {
+        bem_row row;
+        int got;
+        bem_status st = bem_input_next(in, &row, &got, err);
+        if (st != BEM_OK || !got) return st;
+        if (!bem_wingbeat_set_push(set, &row.wb))
+            return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows",
+                                 bem_input_name(in), ld->ds->n);
+        st = add_row(ld, in, &row, NULL, err);
+        if (st != BEM_OK) return st;
+    }
+}
+
+/* bem_dataset_load, or with set bem_dataset_load_kinematics. */
+static bem_status load(const char *path, bem_engine *engine, bem_wingbeat_set *set,
+                       bem_log_fn warn, void *warn_ctx, bem_progress_fn progress,
+                       void *progress_ctx, bem_dataset *ds, bem_error *err)
+{
+    memset(ds, 0, sizeof *ds);
+    if (set) memset(set, 0, sizeof *set);
+    loader ld = {.ds = ds, .no_sums = set != NULL};
+    bem_status st = BEM_OK;
+    bem_input *in = bem_input_open(path, warn, warn_ctx, err);
+    if (!in) return err ? err->code : BEM_ERR_IO;
+    ds->kind = bem_input_kind_of(in);
+    ds->pool = calloc(1, sizeof *ds->pool);
+    ds->n_extra = bem_input_extra_count(in);
+    ds->extra_name = calloc(ds->n_extra ? ds->n_extra : 1, sizeof *ds->extra_name);
+    if (!ds->pool || !ds->extra_name) {
+        st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
+        goto done;
+    }
+    for (size_t j = 0; j < ds->n_extra; j++)
+        if (!(ds->extra_name[j] = pool_strdup(ds->pool, bem_input_extra_name(in, j)))) {
+            st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
+            goto done;
+        }
+    if (set && ds->kind != BEM_INPUT_WINGBEATS) {
+        st = bem_error_set(err, BEM_ERR_FORMAT,
+                           "%s: a sums table carries no kinematics; this analysis needs the "
+                           "wingbeat table it was computed from",
+                           bem_input_name(in));
+        goto done;
+    }
+    if (!set && ds->kind == BEM_INPUT_WINGBEATS && !engine) {
+        st = bem_error_set(err, BEM_ERR_RANGE, "%s: a wingbeat table needs a blade-element engine",
+                           bem_input_name(in));
+        goto done;
+    }
+    if (set)
+        st = load_kinematics(&ld, in, set, err);
+    else if (ds->kind == BEM_INPUT_WINGBEATS)
+        st = load_wingbeats(&ld, in, engine, progress, progress_ctx, err);
+    else
+        st = load_sums(&ld, in, progress, progress_ctx, err);
+    if (st == BEM_OK && ds->n == 0)
+        st = bem_error_set(err, BEM_ERR_FORMAT, "%s: no data rows after the header",
+                           bem_input_name(in));
+done:
+    free(ld.line);
+    free(ld.seqs.slots);
+    free(ld.insects.slots);
+    free(ld.keys.slots);
+    bem_input_close(in);
+    if (set && st != BEM_OK) bem_wingbeat_set_free(set);
+    if (st != BEM_OK) bem_dataset_free(ds);
+    return st;
+}
+
+bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn warn, void *warn_ctx,
+                            bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
+                            bem_error *err)
+{
+    return load(path, engine, NULL, warn, warn_ctx, progress, progress_ctx, ds, err);
+}
+
+bem_status bem_dataset_load_kinematics(const char *path, bem_log_fn warn, void *warn_ctx,
+                                       bem_dataset *ds, bem_wingbeat_set *set, bem_error *err)
+{
+    return load(path, NULL, set, warn, warn_ctx, NULL, NULL, ds, err);
+}
+
+void bem_dataset_free(bem_dataset *ds)
+{
+    if (!ds) return;
+    free(ds->sums);
+    free((void *)ds->insect);
+    free((void *)ds->sequence);
+    free(ds->wingbeat);
+    free(ds->seq_id);
+    free(ds->insect_id);
+    free((void *)ds->extra_name);
+    free((void *)ds->extra);
+    pool_free(ds->pool);
+    memset(ds, 0, sizeof *ds);
+}

@@ -1,0 +1,134 @@
+#include <math.h>
+#include <stdlib.h>
+
+#include "bemfit/kin/harmonic.h"
+
+#define TWO_PI 6.283185307179586476925286766559
+
+struct bem_sampler {
+    int n_t;
+    double *cos_tab; /* cos(2π j / n_t), j = 0..n_t-1 */
+    double *sin_tab;
+};
+
+/* Polynomial part p1 s + p2 s^2 + p3 s^3 of MODEL.md §3 and its s-derivatives. */
+static void poly_eval(const double *p, double s, double *v, double *d1, double *d2)
+{
+    *v = s * (p[0] + s * (p[1] + s * p[2]));
+    *d1 = p[0] + s * (2.0 * p[1] + 3.0 * s * p[2]);
+    *d2 = 2.0 * p[1] + 6.0 * s * p[2];
+}
+
+void bem_series_eval(const bem_series *q, double s, double *val, double *d1, double *d2)
+{
+    const double *c = q->coef;
+    double v, a1, a2;
+    poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
+    v += c[0];
+    for (int k = 1; k <= q->order; k++) {
+        double w = TWO_PI * k, ck = cos(w * s), sk = sin(w * s);
+        double ak = c[2 * k - 1], bk = c[2 * k];
+        double f = ak * ck + bk * sk;
+        v += f;
+        a1 += w * (bk * ck - ak * sk);
+        a2 -= w * w * f;
+    }
+    if (val) *val = v;
+    if (d1) *d1 = a1;
+    if (d2) *d2 = a2;
+}
+
+bem_sampler *bem_sampler_new(int n_t)
+{
+    if (n_t < 1) return NULL;
+    bem_sampler *sm = malloc(sizeof *sm);
+    if (!sm) return NULL;
+    sm->n_t = n_t;
+    sm->cos_tab = malloc((size_t)n_t * sizeof *sm->cos_tab);
+    sm->sin_tab = malloc((size_t)n_t * sizeof *sm->sin_tab);
+    if (!sm->cos_tab || !sm->sin_tab) {
+        bem_sampler_free(sm);
+        return NULL;
+    }
+    for (int j = 0; j < n_t; j++) {
+        double a = TWO_PI * j / n_t;
+        sm->cos_tab[j] = cos(a);
+        sm->sin_tab[j] = sin(a);
+    }
+    return sm;
+}
+
+void bem_sampler_free(bem_sampler *sm)
+{
+    if (!sm) return;
+    free(sm->cos_tab);
+    free(sm->sin_tab);
+    free(sm);
+}
+
+int bem_sampler_steps(const bem_sampler *sm) { return sm->n_t; }
+
+void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, double *val,
+                      double *d1, double *d2)
+{
+    const double *c = q->coef;
+    const int n = sm->n_t;
+    double s = (double)tau / n, v, a1, a2;
+    poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
+    v += c[0];
+    const int step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
+    int j = 0; /* (k tau) mod n, advanced incrementally without a division */
+    for (int k = 1; k <= q->order; k++) {
+        j += step;
+        if (j >= n) j -= n;
+        double w = TWO_PI * k, ck = sm->cos_tab[j], sk = sm->sin_tab[j];
+        double ak = c[2 * k - 1], bk = c[2 * k];
+        double f = ak * ck + bk * sk;
+        v += f;
+        a1 += w * (bk * ck - ak * sk);
+        a2 -= w * w * f;
+    }
+    if (val) *val = v;
+    if (d1) *d1 = a1;
+    if (d2) *d2 = a2;
+}
+
+void bem_sampler_eval_many(const bem_sampler *sm, const bem_series *q, int nq, int tau,
+                           double (*out)[3])
+{
+    enum { KMAX = 64 };
+    const int n = sm->n_t;
+    int kmax = 0;
+    for (int i = 0; i < nq; i++)
+        if (q[i].order > kmax) kmax = q[i].order;
+    if (kmax > KMAX) {
+        for (int i = 0; i < nq; i++)
+            bem_sampler_eval(sm, &q[i], tau, &out[i][0], &out[i][1], &out[i][2]);
+        return;
+    }
+    double ck[KMAX + 1], sk[KMAX + 1];
+    const int step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
+    for (int k = 1, j = 0; k <= kmax; k++) {
+        j += step;
+        if (j >= n) j -= n;
+        ck[k] = sm->cos_tab[j];
+        sk[k] = sm->sin_tab[j];
+    }
+    const double s = (double)tau / n;
+    for (int i = 0; i < nq; i++) {
+        const double *c = q[i].coef;
+        double v, a1, a2;
+        poly_eval(c + 1 + 2 * q[i].order, s, &v, &a1, &a2);
+        v += c[0];
+        for (int k = 1; k <= q[i].order; k++) {
+            double w = TWO_PI * k, ak = c[2 * k - 1], bk = c[2 * k];
+            double f = ak * ck[k] + bk * sk[k];
+            v += f;
+            a1 += w * (bk * ck[k] - ak * sk[k]);
+            a2 -= w * w * f;
+        }
+        out[i][0] = v;
+        out[i][1] = a1;
+        out[i][2] = a2;
+    }
+}

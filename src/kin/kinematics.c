@@ -1,0 +1,106 @@
+#include <math.h>
+
+#include "bemfit/kin/kinematics.h"
+#include "bemfit/core/constants.h"
+
+
+/* d/dt = (1/T) d/ds (MODEL.md §3); angles are stored in degrees. */
+static void to_si(const bem_wingbeat *wb, int v, double val, double d1, double d2, double out[3])
+{
+    double scale = v >= BEM_VAR_YAW ? BEM_DEG : 1.0, rate = 1.0 / wb->period;
+    out[0] = scale * val;
+    out[1] = scale * d1 * rate;
+    out[2] = scale * d2 * rate * rate;
+}
+
+void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k)
+{
+    for (int v = 0; v < BEM_NVAR; v++) {
+        double val, d1, d2;
+        bem_series_eval(&wb->q[v], s, &val, &d1, &d2);
+        to_si(wb, v, val, d1, d2, k->q[v]);
+    }
+}
+
+void bem_kin_sample(const bem_wingbeat *wb, const bem_sampler *sm, int tau, bem_kin *k)
+{
+    double raw[BEM_NVAR][3];
+    bem_sampler_eval_many(sm, wb->q, BEM_NVAR, tau, raw);
+    for (int v = 0; v < BEM_NVAR; v++) to_si(wb, v, raw[v][0], raw[v][1], raw[v][2], k->q[v]);
+}
+
+void bem_body_state_from(const bem_kin *k, int no_body_motion, bem_body_state *b)
+{
+    for (int i = 0; i < 3; i++) {
+        b->x[i] = k->q[BEM_VAR_X + i][0];
+        b->dx[i] = no_body_motion ? 0.0 : k->q[BEM_VAR_X + i][1];
+        b->ddx[i] = no_body_motion ? 0.0 : k->q[BEM_VAR_X + i][2];
+    }
+    bem_rot_body(k->q[BEM_VAR_YAW], k->q[BEM_VAR_PITCH], k->q[BEM_VAR_ROLL], &b->rb);
+    if (no_body_motion)
+        for (int m = 0; m < 9; m++) b->rb.d1[m] = b->rb.d2[m] = 0.0;
+}
+
+void bem_wing_state_from(const bem_kin *k, bem_side side, bem_wing_state *w)
+{
+    int phi = side == BEM_WING_R ? BEM_VAR_PHI_R : BEM_VAR_PHI_L;
+    int theta = side == BEM_WING_R ? BEM_VAR_THETA_R : BEM_VAR_THETA_L;
+    int om0 = side == BEM_WING_R ? BEM_VAR_OMEGA0_R : BEM_VAR_OMEGA0_L;
+    int omr = side == BEM_WING_R ? BEM_VAR_OMEGAR_R : BEM_VAR_OMEGAR_L;
+    bem_rot_stroke(k->q[phi], k->q[theta], &w->stroke);
+    for (int i = 0; i < 3; i++) {
+        w->omega0[i] = k->q[om0][i];
+        w->omegar[i] = k->q[omr][i];
+    }
+}
+
+void bem_wing_pitch(const bem_wing_state *w, double r_hat, int flat_plate, double omega[3])
+{
+    double rh = flat_plate ? 0.5 : r_hat;
+    for (int i = 0; i < 3; i++) omega[i] = w->omega0[i] + w->omegar[i] * rh;
+}
+
+void bem_point_kinematics(const bem_body_state *b, const bem_wing_state *w, bem_side side,
+                          const double hinge_r[3], double r, double xc, const double omega[3],
+                          double p[3], double v[3], double a[3], double e_c[3], double n[3])
+{
+    bem_rot ry, wr;
+    bem_rot_axis(BEM_AXIS_Y, omega[0], omega[1], omega[2], &ry);
+    bem_rot_mul(&w->stroke, &ry, &wr);
+
+    /* Wing-frame point W q with q = (xc, r, 0), and the body-axis offset
+     * from the centroid: S (h_R + W q), because h_L = M h_R (MODEL.md §1). */
+    const double sy = side == BEM_WING_R ? 1.0 : -1.0;
+    double bp[3], bv[3], ba[3];
+    for (int i = 0; i < 3; i++) {
+        double s = i == 1 ? sy : 1.0;
+        bp[i] = s * (hinge_r[i] + wr.r[3 * i] * xc + wr.r[3 * i + 1] * r);
+        bv[i] = s * (wr.d1[3 * i] * xc + wr.d1[3 * i + 1] * r);
+        ba[i] = s * (wr.d2[3 * i] * xc + wr.d2[3 * i + 1] * r);
+    }
+    const bem_rot *rb = &b->rb;
+    double t0[3], t1[3], t2[3];
+    if (p) {
+        bem_mat3_vec(rb->r, bp, t0);
+        for (int i = 0; i < 3; i++) p[i] = b->x[i] + t0[i];
+    }
+    if (v) {
+        bem_mat3_vec(rb->d1, bp, t0);
+        bem_mat3_vec(rb->r, bv, t1);
+        for (int i = 0; i < 3; i++) v[i] = b->dx[i] + t0[i] + t1[i];
+    }
+    if (a) {
+        bem_mat3_vec(rb->d2, bp, t0);
+        bem_mat3_vec(rb->d1, bv, t1);
+        bem_mat3_vec(rb->r, ba, t2);
+        for (int i = 0; i < 3; i++) a[i] = b->ddx[i] + t0[i] + 2.0 * t1[i] + t2[i];
+    }
+    if (e_c) {
+        double col[3] = {wr.r[0], sy * wr.r[3], wr.r[6]};
+        bem_mat3_vec(rb->r, col, e_c);
+    }
+    if (n) {
+        double col[3] = {wr.r[2], sy * wr.r[5], wr.r[8]};
+        bem_mat3_vec(rb->r, col, n);
+    }
+}
