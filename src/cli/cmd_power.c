@@ -7,6 +7,7 @@
 #include "bemfit/core/error.h"
 #include "bemfit/engine/effects.h"
 #include "bemfit/kin/wing.h"
+#include "bemfit/sim/power.h"
 #include "bemfit/sim/simulate.h"
 #include "cli.h"
 #include "commands.h"
