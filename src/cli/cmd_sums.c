@@ -135,19 +135,13 @@ int cmd_sums(int argc, char **argv)
     cli_model_opts_init(&mo);
     cli_args a = {argc, argv, 1, cmd, 0};
     while (a.i < argc) {
-        const char *arg = argv[a.i];
         int r = cli_model_opts_parse(&a, &mo);
         if (r < 0) return CLI_USAGE;
         if (r > 0) continue;
         if (cli_value(&a, "--output", &output) || cli_value(&a, "-o", &output)) {
             if (a.bad) return CLI_USAGE;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        } else if (!data) {
-            data = arg;
-            a.i++;
-        } else {
-            return cli_usage_error(cmd, "more than one DATA file ('%s', '%s')", data, arg);
+        } else if (!cli_operand(&a, &data)) {
+            return CLI_USAGE;
         }
     }
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat table, or '-' for stdin)");

@@ -20,13 +20,6 @@
 #include "bemfit/plot/plot.h"
 #include "study.h"
 
-const char cli_subsample_opts_help[] =
-    "Subsampling options:\n"
-    "  --draws R          subsamples [default: 100000]\n"
-    "  --fraction F       share of the flight sequences in each subsample [default: 0.1]\n"
-    "  --seed S           seed of the draws; the same seed gives the same draws [default: "
-    "20210103]\n";
-
 int cli_subsample_opts_parse(cli_args *a, bem_subsample_opts *o)
 {
     const char *v;

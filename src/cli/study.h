@@ -35,7 +35,6 @@ int cli_study_has_kinematics(const cli_study *s);
 
 /* --draws R, --fraction F, --seed S: 1 consumed, 0 not, -1 bad value. */
 int cli_subsample_opts_parse(cli_args *a, bem_subsample_opts *o);
-extern const char cli_subsample_opts_help[];
 
 /* Progress on standard error: a line per stage, and under it a counter
  * updated in place when standard error is a terminal. */

@@ -1,0 +1,178 @@
+/* Outputs that never leave a half-written file: temporaries renamed into
+ * place, removed on failure or on a fatal signal; the check that an output
+ * would not replace an input. */
+/* realpath (X/Open) for replacing the file a symbolic link names. */
+#define _XOPEN_SOURCE 700
+
+#include <errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "messages.h"
+#include "outfile.h"
+
+/* Temporaries of outputs in progress. A signal that ends the run (Ctrl-C,
+ * kill, a closed pipe downstream) removes them before the default action;
+ * SIGKILL cannot be caught, and then a stray temporary is left, never a
+ * half-written target. */
+#define MAX_PENDING 4
+static char *volatile pending[MAX_PENDING];
+
+static void on_fatal_signal(int sig)
+{
+    for (int i = 0; i < MAX_PENDING; i++)
+        if (pending[i]) unlink(pending[i]);
+    signal(sig, SIG_DFL);
+    raise(sig);
+}
+
+static void pending_add(char *tmp)
+{
+    static int installed;
+    if (!installed) {
+        installed = 1;
+        const int sigs[] = {SIGINT, SIGTERM, SIGHUP, SIGPIPE};
+        for (size_t i = 0; i < sizeof sigs / sizeof sigs[0]; i++) {
+            struct sigaction old, sa;
+            memset(&sa, 0, sizeof sa);
+            sa.sa_handler = on_fatal_signal;
+            sigemptyset(&sa.sa_mask);
+            /* A signal ignored by whoever started us (nohup, `&`) stays ignored. */
+            if (sigaction(sigs[i], NULL, &old) == 0 && old.sa_handler != SIG_IGN)
+                sigaction(sigs[i], &sa, NULL);
+        }
+    }
+    for (int i = 0; i < MAX_PENDING; i++)
+        if (!pending[i]) {
+            pending[i] = tmp;
+            return;
+        }
+}
+
+static void pending_remove(const char *tmp)
+{
+    for (int i = 0; i < MAX_PENDING; i++)
+        if (pending[i] == tmp) pending[i] = NULL;
+}
+
+int cli_same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    if (!a || !b || strcmp(a, "-") == 0 || strcmp(b, "-") == 0) return 0;
+    return stat(a, &sa) == 0 && stat(b, &sb) == 0 && S_ISREG(sa.st_mode) &&
+           sa.st_dev == sb.st_dev && sa.st_ino == sb.st_ino;
+}
+
+int cli_out_open(const char *cmd, const char *path, cli_out *o)
+{
+    memset(o, 0, sizeof *o);
+    if (strcmp(path, "-") == 0) {
+        o->fp = stdout;
+        return 1;
+    }
+    struct stat st;
+    const int exists = stat(path, &st) == 0;
+    if (exists && S_ISDIR(st.st_mode)) {
+        cli_msg(cmd, "%s: is a directory, expected an output file name", path);
+        return 0;
+    }
+    o->path = strdup(path);
+    if (!o->path) {
+        cli_msg(cmd, "out of memory");
+        return 0;
+    }
+    if (exists && !S_ISREG(st.st_mode)) {
+        /* A device, FIFO or /dev/stdout: there is no file to replace, and a
+         * rename would put a regular file in place of the device node. */
+        o->fp = fopen(path, "w");
+        if (!o->fp) {
+            cli_msg(cmd, "%s: cannot write: %s", path, strerror(errno));
+            free(o->path);
+            o->path = NULL;
+            return 0;
+        }
+        return 1;
+    }
+    /* Replace the file a symbolic link points to, not the link. */
+    char *real = exists ? realpath(path, NULL) : NULL;
+    const char *target = real ? real : path;
+    size_t n = strlen(target);
+    o->tmp = malloc(n + 16);
+    if (!o->tmp) {
+        free(real);
+        free(o->path);
+        o->path = NULL;
+        cli_msg(cmd, "out of memory");
+        return 0;
+    }
+    /* Temporary beside the target, so that rename is atomic (same file system). */
+    snprintf(o->tmp, n + 16, "%s.tmpXXXXXX", target);
+    if (real) {
+        free(o->path);
+        o->path = real;
+    }
+    int fd = mkstemp(o->tmp);
+    if (fd < 0) {
+        cli_msg(cmd, "%s: cannot create output file: %s", path, strerror(errno));
+        goto fail;
+    }
+    pending_add(o->tmp);
+    /* mkstemp makes the file 0600; give the result the mode a new file would
+     * get, or keep that of the file it replaces. */
+    mode_t mask = umask(0);
+    umask(mask);
+    if (fchmod(fd, exists ? st.st_mode & 07777 : 0666 & ~mask) != 0 ||
+        !(o->fp = fdopen(fd, "w"))) {
+        cli_msg(cmd, "%s: cannot write: %s", path, strerror(errno));
+        close(fd);
+        pending_remove(o->tmp);
+        unlink(o->tmp);
+        goto fail;
+    }
+    return 1;
+fail:
+    free(o->path);
+    free(o->tmp);
+    o->path = o->tmp = NULL;
+    return 0;
+}
+
+int cli_out_close(const char *cmd, cli_out *o, int ok)
+{
+    if (o->fp == stdout || !o->fp) return ok;
+    /* A write error is reported even after another error, so that a failed
+     * run always says what happened to its output. */
+    int werr = fflush(o->fp) != 0 || ferror(o->fp);
+    int saved = errno;
+    /* The data must be on disk before the name points at it, or a crash
+     * soon after the rename can leave an empty file in place of the old one. */
+    if (!werr && ok && o->tmp && fsync(fileno(o->fp)) != 0 && errno != EINVAL) {
+        werr = 1;
+        saved = errno;
+    }
+    if (fclose(o->fp) != 0 && !werr) {
+        werr = 1;
+        saved = errno;
+    }
+    if (werr) {
+        cli_msg(cmd, "%s: write error: %s", o->path, strerror(saved));
+        ok = 0;
+    }
+    if (ok && o->tmp && rename(o->tmp, o->path) != 0) {
+        cli_msg(cmd, "%s: cannot replace the file: %s", o->path, strerror(errno));
+        ok = 0;
+    }
+    if (o->tmp) {
+        if (!ok) unlink(o->tmp);
+        pending_remove(o->tmp);
+    }
+    free(o->path);
+    free(o->tmp);
+    o->path = o->tmp = NULL;
+    o->fp = NULL;
+    return ok;
+}
