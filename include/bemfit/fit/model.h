@@ -10,12 +10,67 @@
 #ifndef BEMFIT_MODEL_H
 #define BEMFIT_MODEL_H
 
+#include <stddef.h>
+#include "bemfit/engine/terms.h"
 #include "bemfit/io/dataset.h"
 #include "bemfit/fit/lsq.h"
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/*
+ * A model: the base of MODEL.md §7 with the ablation switches of the paper's
+ * table 1, plus terms of a design (catalogue effects and user terms, by
+ * index into the design's term names), each fitted or fixed at a strength.
+ * Zeroed, it is the full base model. The command-line flags and the text
+ * form below build the same struct:
+ *
+ *   --no-drag-offset        -d0            drop C_D0
+ *   --no-added-mass         -am            drop Sigma_A
+ *   --term NAME             +NAME          term NAME, strength fitted
+ *   --term NAME=fixed       +NAME=fixed    catalogue term at its documented strength
+ *                           +NAME=S        term NAME at strength S (fixed)
+ */
+typedef struct {
+    int no_drag_offset;           /* drop C_D0 */
+    int no_added_mass;            /* drop Sigma_A from the model */
+    int n_terms;
+    int term[BEM_MAX_REG];        /* indices into the design's terms */
+    int fixed[BEM_MAX_REG];       /* 1: strength fixed, moved to the known side */
+    double strength[BEM_MAX_REG]; /* the fixed strength, per unit of the term's Sigma_T */
+} bem_model;
+
+/* Append term `index` (of the design's terms) to m, fitted or fixed at
+ * `strength`. BEM_ERR_RANGE when m is full or the term is already there. */
+bem_status bem_model_add(bem_model *m, int index, int fixed, double strength, bem_error *err);
+
+/* Parse the text form of a model against the design's term names:
+ *
+ *   base[-d0][-am] { + NAME [= fixed | = STRENGTH] }
+ *
+ * e.g. "base-d0+lev+wagner=0.3"; blanks around names and values are allowed.
+ * NAME is one of names[0..n_names) (catalogue effects and user terms); NAME=fixed
+ * takes the catalogue's realistic strength (effects.h). Errors are
+ * BEM_ERR_FORMAT with the 1-based column in text, and for an unknown name
+ * the nearest known one. m is zeroed first. */
+bem_status bem_model_parse(const char *text, const char *const *names, int n_names, bem_model *m,
+                           bem_error *err);
+
+/* The term names a model text mentions, in order, before any design exists:
+ * what the front end must define (catalogue effects it adds itself, user
+ * terms it must have been given) for bem_model_parse to succeed. Syntax errors
+ * as bem_model_parse. */
+typedef struct {
+    int n;
+    char name[BEM_MAX_REG][BEM_TERM_NAME_MAX];
+} bem_model_names;
+bem_status bem_model_names_of(const char *text, bem_model_names *out, bem_error *err);
+
+/* The text form of m (the inverse of bem_model_parse: fixed strengths in
+ * the shortest form that reads back to the same double), NUL terminated,
+ * into buf of `size` bytes; returns the length it needs, as snprintf. */
+size_t bem_model_format(const bem_model *m, const char *const *names, char *buf, size_t size);
 
 typedef struct {
     int no_drag_offset; /* drop C_D0 */
