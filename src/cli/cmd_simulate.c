@@ -1,19 +1,14 @@
 /* bemfit simulate: synthetic free-flight data with a known truth (simulate.h). */
-#include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 #include <time.h>
 #include <unistd.h>
 #include <zlib.h>
 
 #include "bemfit/core/error.h"
-#include "bemfit/core/parallel.h"
 #include "bemfit/engine/effects.h"
 #include "bemfit/fit/model.h"
-#include "bemfit/kin/harmonic.h"
 #include "bemfit/kin/wing.h"
-#include "bemfit/kin/wingbeat.h"
 #include "bemfit/sim/simulate.h"
 #include "cli.h"
 #include "commands.h"
@@ -44,127 +39,21 @@ const char cmd_simulate_usage[] =
     "The model options below set the truth engine: --chord is the true quasi-steady\n"
     "reference point; --threads changes the speed, never the data.\n";
 
-/* ---- the table: rows formatted in parallel, written in order ---- */
+/* ---- the table ---- */
 
 typedef struct {
-    char *p;
-    size_t len, cap;
-    int nomem;
-} text;
-
-static void text_put(text *t, const char *s, size_t n)
-{
-    if (t->len + n > t->cap) {
-        size_t cap = t->cap ? 2 * t->cap : 1 << 16;
-        while (cap < t->len + n) cap *= 2;
-        char *p = realloc(t->p, cap);
-        if (!p) {
-            t->nomem = 1;
-            return;
-        }
-        t->p = p;
-        t->cap = cap;
-    }
-    memcpy(t->p + t->len, s, n);
-    t->len += n;
-}
-
-static void text_str(text *t, const char *s) { text_put(t, s, strlen(s)); }
-
-/* %.15g when it reads back to v, else %.17g (which always does): exact,
- * and short for the many round numbers (cJSON's rule). */
-static void text_num(text *t, double v)
-{
-    char b[40];
-    if (v == 0.0) {
-        text_put(t, "0", 1);
-        return;
-    }
-    int n = snprintf(b, sizeof b, "%.15g", v);
-    if (strtod(b, NULL) != v) n = snprintf(b, sizeof b, "%.17g", v);
-    text_put(t, b, (size_t)n);
-}
-
-static void format_header(text *t, const bem_sim_data *d)
-{
-    static const char *const fixed[] = {"insect", "sequence", "wingbeat", "period_ms", "mass_mg",
-                                        "rho_kgm3", "wing_length_mm", "hinge_x_mm", "hinge_y_mm",
-                                        "hinge_z_mm"};
-    char name[64];
-    text_str(t, "# bemfit simulate: synthetic data, not measured; the truth is in the --truth file\n");
-    for (size_t i = 0; i < sizeof fixed / sizeof fixed[0]; i++) {
-        if (i) text_put(t, ",", 1);
-        text_str(t, fixed[i]);
-    }
-    for (int v = 0; v < BEM_NVAR; v++) {
-        const char *vn = bem_var_name((bem_var)v);
-        const int K = d->wb[0].wb.q[v].order;
-        snprintf(name, sizeof name, ",%s_c0", vn);
-        text_str(t, name);
-        for (int k = 1; k <= K; k++) {
-            snprintf(name, sizeof name, ",%s_a%d,%s_b%d", vn, k, vn, k);
-            text_str(t, name);
-        }
-        snprintf(name, sizeof name, ",%s_p1,%s_p2,%s_p3", vn, vn, vn);
-        text_str(t, name);
-    }
-    text_put(t, "\n", 1);
-}
-
-static void format_row(text *t, const bem_sim_data *d, size_t i)
-{
-    const bem_sim_wingbeat *w = &d->wb[i];
-    const bem_sim_insect *in = &d->insect[w->insect];
-    char id[64];
-    bem_sim_insect_id(d, w->insect, id, sizeof id);
-    text_str(t, id);
-    text_put(t, ",", 1);
-    bem_sim_sequence_id(d, w->sequence, id, sizeof id);
-    text_str(t, id);
-    snprintf(id, sizeof id, ",%d,", w->wingbeat);
-    text_str(t, id);
-    const double vals[7] = {w->period_ms,    in->mass_mg,     w->wb.rho,      in->length_mm,
-                            in->hinge_mm[0], in->hinge_mm[1], in->hinge_mm[2]};
-    for (int k = 0; k < 7; k++) {
-        if (k) text_put(t, ",", 1);
-        text_num(t, vals[k]);
-    }
-    for (int v = 0; v < BEM_NVAR; v++) {
-        const bem_series *q = &w->wb.q[v];
-        for (int j = 0; j < bem_series_ncoef(q->order); j++) {
-            text_put(t, ",", 1);
-            text_num(t, q->coef[j]);
-        }
-    }
-    text_put(t, "\n", 1);
-}
-
-#define ROWS_PER_CHUNK 512
-#define CHUNKS_PER_BATCH 16
-
-typedef struct {
-    const bem_sim_data *d;
-    size_t first;   /* first chunk of the batch */
-    text *chunk;    /* CHUNKS_PER_BATCH */
-} format_ctx;
-
-static void format_chunk(void *ctx, int worker, size_t k)
-{
-    (void)worker; /* every chunk has its own buffer */
-    format_ctx *c = ctx;
-    text *t = &c->chunk[k];
-    t->len = 0;
-    const size_t i0 = (c->first + k) * ROWS_PER_CHUNK;
-    const size_t i1 = i0 + ROWS_PER_CHUNK < c->d->n ? i0 + ROWS_PER_CHUNK : c->d->n;
-    for (size_t i = i0; i < i1; i++) format_row(t, c->d, i);
-}
+    FILE *fp;
+    gzFile gz;
+} sink;
 
 /* Plain or gzip output of n bytes; 0 on a write error. */
-static int put_bytes(FILE *fp, gzFile gz, const char *p, size_t n)
+static int put_bytes(void *ctx, const char *p, size_t n)
 {
+    const sink *s = ctx;
     while (n > 0) {
         const unsigned part = n > (1u << 30) ? 1u << 30 : (unsigned)n;
-        if (gz ? gzwrite(gz, p, part) != (int)part : fwrite(p, 1, part, fp) != part) return 0;
+        if (s->gz ? gzwrite(s->gz, p, part) != (int)part : fwrite(p, 1, part, s->fp) != part)
+            return 0;
         p += part;
         n -= part;
     }
@@ -172,37 +61,19 @@ static int put_bytes(FILE *fp, gzFile gz, const char *p, size_t n)
 }
 
 /* 1: written; 0: a write error; -1: another error, already reported. */
-static int write_table(const char *cmd, FILE *fp, gzFile gz, const bem_sim_data *d, int threads)
+static int write_table(const char *cmd, FILE *fp, gzFile gz, const bem_sim_data *d)
 {
     bem_error err = {0};
-    bem_workers *w = bem_workers_new(threads, &err);
-    text chunk[CHUNKS_PER_BATCH];
-    memset(chunk, 0, sizeof chunk);
-    int ok = 1;
-    if (!w) {
+    sink s = {fp, gz};
+    bem_status st = bem_sim_write_table(
+        d, "bemfit simulate: synthetic data, not measured; the truth is in the --truth file",
+        put_bytes, &s, &err);
+    if (st == BEM_ERR_IO) return 0;
+    if (st != BEM_OK) {
         cli_fail(cmd, &err);
-        ok = -1;
-    } else {
-        format_header(&chunk[0], d);
-        ok = put_bytes(fp, gz, chunk[0].p, chunk[0].len);
+        return -1;
     }
-    const size_t n_chunks = (d->n + ROWS_PER_CHUNK - 1) / ROWS_PER_CHUNK;
-    for (size_t c0 = 0; ok == 1 && c0 < n_chunks; c0 += CHUNKS_PER_BATCH) {
-        const size_t m = n_chunks - c0 < CHUNKS_PER_BATCH ? n_chunks - c0 : CHUNKS_PER_BATCH;
-        format_ctx ctx = {d, c0, chunk};
-        bem_workers_run(w, m, format_chunk, &ctx);
-        for (size_t k = 0; ok == 1 && k < m; k++) {
-            if (chunk[k].nomem) {
-                cli_msg(cmd, "out of memory formatting the table");
-                ok = -1;
-            } else {
-                ok = put_bytes(fp, gz, chunk[k].p, chunk[k].len);
-            }
-        }
-    }
-    for (int k = 0; k < CHUNKS_PER_BATCH; k++) free(chunk[k].p);
-    bem_workers_free(w);
-    return ok;
+    return 1;
 }
 
 /* ---- the truth file ---- */
@@ -408,7 +279,7 @@ static int write_outputs(const char *cmd, const char *output, const char *truth,
         }
     }
     if (ok) {
-        int wrote = write_table(cmd, o.fp, gz, d, d->params.threads);
+        int wrote = write_table(cmd, o.fp, gz, d);
         if (gz && gzclose(gz) != Z_OK && wrote == 1) wrote = 0;
         if (wrote == 0)
             cli_msg(cmd, "%s: write error", strcmp(output, "-") ? output : "standard output");

@@ -295,6 +295,16 @@ size_t bem_format_double(double v, char out[BEM_NUMBER_MAX])
     return (size_t)snprintf(out, BEM_NUMBER_MAX, "%.17g", v);
 }
 
+size_t bem_format_double_short(double v, char out[BEM_NUMBER_MAX])
+{
+    if (v == 0.0) {
+        memcpy(out, "0", 2);
+        return 1;
+    }
+    const int n = snprintf(out, BEM_NUMBER_MAX, "%.15g", v);
+    return strtod(out, NULL) == v ? (size_t)n : bem_format_double(v, out);
+}
+
 bem_status bem_parse_long(const char *s, size_t len, long *out)
 {
     size_t i = 0;

@@ -1,3 +1,5 @@
+/* The wingbeat and sums tables read row by row, checked against FORMAT.md
+ * (table.h); the column names are those of table_schema.h. */
 #include <ctype.h>
 #include <math.h>
 #include <stdarg.h>
@@ -14,6 +16,7 @@
 #include "bemfit/kin/harmonic.h"
 #include "bemfit/kin/wingbeat.h"
 #include "bemfit/core/quote.h"
+#include "table_schema.h"
 
 /* What a column of the header means. */
 typedef enum {
@@ -99,18 +102,6 @@ double bem_sums_value(const bem_sums *s, size_t i)
 }
 
 /* ---- header ---- */
-
-static const char *const id_names[] = {"insect", "sequence", "wingbeat"};
-static const char *const param_names[] = {"period_ms", "mass_mg", "rho_kgm3", "wing_length_mm"};
-static const char *const hinge_names[] = {"hinge_x_mm", "hinge_y_mm", "hinge_z_mm"};
-static const char *const force_names[] = {"Fx_mN", "Fy_mN", "Fz_mN"};
-
-static int name_index(const char *const *names, size_t n, const char *s)
-{
-    for (size_t i = 0; i < n; i++)
-        if (strcmp(names[i], s) == 0) return (int)i;
-    return -1;
-}
 
 static int sums_index(const char *s)
 {
@@ -226,7 +217,8 @@ static void warn_close_variable(bem_input *in, size_t i, size_t n)
           bem_quote(s, strlen(s), name), bem_quote(s, n, prefix), list);
 }
 
-static bem_status read_header(bem_input *in, bem_error *err)
+/* The header's names, checked for emptiness and repeats, and the table's kind. */
+static bem_status read_names(bem_input *in, bem_error *err)
 {
     int got;
     bem_status st = bem_csv_next(in->csv, &got, err);
@@ -258,57 +250,84 @@ static bem_status read_header(bem_input *in, bem_error *err)
         if (us && sums_index(s) < 0 && bem_var_lookup(s, (size_t)(us - s)) >= 0) n_coef_cols++;
     }
     in->kind = has_sums && n_coef_cols == 0 ? BEM_INPUT_SUMS : BEM_INPUT_WINGBEATS;
-    for (int v = 0; v < BEM_NVAR; v++) in->order[v] = -1;
+    return BEM_OK;
+}
 
+/* Column kind of the schema's named column k (table_schema.h). */
+static void named_kind(column *col, int k)
+{
+    if (k <= BEM_TCOL_WINGBEAT) {
+        col->kind = (col_kind)(COL_INSECT + k);
+    } else if (k < BEM_TCOL_HINGE) {
+        col->kind = (col_kind)(COL_PERIOD + k - BEM_TCOL_PERIOD);
+    } else if (k < BEM_TCOL_FORCE) {
+        col->kind = COL_HINGE;
+        col->index = k - BEM_TCOL_HINGE;
+    } else {
+        col->kind = COL_FORCE;
+        col->index = k - BEM_TCOL_FORCE;
+    }
+}
+
+/* Column i, "<var>_<coef>" or an extra column. */
+static bem_status classify_coef(bem_input *in, size_t i, bem_error *err)
+{
+    column *col = &in->cols[i];
+    const char *s = col->name;
+    const char *us = strchr(s, '_');
+    int v = us ? bem_var_lookup(s, (size_t)(us - s)) : -1, k;
+    if (v < 0) {
+        if (us && coef_code(us + 1, &k) != COEF_INVALID) warn_close_variable(in, i, (size_t)(us - s));
+        return BEM_OK;
+    }
+    int code = coef_code(us + 1, &k);
+    if (code == COEF_INVALID)
+        return header_error(in, i, err,
+                            "not a coefficient of a harmonic variable (expected "
+                            "_c0, _aK, _bK with K >= 1, or _p1.._p3)");
+    if (code == COEF_ORDER_TOO_HIGH) {
+        char what[64];
+        snprintf(what, sizeof what, "harmonic order above the limit of %d", BEM_MAX_ORDER);
+        return header_error(in, i, err, what);
+    }
+    col->kind = COL_COEF;
+    col->var = v;
+    col->index = code == 0 ? 0 : code > 0 ? 2 * k - (code == 1) : code;
+    if (k > in->order[v]) in->order[v] = k;
+    if (code == 0 && in->order[v] < 0) in->order[v] = 0;
+    return BEM_OK;
+}
+
+static bem_status classify_columns(bem_input *in, bem_error *err)
+{
+    for (int v = 0; v < BEM_NVAR; v++) in->order[v] = -1;
     for (size_t i = 0; i < in->ncol; i++) {
         column *col = &in->cols[i];
-        const char *s = col->name;
-        int k;
+        const int k = bem_tcol_lookup(col->name);
         col->kind = COL_EXTRA;
-        if ((k = name_index(id_names, 3, s)) >= 0) {
-            col->kind = (col_kind)(COL_INSECT + k);
+        if (k >= 0 && k <= BEM_TCOL_WINGBEAT) {
+            named_kind(col, k);
         } else if (in->kind == BEM_INPUT_SUMS) {
             for (size_t j = 0; j < N_SUMS_COLS; j++)
-                if (strcmp(sums_cols[j].name, s) == 0) {
+                if (strcmp(sums_cols[j].name, col->name) == 0) {
                     col->kind = sums_cols[j].what == SUMS_SOURCE ? COL_SOURCE : COL_SUMS;
                     col->index = (int)j;
                 }
-        } else if ((k = name_index(param_names, 4, s)) >= 0) {
-            col->kind = (col_kind)(COL_PERIOD + k);
-        } else if ((k = name_index(hinge_names, 3, s)) >= 0) {
-            col->kind = COL_HINGE;
-            col->index = k;
-        } else if ((k = name_index(force_names, 3, s)) >= 0) {
-            col->kind = COL_FORCE;
-            col->index = k;
+        } else if (k >= 0) {
+            named_kind(col, k);
         } else {
-            const char *us = strchr(s, '_');
-            int v = us ? bem_var_lookup(s, (size_t)(us - s)) : -1;
-            if (v >= 0) {
-                int code = coef_code(us + 1, &k);
-                if (code == COEF_INVALID)
-                    return header_error(in, i, err,
-                                        "not a coefficient of a harmonic variable (expected "
-                                        "_c0, _aK, _bK with K >= 1, or _p1.._p3)");
-                if (code == COEF_ORDER_TOO_HIGH) {
-                    char what[64];
-                    snprintf(what, sizeof what, "harmonic order above the limit of %d",
-                             BEM_MAX_ORDER);
-                    return header_error(in, i, err, what);
-                }
-                col->kind = COL_COEF;
-                col->var = v;
-                col->index = code == 0 ? 0 : code > 0 ? 2 * k - (code == 1) : code;
-                if (k > in->order[v]) in->order[v] = k;
-                if (code == 0 && in->order[v] < 0) in->order[v] = 0;
-            } else if (us && coef_code(us + 1, &k) != COEF_INVALID) {
-                warn_close_variable(in, i, (size_t)(us - s));
-            }
+            bem_status st = classify_coef(in, i, err);
+            if (st != BEM_OK) return st;
         }
         if (col->kind == COL_EXTRA) in->extra[in->nextra++] = i;
     }
+    return BEM_OK;
+}
 
-    /* Required columns and groups. */
+/* Required columns and groups. */
+static bem_status check_required(bem_input *in, bem_error *err)
+{
+    const char *name = bem_csv_name(in->csv);
     int seen_id[3] = {0}, seen_param[4] = {0}, n_hinge = 0, n_force = 0, seen_c0[BEM_NVAR] = {0};
     int seen_sums[N_SUMS_COLS] = {0};
     for (size_t i = 0; i < in->ncol; i++) {
@@ -323,7 +342,7 @@ static bem_status read_header(bem_input *in, bem_error *err)
     for (int k = 0; k < 3; k++)
         if (!seen_id[k])
             return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld: missing required column '%s'",
-                                 name, bem_csv_line(in->csv), id_names[k]);
+                                 name, bem_csv_line(in->csv), bem_tcol_name[BEM_TCOL_INSECT + k]);
     if (in->kind == BEM_INPUT_SUMS) {
         for (size_t j = 0; j < N_SUMS_COLS; j++) {
             int w = sums_cols[j].what;
@@ -338,7 +357,7 @@ static bem_status read_header(bem_input *in, bem_error *err)
     for (int k = 0; k < 4; k++)
         if (!seen_param[k])
             return bem_error_set(err, BEM_ERR_FORMAT, "%s:%ld: missing required column '%s'",
-                                 name, bem_csv_line(in->csv), param_names[k]);
+                                 name, bem_csv_line(in->csv), bem_tcol_name[BEM_TCOL_PERIOD + k]);
     for (int v = 0; v < BEM_NVAR; v++)
         if (!seen_c0[v])
             return bem_error_set(err, BEM_ERR_FORMAT,
@@ -357,6 +376,16 @@ static bem_status read_header(bem_input *in, bem_error *err)
                              name, bem_csv_line(in->csv), n_force);
     in->has_hinge = n_hinge == 3;
     in->has_force = n_force == 3;
+    return BEM_OK;
+}
+
+static bem_status read_header(bem_input *in, bem_error *err)
+{
+    bem_status st = read_names(in, err);
+    if (st == BEM_OK) st = classify_columns(in, err);
+    if (st == BEM_OK) st = check_required(in, err);
+    if (st != BEM_OK || in->kind == BEM_INPUT_SUMS) return st;
+    const char *name = bem_csv_name(in->csv);
     if (!in->has_hinge)
         warnf(in, "%s: no hinge_x_mm, hinge_y_mm, hinge_z_mm columns: the wing hinge is taken "
                   "at the body centroid (0, 0, 0)",

@@ -24,6 +24,10 @@ bem_status bem_parse_long(const char *s, size_t len, long *out);
  * printf itself elsewhere. */
 #define BEM_NUMBER_MAX 32
 size_t bem_format_double(double v, char out[BEM_NUMBER_MAX]);
+/* The wingbeat table's rule (cJSON's): "%.15g" when that reads back to v,
+ * else "%.17g"; "0" for either zero. As exact, and short for the many round
+ * numbers of a generated table. */
+size_t bem_format_double_short(double v, char out[BEM_NUMBER_MAX]);
 
 #ifdef __cplusplus
 }

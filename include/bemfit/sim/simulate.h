@@ -40,6 +40,7 @@
 #include "bemfit/engine/effects.h"
 #include "bemfit/fit/model.h"
 #include "bemfit/io/dataset.h"
+#include "bemfit/io/table_write.h"
 #include "bemfit/kin/wing.h"
 #include "bemfit/kin/wingbeat.h"
 
@@ -156,6 +157,11 @@ void bem_sim_data_free(bem_sim_data *d);
 /* Text ids of the FORMAT.md columns: insect "I07", sequence "I07-S012". */
 void bem_sim_insect_id(const bem_sim_data *d, int insect, char *buf, size_t size);
 void bem_sim_sequence_id(const bem_sim_data *d, int sequence, char *buf, size_t size);
+
+/* The wingbeat table of d (FORMAT.md, table_write.h), formatted on
+ * d->params.threads workers; comment as for bem_table_write. */
+bem_status bem_sim_write_table(const bem_sim_data *d, const char *comment, bem_write_fn write,
+                               void *write_ctx, bem_error *err);
 
 /* The blade-element sums of the data as written, under options o (no
  * effects): those a fit of the written table computes. Reuses the truth
