@@ -1,9 +1,9 @@
 /*
  * The shared pieces of the bemfit command line, one header for the
- * commands: messages and exit codes (messages.h), argument scanning
+ * commands: messages and exit codes (messages.h), the option parser
  * (options.h), the model options (model_opts.h), atomic output files
  * (outfile.h), CSV/JSON writing (output.h), the force table (forces.h),
- * and here the dispatch table's entry type and the command-line terms.
+ * and here the command-line terms.
  * Only the front end prints; the library reports through bem_error and
  * callbacks.
  */
@@ -21,17 +21,6 @@
 #include "options.h"
 #include "outfile.h"
 #include "output.h"
-
-typedef struct {
-    const char *name;
-    int (*run)(int argc, char **argv);
-    const char *summary;
-    const char *usage; /* full help text */
-    int model_opts;    /* the command takes the shared model options */
-} cli_command;
-
-const cli_command *cli_find(const char *name);
-void cli_print_help(const cli_command *c, FILE *out);
 
 /* Terms given on the command line (--term), and the catalogue. */
 typedef struct {

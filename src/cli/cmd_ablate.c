@@ -6,11 +6,12 @@
 
 #include "commands.h"
 #include "figures.h"
+#include "groups.h"
 #include "study.h"
 #include "bemfit/analysis/ablate.h"
 #include "bemfit/analysis/chordscan.h"
 
-const char cmd_ablate_usage[] =
+static const char usage[] =
     "Usage: bemfit ablate [OPTIONS] DATA\n"
     "\n"
     "The rows of Walker & Taylor's table 1 on DATA: the full model; no drag offset\n"
@@ -21,17 +22,24 @@ const char cmd_ablate_usage[] =
     "over subsamples of the flight sequences, the MSE, its change from the full model\n"
     "and R^2 per body axis. The last three rows recompute the blade-element sums and need\n"
     "a wingbeat table; for a sums table they are reported as unavailable.\n"
-    "\n"
-    "Options:\n"
-    "  --json             one JSON object on standard output instead of the table\n"
-    "  --svg DIR          the figure: DIR/ablation.svg and DIR/ablation.csv\n"
-    "  --chord-opt F      take the optimised reference point as F instead of scanning\n"
-    "  -q, --quiet        no progress or warnings on standard error\n"
-    "\n"
-    "Subsampling options (for the s.d.):\n"
-    "  --draws R          subsamples [default: 100000]\n"
-    "  --fraction F       share of the flight sequences in each subsample [default: 0.1]\n"
-    "  --seed S           seed of the draws [default: 20210103]\n";
+;
+
+static void own_init(void *grp) { ((bem_ablation_opts *)grp)->chord_opt = (double)NAN; }
+
+static const cli_option ablate_table[] = {
+    {"--chord-opt", 0, "F", "take the optimised reference point as F instead of scanning",
+     CLI_REAL, .off = offsetof(bem_ablation_opts, chord_opt), .lo = 0.0, .hi = 1.0,
+     .expect = "a chord fraction in [0, 1]", .def = ""},
+};
+static const cli_group ablate_group = CLI_GROUP("Options", ablate_table, bem_ablation_opts,
+                                                own_init);
+static const cli_use uses[] = {{&ablate_group, NULL},
+                               {&cli_output_group, "--output"},
+                               {&cli_subsample_group, NULL},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_ablate_command = {"ablate", cmd_ablate,
+                                        "the ablation table (the paper's table 1)", usage,
+                                        CLI_USES(uses), 1, NULL};
 
 static void print_text(const char *data, const cli_study *s, const bem_subsample_opts *so,
                        const bem_ablation_row *rows)
@@ -96,33 +104,14 @@ static void print_json(const bem_ablation_row *rows)
 int cmd_ablate(int argc, char **argv)
 {
     static char cmd[] = "ablate";
-    const char *data = NULL, *svg = NULL, *v;
-    int json = 0, quiet = 0;
     bem_ablation_opts ao;
-    memset(&ao, 0, sizeof ao);
-    ao.chord_opt = (double)NAN;
-    bem_subsample_opts_default(&ao.sub);
+    cli_output og;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r == 0) r = cli_subsample_opts_parse(&a, &ao.sub);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--json")) json = 1;
-        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_value(&a, "--svg", &svg)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (cli_value(&a, "--chord-opt", &v)) {
-            if (a.bad || !cli_parse_double(cmd, "--chord-opt", v, &ao.chord_opt)) return CLI_USAGE;
-            if (!(ao.chord_opt >= 0.0 && ao.chord_opt <= 1.0))
-                return cli_usage_error(cmd, "--chord-opt: expected a chord fraction in [0, 1], "
-                                            "got '%s'", v);
-        } else if (!cli_operand(&a, &data)) {
-            return CLI_USAGE;
-        }
-    }
+    cli_parsed pa;
+    void *const target[] = {&ao, &og, &ao.sub, &mo};
+    if (cli_parse(&cmd_ablate_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const char *data = pa.data, *svg = og.svg;
+    const int json = og.json, quiet = pa.quiet;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
 
     cli_study s;

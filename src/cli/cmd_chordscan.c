@@ -7,10 +7,11 @@
 
 #include "commands.h"
 #include "figures.h"
+#include "groups.h"
 #include "study.h"
 #include "bemfit/analysis/chordscan.h"
 
-const char cmd_chordscan_usage[] =
+static const char usage[] =
     "Usage: bemfit chordscan [OPTIONS] DATA\n"
     "\n"
     "Refit the model with the quasi-steady reference point at every chord position from\n"
@@ -24,16 +25,36 @@ const char cmd_chordscan_usage[] =
     "Writes the scan as CSV (one row per chord position: chord, C_Pa, C_D0, MSE for the\n"
     "free fit; C_Pa_c, C_D0_c, MSE_c, constrained for C_D0 >= 0; C_Pa_noD0, MSE_noD0)\n"
     "and a summary of the optima on standard error.\n"
-    "\n"
-    "Options:\n"
-    "  --step S           scan step as a chord fraction [default: 0.01]\n"
-    "  --no-refine        report the best points of the scan itself, to --step, and skip\n"
-    "                     the second pass that locates the optima to 0.1 %\n"
-    "  --summary          print only the summary, on standard output\n"
-    "  --json             the optima as one JSON object on standard output\n"
-    "  --svg DIR          the figure: DIR/chordscan.svg and DIR/chordscan.csv\n"
-    "  -o, --output FILE  write the scan to FILE (atomically) instead of standard output\n"
-    "  -q, --quiet        no progress or warnings on standard error\n";
+;
+
+typedef struct {
+    double step;
+    int refine, summary;
+} chordscan_own;
+
+static void own_init(void *grp)
+{
+    chordscan_own *c = grp;
+    c->step = BEM_CHORDSCAN_STEP;
+    c->refine = 1;
+}
+
+static const cli_option chordscan_table[] = {
+    {"--step", 0, "S", "scan step as a chord fraction", CLI_REAL, .off = offsetof(chordscan_own, step),
+     .lo = BEM_CHORDSCAN_TOL, .hi = 0.5, .expect = "a chord fraction in 0.001..0.5"},
+    {"--no-refine", 0, NULL, "report the best points of the scan itself, to --step, and skip\n"
+     "the second pass that locates the optima to 0.1 %", CLI_UNSET,
+     .off = offsetof(chordscan_own, refine)},
+    {"--summary", 0, NULL, "print only the summary, on standard output", CLI_FLAG,
+     .off = offsetof(chordscan_own, summary)},
+};
+static const cli_group chordscan_group =
+    CLI_GROUP("Options", chordscan_table, chordscan_own, own_init);
+static const cli_use uses[] = {
+    {&chordscan_group, NULL}, {&cli_output_group, NULL}, {&cli_model_group, NULL}};
+const cli_command cmd_chordscan_command = {
+    "chordscan", cmd_chordscan, "scan the chordwise reference point, 0 to 100 % (fig. 7)", usage,
+    CLI_USES(uses), 1, NULL};
 
 static void print_point_csv(FILE *fp, const bem_chord_point *p)
 {
@@ -74,32 +95,15 @@ static void json_point(cli_json *j, const char *key, const bem_chord_point *p, i
 int cmd_chordscan(int argc, char **argv)
 {
     static char cmd[] = "chordscan";
-    const char *data = NULL, *svg = NULL, *output = "-", *v;
-    int json = 0, quiet = 0, summary = 0, refine = 1;
-    double step = BEM_CHORDSCAN_STEP;
+    chordscan_own own;
+    cli_output og;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--json")) json = 1;
-        else if (cli_flag(&a, "--summary")) summary = 1;
-        else if (cli_flag(&a, "--no-refine")) refine = 0;
-        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_value(&a, "--step", &v)) {
-            if (a.bad || !cli_parse_double(cmd, "--step", v, &step)) return CLI_USAGE;
-            if (!(step >= BEM_CHORDSCAN_TOL && step <= 0.5))
-                return cli_usage_error(cmd, "--step: expected a chord fraction in 0.001..0.5, "
-                                            "got '%s'", v);
-        } else if (cli_value(&a, "--svg", &svg) || cli_value(&a, "--output", &output) ||
-                   cli_value(&a, "-o", &output)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (!cli_operand(&a, &data)) {
-            return CLI_USAGE;
-        }
-    }
+    cli_parsed pa;
+    void *const target[] = {&own, &og, &mo};
+    if (cli_parse(&cmd_chordscan_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const char *data = pa.data, *svg = og.svg, *output = og.output;
+    const int json = og.json, quiet = pa.quiet, summary = own.summary, refine = own.refine;
+    const double step = own.step;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat table, '-' for stdin)");
     if (cli_same_file(output, data))
         return cli_usage_error(cmd, "--output '%s' is the input file; it would be replaced", output);

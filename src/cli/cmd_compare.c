@@ -12,28 +12,28 @@
 #include "bemfit/io/dataset.h"
 #include "cli.h"
 #include "commands.h"
+#include "groups.h"
 
-const char cmd_compare_usage[] =
+static const char usage[] =
     "Usage: bemfit compare [OPTIONS] --model SPEC [--model SPEC ...] DATA\n"
     "\n"
     "Fit each model and print one table: parameters, coefficients +/- clustered s.e.,\n"
     "MSE and its change from the previous row, the cross-validated MSE (whole flight\n"
     "sequences held out), AIC, BIC and R^2 per body axis. A model SPEC is 'base'\n"
-    "followed by '+'-separated terms: catalogue effects (clapfling, rotational, lev,\n"
-    "wagner, bodydrag, amscale), NAME=fixed, or names of user terms defined with\n"
-    "--term; e.g. --model base --model base+clapfling --model 'base+clapfling+myterm'.\n"
-    "'base-d0' and 'base-am' drop C_D0 or Sigma_A from the base.\n"
-    "\n"
-    "Options:\n"
-    "  --model SPEC       a model (repeatable, in the order of the table)\n"
-    "  --term 'NAME = EXPR @ DIRECTION'\n"
-    "                     define a user term that models may name (repeatable)\n"
-    "  --folds K          cross-validation folds [default: 10]\n"
-    "  --seed N           seed of the fold assignment [default: 1]\n"
-    "  --json             one JSON object on standard output instead of the table\n"
-    "  -q, --quiet        no progress or warnings on standard error\n";
+    "followed by '+'-separated terms: catalogue effects ({effects}),\n"
+    "NAME=fixed, or names of user terms defined with --term; e.g. --model base\n"
+    "--model base+clapfling --model 'base+clapfling+myterm'. 'base-d0' and 'base-am'\n"
+    "drop C_D0 or Sigma_A from the base.\n";
 
-#define MAX_MODELS 16
+static const cli_use uses[] = {{&cli_model_spec_group, NULL},
+                               {&cli_model_flags_group, "--no-drag-offset --no-added-mass"},
+                               {&cli_output_group, "--output --svg"},
+                               {&cli_cv_group, NULL},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_compare_command = {
+    "compare", cmd_compare, "models side by side: watch the error fall as terms are added",
+    usage, CLI_USES(uses), 1, NULL};
+
 
 typedef struct {
     const char *spec;
@@ -183,37 +183,20 @@ static void print_json(const bem_design *d, const model_row *rows, int n)
 int cmd_compare(int argc, char **argv)
 {
     static char cmd[] = "compare";
-    const char *data = NULL, *v = NULL, *specs[MAX_MODELS];
-    int n_models = 0, json = 0, quiet = 0, rc = CLI_USAGE;
-    long folds = 10, seed = 1;
-    cli_terms ts = {0};
+    cli_model md;
+    cli_output og;
+    cli_cv cv;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
+    cli_parsed pa;
+    void *const target[] = {&md, &md, &og, &cv, &mo};
     model_row *rows = NULL;
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r < 0) goto out;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--json")) json = 1;
-        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_value(&a, "--term", &v)) {
-            if (a.bad || !cli_terms_add(cmd, &ts, v)) goto out;
-        } else if (cli_value(&a, "--model", &v)) {
-            if (a.bad) goto out;
-            if (n_models == MAX_MODELS) {
-                cli_usage_error(cmd, "at most %d models", MAX_MODELS);
-                goto out;
-            }
-            specs[n_models++] = v;
-        } else if (cli_value(&a, "--folds", &v)) {
-            if (a.bad || !cli_parse_int(cmd, "--folds", v, 2, 64, &folds)) goto out;
-        } else if (cli_value(&a, "--seed", &v)) {
-            if (a.bad || !cli_parse_int(cmd, "--seed", v, 0, 2147483647L, &seed)) goto out;
-        } else if (!cli_operand(&a, &data)) {
-            goto out;
-        }
-    }
+    int rc = CLI_USAGE;
+    if (cli_parse(&cmd_compare_command, argc, argv, target, &pa) != CLI_OK) goto out;
+    const char *data = pa.data, *const *specs = md.models;
+    const int n_models = md.n_models, json = og.json, quiet = pa.quiet;
+    const long folds = cv.folds;
+    const uint64_t seed = cv.seed;
+    cli_terms *ts = &md.terms;
     if (!data) {
         cli_usage_error(cmd, "missing DATA (a wingbeat table)");
         goto out;
@@ -230,12 +213,12 @@ int cmd_compare(int argc, char **argv)
     }
     for (int r = 0; r < n_models; r++) {
         rows[r].spec = specs[r];
-        if (!parse_model(cmd, specs[r], &ts, &rows[r].m)) goto out;
+        if (!parse_model(cmd, specs[r], ts, &rows[r].m)) goto out;
     }
     bem_dataset ds;
     bem_design d;
     double *term_buf = NULL;
-    rc = cli_load_design(cmd, data, &mo, &ts, quiet, &ds, &d, &term_buf);
+    rc = cli_load_design(cmd, data, &mo, ts, quiet, &ds, &d, &term_buf);
     if (rc != CLI_OK) goto out;
     rc = CLI_DATA;
     bem_error err = {0};
@@ -255,6 +238,6 @@ done:
     bem_dataset_free(&ds);
 out:
     free(rows);
-    cli_terms_free(&ts);
+    cli_model_free(&md);
     return rc;
 }

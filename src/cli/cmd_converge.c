@@ -9,9 +9,10 @@
 #include "bemfit/kin/wing.h"
 #include "commands.h"
 #include "figures.h"
+#include "groups.h"
 #include "study.h"
 
-const char cmd_converge_usage[] =
+static const char usage[] =
     "Usage: bemfit converge [OPTIONS]\n"
     "\n"
     "How the time mean of |L + D + A| (both wings) through the standard hovering wingbeat\n"
@@ -20,26 +21,27 @@ const char cmd_converge_usage[] =
     "Walker & Taylor (2021, fig. S2) report changes of 0.30 % from 20 to 1000 elements\n"
     "and 0.14 % from 100 to 10 000 steps. Writes CSV (kind, n, mean_abs_F_mN,\n"
     "change_pct from the default 20 elements or 100 steps) and a summary on standard\n"
-    "error.\n"
-    "\n"
-    "Options:\n"
-    "  --coef CPA,CD0     coefficients [default: 2.70,0.15, Walker & Taylor 2021]\n"
-    "  --element-counts LIST  elements to try [default: 1,2,5,10,20,50,100,200,500,1000]\n"
-    "  --step-counts LIST     time steps to try [default: 10,20,50,100,200,500,1000,2000,\n"
-    "                     5000,10000]\n"
-    "  --svg DIR          the figure: DIR/convergence.svg and DIR/convergence.csv\n"
-    "  -o, --output FILE  write the table to FILE (atomically) instead of standard output\n"
-    "  -q, --quiet        no summary on standard error\n"
-    "\n"
-    "Wingbeat:\n"
-    "  --wingbeat FILE    use a wingbeat of FILE instead of the built-in standard hovering\n"
-    "                     wingbeat (data/hover.csv)\n"
-    "  --row N            which row of FILE (1-based) [default: 1]\n";
+    "error.\n";
 
 #define MAX_COUNTS 64
 static const int default_elements[] = {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
 static const int default_steps[] = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};
 
+typedef struct {
+    int el[MAX_COUNTS], st[MAX_COUNTS];
+    size_t n_el, n_st;
+} converge_own;
+
+static void own_init(void *grp)
+{
+    converge_own *c = grp;
+    c->n_el = sizeof default_elements / sizeof *default_elements;
+    c->n_st = sizeof default_steps / sizeof *default_steps;
+    memcpy(c->el, default_elements, sizeof default_elements);
+    memcpy(c->st, default_steps, sizeof default_steps);
+}
+
+/* A comma-separated list of counts into out[0..*n). */
 static int parse_list(const char *cmd, const char *opt, const char *s, int *out, size_t *n)
 {
     *n = 0;
@@ -65,63 +67,85 @@ static int parse_list(const char *cmd, const char *opt, const char *s, int *out,
     return 1;
 }
 
+static int set_elements(const char *cmd, const char *opt, const char *v, void *grp)
+{
+    converge_own *c = grp;
+    return parse_list(cmd, opt, v, c->el, &c->n_el);
+}
+
+static int set_steps(const char *cmd, const char *opt, const char *v, void *grp)
+{
+    converge_own *c = grp;
+    return parse_list(cmd, opt, v, c->st, &c->n_st);
+}
+
+static void show_list(char *buf, size_t size, const int *v, size_t n)
+{
+    size_t len = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < n && len < size; i++)
+        len += (size_t)snprintf(buf + len, size - len, "%s%d", i ? "," : "", v[i]);
+}
+
+static void show_elements(const void *grp, char *buf, size_t size)
+{
+    const converge_own *c = grp;
+    show_list(buf, size, c->el, c->n_el);
+}
+
+static void show_steps(const void *grp, char *buf, size_t size)
+{
+    const converge_own *c = grp;
+    show_list(buf, size, c->st, c->n_st);
+}
+
+static const cli_option converge_table[] = {
+    {"--element-counts", 0, "LIST", "elements to try", CLI_CALL, .call = set_elements,
+     .show = show_elements},
+    {"--step-counts", 0, "LIST", "time steps to try", CLI_CALL, .call = set_steps,
+     .show = show_steps},
+};
+static const cli_group converge_group =
+    CLI_GROUP("Options", converge_table, converge_own, own_init);
+static const cli_use uses[] = {{&converge_group, NULL},
+                               {&cli_coef_group, "--sd"},
+                               {&cli_wingbeat_group, NULL},
+                               {&cli_output_group, "--json"},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_converge_command = {
+    "converge", cmd_converge, "discretisation: mean |F| against elements and steps (fig. S2)",
+    usage, CLI_USES(uses), 0, " (the wingbeat is given with --wingbeat FILE)"};
+
 int cmd_converge(int argc, char **argv)
 {
     static char cmd[] = "converge";
-    const char *svg = NULL, *output = "-", *file = NULL, *v;
-    long row = 1;
-    int quiet = 0;
+    converge_own c;
     cli_coef co;
-    cli_coef_default(&co);
-    int el[MAX_COUNTS], st[MAX_COUNTS];
-    size_t n_el = sizeof default_elements / sizeof *default_elements,
-           n_st = sizeof default_steps / sizeof *default_steps;
-    memcpy(el, default_elements, sizeof default_elements);
-    memcpy(st, default_steps, sizeof default_steps);
+    cli_wingbeat_sel sel;
+    cli_output og;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        const char *arg = argv[a.i];
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r == 0) r = cli_wingbeat_opts_parse(&a, &file, &row);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_value(&a, "--coef", &v)) {
-            if (a.bad || !cli_parse_pair(cmd, "--coef", CLI_COEF_FORM, v, &co.c_pa, &co.c_d0))
-                return CLI_USAGE;
-        } else if (cli_value(&a, "--element-counts", &v)) {
-            if (a.bad || !parse_list(cmd, "--element-counts", v, el, &n_el)) return CLI_USAGE;
-        } else if (cli_value(&a, "--step-counts", &v)) {
-            if (a.bad || !parse_list(cmd, "--step-counts", v, st, &n_st)) return CLI_USAGE;
-        } else if (cli_value(&a, "--svg", &svg) || cli_value(&a, "--output", &output) ||
-                   cli_value(&a, "-o", &output)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (arg[0] == '-' && arg[1] != '\0') {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        } else {
-            return cli_usage_error(cmd, "unexpected argument '%s' (the wingbeat is given with "
-                                        "--wingbeat FILE)", arg);
-        }
-    }
+    cli_parsed pa;
+    void *const target[] = {&c, &co, &sel, &og, &mo};
+    if (cli_parse(&cmd_converge_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const int *el = c.el, *st = c.st;
+    const size_t n_el = c.n_el, n_st = c.n_st;
     bem_wingbeat_set one = {0};
     bem_wing_shape shape = {0};
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_conv_point pe[MAX_COUNTS], ps[MAX_COUNTS];
-    if (cli_load_wingbeat(cmd, file, row, &one) != CLI_OK) return CLI_DATA;
+    if (cli_load_wingbeat(cmd, &sel, &one) != CLI_OK) return CLI_DATA;
     if (!cli_wing_shape(cmd, &mo, &shape)) goto done;
     if (bem_convergence_run(&one.wb[0], &shape, &mo.opt, co.c_pa, co.c_d0, el, n_el, st, n_st,
                             pe, ps, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
-    if (svg && (!cli_mkdir(cmd, svg) ||
-                !cli_write_figure(cmd, svg, fig_convergence(pe, n_el, ps, n_st))))
+    if (og.svg && (!cli_mkdir(cmd, og.svg) ||
+                   !cli_write_figure(cmd, og.svg, fig_convergence(pe, n_el, ps, n_st))))
         goto done;
     cli_out o;
-    if (!cli_out_open(cmd, output, &o)) goto done;
+    if (!cli_out_open(cmd, og.output, &o)) goto done;
     fputs("kind,n,mean_abs_F_mN,change_pct\n", o.fp);
     for (int k = 0; k < 2; k++) {
         const bem_conv_point *p = k ? ps : pe;
@@ -134,7 +158,7 @@ int cmd_converge(int argc, char **argv)
         }
     }
     if (!cli_out_close(cmd, &o, 1)) goto done;
-    if (!quiet)
+    if (!pa.quiet)
         fprintf(stderr,
                 "# mean |F| changes by %+.3f %% from 20 to %d elements (at %d steps) and by "
                 "%+.4f %% from 100 to %d steps (at %d elements)\n",

@@ -9,9 +9,10 @@
 
 #include "cli.h"
 #include "commands.h"
+#include "groups.h"
 #include "diagnosis.h"
 
-const char cmd_diagnose_usage[] =
+static const char usage[] =
     "Usage: bemfit diagnose [OPTIONS] DATA\n"
     "\n"
     "Fit the base model, then report where it fails (residuals binned by measured force\n"
@@ -22,17 +23,27 @@ const char cmd_diagnose_usage[] =
     "AIC/BIC, and whether the data can tell it apart from the base terms at all (the\n"
     "share of its signal orthogonal to them, the bias its absence puts into C_Pa and\n"
     "C_D0, and the smallest strength detectable at 5 sigma). DATA must be a wingbeat\n"
-    "table in a file (it is read twice).\n"
-    "\n"
-    "Options:\n"
-    "  --term SPEC        also screen this user term (repeatable; see 'bemfit fit --help')\n"
-    "  --folds K          cross-validation folds [default: 10]\n"
-    "  --seed N           seed of the fold assignment [default: 1]\n"
-    "  --no-drag-offset   base model without C_D0\n"
-    "  --no-added-mass    base model without Sigma_A\n"
-    "  --json             one JSON object on standard output instead of the report\n"
-    "  --csv DIR          also write screen.csv, covariates.csv, bins.csv, phases.csv to DIR\n"
-    "  -q, --quiet        no progress or warnings on standard error\n";
+    "table in a file (it is read twice). --term adds a user term to the screen.\n"
+;
+
+typedef struct {
+    const char *csv;
+} diagnose_own;
+
+static const cli_option diagnose_table[] = {
+    {"--csv", 0, "DIR", "also write screen.csv, covariates.csv, bins.csv, phases.csv to DIR",
+     CLI_TEXT, .off = offsetof(diagnose_own, csv)},
+};
+static const cli_group diagnose_group =
+    CLI_GROUP("Options", diagnose_table, diagnose_own, NULL);
+static const cli_use uses[] = {{&diagnose_group, NULL},
+                               {&cli_output_group, "--output --svg"},
+                               {&cli_model_flags_group, NULL},
+                               {&cli_cv_group, NULL},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_diagnose_command = {
+    "diagnose", cmd_diagnose, "where the model fails, against what, and which missing effect",
+    usage, CLI_USES(uses), 1, NULL};
 
 static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
 #define evidence_names cli_evidence_names
@@ -291,35 +302,21 @@ static int write_csv(char *cmd, const char *dir, const bem_design *d, const cli_
 int cmd_diagnose(int argc, char **argv)
 {
     static char cmd[] = "diagnose";
-    const char *data = NULL, *csv_dir = NULL, *v = NULL;
-    int json = 0, quiet = 0;
-    long folds = 10, seed = 1;
-    bem_model_spec spec = {0};
-    cli_terms ts = {0};
+    diagnose_own own;
+    cli_output og;
+    cli_model md;
+    cli_cv cv;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
+    cli_parsed pa;
+    void *const target[] = {&own, &og, &md, &cv, &mo};
     int rc = CLI_USAGE;
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r < 0) goto out;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--json")) json = 1;
-        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_flag(&a, "--no-drag-offset")) spec.no_drag_offset = 1;
-        else if (cli_flag(&a, "--no-added-mass")) spec.no_added_mass = 1;
-        else if (cli_value(&a, "--term", &v)) {
-            if (a.bad || !cli_terms_add(cmd, &ts, v)) goto out;
-        } else if (cli_value(&a, "--folds", &v)) {
-            if (a.bad || !cli_parse_int(cmd, "--folds", v, 2, 64, &folds)) goto out;
-        } else if (cli_value(&a, "--seed", &v)) {
-            if (a.bad || !cli_parse_int(cmd, "--seed", v, 0, 2147483647L, &seed)) goto out;
-        } else if (cli_value(&a, "--csv", &csv_dir)) {
-            if (a.bad) goto out;
-        } else if (!cli_operand(&a, &data)) {
-            goto out;
-        }
-    }
+    if (cli_parse(&cmd_diagnose_command, argc, argv, target, &pa) != CLI_OK) goto out;
+    const char *data = pa.data, *csv_dir = own.csv;
+    const int json = og.json, quiet = pa.quiet;
+    const long folds = cv.folds;
+    const uint64_t seed = cv.seed;
+    const bem_model_spec spec = md.spec;
+    cli_terms *ts = &md.terms;
     if (!data) {
         cli_usage_error(cmd, "missing DATA (a wingbeat table)");
         goto out;
@@ -334,7 +331,7 @@ int cmd_diagnose(int argc, char **argv)
         rc = CLI_DATA;
         goto out;
     }
-    rc = cli_diagnosis_run(cmd, data, &mo, &spec, &ts, (int)folds, (uint64_t)seed, quiet, dg);
+    rc = cli_diagnosis_run(cmd, data, &mo, &spec, ts, (int)folds, seed, quiet, dg);
     if (rc == CLI_OK && csv_dir && !write_csv(cmd, csv_dir, &dg->d, dg)) rc = CLI_DATA;
     if (rc == CLI_OK) {
         if (json) print_json(&dg->ds, &dg->d, dg);
@@ -343,6 +340,6 @@ int cmd_diagnose(int argc, char **argv)
     cli_diagnosis_free(dg);
     free(dg);
 out:
-    cli_terms_free(&ts);
+    cli_model_free(&md);
     return rc;
 }

@@ -12,8 +12,9 @@
 #include "bemfit/io/table.h"
 #include "cli.h"
 #include "commands.h"
+#include "groups.h"
 
-const char cmd_fit_usage[] =
+static const char usage[] =
     "Usage: bemfit fit [OPTIONS] DATA\n"
     "\n"
     "Fit  F_meas - Sigma_A = C_Pa Sigma_Pa + C_D0 Sigma_D0 + eps  over the three lab\n"
@@ -21,19 +22,25 @@ const char cmd_fit_usage[] =
     "C_D0 >= 0 enforced. DATA is a wingbeat table or a sums table written by\n"
     "'bemfit sums' (detected from the header). Prints the coefficients with standard\n"
     "errors clustered by flight sequence and naive ones, the MSE (mN^2) and, per body\n"
-    "axis, slope, intercept and R^2 of fitted on measured force.\n"
-    "\n"
-    "Options:\n"
-    "  --json             one JSON object on standard output instead of the summary\n"
-    "  --residuals FILE   per-wingbeat CSV: ids, measured, model and residual force in\n"
-    "                     lab and body axes (mN), and every input column not used\n"
-    "  --no-drag-offset   fit C_Pa alone (C_D0 = 0)\n"
-    "  --no-added-mass    leave Sigma_A out of the model\n"
-    "  --term SPEC        add a term with its own coefficient (repeatable): a catalogue\n"
-    "                     effect (clapfling, rotational, lev, wagner, bodydrag, amscale),\n"
-    "                     NAME=fixed for its documented strength, or a user term\n"
-    "                     'NAME = EXPR @ DIRECTION' (docs/terms.md)\n"
-    "  -q, --quiet        no progress or warnings on standard error\n";
+    "axis, slope, intercept and R^2 of fitted on measured force.\n";
+
+typedef struct {
+    const char *residuals;
+} fit_opts;
+
+static const cli_option fit_table[] = {
+    {"--residuals", 0, "FILE", "per-wingbeat CSV: ids, measured, model and residual force in\n"
+     "lab and body axes (mN), and every input column not used", CLI_TEXT,
+     .off = offsetof(fit_opts, residuals)},
+};
+static const cli_group fit_group = CLI_GROUP("Options", fit_table, fit_opts, NULL);
+static const cli_use fit_uses[] = {{&fit_group, NULL},
+                                   {&cli_output_group, "--output --svg"},
+                                   {&cli_model_flags_group, NULL},
+                                   {&cli_model_group, NULL}};
+const cli_command cmd_fit_command = {"fit", cmd_fit,
+                                     "fit C_Pa and C_D0 to a data set (MODEL.md section 7)",
+                                     usage, CLI_USES(fit_uses), 1, NULL};
 
 static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
 
@@ -184,33 +191,20 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
 int cmd_fit(int argc, char **argv)
 {
     static char cmd[] = "fit";
-    const char *data = NULL, *residuals = NULL, *v = NULL;
-    int json = 0, quiet = 0;
-    bem_model_spec spec = {0};
-    cli_terms ts = {0};
+    fit_opts fo;
+    cli_output og;
+    cli_model md;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--json")) json = 1;
-        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_flag(&a, "--no-drag-offset")) spec.no_drag_offset = 1;
-        else if (cli_flag(&a, "--no-added-mass")) spec.no_added_mass = 1;
-        else if (cli_value(&a, "--term", &v)) {
-            if (a.bad || !cli_terms_add(cmd, &ts, v)) {
-                cli_terms_free(&ts);
-                return CLI_USAGE;
-            }
-        } else if (cli_value(&a, "--residuals", &residuals)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (!cli_operand(&a, &data)) {
-            cli_terms_free(&ts);
-            return CLI_USAGE;
-        }
+    cli_parsed pa;
+    void *const target[] = {&fo, &og, &md, &mo};
+    if (cli_parse(&cmd_fit_command, argc, argv, target, &pa) != CLI_OK) {
+        cli_model_free(&md);
+        return CLI_USAGE;
     }
+    const char *data = pa.data, *residuals = fo.residuals;
+    const int json = og.json, quiet = pa.quiet;
+    const bem_model_spec spec = md.spec;
+    cli_terms *ts = &md.terms;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
     if (cli_same_file(residuals, data) || cli_same_file(residuals, mo.wing))
         return cli_usage_error(cmd, "--residuals '%s' is an input file; it would be replaced",
@@ -219,9 +213,9 @@ int cmd_fit(int argc, char **argv)
     bem_dataset ds;
     bem_design d;
     double *term_buf = NULL;
-    int rc = cli_load_design(cmd, data, &mo, &ts, quiet, &ds, &d, &term_buf);
+    int rc = cli_load_design(cmd, data, &mo, ts, quiet, &ds, &d, &term_buf);
     if (rc != CLI_OK) {
-        cli_terms_free(&ts);
+        cli_terms_free(ts);
         return rc;
     }
     rc = CLI_DATA;
@@ -229,11 +223,11 @@ int cmd_fit(int argc, char **argv)
     if (ds.kind == BEM_INPUT_SUMS && mo.any && !quiet)
         cli_warn((void *)cmd, "model options (--steps, --chord, ...) have no effect on a sums "
                               "table: its sums were computed when it was written");
-    bem_design_model m = {.spec = spec, .n_terms = ts.n};
-    for (int k = 0; k < ts.n; k++) {
+    bem_design_model m = {.spec = spec, .n_terms = ts->n};
+    for (int k = 0; k < ts->n; k++) {
         m.term[k] = k;
-        m.fixed[k] = ts.t[k].fixed;
-        m.strength[k] = ts.t[k].strength;
+        m.fixed[k] = ts->t[k].fixed;
+        m.strength[k] = ts->t[k].strength;
     }
     bem_design_fit f;
     if (bem_design_fit_model(&d, &m, NULL, &f, &err) != BEM_OK) {
@@ -252,6 +246,6 @@ int cmd_fit(int argc, char **argv)
 done:
     free(term_buf);
     bem_dataset_free(&ds);
-    cli_terms_free(&ts);
+    cli_terms_free(ts);
     return rc;
 }

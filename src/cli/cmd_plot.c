@@ -4,9 +4,10 @@
 
 #include "commands.h"
 #include "figures.h"
+#include "groups.h"
 #include "study.h"
 
-const char cmd_plot_usage[] =
+static const char usage[] =
     "Usage: bemfit plot [OPTIONS] --svg DIR DATA\n"
     "\n"
     "Fit the model to DATA and draw, as DIR/ID.svg with the plotted numbers in DIR/ID.csv:\n"
@@ -18,32 +19,34 @@ const char cmd_plot_usage[] =
     "               the 1:1 and least-squares lines (fig. 8)\n"
     "  sequence     measured and fitted force through one flight sequence (fig. 9)\n"
     "A sums table carries no kinematics: the figures that need them are skipped with a\n"
-    "note, and the sequence is drawn against the wingbeat number instead of time.\n"
-    "\n"
-    "Options:\n"
-    "  --svg DIR          output directory (created if missing)\n"
-    "  --sequence ID      the flight sequence of the 'sequence' figure [default: the longest]\n"
-    "  -q, --quiet        no progress or warnings on standard error\n";
+    "note, and the sequence is drawn against the wingbeat number instead of time.\n";
+
+typedef struct {
+    const char *sequence;
+} plot_own;
+
+static const cli_option plot_table[] = {
+    {"--sequence", 0, "ID", "the flight sequence of the 'sequence' figure", CLI_TEXT,
+     .off = offsetof(plot_own, sequence), .def = "the longest"},
+};
+static const cli_group plot_group = CLI_GROUP("Options", plot_table, plot_own, NULL);
+static const cli_use uses[] = {
+    {&plot_group, NULL}, {&cli_output_group, "--output --json"}, {&cli_model_group, NULL}};
+const cli_command cmd_plot_command = {
+    "plot", cmd_plot, "figures of the data and the fit as SVG + CSV (figs 3, 4, 8, 9)", usage,
+    CLI_USES(uses), 1, NULL};
 
 int cmd_plot(int argc, char **argv)
 {
     static char cmd[] = "plot";
-    const char *data = NULL, *svg = NULL, *seq = NULL;
-    int quiet = 0;
+    plot_own own;
+    cli_output og;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_value(&a, "--svg", &svg) || cli_value(&a, "--sequence", &seq)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (!cli_operand(&a, &data)) {
-            return CLI_USAGE;
-        }
-    }
+    cli_parsed pa;
+    void *const target[] = {&own, &og, &mo};
+    if (cli_parse(&cmd_plot_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const char *data = pa.data, *svg = og.svg, *seq = own.sequence;
+    const int quiet = pa.quiet;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
     if (!svg) return cli_usage_error(cmd, "missing --svg DIR (where the figures go)");
 

@@ -11,12 +11,13 @@
 #include "bemfit/sim/simulate.h"
 #include "cli.h"
 #include "commands.h"
+#include "groups.h"
 #include "sim_opts.h"
 
 #define DEFAULT_REPS 20
 #define DEFAULT_ALPHA 0.05
 
-const char cmd_power_usage[] =
+static const char usage[] =
     "Usage: bemfit power --effect NAME=STRENGTH [OPTIONS]\n"
     "\n"
     "Power analysis for an experiment: simulate R data sets ('bemfit simulate', seeds\n"
@@ -29,15 +30,35 @@ const char cmd_power_usage[] =
     "two-coefficient fit makes of the effect (how much of it C_Pa and C_D0 absorb).\n"
     "Strength 0 measures the false-positive rate.\n"
     "\n"
-    "Options:\n"
-    "  --reps R           simulated data sets [default: " SIM_STR(DEFAULT_REPS) "]\n"
-    "  --alpha A          two-sided significance level [default: " SIM_STR(DEFAULT_ALPHA) "]\n"
-    "  --json             one JSON object on standard output\n"
-    "  -q, --quiet        no progress on standard error\n"
-    SIM_OPTS_HELP
-    "\n"
-    "Exactly one --effect. The model options below set the truth engine (the fit always\n"
-    "uses the defaults).\n";
+    "Exactly one --effect. The blade-element options set the truth engine (the fit\n"
+    "always uses the defaults).\n";
+
+typedef struct {
+    long reps;
+    double alpha;
+} power_own;
+
+static void own_init(void *grp)
+{
+    power_own *p = grp;
+    p->reps = DEFAULT_REPS;
+    p->alpha = DEFAULT_ALPHA;
+}
+
+static const cli_option power_table[] = {
+    {"--reps", 0, "R", "simulated data sets", CLI_LONG, .off = offsetof(power_own, reps), .lo = 1,
+     .hi = 100000},
+    {"--alpha", 0, "A", "two-sided significance level", CLI_REAL, .off = offsetof(power_own, alpha),
+     .lo = 0.0, .hi = 1.0, .open = CLI_OPEN_LO | CLI_OPEN_HI, .expect = "0 < A < 1"},
+};
+static const cli_group power_group = CLI_GROUP("Options", power_table, power_own, own_init);
+static const cli_use uses[] = {{&power_group, NULL},
+                               {&cli_output_group, "--output --svg"},
+                               {&sim_opts_group, NULL},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_power_command = {
+    "power", cmd_power, "power analysis: chance of detecting an effect of a given size", usage,
+    CLI_USES(uses), 0, NULL};
 
 /* z with P(|N(0,1)| > z) = alpha, by bisection on erfc. */
 static double z_two_sided(double alpha)
@@ -70,34 +91,16 @@ static void progress(void *ctx, size_t done)
 int cmd_power(int argc, char **argv)
 {
     static char cmd[] = "power";
-    long reps = DEFAULT_REPS;
-    double alpha = DEFAULT_ALPHA;
-    int json = 0, quiet = 0;
+    power_own own;
+    cli_output og;
     sim_opts so;
-    sim_opts_init(&so);
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        const char *arg = argv[a.i], *v;
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r == 0) r = sim_opts_parse(&a, &so);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_value(&a, "--reps", &v)) {
-            if (a.bad || !cli_parse_int(cmd, "--reps", v, 1, 100000, &reps)) return CLI_USAGE;
-        } else if (cli_value(&a, "--alpha", &v)) {
-            if (a.bad || !cli_parse_double(cmd, "--alpha", v, &alpha)) return CLI_USAGE;
-            if (!(alpha > 0.0 && alpha < 1.0))
-                return cli_usage_error(cmd, "--alpha: expected 0 < A < 1, got '%s'", v);
-        } else if (cli_flag(&a, "--json")) {
-            json = 1;
-        } else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) {
-            quiet = 1;
-        } else {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        }
-    }
+    cli_parsed pa;
+    void *const target[] = {&own, &og, &so, &mo};
+    if (cli_parse(&cmd_power_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const long reps = own.reps;
+    const double alpha = own.alpha;
+    const int json = og.json, quiet = pa.quiet;
     if (so.p.n_effects != 1)
         return cli_usage_error(cmd, "expected exactly one --effect NAME=STRENGTH, got %d",
                                so.p.n_effects);

@@ -14,9 +14,11 @@
 #include "bemfit/kin/wingbeat.h"
 #include "cli.h"
 #include "commands.h"
+#include "groups.h"
 
-const char cmd_predict_usage[] =
+static const char usage[] =
     "Usage: bemfit predict --hover [OPTIONS]\n"
+    "       bemfit predict --wingbeat FILE [--row N] [OPTIONS]\n"
     "       bemfit predict [OPTIONS] DATA\n"
     "\n"
     "With --hover: the time history of the standard hovering wingbeat (data/hover.csv):\n"
@@ -25,22 +27,37 @@ const char cmd_predict_usage[] =
     "the vertical (lab Z) components, in mN. A summary follows on standard error: the\n"
     "stroke-averaged vertical force against the weight, the shares of lift, drag and\n"
     "added mass in it, and how much quasi-steady force arises below and above 45 deg.\n"
+    "With --wingbeat FILE, or DATA and --row N, the same for row N of that table.\n"
     "\n"
     "With DATA: predicted forces per wingbeat for the given coefficients, without\n"
-    "fitting: ids, measured, model and residual force in lab and body axes (mN).\n"
-    "\n"
-    "Options:\n"
-    "  --coef CPA,CD0     coefficients [default: 2.70,0.15, Walker & Taylor 2021]\n"
-    "  --hover            the built-in standard hovering wingbeat\n"
-    "  --history N        the time history of row N (1-based) of DATA instead\n"
-    "  --summary          print only the summary, on standard output\n"
-    "  --lab              time history in lab axes instead of body axes\n"
-    "  --no-added-mass    per-wingbeat forces without Sigma_A\n"
-    "  -o, --output FILE  write to FILE (atomically) instead of standard output\n";
+    "fitting: ids, measured, model and residual force in lab and body axes (mN).\n";
+
+typedef struct {
+    int hover, summary, lab;
+} predict_own;
+
+static const cli_option predict_table[] = {
+    {"--hover", 0, NULL, "the built-in standard hovering wingbeat", CLI_FLAG,
+     .off = offsetof(predict_own, hover)},
+    {"--summary", 0, NULL, "print only the summary, on standard output", CLI_FLAG,
+     .off = offsetof(predict_own, summary)},
+    {"--lab", 0, NULL, "time history in lab axes instead of body axes", CLI_FLAG,
+     .off = offsetof(predict_own, lab)},
+};
+static const cli_group predict_group = CLI_GROUP("Options", predict_table, predict_own, NULL);
+static const cli_use uses[] = {{&predict_group, NULL},
+                               {&cli_coef_group, "--sd"},
+                               {&cli_wingbeat_group, NULL},
+                               {&cli_output_group, "--json --svg"},
+                               {&cli_model_flags_group, "--no-drag-offset --term"},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_predict_command = {
+    "predict", cmd_predict, "force time histories of the hover wingbeat, or per-wingbeat forces",
+    usage, CLI_USES(uses), 1, NULL};
 
 typedef struct {
     double c_pa, c_d0;
-    int summary, lab, with_am;
+    int summary, lab;
 } predict_opts;
 
 static void history_header(FILE *fp, int lab)
@@ -154,9 +171,9 @@ done:
     return rc;
 }
 
-/* Time history of row `row` (1-based) of an input. */
-static int history_of(const char *cmd, bem_input *in, long row_no, bem_engine *eng,
-                      const predict_opts *po, FILE *fp)
+/* Time history of the selected row (1-based) of an input. */
+static int history_of(const char *cmd, bem_input *in, const cli_wingbeat_sel *sel,
+                      bem_engine *eng, const predict_opts *po, FILE *fp)
 {
     bem_error err = {0};
     if (bem_input_kind_of(in) != BEM_INPUT_WINGBEATS) {
@@ -166,11 +183,11 @@ static int history_of(const char *cmd, bem_input *in, long row_no, bem_engine *e
     }
     bem_row row;
     int got = 0;
-    for (long k = 0; k < row_no; k++) {
+    for (long k = 0; k < sel->row; k++) {
         if (bem_input_next(in, &row, &got, &err) != BEM_OK) return cli_fail(cmd, &err);
         if (!got) {
-            cli_msg(cmd, "%s: --history %ld: the table has only %ld rows", bem_input_name(in),
-                    row_no, k);
+            cli_msg(cmd, "%s: %s %ld: the table has only %ld rows", bem_input_name(in),
+                    sel->row_opt, sel->row, k);
             return CLI_DATA;
         }
     }
@@ -180,38 +197,29 @@ static int history_of(const char *cmd, bem_input *in, long row_no, bem_engine *e
 int cmd_predict(int argc, char **argv)
 {
     static char cmd[] = "predict";
-    const char *data = NULL, *output = "-", *v;
-    int hover = 0;
-    long history = 0;
-    predict_opts po = {2.70, 0.15, 0, 0, 1};
+    predict_own own;
+    cli_coef co;
+    cli_wingbeat_sel sel;
+    cli_output og;
+    cli_model md;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--hover")) hover = 1;
-        else if (cli_flag(&a, "--summary")) po.summary = 1;
-        else if (cli_flag(&a, "--lab")) po.lab = 1;
-        else if (cli_flag(&a, "--no-added-mass")) po.with_am = 0;
-        else if (cli_value(&a, "--coef", &v)) {
-            if (a.bad || !cli_parse_pair(cmd, "--coef", CLI_COEF_FORM, v, &po.c_pa, &po.c_d0))
-                return CLI_USAGE;
-        } else if (cli_value(&a, "--history", &v)) {
-            if (a.bad || !cli_parse_int(cmd, "--history", v, 1, 1000000000L, &history))
-                return CLI_USAGE;
-        } else if (cli_value(&a, "--output", &output) || cli_value(&a, "-o", &output)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (!cli_operand(&a, &data)) {
-            return CLI_USAGE;
-        }
-    }
-    if (hover == !!data)
+    cli_parsed pa;
+    void *const target[] = {&own, &co, &sel, &og, &md, &mo};
+    if (cli_parse(&cmd_predict_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const char *data = pa.data, *output = og.output;
+    const predict_opts po = {co.c_pa, co.c_d0, own.summary, own.lab};
+    if (own.hover && sel.file)
+        return cli_usage_error(cmd, "give either --hover or --wingbeat FILE");
+    if ((own.hover || sel.file) == !!data)
         return cli_usage_error(cmd, "give either --hover or a DATA file");
-    if (history && !data) return cli_usage_error(cmd, "--history needs a DATA file");
-    if (cli_same_file(output, data) || cli_same_file(output, mo.wing))
+    if (sel.have_row && !data && !sel.file)
+        return cli_usage_error(cmd, "%s needs a DATA file or --wingbeat FILE", sel.row_opt);
+    if (cli_same_file(output, data) || cli_same_file(output, mo.wing) ||
+        cli_same_file(output, sel.file))
         return cli_usage_error(cmd, "--output '%s' is an input file; it would be replaced", output);
+    /* A time history: of the built-in wingbeat, of --wingbeat FILE, or of
+     * row --row of DATA; else the forces of every wingbeat of DATA. */
+    const char *history = own.hover ? NULL : sel.file ? sel.file : sel.have_row ? data : NULL;
 
     bem_wing_shape shape;
     bem_engine *eng = cli_engine(cmd, &mo, &shape);
@@ -221,17 +229,17 @@ int cmd_predict(int argc, char **argv)
     cli_out out = {0};
     bem_input *in = NULL;
     bem_dataset ds = {0};
-    if (hover || history) {
+    if (own.hover || history) {
         const char *text = bem_hover_csv();
-        in = hover ? bem_input_open_mem("hover.csv (built in)", text, strlen(text), cli_warn,
-                                        (void *)cmd, &err)
-                   : bem_input_open(data, cli_warn, (void *)cmd, &err);
+        in = own.hover ? bem_input_open_mem("hover.csv (built in)", text, strlen(text), cli_warn,
+                                            (void *)cmd, &err)
+                       : bem_input_open(history, cli_warn, (void *)cmd, &err);
         if (!in) {
             cli_fail(cmd, &err);
             goto done;
         }
         if (!cli_out_open(cmd, output, &out)) goto done;
-        rc = history_of(cmd, in, hover ? 1 : history, eng, &po, out.fp);
+        rc = history_of(cmd, in, &sel, eng, &po, out.fp);
     } else {
         if (bem_dataset_load(data, eng, cli_warn, (void *)cmd, NULL, NULL, &ds, &err) != BEM_OK) {
             cli_fail(cmd, &err);
@@ -244,7 +252,7 @@ int cmd_predict(int argc, char **argv)
             cli_fail(cmd, &err);
             goto done;
         }
-        bem_design_model m = {.spec = {.no_added_mass = !po.with_am}};
+        bem_design_model m = {.spec = {.no_added_mass = md.spec.no_added_mass}};
         bem_design_fit given = {.coef_pa = po.c_pa, .coef_d0 = po.c_d0};
         cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &given);
         rc = CLI_OK;

@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "figures.h"
 #include "diagnosis.h"
+#include "groups.h"
 #include "study.h"
 #include "bemfit/analysis/ablate.h"
 #include "bemfit/analysis/chordscan.h"
@@ -15,7 +16,7 @@
 #include "bemfit/analysis/hover.h"
 #include "bemfit/analysis/polar.h"
 
-const char cmd_report_usage[] =
+static const char usage[] =
     "Usage: bemfit report [OPTIONS] DATA -o DIR\n"
     "\n"
     "Run the fit, subsampling, ablations, chord scan and the analyses of the standard\n"
@@ -26,22 +27,33 @@ const char cmd_report_usage[] =
     "written as DIR/ID.svg with its numbers in DIR/ID.csv. Progress goes to standard\n"
     "error. For a sums table the analyses that need kinematics (chord scan, kinematic\n"
     "ablations, acceleration, frequency and amplitude) are marked as unavailable.\n"
-    "\n"
-    "Options:\n"
-    "  -o, --output DIR   the report directory (created if missing)\n"
-    "  --sequence ID      the flight sequence of the time-series figure [default: the longest]\n"
-    "  --chord-step S     step of the chord scan [default: 0.01]\n"
-    "  -q, --quiet        no progress on standard error\n"
-    "\n"
-    "Wingbeat (for the hover, span, polar and convergence analyses):\n"
-    "  --wingbeat FILE    use a wingbeat of FILE instead of the built-in standard hovering\n"
-    "                     wingbeat (data/hover.csv)\n"
-    "  --row N            which row of FILE (1-based) [default: 1]\n"
-    "\n"
-    "Subsampling options:\n"
-    "  --draws R          subsamples [default: 100000]\n"
-    "  --fraction F       share of the flight sequences in each subsample [default: 0.1]\n"
-    "  --seed S           seed of the draws [default: 20210103]\n";
+    "The wingbeat options choose the wingbeat of the hover, span, polar and convergence\n"
+    "analyses.\n"
+;
+
+typedef struct {
+    const char *dir, *sequence;
+    double chord_step;
+} report_own;
+
+static void own_init(void *grp) { ((report_own *)grp)->chord_step = BEM_CHORDSCAN_STEP; }
+
+static const cli_option report_table[] = {
+    {"--output", 'o', "DIR", "the report directory (created if missing)", CLI_TEXT,
+     .off = offsetof(report_own, dir)},
+    {"--sequence", 0, "ID", "the flight sequence of the time-series figure", CLI_TEXT,
+     .off = offsetof(report_own, sequence), .def = "the longest"},
+    {"--chord-step", 0, "S", "step of the chord scan", CLI_REAL, .off = offsetof(report_own, chord_step),
+     .lo = BEM_CHORDSCAN_TOL, .hi = 0.5, .expect = "0.001..0.5"},
+};
+static const cli_group report_group = CLI_GROUP("Options", report_table, report_own, own_init);
+static const cli_use uses[] = {{&report_group, NULL},
+                               {&cli_wingbeat_group, NULL},
+                               {&cli_subsample_group, NULL},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_report_command = {"report", cmd_report,
+                                        "every analysis on one self-contained HTML page", usage,
+                                        CLI_USES(uses), 1, NULL};
 
 /* ---- the page ---- */
 
@@ -206,7 +218,7 @@ static void stage(cli_progress *pr, int k, int n, const char *what, size_t total
 }
 
 static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
-                   const char *wb_file, long wb_row, double chord_step, int quiet, results *r)
+                   const cli_wingbeat_sel *sel, double chord_step, int quiet, results *r)
 {
     bem_error err = {0};
     const bem_model_spec full = {0, 0};
@@ -242,7 +254,7 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
     cli_progress_done(&pr);
 
     stage(&pr, 6, N, "hovering wingbeat: histories, span, polars, convergence", 0);
-    if (cli_load_wingbeat(cmd, wb_file, wb_row, &r->hover) != CLI_OK) return 0;
+    if (cli_load_wingbeat(cmd, sel, &r->hover) != CLI_OK) return 0;
     const bem_options *o = &r->s.mo.opt;
     bem_engine *eng = bem_engine_new(o, &r->s.shape, &err);
     r->hist = malloc((size_t)o->n_t * sizeof *r->hist);
@@ -745,39 +757,21 @@ static int write_page(const char *cmd, const char *dir, const char *data, result
 int cmd_report(int argc, char **argv)
 {
     static char cmd[] = "report";
-    const char *data = NULL, *dir = NULL, *seq = NULL, *file = NULL, *v;
-    long row = 1;
-    int quiet = 0;
-    double step = BEM_CHORDSCAN_STEP;
+    report_own own;
+    cli_wingbeat_sel sel;
+    cli_model_opts mo;
+    cli_parsed pa;
     results r;
     memset(&r, 0, sizeof r);
-    bem_subsample_opts_default(&r.so);
-    cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        int k = cli_model_opts_parse(&a, &mo);
-        if (k == 0) k = cli_subsample_opts_parse(&a, &r.so);
-        if (k == 0) k = cli_wingbeat_opts_parse(&a, &file, &row);
-        if (k < 0) return CLI_USAGE;
-        if (k > 0) continue;
-        if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_value(&a, "--chord-step", &v)) {
-            if (a.bad || !cli_parse_double(cmd, "--chord-step", v, &step)) return CLI_USAGE;
-            if (!(step >= BEM_CHORDSCAN_TOL && step <= 0.5))
-                return cli_usage_error(cmd, "--chord-step: expected 0.001..0.5, got '%s'", v);
-        } else if (cli_value(&a, "--output", &dir) || cli_value(&a, "-o", &dir) ||
-                   cli_value(&a, "--sequence", &seq)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (!cli_operand(&a, &data)) {
-            return CLI_USAGE;
-        }
-    }
+    void *const target[] = {&own, &sel, &r.so, &mo};
+    if (cli_parse(&cmd_report_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const char *data = pa.data, *dir = own.dir, *seq = own.sequence;
+    const int quiet = pa.quiet;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
     if (!dir) return cli_usage_error(cmd, "missing -o DIR (where the report goes)");
     if (!cli_mkdir(cmd, dir)) return CLI_DATA;
     int rc = CLI_DATA;
-    if (!run_all(cmd, data, &mo, file, row, step, quiet, &r)) goto done;
+    if (!run_all(cmd, data, &mo, &sel, own.chord_step, quiet, &r)) goto done;
     if (seq) {
         size_t i = 0;
         while (i < r.s.ds.n && strcmp(r.s.ds.sequence[i], seq) != 0) i++;

@@ -12,9 +12,10 @@
 #include "bemfit/sim/simulate.h"
 #include "cli.h"
 #include "commands.h"
+#include "groups.h"
 #include "sim_opts.h"
 
-const char cmd_simulate_usage[] =
+static const char usage[] =
     "Usage: bemfit simulate [OPTIONS]\n"
     "\n"
     "Generate a synthetic free-flight data set that looks like the Eristalis data of\n"
@@ -26,18 +27,31 @@ const char cmd_simulate_usage[] =
     "body-position harmonics as in real data. Writes the wingbeat table (FORMAT.md).\n"
     "docs/simulate.md describes the generator; docs/effects.md the hidden effects.\n"
     "\n"
-    "Options:\n"
-    "  -o, --output FILE  the wingbeat table; gzip when FILE ends in .gz; '-' is standard\n"
-    "                     output [default: -]\n"
-    "  --truth FILE       JSON with every parameter and, per wingbeat, the true noise-free\n"
-    "                     force, the noise and each hidden effect's force\n"
-    "  --stats            realism statistics and the base-model fit (standard output, or\n"
-    "                     standard error when the table goes to standard output)\n"
-    "  -q, --quiet        no progress or summary on standard error\n"
-    SIM_OPTS_HELP
-    "\n"
-    "The model options below set the truth engine: --chord is the true quasi-steady\n"
-    "reference point; --threads changes the speed, never the data.\n";
+    "The wingbeat table goes to --output, gzip when FILE ends in .gz. The blade-element\n"
+    "options set the truth engine: --chord is the true quasi-steady reference point;\n"
+    "--threads changes the speed, never the data.\n";
+
+typedef struct {
+    const char *truth;
+    int stats;
+} simulate_own;
+
+static const cli_option simulate_table[] = {
+    {"--truth", 0, "FILE", "JSON with every parameter and, per wingbeat, the true noise-free\n"
+     "force, the noise and each hidden effect's force", CLI_TEXT,
+     .off = offsetof(simulate_own, truth)},
+    {"--stats", 0, NULL, "realism statistics and the base-model fit (standard output, or\n"
+     "standard error when the table goes to standard output)", CLI_FLAG,
+     .off = offsetof(simulate_own, stats)},
+};
+static const cli_group simulate_group = CLI_GROUP("Options", simulate_table, simulate_own, NULL);
+static const cli_use uses[] = {{&simulate_group, NULL},
+                               {&cli_output_group, "--json --svg"},
+                               {&sim_opts_group, NULL},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_simulate_command = {
+    "simulate", cmd_simulate, "synthetic free-flight data with a known truth and hidden effects",
+    usage, CLI_USES(uses), 0, NULL};
 
 /* ---- the table ---- */
 
@@ -291,31 +305,15 @@ static int write_outputs(const char *cmd, const char *output, const char *truth,
 int cmd_simulate(int argc, char **argv)
 {
     static char cmd[] = "simulate";
-    const char *output = "-", *truth = NULL;
-    int stats = 0, quiet = 0;
+    simulate_own own;
+    cli_output og;
     sim_opts so;
-    sim_opts_init(&so);
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        const char *arg = argv[a.i];
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r == 0) r = sim_opts_parse(&a, &so);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_value(&a, "--output", &output) || cli_value(&a, "-o", &output)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (cli_value(&a, "--truth", &truth)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (cli_flag(&a, "--stats")) {
-            stats = 1;
-        } else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) {
-            quiet = 1;
-        } else {
-            return cli_usage_error(cmd, "unknown option '%s'", arg);
-        }
-    }
+    cli_parsed pa;
+    void *const target[] = {&own, &og, &so, &mo};
+    if (cli_parse(&cmd_simulate_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const char *output = og.output, *truth = own.truth;
+    const int stats = own.stats, quiet = pa.quiet;
     if (truth && strcmp(truth, "-") == 0 && strcmp(output, "-") == 0)
         return cli_usage_error(cmd, "--truth and the table cannot both go to standard output");
     if (cli_same_file(output, mo.wing) || cli_same_file(truth, mo.wing))

@@ -6,9 +6,10 @@
 
 #include "commands.h"
 #include "figures.h"
+#include "groups.h"
 #include "study.h"
 
-const char cmd_subsample_usage[] =
+static const char usage[] =
     "Usage: bemfit subsample [OPTIONS] DATA\n"
     "\n"
     "Refit the model of MODEL.md section 7 on R random subsamples, each a fraction of the\n"
@@ -17,20 +18,26 @@ const char cmd_subsample_usage[] =
     "and percentiles (2.5, 25, 50, 75, 97.5), and how often C_D0 is held at 0 by the\n"
     "constraint C_D0 >= 0. Each draw refits from per-sequence normal equations, so\n"
     "10^5 draws take a fraction of a second. The draws are a function of --seed alone.\n"
-    "\n"
-    "Options:\n"
-    "  --json             one JSON object on standard output instead of the table\n"
-    "  --draws-out FILE   every draw's coefficients as CSV\n"
-    "  --svg DIR          the figure: DIR/subsample.svg and the numbers in DIR/subsample.csv\n"
-    "  --no-drag-offset   fit C_Pa alone\n"
-    "  --no-added-mass    leave Sigma_A out of the model\n"
-    "  -q, --quiet        no progress or warnings on standard error\n"
-    "\n"
-    "Subsampling options:\n"
-    "  --draws R          subsamples [default: 100000]\n"
-    "  --fraction F       share of the flight sequences in each subsample [default: 0.1]\n"
-    "  --seed S           seed of the draws; the same seed gives the same draws [default: "
-    "20210103]\n";
+;
+
+typedef struct {
+    const char *draws_out;
+} subsample_own;
+
+static const cli_option subsample_table[] = {
+    {"--draws-out", 0, "FILE", "every draw's coefficients as CSV", CLI_TEXT,
+     .off = offsetof(subsample_own, draws_out)},
+};
+static const cli_group subsample_group =
+    CLI_GROUP("Options", subsample_table, subsample_own, NULL);
+static const cli_use uses[] = {{&subsample_group, NULL},
+                               {&cli_output_group, "--output"},
+                               {&cli_model_flags_group, "--term"},
+                               {&cli_subsample_group, NULL},
+                               {&cli_model_group, NULL}};
+const cli_command cmd_subsample_command = {
+    "subsample", cmd_subsample, "robustness: refit on random subsamples of the flight sequences",
+    usage, CLI_USES(uses), 1, NULL};
 
 static const char *const coef_name[2] = {"C_Pa", "C_D0"};
 
@@ -118,29 +125,17 @@ static void print_json(const bem_subsample_opts *so, const bem_model_fit *m,
 int cmd_subsample(int argc, char **argv)
 {
     static char cmd[] = "subsample";
-    const char *data = NULL, *draws_out = NULL, *svg = NULL;
-    int json = 0, quiet = 0;
-    bem_model_spec spec = {0};
+    subsample_own own;
+    cli_output og;
+    cli_model md;
     bem_subsample_opts so;
-    bem_subsample_opts_default(&so);
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r == 0) r = cli_subsample_opts_parse(&a, &so);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_flag(&a, "--json")) json = 1;
-        else if (cli_flag(&a, "--quiet") || cli_flag(&a, "-q")) quiet = 1;
-        else if (cli_flag(&a, "--no-drag-offset")) spec.no_drag_offset = 1;
-        else if (cli_flag(&a, "--no-added-mass")) spec.no_added_mass = 1;
-        else if (cli_value(&a, "--draws-out", &draws_out) || cli_value(&a, "--svg", &svg)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (!cli_operand(&a, &data)) {
-            return CLI_USAGE;
-        }
-    }
+    cli_parsed pa;
+    void *const target[] = {&own, &og, &md, &so, &mo};
+    if (cli_parse(&cmd_subsample_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const char *data = pa.data, *draws_out = own.draws_out, *svg = og.svg;
+    const int json = og.json, quiet = pa.quiet;
+    const bem_model_spec spec = md.spec;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
     if (cli_same_file(draws_out, data))
         return cli_usage_error(cmd, "--draws-out '%s' is the input file", draws_out);

@@ -5,8 +5,9 @@
 #include "bemfit/io/table.h"
 #include "cli.h"
 #include "commands.h"
+#include "groups.h"
 
-const char cmd_sums_usage[] =
+static const char usage[] =
     "Usage: bemfit sums [OPTIONS] DATA\n"
     "\n"
     "Compute, for every wingbeat of a wingbeat table, the stroke-averaged blade-element\n"
@@ -14,10 +15,12 @@ const char cmd_sums_usage[] =
     "measured force F_meas, lab axes, mN, and write them as CSV (one row per wingbeat,\n"
     "columns of the input that bemfit does not use appended unchanged). The output can\n"
     "be fitted in R or Python, or by 'bemfit fit', and sums files of separate batches\n"
-    "can be concatenated ('cat a.csv b.csv'; repeated headers are skipped).\n"
-    "\n"
-    "Options:\n"
-    "  -o, --output FILE  write to FILE (atomically) instead of standard output\n";
+    "can be concatenated ('cat a.csv b.csv'; repeated headers are skipped).\n";
+
+static const cli_use uses[] = {{&cli_output_group, "--json --svg"}, {&cli_model_group, NULL}};
+const cli_command cmd_sums_command = {
+    "sums", cmd_sums, "per-wingbeat blade-element sums (the design matrix) as CSV", usage,
+    CLI_USES(uses), 1, NULL};
 
 /* Rows are evaluated SUMS_BATCH at a time on the engine's threads
  * (bem_engine_sums_batch) and written in input order. The batch holds copies
@@ -130,20 +133,12 @@ static void write_row(FILE *fp, const sums_batch *b, size_t i, size_t n_extra)
 int cmd_sums(int argc, char **argv)
 {
     static char cmd[] = "sums";
-    const char *data = NULL, *output = "-";
+    cli_output og;
     cli_model_opts mo;
-    cli_model_opts_init(&mo);
-    cli_args a = {argc, argv, 1, cmd, 0};
-    while (a.i < argc) {
-        int r = cli_model_opts_parse(&a, &mo);
-        if (r < 0) return CLI_USAGE;
-        if (r > 0) continue;
-        if (cli_value(&a, "--output", &output) || cli_value(&a, "-o", &output)) {
-            if (a.bad) return CLI_USAGE;
-        } else if (!cli_operand(&a, &data)) {
-            return CLI_USAGE;
-        }
-    }
+    cli_parsed pa;
+    void *const target[] = {&og, &mo};
+    if (cli_parse(&cmd_sums_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    const char *data = pa.data, *output = og.output;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat table, or '-' for stdin)");
     if (cli_same_file(output, data) || cli_same_file(output, mo.wing))
         return cli_usage_error(cmd, "--output '%s' is an input file; it would be replaced", output);
@@ -154,7 +149,7 @@ int cmd_sums(int argc, char **argv)
     bem_error err = {0};
     int rc = CLI_DATA;
     cli_out out = {0};
-    bem_input *in = bem_input_open(data, cli_warn, (void *)cmd, &err);
+    bem_input *in = bem_input_open(data, pa.quiet ? NULL : cli_warn, (void *)cmd, &err);
     if (!in) {
         cli_fail(cmd, &err);
         goto done;

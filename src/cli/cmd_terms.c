@@ -7,17 +7,21 @@
 #include "cli.h"
 #include "commands.h"
 
-const char cmd_terms_usage[] =
+static const char usage[] =
     "Usage: bemfit terms\n"
     "\n"
     "List the catalogue terms (with their equations, units and realistic strengths) and\n"
     "the variables a user-defined term 'NAME = EXPR @ DIRECTION' may use, per element\n"
     "and per wingbeat. See docs/terms.md for the syntax.\n";
 
+const cli_command cmd_terms_command = {
+    "terms", cmd_terms, "the term catalogue and the variables of user-defined terms", usage,
+    NULL, 0, 0, NULL};
+
 int cmd_terms(int argc, char **argv)
 {
-    static char cmd[] = "terms";
-    if (argc > 1) return cli_usage_error(cmd, "unexpected argument '%s'", argv[1]);
+    cli_parsed pa;
+    if (cli_parse(&cmd_terms_command, argc, argv, NULL, &pa) != CLI_OK) return CLI_USAGE;
     printf("Catalogue terms (--term NAME, or NAME=fixed for the realistic strength):\n");
     for (int k = 0; k < BEM_EFFECT_COUNT; k++) {
         const bem_effect_info *e = bem_effect_info_of((bem_effect_id)k);

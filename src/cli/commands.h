@@ -1,7 +1,10 @@
-/* The subcommands of bemfit: each lives in its own cmd_*.c file and is
- * listed once, in the dispatch table of main.c. */
+/* The subcommands of bemfit: each lives in its own cmd_*.c file, which
+ * defines its entry of the dispatch table (name, summary, help, option
+ * groups); main.c lists them once. */
 #ifndef BEMFIT_COMMANDS_H
 #define BEMFIT_COMMANDS_H
+
+#include "options.h"
 
 int cmd_fit(int argc, char **argv);
 int cmd_sums(int argc, char **argv);
@@ -20,21 +23,21 @@ int cmd_report(int argc, char **argv);
 int cmd_simulate(int argc, char **argv);
 int cmd_power(int argc, char **argv);
 
-extern const char cmd_fit_usage[];
-extern const char cmd_sums_usage[];
-extern const char cmd_predict_usage[];
-extern const char cmd_diagnose_usage[];
-extern const char cmd_compare_usage[];
-extern const char cmd_terms_usage[];
-extern const char cmd_subsample_usage[];
-extern const char cmd_ablate_usage[];
-extern const char cmd_chordscan_usage[];
-extern const char cmd_converge_usage[];
-extern const char cmd_hover_usage[];
-extern const char cmd_polar_usage[];
-extern const char cmd_plot_usage[];
-extern const char cmd_report_usage[];
-extern const char cmd_simulate_usage[];
-extern const char cmd_power_usage[];
+extern const cli_command cmd_fit_command;
+extern const cli_command cmd_sums_command;
+extern const cli_command cmd_predict_command;
+extern const cli_command cmd_diagnose_command;
+extern const cli_command cmd_compare_command;
+extern const cli_command cmd_terms_command;
+extern const cli_command cmd_subsample_command;
+extern const cli_command cmd_ablate_command;
+extern const cli_command cmd_chordscan_command;
+extern const cli_command cmd_converge_command;
+extern const cli_command cmd_hover_command;
+extern const cli_command cmd_polar_command;
+extern const cli_command cmd_plot_command;
+extern const cli_command cmd_report_command;
+extern const cli_command cmd_simulate_command;
+extern const cli_command cmd_power_command;
 
 #endif

@@ -8,52 +8,31 @@
 #include "cli.h"
 #include "commands.h"
 
-static const cli_command commands[] = {
-    {"fit", cmd_fit, "fit C_Pa and C_D0 to a data set (MODEL.md section 7)", cmd_fit_usage, 1},
-    {"sums", cmd_sums, "per-wingbeat blade-element sums (the design matrix) as CSV", cmd_sums_usage, 1},
-    {"predict", cmd_predict, "force time histories of the hover wingbeat, or per-wingbeat forces",
-     cmd_predict_usage, 1},
-    {"diagnose", cmd_diagnose, "where the model fails, against what, and which missing effect",
-     cmd_diagnose_usage, 1},
-    {"compare", cmd_compare, "models side by side: watch the error fall as terms are added",
-     cmd_compare_usage, 1},
-    {"terms", cmd_terms, "the term catalogue and the variables of user-defined terms",
-     cmd_terms_usage, 0},
-    {"subsample", cmd_subsample, "robustness: refit on random subsamples of the flight sequences",
-     cmd_subsample_usage, 1},
-    {"ablate", cmd_ablate, "the ablation table (the paper's table 1)", cmd_ablate_usage, 1},
-    {"chordscan", cmd_chordscan, "scan the chordwise reference point, 0 to 100 % (fig. 7)",
-     cmd_chordscan_usage, 1},
-    {"converge", cmd_converge, "discretisation: mean |F| against elements and steps (fig. S2)",
-     cmd_converge_usage, 1},
-    {"hover", cmd_hover, "hover time histories with uncertainty bands, spanwise forces (figs 10-11)",
-     cmd_hover_usage, 1},
-    {"polar", cmd_polar, "fitted C_L, C_D and force direction against alpha (figs 6, 12)",
-     cmd_polar_usage, 1},
-    {"plot", cmd_plot, "figures of the data and the fit as SVG + CSV (figs 3, 4, 8, 9)",
-     cmd_plot_usage, 1},
-    {"report", cmd_report, "every analysis on one self-contained HTML page", cmd_report_usage, 1},
-    {"simulate", cmd_simulate, "synthetic free-flight data with a known truth and hidden effects",
-     cmd_simulate_usage, 1},
-    {"power", cmd_power, "power analysis: chance of detecting an effect of a given size",
-     cmd_power_usage, 1},
+static const cli_command *const commands[] = {
+    &cmd_fit_command,
+    &cmd_sums_command,
+    &cmd_predict_command,
+    &cmd_diagnose_command,
+    &cmd_compare_command,
+    &cmd_terms_command,
+    &cmd_subsample_command,
+    &cmd_ablate_command,
+    &cmd_chordscan_command,
+    &cmd_converge_command,
+    &cmd_hover_command,
+    &cmd_polar_command,
+    &cmd_plot_command,
+    &cmd_report_command,
+    &cmd_simulate_command,
+    &cmd_power_command,
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
-const cli_command *cli_find(const char *name)
+static const cli_command *find(const char *name)
 {
     for (size_t i = 0; i < N_COMMANDS; i++)
-        if (strcmp(commands[i].name, name) == 0) return &commands[i];
+        if (strcmp(commands[i]->name, name) == 0) return commands[i];
     return NULL;
-}
-
-void cli_print_help(const cli_command *c, FILE *out)
-{
-    fputs(c->usage, out);
-    if (c->model_opts) {
-        fputc('\n', out);
-        fputs(cli_model_opts_help, out);
-    }
 }
 
 static void print_usage(FILE *out)
@@ -67,7 +46,7 @@ static void print_usage(FILE *out)
             "\n"
             "Commands:\n");
     for (size_t i = 0; i < N_COMMANDS; i++)
-        fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
+        fprintf(out, "  %-10s %s\n", commands[i]->name, commands[i]->summary);
     fprintf(out,
             "  %-10s %s\n"
             "\n"
@@ -112,15 +91,15 @@ int main(int argc, char **argv)
             print_usage(stdout);
             return cli_finish_stdout("help", CLI_OK);
         }
-        const cli_command *c = cli_find(argv[2]);
+        const cli_command *c = find(argv[2]);
         if (!c) {
             fprintf(stderr, "bemfit help: unknown command '%s'\n", argv[2]);
             return CLI_USAGE;
         }
-        cli_print_help(c, stdout);
+        cli_help(c, stdout);
         return cli_finish_stdout(c->name, CLI_OK);
     }
-    const cli_command *c = cli_find(arg);
+    const cli_command *c = find(arg);
     if (!c) {
         fprintf(stderr, "bemfit: unknown command '%s'\nTry 'bemfit --help'.\n", arg);
         return CLI_USAGE;
@@ -128,7 +107,7 @@ int main(int argc, char **argv)
     for (int i = 2; i < argc; i++) {
         if (strcmp(argv[i], "--") == 0) break;
         if (strcmp(argv[i], "-h") == 0 || strcmp(argv[i], "--help") == 0) {
-            cli_print_help(c, stdout);
+            cli_help(c, stdout);
             return cli_finish_stdout(c->name, CLI_OK);
         }
     }

@@ -15,19 +15,6 @@
 #include "messages.h"
 #include "model_opts.h"
 
-const char cli_model_opts_help[] =
-    "Model options:\n"
-    "  --wing FILE        wing shape table (default: built-in Eristalis shape)\n"
-    "  --steps N          time steps per wingbeat [default: 100]\n"
-    "  --elements N       blade elements per wing [default: 20]\n"
-    "  --chord F          chord fraction of the quasi-steady reference point [default: 0.75]\n"
-    "  --flat-plate       mid-span pitch at every element (ablation)\n"
-    "  --no-body-motion   hinge held still: wing motion relative to the body only (ablation)\n"
-    "  --kernel NAME      'fast', or 'reference': every element through the plain point\n"
-    "                     kinematics of MODEL.md section 5, slow, for checks [default: fast]\n"
-    "  --threads N        threads over wingbeats, 1..256; results do not depend on it\n"
-    "                     [default: OMP_NUM_THREADS if set, else the number of online cores]\n";
-
 /* The thread count when --threads is not given: OMP_NUM_THREADS (its first
  * entry, as OpenMP reads a nested list), else the online cores. */
 static int default_threads(void)
@@ -44,60 +31,57 @@ static int default_threads(void)
     return cores > BEM_MAX_THREADS ? BEM_MAX_THREADS : (int)cores;
 }
 
-void cli_model_opts_init(cli_model_opts *m)
+static void model_opts_init(void *grp)
 {
+    cli_model_opts *m = grp;
     bem_options_default(&m->opt);
     m->opt.threads = default_threads();
     m->wing = NULL;
     m->any = 0;
 }
 
-int cli_model_opts_parse(cli_args *a, cli_model_opts *m)
+static int set_kernel(const char *cmd, const char *opt, const char *v, void *grp)
 {
-    const char *v = NULL;
-    long n;
-    int used = 1;
-    if (cli_value(a, "--wing", &v)) {
-        if (a->bad) return -1;
-        m->wing = v;
-    } else if (cli_value(a, "--steps", &v)) {
-        if (a->bad || !cli_parse_int(a->cmd, "--steps", v, 1, 1000000, &n)) return -1;
-        m->opt.n_t = (int)n;
-    } else if (cli_value(a, "--elements", &v)) {
-        if (a->bad || !cli_parse_int(a->cmd, "--elements", v, 1, 1000000, &n)) return -1;
-        m->opt.n_e = (int)n;
-    } else if (cli_value(a, "--chord", &v)) {
-        if (a->bad || !cli_parse_double(a->cmd, "--chord", v, &m->opt.f_q)) return -1;
-        if (m->opt.f_q < 0.0 || m->opt.f_q > 1.0) {
-            cli_usage_error(a->cmd, "--chord: expected a chord fraction in [0, 1], got '%s'", v);
-            return -1;
-        }
-    } else if (cli_flag(a, "--flat-plate")) {
-        m->opt.flat_plate = 1;
-    } else if (cli_flag(a, "--no-body-motion")) {
-        m->opt.no_body_motion = 1;
-    } else if (cli_value(a, "--kernel", &v)) {
-        if (a->bad) return -1;
-        if (strcmp(v, "fast") == 0) {
-            m->opt.kernel = BEM_KERNEL_FAST;
-        } else if (strcmp(v, "reference") == 0) {
-            m->opt.kernel = BEM_KERNEL_REFERENCE;
-        } else {
-            cli_usage_error(a->cmd, "--kernel: expected 'fast' or 'reference', got '%s'", v);
-            return -1;
-        }
-    } else if (cli_value(a, "--threads", &v)) {
-        /* How, not what: it does not count as a model option in m->any. */
-        if (a->bad || !cli_parse_int(a->cmd, "--threads", v, 1, BEM_MAX_THREADS, &n)) return -1;
-        m->opt.threads = (int)n;
-        return 1;
+    cli_model_opts *m = grp;
+    if (strcmp(v, "fast") == 0) {
+        m->opt.kernel = BEM_KERNEL_FAST;
+    } else if (strcmp(v, "reference") == 0) {
+        m->opt.kernel = BEM_KERNEL_REFERENCE;
     } else {
-        used = 0;
+        cli_usage_error(cmd, "%s: expected 'fast' or 'reference', got '%s'", opt, v);
+        return 0;
     }
-    if (a->bad) return -1;
-    if (used) m->any = 1;
-    return used;
+    return 1;
 }
+
+#define M(field) offsetof(cli_model_opts, field)
+#define ANY CLI_GIVEN(cli_model_opts, any)
+static const cli_option table[] = {
+    {"--wing", 0, "FILE", "wing shape table", CLI_TEXT, .off = M(wing), .given = ANY,
+     .def = "built-in Eristalis shape"},
+    {"--steps", 0, "N", "time steps per wingbeat", CLI_INT, .off = M(opt.n_t), .lo = 1, .hi = 1000000,
+     .given = ANY},
+    {"--elements", 0, "N", "blade elements per wing", CLI_INT, .off = M(opt.n_e), .lo = 1,
+     .hi = 1000000, .given = ANY},
+    {"--chord", 0, "F", "chord fraction of the quasi-steady reference point", CLI_REAL,
+     .off = M(opt.f_q), .lo = 0.0, .hi = 1.0, .expect = "a chord fraction in [0, 1]", .given = ANY},
+    {"--flat-plate", 0, NULL, "mid-span pitch at every element (ablation)", CLI_FLAG,
+     .off = M(opt.flat_plate), .given = ANY},
+    {"--no-body-motion", 0, NULL, "hinge held still: wing motion relative to the body only "
+     "(ablation)", CLI_FLAG, .off = M(opt.no_body_motion), .given = ANY},
+    {"--kernel", 0, "NAME", "'fast', or 'reference': every element through the plain point\n"
+     "kinematics of MODEL.md section 5, slow, for checks", CLI_CALL, .call = set_kernel,
+     .given = ANY, .def = "fast"},
+    /* How, not what: --threads does not count as a model option in any. */
+    {"--threads", 0, "N", "threads over wingbeats; results do not depend on it", CLI_INT,
+     .off = M(opt.threads), .lo = 1, .hi = BEM_MAX_THREADS,
+     .def = "OMP_NUM_THREADS if set, else the number of online cores"},
+};
+#undef M
+#undef ANY
+
+const cli_group cli_model_group =
+    CLI_GROUP("Blade-element options", table, cli_model_opts, model_opts_init);
 
 int cli_wing_shape(const char *cmd, const cli_model_opts *m, bem_wing_shape *shape)
 {

@@ -13,10 +13,9 @@ typedef struct {
     int any;          /* 1 once any of them was given */
 } cli_model_opts;
 
-void cli_model_opts_init(cli_model_opts *m);
-/* Try to consume one model option at a->i; 1 if consumed, 0 if not, -1 on a bad value. */
-int cli_model_opts_parse(cli_args *a, cli_model_opts *m);
-extern const char cli_model_opts_help[];
+/* --wing, --steps, --elements, --chord, --flat-plate, --no-body-motion
+ * (any: 1 once one of these was given), --kernel and --threads. */
+extern const cli_group cli_model_group;
 /* Load the wing of --wing, or the built-in one; 0 after printing the error. */
 int cli_wing_shape(const char *cmd, const cli_model_opts *m, bem_wing_shape *shape);
 /* Load the wing and build an engine; NULL after printing the error. */

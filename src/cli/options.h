@@ -1,31 +1,112 @@
-/* Argument scanning (options.c). */
+/*
+ * The option parser of every command (options.c), table-driven: an option
+ * group is a table of options over one struct (the model options, the
+ * subsampling, the one-wingbeat selection, ...), each entry giving the
+ * option's names, its argument, its help and where and how its value is
+ * stored. A command lists the groups it takes (its own options are a group
+ * too); cli_parse reads argv through them and cli_help prints the help from
+ * the same tables, defaults included: a default is the value the group's
+ * init function puts in the field, so help and parsing cannot drift.
+ *
+ * Every command accepts -q/--quiet and -h/--help; "--opt=value" and
+ * "--opt value" are the same; "--" ends the options; "-" is an operand
+ * (standard input). Usage errors are one located line on stderr, then
+ * "Try 'bemfit CMD --help' for more information.", and exit status 2.
+ */
 #ifndef BEMFIT_CLI_OPTIONS_H
 #define BEMFIT_CLI_OPTIONS_H
 
-/* Argument scanning. cli_flag matches "--name"; cli_value matches "--name V"
- * and "--name=V" and stores V; both advance *i past what they consumed. A
- * missing value is reported and sets *bad. */
-typedef struct {
-    int argc;
-    char **argv;
-    int i;
-    const char *cmd;
-    int bad;
-} cli_args;
+#include <stddef.h>
+#include <stdio.h>
 
-int cli_flag(cli_args *a, const char *name);
-int cli_value(cli_args *a, const char *name, const char **value);
-/* The argument at a->i when no option matched it: an unknown option is a
- * usage error, else it is the single DATA operand. 1 when consumed, 0 after
- * printing the usage error. */
-int cli_operand(cli_args *a, const char **data);
+/* How an option's value is stored in its field. */
+typedef enum {
+    CLI_FLAG,  /* int, set to 1; no value */
+    CLI_UNSET, /* int, set to 0; no value */
+    CLI_TEXT,  /* const char *, the argument itself */
+    CLI_INT,   /* int in lo..hi */
+    CLI_LONG,  /* long in lo..hi */
+    CLI_U64,   /* uint64_t in lo..hi */
+    CLI_REAL,  /* double in lo..hi (ends open as .open says); expect names the range */
+    CLI_PAIR,  /* "A,B": two doubles, at off and off2; expect is the form, e.g. "CPA,CD0" */
+    CLI_CALL   /* call(): anything else */
+} cli_kind;
+
+enum { CLI_OPEN_LO = 1, CLI_OPEN_HI = 2 };
+
+/* A custom option: value is the argument (NULL for a flag), opt the name as
+ * given. 1 when stored, 0 after printing a usage error. */
+typedef int (*cli_option_fn)(const char *cmd, const char *opt, const char *value, void *group);
+
+typedef struct {
+    const char *name;    /* "--steps" */
+    char short_name;     /* 'o' for -o, or 0 */
+    const char *metavar; /* "N"; NULL: a flag, takes no value */
+    const char *help;    /* lines separated by '\n'; "{effects}" lists the catalogue */
+    cli_kind kind;
+    size_t off, off2;    /* the field(s) in the group's struct */
+    double lo, hi;       /* range of CLI_INT, CLI_LONG, CLI_U64, CLI_REAL */
+    int open;            /* CLI_OPEN_LO | CLI_OPEN_HI: the range excludes that end */
+    const char *expect;  /* CLI_REAL: "a chord fraction in [0, 1]"; CLI_PAIR: "CPA,CD0" */
+    cli_option_fn call;  /* CLI_CALL */
+    size_t given;        /* CLI_GIVEN(T, field): an int set to 1 when given; 0: none */
+    const char *def;     /* the default as help prints it; NULL: from the field; "": none */
+    const char *alias;   /* another long name with the same meaning, or NULL */
+    /* CLI_CALL: writes the default from the group's initial values, or NULL */
+    void (*show)(const void *group, char *buf, size_t size);
+} cli_option;
+
+#define CLI_GIVEN(type, field) (offsetof(type, field) + 1)
+
+typedef struct {
+    const char *title; /* the help's heading, e.g. "Subsampling options" */
+    const cli_option *opt;
+    int n;
+    size_t size;             /* of the struct the options fill */
+    void (*init)(void *grp); /* its defaults; NULL: all zero */
+} cli_group;
+
+#define CLI_GROUP(title, table, type, init)                                                     \
+    {title, table, (int)(sizeof table / sizeof table[0]), sizeof(type), init}
+
+/* A group as a command takes it; skip lists options of the group the
+ * command does not take ("--term --no-drag-offset"), or is NULL. */
+typedef struct {
+    const cli_group *group;
+    const char *skip;
+} cli_use;
+
+/* A command of the dispatch table (main.c). usage: the synopsis and the
+ * description; the help appends the options of every group in uses. */
+typedef struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+    const char *usage;
+    const cli_use *uses;
+    int n_uses;
+    int operands;         /* how many DATA operands it takes: 0 or 1 */
+    const char *stray;    /* operands == 0: what to say of one, e.g. " (the wingbeat is ...)" */
+} cli_command;
+
+#define CLI_USES(uses) uses, (int)(sizeof uses / sizeof uses[0])
+
+/* What cli_parse found besides the groups' fields. */
+typedef struct {
+    const char *data; /* the DATA operand, or NULL */
+    int quiet;        /* -q, --quiet */
+} cli_parsed;
+
+/* Initialise every group (target[k] for c->uses[k]) to its defaults, then
+ * read argv[1..argc-1]. CLI_OK, or CLI_USAGE after printing the error. */
+int cli_parse(const cli_command *c, int argc, char **argv, void *const *target, cli_parsed *out);
+/* The command's help: usage, then every group's options with defaults. */
+void cli_help(const cli_command *c, FILE *out);
+/* Text with "{effects}" replaced by the catalogue's names, comma-separated. */
+void cli_put_text(FILE *out, const char *text);
+
+/* Numbers of custom options, reported as "OPT: expected ..., got 'S'". */
 int cli_parse_int(const char *cmd, const char *opt, const char *s, long lo, long hi, long *out);
 int cli_parse_double(const char *cmd, const char *opt, const char *s, double *out);
-/* Two numbers "A,B"; form describes them for the message, e.g.
- * "CPA,CD0 (e.g. 2.7,0.15)". */
-int cli_parse_pair(const char *cmd, const char *opt, const char *form, const char *s, double *a,
-                   double *b);
-#define CLI_COEF_FORM "CPA,CD0 (e.g. 2.7,0.15)"
-#define CLI_SD_FORM "SD_PA,SD_D0 (e.g. 0.04,0.07)"
 
 #endif

@@ -1,4 +1,6 @@
+/* The options of the simulated data set and its truth (sim_opts.h). */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -8,8 +10,9 @@
 #include "bemfit/sim/simulate.h"
 #include "sim_opts.h"
 
-void sim_opts_init(sim_opts *so)
+static void sim_opts_init(void *grp)
 {
+    sim_opts *so = grp;
     memset(so, 0, sizeof *so);
     bem_sim_params_default(&so->p);
 }
@@ -43,9 +46,13 @@ static int parse_effect(const char *cmd, const char *s, bem_sim_params *p)
     name[len] = '\0';
     const int id = bem_effect_lookup(name);
     if (id < 0) {
-        cli_usage_error(cmd, "--effect: unknown effect '%s' (clapfling, rotational, lev, wagner, "
-                             "bodydrag, amscale)",
-                        name);
+        char known[256];
+        size_t used = 0;
+        known[0] = '\0';
+        for (int k = 0; k < BEM_EFFECT_COUNT && used < sizeof known; k++)
+            used += (size_t)snprintf(known + used, sizeof known - used, "%s%s", k ? ", " : "",
+                                     bem_effect_info_of((bem_effect_id)k)->name);
+        cli_usage_error(cmd, "--effect: unknown effect '%s' (%s)", name, known);
         return 0;
     }
     double strength = bem_effect_info_of((bem_effect_id)id)->realistic;
@@ -67,58 +74,64 @@ static int parse_effect(const char *cmd, const char *s, bem_sim_params *p)
     return 1;
 }
 
-int sim_opts_parse(cli_args *a, sim_opts *so)
+static int set_effect(const char *cmd, const char *opt, const char *v, void *grp)
 {
-    const char *v;
-    long n;
-    bem_sim_params *p = &so->p;
-    const char *cmd = a->cmd;
-    if (cli_value(a, "--seed", &v)) {
-        if (a->bad || !cli_parse_int(cmd, "--seed", v, 0, 0x7fffffffffffffffL, &n)) return -1;
-        p->seed = (uint64_t)n;
-    } else if (cli_value(a, "--wingbeats", &v)) {
-        if (a->bad || !cli_parse_int(cmd, "--wingbeats", v, 2, 100000000L, &n)) return -1;
-        p->n_wingbeats = n;
-        so->have_wingbeats = 1;
-    } else if (cli_value(a, "--sequences", &v)) {
-        if (a->bad || !cli_parse_int(cmd, "--sequences", v, 1, 10000000L, &n)) return -1;
-        p->n_sequences = (int)n;
-        so->have_sequences = 1;
-    } else if (cli_value(a, "--insects", &v)) {
-        if (a->bad || !cli_parse_int(cmd, "--insects", v, 1, 1000000L, &n)) return -1;
-        p->n_insects = (int)n;
-        so->have_insects = 1;
-    } else if (cli_value(a, "--coef", &v)) {
-        double c[2];
-        if (a->bad || !parse_list(cmd, "--coef", v, 2, c)) return -1;
-        p->c_pa = c[0];
-        p->c_d0 = c[1];
-    } else if (cli_value(a, "--effect", &v)) {
-        if (a->bad || !parse_effect(cmd, v, p)) return -1;
-    } else if (cli_value(a, "--noise", &v)) {
-        if (a->bad || !parse_list(cmd, "--noise", v, 3, p->noise_sd)) return -1;
-        for (int i = 0; i < 3; i++)
-            if (!(p->noise_sd[i] >= 0.0)) {
-                cli_usage_error(cmd, "--noise: standard deviations must be >= 0, got '%s'", v);
-                return -1;
-            }
-    } else if (cli_value(a, "--noise-ar", &v)) {
-        if (a->bad || !cli_parse_double(cmd, "--noise-ar", v, &p->noise_ar)) return -1;
-        if (!(p->noise_ar >= 0.0 && p->noise_ar < 1.0)) {
-            cli_usage_error(cmd, "--noise-ar: expected 0 <= PHI < 1, got '%s'", v);
-            return -1;
+    (void)opt;
+    return parse_effect(cmd, v, &((sim_opts *)grp)->p);
+}
+
+static int set_noise(const char *cmd, const char *opt, const char *v, void *grp)
+{
+    double *sd = ((sim_opts *)grp)->p.noise_sd;
+    if (!parse_list(cmd, opt, v, 3, sd)) return 0;
+    for (int i = 0; i < 3; i++)
+        if (!(sd[i] >= 0.0)) {
+            cli_usage_error(cmd, "%s: standard deviations must be >= 0, got '%s'", opt, v);
+            return 0;
         }
-    } else if (cli_value(a, "--kin-noise", &v)) {
-        if (a->bad || !cli_parse_double(cmd, "--kin-noise", v, &p->kin_noise)) return -1;
-        if (!(p->kin_noise >= 0.0 && p->kin_noise <= 90.0)) {
-            cli_usage_error(cmd, "--kin-noise: expected 0..90 deg, got '%s'", v);
-            return -1;
-        }
-    } else {
-        return 0;
-    }
     return 1;
 }
+
+static void show_noise(const void *grp, char *buf, size_t size)
+{
+    const double *sd = ((const sim_opts *)grp)->p.noise_sd;
+    snprintf(buf, size, "%g,%g,%g", sd[0], sd[1], sd[2]);
+}
+
+#define SIM_STR_(x) #x
+#define SIM_STR(x) SIM_STR_(x)
+#define SEQ SIM_STR(BEM_SIM_SEQUENCES)
+#define P(field) offsetof(sim_opts, p.field)
+static const cli_option table[] = {
+    {"--seed", 0, "N", "random seed; the data are a function of the options alone", CLI_U64,
+     .off = P(seed), .lo = 0, .hi = 0x1p63},
+    {"--wingbeats", 0, "N", "wingbeats in all, at least 2 per sequence", CLI_LONG, .off = P(n_wingbeats),
+     .lo = 2, .hi = 100000000, .given = CLI_GIVEN(sim_opts, have_wingbeats)},
+    {"--sequences", 0, "N", "flight sequences", CLI_INT, .off = P(n_sequences), .lo = 1, .hi = 10000000,
+     .given = CLI_GIVEN(sim_opts, have_sequences),
+     .def = SEQ ", or " SEQ "/" SIM_STR(BEM_SIM_WINGBEATS) " of --wingbeats"},
+    {"--insects", 0, "N", "individuals", CLI_INT, .off = P(n_insects), .lo = 1, .hi = 1000000,
+     .given = CLI_GIVEN(sim_opts, have_insects),
+     .def = SIM_STR(BEM_SIM_INSECTS) ", or " SIM_STR(BEM_SIM_INSECTS) "/" SEQ " of the sequences"},
+    {"--coef", 0, "CPA,CD0", "true coefficients", CLI_PAIR, .off = P(c_pa), P(c_d0),
+     .expect = "CPA,CD0 (e.g. 2.7,0.15)"},
+    {"--effect", 0, "NAME[=S]", "hide a catalogue effect at strength S (repeatable; S defaults\n"
+     "to its realistic strength, 'bemfit terms'): {effects}\n(docs/effects.md)", CLI_CALL,
+     .call = set_effect},
+    {"--noise", 0, "X,Y,Z", "force noise sd in body axes, mN", CLI_CALL, .call = set_noise,
+     .show = show_noise},
+    {"--noise-ar", 0, "PHI", "AR(1) correlation of the noise between successive wingbeats of a\n"
+     "sequence", CLI_REAL, .off = P(noise_ar), .lo = 0.0, .hi = 1.0, .open = CLI_OPEN_HI,
+     .expect = "0 <= PHI < 1"},
+    {"--kin-noise", 0, "SD", "measurement noise added to the written wing-angle coefficients,\n"
+     "deg (the truth is computed without it)", CLI_REAL, .off = P(kin_noise), .lo = 0.0, .hi = 90.0,
+     .expect = "0..90 deg"},
+};
+#undef P
+#undef SEQ
+
+const cli_group sim_opts_group =
+    CLI_GROUP("Data set and truth", table, sim_opts, sim_opts_init);
 
 static long scaled(double ref, double num, double den)
 {

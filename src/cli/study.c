@@ -20,31 +20,6 @@
 #include "bemfit/plot/plot.h"
 #include "study.h"
 
-int cli_subsample_opts_parse(cli_args *a, bem_subsample_opts *o)
-{
-    const char *v;
-    long n;
-    if (cli_value(a, "--draws", &v)) {
-        if (a->bad || !cli_parse_int(a->cmd, "--draws", v, 1, 10000000L, &n)) return -1;
-        o->draws = n;
-        return 1;
-    }
-    if (cli_value(a, "--fraction", &v)) {
-        if (a->bad || !cli_parse_double(a->cmd, "--fraction", v, &o->fraction)) return -1;
-        if (!(o->fraction > 0.0 && o->fraction <= 1.0)) {
-            cli_usage_error(a->cmd, "--fraction: expected a share in (0, 1], got '%s'", v);
-            return -1;
-        }
-        return 1;
-    }
-    if (cli_value(a, "--seed", &v)) {
-        if (a->bad || !cli_parse_int(a->cmd, "--seed", v, 0, 2147483647L, &n)) return -1;
-        o->seed = (uint64_t)n;
-        return 1;
-    }
-    return 0;
-}
-
 void cli_progress_stage(cli_progress *p, const char *stage, size_t total)
 {
     p->stage = stage;
@@ -238,16 +213,6 @@ const char *cli_pm(char buf[64], double v, double sd, int prec)
     return buf;
 }
 
-void cli_coef_default(cli_coef *c)
-{
-    memset(c, 0, sizeof *c);
-    /* Walker & Taylor (2021): 2.70 +/- 0.04, 0.15 +/- 0.07 (MODEL.md §8). */
-    c->c_pa = 2.70;
-    c->c_d0 = 0.15;
-    c->sd_pa = 0.04;
-    c->sd_d0 = 0.07;
-}
-
 int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo,
                      const bem_subsample_opts *so, int quiet, cli_coef *c)
 {
@@ -285,24 +250,10 @@ int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo
     return rc;
 }
 
-const char cli_wingbeat_opts_help[] =
-    "  --wingbeat FILE    use a wingbeat of FILE instead of the built-in standard hovering\n"
-    "                     wingbeat (data/hover.csv)\n"
-    "  --row N            which row of FILE (1-based) [default: 1]\n";
-
-int cli_wingbeat_opts_parse(cli_args *a, const char **file, long *row)
+int cli_load_wingbeat(const char *cmd, const cli_wingbeat_sel *sel, bem_wingbeat_set *one)
 {
-    const char *v;
-    if (cli_value(a, "--wingbeat", file)) return a->bad ? -1 : 1;
-    if (cli_value(a, "--row", &v)) {
-        if (a->bad || !cli_parse_int(a->cmd, "--row", v, 1, 1000000000L, row)) return -1;
-        return 1;
-    }
-    return 0;
-}
-
-int cli_load_wingbeat(const char *cmd, const char *file, long row, bem_wingbeat_set *one)
-{
+    const char *file = sel->file;
+    const long row = sel->row;
     bem_error err = {0};
     if (!file) {
         if (bem_wingbeat_set_hover(one, &err) != BEM_OK) return cli_fail(cmd, &err);
@@ -314,7 +265,7 @@ int cli_load_wingbeat(const char *cmd, const char *file, long row, bem_wingbeat_
     if (bem_wingbeat_set_load(file, cli_warn, name, &all, &err) != BEM_OK)
         return cli_fail(cmd, &err);
     if ((size_t)row > all.n) {
-        cli_msg(cmd, "%s: --row %ld: the table has only %zu rows", file, row, all.n);
+        cli_msg(cmd, "%s: %s %ld: the table has only %zu rows", file, sel->row_opt, row, all.n);
         bem_wingbeat_set_free(&all);
         return CLI_DATA;
     }

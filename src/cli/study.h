@@ -1,7 +1,8 @@
 /*
  * What the analysis commands (subsample, ablate, chordscan, converge, hover,
  * polar, plot, report) share: loading a data set together with its
- * kinematics, the subsampling options, progress lines, and writing figures
+ * kinematics, the coefficients and the wingbeat of the single-wingbeat
+ * analyses, progress lines, and writing figures
  * as FILE.svg + FILE.csv.
  */
 #ifndef BEMFIT_CLI_STUDY_H
@@ -13,6 +14,7 @@
 #include "bemfit/kin/wing.h"
 #include "bemfit/plot/plot.h"
 #include "cli.h"
+#include "groups.h"
 
 /* A data set in memory: sums (ds) and, for a wingbeat table, the kinematics
  * of the same rows (set.n == ds.n; set.n == 0 for a sums table). */
@@ -33,8 +35,6 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
 void cli_study_free(cli_study *s);
 int cli_study_has_kinematics(const cli_study *s);
 
-/* --draws R, --fraction F, --seed S: 1 consumed, 0 not, -1 bad value. */
-int cli_subsample_opts_parse(cli_args *a, bem_subsample_opts *o);
 
 /* Progress on standard error: a line per stage, and under it a counter
  * updated in place when standard error is a terminal. */
@@ -56,28 +56,14 @@ int cli_mkdir(const char *cmd, const char *dir);
 int cli_write_figure(const char *cmd, const char *dir, bem_plot *p);
 
 
-/* Coefficients for the single-wingbeat analyses (hover, polar): fitted to
- * DATA with their covariance over subsamples, or given (--coef, --sd; the
- * paper's 2.70 +/- 0.04 and 0.15 +/- 0.07 by default, uncorrelated). */
-typedef struct {
-    double c_pa, c_d0;
-    double sd_pa, sd_d0; /* used when not fitted */
-    double cov[4];       /* 2 x 2, C_Pa then C_D0 */
-    int fitted;
-} cli_coef;
-
-void cli_coef_default(cli_coef *c);
-/* data NULL: cov from the s.d.; else fit and subsample DATA. */
+/* The coefficients of --coef and --sd (groups.h) with data NULL, their
+ * covariance from the s.d.; else fitted to DATA and subsampled. */
 int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo,
                      const bem_subsample_opts *so, int quiet, cli_coef *c);
 
-/* The wingbeat of the single-wingbeat analyses: row `row` (1-based) of a
- * wingbeat table, or the built-in standard hovering wingbeat when file is
- * NULL. On success *one holds exactly that wingbeat (n = 1). */
-int cli_load_wingbeat(const char *cmd, const char *file, long row, bem_wingbeat_set *one);
-extern const char cli_wingbeat_opts_help[];
-/* --wingbeat FILE, --row N: 1 consumed, 0 not, -1 bad value. */
-int cli_wingbeat_opts_parse(cli_args *a, const char **file, long *row);
+/* The wingbeat of the single-wingbeat analyses (groups.h). On success *one
+ * holds exactly that wingbeat (n = 1). */
+int cli_load_wingbeat(const char *cmd, const cli_wingbeat_sel *sel, bem_wingbeat_set *one);
 
 /* "2.7015 ± 0.0412"-style text of a value and its s.d. (s.d. NAN: value only). */
 const char *cli_pm(char buf[64], double v, double sd, int prec);

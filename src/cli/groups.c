@@ -1,0 +1,130 @@
+/* The option groups several commands share (groups.h): the model and the
+ * models of compare, given coefficients, subsampling, cross-validation, the
+ * one-wingbeat selection and the outputs, each default from its constant. */
+#include <string.h>
+
+#include "bemfit/core/constants.h"
+#include "groups.h"
+
+static int add_term(const char *cmd, const char *opt, const char *v, void *grp)
+{
+    (void)opt;
+    return cli_terms_add(cmd, &((cli_model *)grp)->terms, v);
+}
+
+static int add_model(const char *cmd, const char *opt, const char *v, void *grp)
+{
+    cli_model *m = grp;
+    (void)opt;
+    if (m->n_models == CLI_MAX_MODELS) {
+        cli_usage_error(cmd, "at most %d models", CLI_MAX_MODELS);
+        return 0;
+    }
+    m->models[m->n_models++] = v;
+    return 1;
+}
+
+void cli_model_free(cli_model *m) { cli_terms_free(&m->terms); }
+
+static const cli_option model_table[] = {
+    {"--no-drag-offset", 0, NULL, "fit C_Pa alone (C_D0 = 0)", CLI_FLAG,
+     .off = offsetof(cli_model, spec.no_drag_offset)},
+    {"--no-added-mass", 0, NULL, "leave Sigma_A out of the model", CLI_FLAG,
+     .off = offsetof(cli_model, spec.no_added_mass)},
+    {"--term", 0, "SPEC", "add a term with its own coefficient (repeatable): a catalogue\n"
+     "effect ({effects}),\n"
+     "NAME=fixed for its documented strength, or a user term\n"
+     "'NAME = EXPR @ DIRECTION' (docs/terms.md; 'bemfit terms')", CLI_CALL, .call = add_term},
+};
+const cli_group cli_model_flags_group = CLI_GROUP("Model options", model_table, cli_model, NULL);
+
+static const cli_option model_spec_table[] = {
+    {"--model", 0, "SPEC", "a model (repeatable, in the order of the table): 'base', 'base-d0'\n"
+     "or 'base-am', then '+'-separated terms: catalogue effects, NAME=fixed,\n"
+     "or names of user terms defined with --term", CLI_CALL, .call = add_model},
+};
+const cli_group cli_model_spec_group =
+    CLI_GROUP("Models", model_spec_table, cli_model, NULL);
+
+static void coefs_init(void *grp)
+{
+    cli_coef *c = grp;
+    c->c_pa = BEM_PAPER_C_PA;
+    c->c_d0 = BEM_PAPER_C_D0;
+    c->sd_pa = BEM_PAPER_SD_PA;
+    c->sd_d0 = BEM_PAPER_SD_D0;
+}
+
+static const cli_option coef_table[] = {
+    {"--coef", 0, "CPA,CD0", "coefficients (without DATA; Walker & Taylor 2021)", CLI_PAIR,
+     .off = offsetof(cli_coef, c_pa), offsetof(cli_coef, c_d0), .expect = "CPA,CD0 (e.g. 2.7,0.15)"},
+    {"--sd", 0, "SPA,SD0", "their s.d. (without DATA; uncorrelated)", CLI_PAIR,
+     .off = offsetof(cli_coef, sd_pa), offsetof(cli_coef, sd_d0),
+     .expect = "SD_PA,SD_D0 (e.g. 0.04,0.07)"},
+};
+const cli_group cli_coef_group = CLI_GROUP("Coefficients", coef_table, cli_coef, coefs_init);
+
+static void subsample_init(void *grp) { bem_subsample_opts_default(grp); }
+
+static const cli_option subsample_table[] = {
+    {"--draws", 0, "R", "subsamples", CLI_LONG, .off = offsetof(bem_subsample_opts, draws), .lo = 1,
+     .hi = 10000000},
+    {"--fraction", 0, "F", "share of the flight sequences in each subsample", CLI_REAL,
+     .off = offsetof(bem_subsample_opts, fraction), .lo = 0.0, .hi = 1.0, .open = CLI_OPEN_LO,
+     .expect = "a share in (0, 1]"},
+    {"--seed", 0, "S", "seed of the draws; the same seed gives the same draws", CLI_U64,
+     .off = offsetof(bem_subsample_opts, seed), .lo = 0, .hi = 2147483647},
+};
+const cli_group cli_subsample_group =
+    CLI_GROUP("Subsampling options", subsample_table, bem_subsample_opts, subsample_init);
+
+static void cv_init(void *grp)
+{
+    cli_cv *c = grp;
+    c->folds = CLI_CV_FOLDS;
+    c->seed = CLI_CV_SEED;
+}
+
+static const cli_option cv_table[] = {
+    {"--folds", 0, "K", "cross-validation folds", CLI_INT, .off = offsetof(cli_cv, folds), .lo = 2,
+     .hi = 64},
+    {"--seed", 0, "N", "seed of the fold assignment", CLI_U64, .off = offsetof(cli_cv, seed), .lo = 0,
+     .hi = 2147483647},
+};
+const cli_group cli_cv_group = CLI_GROUP("Cross-validation", cv_table, cli_cv, cv_init);
+
+static void wingbeat_init(void *grp)
+{
+    cli_wingbeat_sel *w = grp;
+    w->row = 1;
+    w->row_opt = "--row";
+}
+
+static int set_row(const char *cmd, const char *opt, const char *v, void *grp)
+{
+    cli_wingbeat_sel *w = grp;
+    w->row_opt = strcmp(opt, "--row") == 0 ? "--row" : "--history";
+    return cli_parse_int(cmd, opt, v, 1, 1000000000L, &w->row);
+}
+
+static const cli_option wingbeat_table[] = {
+    {"--wingbeat", 0, "FILE", "take the wingbeat from the wingbeat table FILE", CLI_TEXT,
+     .off = offsetof(cli_wingbeat_sel, file), .def = "the built-in standard hovering wingbeat, "
+     "data/hover.csv"},
+    {"--row", 0, "N", "which row of FILE (1-based)", CLI_CALL, .call = set_row,
+     .given = CLI_GIVEN(cli_wingbeat_sel, have_row), .def = "1", .alias = "--history"},
+};
+const cli_group cli_wingbeat_group =
+    CLI_GROUP("Wingbeat", wingbeat_table, cli_wingbeat_sel, wingbeat_init);
+
+static void output_init(void *grp) { ((cli_output *)grp)->output = "-"; }
+
+static const cli_option output_table[] = {
+    {"--output", 'o', "FILE", "write to FILE (atomically) instead of standard output",
+     CLI_TEXT, .off = offsetof(cli_output, output), .def = ""},
+    {"--json", 0, NULL, "one JSON object on standard output instead of the text", CLI_FLAG,
+     .off = offsetof(cli_output, json)},
+    {"--svg", 0, "DIR", "figures as DIR/ID.svg, with their numbers in DIR/ID.csv", CLI_TEXT,
+     .off = offsetof(cli_output, svg)},
+};
+const cli_group cli_output_group = CLI_GROUP("Output", output_table, cli_output, output_init);

@@ -1,0 +1,81 @@
+/*
+ * The option groups several commands share (groups.c), each a table for
+ * cli_parse (options.h) over the struct below; the blade-element options
+ * are in model_opts.h, the simulation's in sim_opts.h. A command takes a
+ * group by listing it in its cli_command and passing one of these structs.
+ */
+#ifndef BEMFIT_CLI_GROUPS_H
+#define BEMFIT_CLI_GROUPS_H
+
+#include <stdint.h>
+
+#include "bemfit/analysis/subsample.h"
+#include "bemfit/fit/model.h"
+#include "cli.h"
+#include "options.h"
+
+/* The model: which base terms, which added terms (--no-drag-offset,
+ * --no-added-mass, --term SPEC), and the models of 'compare' (--model SPEC,
+ * cli_model_spec_group, over the same struct). */
+#define CLI_MAX_MODELS 16
+typedef struct {
+    bem_model_spec spec;
+    cli_terms terms;
+    const char *models[CLI_MAX_MODELS];
+    int n_models;
+} cli_model;
+
+extern const cli_group cli_model_flags_group;
+extern const cli_group cli_model_spec_group;
+/* Frees the terms; the struct may then be parsed into again. */
+void cli_model_free(cli_model *m);
+
+/* Coefficients for the single-wingbeat analyses (predict, converge, hover,
+ * polar): given, --coef CPA,CD0 and --sd SD_PA,SD_D0 (the paper's
+ * 2.70 +/- 0.04 and 0.15 +/- 0.07 by default, core/constants.h, taken as
+ * uncorrelated), or fitted to DATA with their covariance over subsamples
+ * (cli_coef_resolve, study.h). */
+typedef struct {
+    double c_pa, c_d0;
+    double sd_pa, sd_d0; /* used when not fitted */
+    double cov[4];       /* 2 x 2, C_Pa then C_D0 */
+    int fitted;
+} cli_coef;
+
+extern const cli_group cli_coef_group;
+
+/* --draws R, --fraction F, --seed S (analysis/subsample.h). */
+extern const cli_group cli_subsample_group;
+
+/* Cross-validation with whole flight sequences held out: --folds K, --seed N. */
+typedef struct {
+    int folds;
+    uint64_t seed;
+} cli_cv;
+
+#define CLI_CV_FOLDS 10
+#define CLI_CV_SEED 1
+extern const cli_group cli_cv_group;
+
+/* One wingbeat: row --row N (1-based) of --wingbeat FILE, or of the
+ * built-in standard hovering wingbeat (data/hover.csv) without FILE. */
+typedef struct {
+    const char *file; /* NULL: built in */
+    long row;
+    int have_row;     /* --row was given */
+    const char *row_opt; /* the name it was given as, for messages */
+} cli_wingbeat_sel;
+
+extern const cli_group cli_wingbeat_group;
+
+/* Where the results go: -o/--output FILE ("-": standard output), --json,
+ * --svg DIR (figures as DIR/ID.svg with their numbers in DIR/ID.csv). */
+typedef struct {
+    const char *output;
+    int json;
+    const char *svg;
+} cli_output;
+
+extern const cli_group cli_output_group;
+
+#endif

@@ -1,0 +1,45 @@
+/* The shared part of hover and polar (single.h): options, coefficients,
+ * wingbeat, engine and the hovering run. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "bemfit/core/error.h"
+#include "single.h"
+#include "study.h"
+
+int cli_single_parse(const cli_command *c, int argc, char **argv, void *own, cli_single_opts *o,
+                     cli_parsed *pa, const char *const *extra)
+{
+    void *const target[] = {own, &o->co, &o->so, &o->sel, &o->og, &o->mo};
+    if (cli_parse(c, argc, argv, target, pa) != CLI_OK) return CLI_USAGE;
+    if (cli_same_file(o->og.output, pa->data) || cli_same_file(*extra, pa->data))
+        return cli_usage_error(c->name, "an output is the input file '%s'", pa->data);
+    return CLI_OK;
+}
+
+int cli_single_run(const char *cmd, const char *data, const cli_single_opts *o, int quiet,
+                   cli_single *s)
+{
+    memset(s, 0, sizeof *s);
+    s->co = o->co;
+    if (cli_coef_resolve(cmd, data, &o->mo, &o->so, quiet, &s->co) != CLI_OK) return CLI_DATA;
+    if (cli_load_wingbeat(cmd, &o->sel, &s->one) != CLI_OK) return CLI_DATA;
+    if (!(s->eng = cli_engine(cmd, &o->mo, &s->shape))) return CLI_DATA;
+    if (!(s->st = malloc((size_t)o->mo.opt.n_t * sizeof *s->st))) {
+        cli_msg(cmd, "out of memory");
+        return CLI_DATA;
+    }
+    bem_error err = {0};
+    if (bem_hover_run(s->eng, &s->one.wb[0], s->co.c_pa, s->co.c_d0, s->co.cov, s->st, &s->sum,
+                      &err) != BEM_OK)
+        return cli_fail(cmd, &err);
+    return CLI_OK;
+}
+
+void cli_single_free(cli_single *s)
+{
+    free(s->st);
+    bem_engine_free(s->eng);
+    bem_wing_shape_free(&s->shape);
+    bem_wingbeat_set_free(&s->one);
+}
