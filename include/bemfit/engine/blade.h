@@ -97,9 +97,6 @@ bem_status bem_engine_set_effects(bem_engine *e, const bem_effect_id *ids, int n
  * at most BEM_MAX_EXTRA. The engine keeps shallow copies: the terms' compiled
  * expressions must outlive their use by the engine. */
 bem_status bem_engine_set_terms(bem_engine *e, const bem_term *terms, int n, bem_error *err);
-/* The terms set on e (effects appear as catalogue terms); *terms (may be
- * NULL) receives the list. */
-int bem_engine_terms(const bem_engine *e, const bem_term **terms);
 
 /* Sums and measured force of one wingbeat. BEM_ERR_NUMERIC if anything is not finite. */
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err);

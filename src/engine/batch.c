@@ -1,0 +1,89 @@
+/* Many wingbeats' sums on several threads (blade.h): helper engines copied
+ * from the caller's, on core/parallel; results do not depend on the count. */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "engine_internal.h"
+
+static void batch_one(void *p, int worker, size_t i)
+{
+    bem_engine *e = p;
+    batch_slot *s = &e->slots[worker];
+    if (bem_engine_sums(s->eng, &e->batch_wb[i], &e->batch_out[i], &s->tmp) != BEM_OK &&
+        i < s->failed) {
+        s->failed = i;
+        s->err = s->tmp;
+    }
+}
+
+/* The threads and one helper engine per extra thread, copies of e. */
+static bem_status batch_start(bem_engine *e, bem_error *err)
+{
+    const int nt = e->opt.threads;
+    bem_status st = BEM_OK;
+    e->slots = calloc((size_t)nt, sizeof *e->slots);
+    if (!e->slots) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %d threads", nt);
+    e->slots[0].eng = e;
+    bem_options one = e->opt;
+    one.threads = 1;
+    for (int i = 1; i < nt && st == BEM_OK; i++) {
+        bem_engine *h = bem_eng_alloc(&one);
+        e->slots[i].eng = h;
+        if (!h) {
+            st = bem_error_set(err, BEM_ERR_NOMEM,
+                               "out of memory for the blade elements of thread %d", i + 1);
+            break;
+        }
+        memcpy(h->c_hat, e->c_hat, e->n * sizeof *h->c_hat);
+        memcpy(h->xle_hat, e->xle_hat, e->n * sizeof *h->xle_hat);
+        bem_eng_copy_effects(h, e);
+    }
+    if (st == BEM_OK && !(e->workers = bem_workers_new(nt, err)))
+        st = err ? err->code : BEM_ERR_NOMEM;
+    if (st != BEM_OK) {
+        for (int i = 1; i < nt; i++) bem_engine_free(e->slots[i].eng);
+        free(e->slots);
+        e->slots = NULL;
+    }
+    return st;
+}
+
+bem_status bem_engine_sums_start(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
+                                 bem_error *err)
+{
+    if (!e->workers) {
+        bem_status st = batch_start(e, err);
+        if (st != BEM_OK) return st;
+    }
+    for (int i = 0; i < e->opt.threads; i++) e->slots[i].failed = SIZE_MAX;
+    e->batch_wb = wb;
+    e->batch_out = out;
+    bem_workers_start(e->workers, n, batch_one, e);
+    return BEM_OK;
+}
+
+bem_status bem_engine_sums_finish(bem_engine *e, size_t *failed, bem_error *err)
+{
+    if (!e->workers) return BEM_OK; /* no batch was started */
+    bem_workers_wait(e->workers);
+    const batch_slot *first = NULL;
+    for (int i = 0; i < e->opt.threads; i++)
+        if (e->slots[i].failed != SIZE_MAX && (!first || e->slots[i].failed < first->failed))
+            first = &e->slots[i];
+    if (!first) return BEM_OK;
+    if (failed) *failed = first->failed;
+    if (err) *err = first->err;
+    return first->err.code;
+}
+
+bem_status bem_engine_sums_batch(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
+                                 size_t *failed, bem_error *err)
+{
+    bem_status st = bem_engine_sums_start(e, n, wb, out, err);
+    if (st != BEM_OK) {
+        if (failed) *failed = 0;
+        return st;
+    }
+    return bem_engine_sums_finish(e, failed, err);
+}

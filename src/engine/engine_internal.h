@@ -1,0 +1,172 @@
+/*
+ * The engine's insides, shared by its modules (src/engine), not public:
+ * engine.c (the object), kernel_fast.c and kernel_reference.c (the flow at
+ * the elements), sums.c, chord_sweep.c, batch.c, history.c, span.c.
+ */
+#ifndef BEMFIT_ENGINE_INTERNAL_H
+#define BEMFIT_ENGINE_INTERNAL_H
+
+#include <math.h>
+#include <stddef.h>
+
+#include "bemfit/core/constants.h"
+#include "bemfit/core/parallel.h"
+#include "bemfit/engine/blade.h"
+#include "bemfit/kin/kinematics.h"
+
+#define MN 1e3 /* N to mN */
+
+/* Elements are evaluated CHUNK at a time, so the per-step scratch stays in
+ * the first-level cache and its size does not grow with n_e. */
+#define CHUNK 256
+/* The fast kernel evaluates cos and sin of the local pitch exactly at every
+ * PITCH_ANCHOR-th element and by an angle-addition recurrence in between,
+ * four interleaved chains of at most 8 steps. Each step adds about one
+ * rounding error, so the cosines and sines stay within ~10 ulp (~1e-15) of
+ * the exact ones. CHUNK is a multiple of PITCH_ANCHOR, so anchors do not
+ * depend on the chunking. */
+#define PITCH_ANCHOR 32
+
+typedef struct {
+    bem_engine *eng;
+    size_t failed;  /* lowest failing wingbeat seen by this thread, or SIZE_MAX */
+    bem_error err;  /* its message */
+    bem_error tmp;
+} batch_slot;
+
+struct bem_engine {
+    bem_options opt;
+    bem_sampler *sampler;
+    size_t n;        /* elements per wing */
+    double *mem;     /* every array below, in one allocation */
+    /* per element, from the wing shape (MODEL.md §4) */
+    double *r_hat;   /* element centres (i + 1/2) / n_e */
+    double *c_hat;   /* chord / R at the centres */
+    double *xle_hat; /* leading-edge offset / R at the centres */
+    double *rh;      /* span coordinate of the local pitch: r_hat, or 1/2 for the flat plate */
+    /* per element, for the current wingbeat (SI units) */
+    double *r;       /* span position r_i */
+    double *xq, *xa; /* chordwise offset x_LE - f c of the points at f_q and f_a */
+    double *x0, *x1; /* the same at the leading and trailing edge (chord scan) */
+    double *kq;      /* 1/2 rho c dr: sigma_Pa = kq U w_n n, sigma_D0 = kq U u */
+    double *ka;      /* -(pi/4) rho c^2 dr: sigma_A = ka (a.n) n */
+    /* per element of the current chunk, step and wing */
+    double *cs, *sn;              /* cos and sin of the local pitch */
+    double *wc, *wn, *an;         /* w.e_c, w.n (m/s) and a(f_a).n (m/s^2) */
+    double *ec_ref[3], *n_ref[3]; /* reference kernel: e_c and n, lab */
+    double pitch_step;            /* r_hat spacing of the pitch: 1/n_e, 0 for the flat plate */
+    bem_chord_element *chord;     /* 2 n_e: the elements a chord sweep hands its visitor */
+    /* bem_engine_sums_batch, started on first use */
+    bem_workers *workers;
+    batch_slot *slots;            /* one per thread; slot 0 is this engine */
+    const bem_wingbeat *batch_wb; /* the batch in progress */
+    bem_sums *batch_out;
+    /* extra regressors (terms.h), evaluated when n_effects > 0 */
+    int n_effects;
+    int element_effects;          /* some of them are per element (the rest per wingbeat) */
+    bem_term terms[BEM_MAX_EXTRA];/* shallow copies: user expressions stay the caller's */
+    double mean_chord_hat;        /* mean chord / R of the shape, for the tip separation */
+};
+
+/* An engine with its arrays allocated and the element centres set. */
+bem_engine *bem_eng_alloc(const bem_options *o);
+/* Per-element constants of one wingbeat (engine.c). */
+void bem_eng_begin(bem_engine *e, const bem_wingbeat *wb);
+void bem_eng_copy_effects(bem_engine *to, const bem_engine *from);
+
+/* ---- the flow at the elements of one wing at one time step ----
+ *
+ * Both kernels produce, per element, w_c = w.e_c and w_n = w.n of the
+ * relative air velocity w = -v(f_q) and the normal acceleration a(f_a).n
+ * (MODEL.md §6 needs nothing else of the kinematics), together with the
+ * element's axes e_c and n resolved in a frame whose axes, in lab
+ * coordinates, are the columns of `frame`. The force terms are then formed
+ * and summed in that frame by code shared by both kernels, and turned into
+ * lab axes once per step. */
+
+/* The body at one time step as the fast kernel needs it: R_b, and the
+ * angular velocity, its rate and the centroid's velocity and acceleration in
+ * body axes (all zero under the no-body-motion ablation, MODEL.md §5). */
+typedef struct {
+    double r[9];
+    double om[3], dom[3];
+    double vel[3], acc[3];
+} body_step;
+
+typedef struct {
+    bem_side side;
+    bem_wing_state w;   /* reference kernel: all of it; fast kernel: the pitch only */
+    double frame[9];
+    /* fast kernel: see step_prepare */
+    double vx0, vxr, vz0, vzr, rate;     /* hinge-and-span velocity terms, pitch-axis rate */
+    double ax0, axr, az0, azr;           /* the same for the acceleration */
+    double hxx, hxz, hzx;                /* H_xx - H_zz, H_xz, H_zx */
+    double alpha[5], beta[5]; /* twist recurrence, q = 1..4: 1 - cos(q delta), sin(q delta) */
+} wing_step;
+
+typedef struct {
+    int planar;                 /* e_c = (c, 0, -s), n = (s, 0, c) from the pitch */
+    const double *cs, *sn;      /* planar: c and s */
+    const double *ec[3], *n[3]; /* otherwise: the axes' components */
+    const double *wc, *wn, *an;
+} wing_flow;
+
+static inline void flow_axes(const wing_flow *fl, size_t k, double ec[3], double n[3])
+{
+    if (fl->planar) {
+        ec[0] = fl->cs[k], ec[1] = 0.0, ec[2] = -fl->sn[k];
+        n[0] = fl->sn[k], n[1] = 0.0, n[2] = fl->cs[k];
+        return;
+    }
+    for (int i = 0; i < 3; i++) {
+        ec[i] = fl->ec[i][k];
+        n[i] = fl->n[i][k];
+    }
+}
+
+/* acc[i] += frame x[i] for the three vectors x given in frame components. */
+static inline void frame_add(const double frame[9], double x[3][3], double *acc[3])
+{
+    for (int v = 0; v < 3; v++)
+        for (int i = 0; i < 3; i++)
+            acc[v][i] += frame[3 * i] * x[v][0] + frame[3 * i + 1] * x[v][1] +
+                         frame[3 * i + 2] * x[v][2];
+}
+
+static inline int all_finite(const double *x, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(x[i])) return 0;
+    return 1;
+}
+
+/* kernel_fast.c: the body's part of a step, the wing's part (the full state
+ * b is formed only when full: reference kernel, hidden effects), and the
+ * flow of elements j0..j0+m-1 at chord offsets xq. */
+void bem_eng_body_prepare(const bem_engine *e, const bem_kin *k, int full, bem_body_state *b,
+                          body_step *bs);
+void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
+                          const body_step *bs, bem_side side, wing_step *ws);
+void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
+                       wing_flow *fl);
+/* d w_n for a change dx of the chord offset at pitch coordinate rh. */
+double bem_eng_flow_fast_dwn(const wing_step *ws, double rh, double dx);
+
+/* kernel_reference.c */
+void bem_eng_flow_reference(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
+                            const wing_step *ws, const double *xq, size_t j0, size_t m,
+                            wing_flow *fl);
+/* The flow by the engine's kernel. */
+void bem_eng_flow_eval(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
+                       const wing_step *ws, const double *xq, size_t j0, size_t m, wing_flow *fl);
+
+/* sums.c: the stroke averages with the quasi-steady point at offsets xq;
+ * with visit, a chord sweep (chord_sweep.c). */
+bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, const double *xq,
+                         bem_chord_visit_fn visit, void *ctx, bem_sums *out, bem_error *err);
+/* chord_sweep.c: the elements of one chunk as the visitor sees them. */
+void bem_eng_chord_elements(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
+                            const wing_step *ws, const double u[2][3], size_t j0, size_t m,
+                            wing_flow *fl, bem_chord_element *o);
+
+#endif

@@ -1,0 +1,111 @@
+/* Per-step force histories of one wingbeat (MODEL.md §6, blade.h): lift,
+ * drag and added mass per wing, the mid-span angle of attack and its
+ * force-weighted histogram. */
+#include <math.h>
+
+#include "engine_internal.h"
+
+typedef struct {
+    double c_pa, c_d0;
+    size_t j_mid;
+    double alpha_mid;    /* deg */
+    bem_alpha_hist *hist;
+} history_ctx;
+
+/* Lift, drag and added mass over elements j0..j0+m-1, frame axes, N. */
+static void history_elements(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
+                             history_ctx *h, double x[3][3])
+{
+    for (size_t k = 0; k < m; k++) {
+        const double wc = fl->wc[k], wn = fl->wn[k];
+        const double U = sqrt(wc * wc + wn * wn), q = e->kq[j0 + k] * U;
+        const double alpha = atan2(fabs(wn), fabs(wc));
+        double ec[3], n[3], pa[3], u[3], d0[3], amv[3], qs[3];
+        flow_axes(fl, k, ec, n);
+        for (int i = 0; i < 3; i++) {
+            u[i] = wc * ec[i] + wn * n[i];
+            pa[i] = q * wn * n[i];
+            d0[i] = q * u[i];
+            amv[i] = e->ka[j0 + k] * fl->an[k] * n[i];
+        }
+        /* The pressure term splits along u^ = u / U (u^ = 0 where U = 0). */
+        double kd = 0.0;
+        if (U > 0.0) kd = (pa[0] * u[0] + pa[1] * u[1] + pa[2] * u[2]) / (U * U);
+        for (int i = 0; i < 3; i++) {
+            const double d_p = kd * u[i], l_p = pa[i] - d_p;
+            x[0][i] += h->c_pa * l_p;
+            x[1][i] += h->c_pa * d_p + h->c_d0 * d0[i];
+            x[2][i] += amv[i];
+            qs[i] = h->c_pa * pa[i] + h->c_d0 * d0[i];
+        }
+        if (j0 + k == h->j_mid) h->alpha_mid = alpha / BEM_DEG;
+        if (h->hist) {
+            const double wgt = sqrt(qs[0] * qs[0] + qs[1] * qs[1] + qs[2] * qs[2]) * MN;
+            int bin = (int)floor(alpha / BEM_DEG);
+            if (bin >= BEM_ALPHA_BINS) bin = BEM_ALPHA_BINS - 1;
+            h->hist->weight[bin] += wgt;
+            h->hist->total += wgt;
+        }
+    }
+}
+
+bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa, double c_d0,
+                              int body_axes, bem_history_step *steps, bem_alpha_hist *hist,
+                              bem_error *err)
+{
+    const int n_t = e->opt.n_t;
+    /* The mid-span angle of attack is that of the element containing r = R/2
+     * (for even n_e the inboard one of the two that meet there). */
+    history_ctx h = {c_pa, c_d0, (e->n + 1) / 2 - 1, 0.0, hist};
+    if (hist) {
+        for (int i = 0; i < BEM_ALPHA_BINS; i++) hist->weight[i] = 0.0;
+        hist->total = 0.0;
+    }
+    bem_eng_begin(e, wb);
+    for (int tau = 0; tau < n_t; tau++) {
+        bem_history_step *st = &steps[tau];
+        bem_kin k;
+        bem_body_state b;
+        body_step bs;
+        bem_kin_sample(wb, e->sampler, tau, &k);
+        bem_eng_body_prepare(e, &k, e->opt.kernel == BEM_KERNEL_REFERENCE, &b, &bs);
+        st->s = (double)tau / n_t;
+        st->t = st->s * wb->period;
+        for (int i = 0; i < 3; i++) st->total[i] = 0.0;
+        for (int side = 0; side < 2; side++) {
+            wing_step ws;
+            double x[3][3] = {{0}}, lift[3] = {0}, drag[3] = {0}, am[3] = {0};
+            bem_eng_step_prepare(e, wb, &k, &bs, (bem_side)side, &ws);
+            for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
+                const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
+                wing_flow fl;
+                bem_eng_flow_eval(e, wb, &b, &ws, e->xq, j0, m, &fl);
+                history_elements(e, &fl, j0, m, &h, x);
+            }
+            frame_add(ws.frame, x, (double *[3]){lift, drag, am});
+            st->alpha_mid[side] = h.alpha_mid;
+            for (int i = 0; i < 3; i++) {
+                lift[i] *= MN;
+                drag[i] *= MN;
+                am[i] *= MN;
+            }
+            if (body_axes) {
+                bem_mat3t_vec(bs.r, lift, st->lift[side]);
+                bem_mat3t_vec(bs.r, drag, st->drag[side]);
+                bem_mat3t_vec(bs.r, am, st->am[side]);
+            } else {
+                for (int i = 0; i < 3; i++) {
+                    st->lift[side][i] = lift[i];
+                    st->drag[side][i] = drag[i];
+                    st->am[side][i] = am[i];
+                }
+            }
+            for (int i = 0; i < 3; i++)
+                st->total[i] += st->lift[side][i] + st->drag[side][i] + st->am[side][i];
+        }
+        if (!all_finite(st->total, 3))
+            return bem_error_set(err, BEM_ERR_NUMERIC, "force history is not finite at step %d",
+                                 tau + 1);
+    }
+    return BEM_OK;
+}

@@ -1,0 +1,248 @@
+/* The fast kernel: the flow at a wing's elements from the reduced forms of
+ * MODEL.md §6 in the wing's pitch frame, shared per step and wing
+ * (engine_internal.h). */
+#include <math.h>
+#include <string.h>
+
+#include "engine_internal.h"
+
+/* R_b = F Rz(psi) Ry(chi) Rx(eta) (MODEL.md §1) from its angles, and the
+ * body-axis angular velocity R_b^T dR_b/dt = [om]x of the Euler rates,
+ *   om = (eta' - s_chi psi', c_eta chi' + s_eta c_chi psi', c_eta c_chi psi' - s_eta chi'),
+ * with its time derivative. The full state b, with the derivatives of R_b as
+ * matrices, is formed only when full (reference kernel, hidden effects). */
+void bem_eng_body_prepare(const bem_engine *e, const bem_kin *k, int full, bem_body_state *b,
+                         body_step *bs)
+{
+    if (full) bem_body_state_from(k, e->opt.no_body_motion, b);
+    const double *psi = k->q[BEM_VAR_YAW], *chi = k->q[BEM_VAR_PITCH], *eta = k->q[BEM_VAR_ROLL];
+    const double sp = sin(psi[0]), cp = cos(psi[0]), sc = sin(chi[0]), cc = cos(chi[0]);
+    const double se = sin(eta[0]), ce = cos(eta[0]);
+    const double r[9] = {cp * cc, -sp * ce + cp * sc * se, sp * se + cp * sc * ce,
+                         -(sp * cc), -(cp * ce + sp * sc * se), -(-cp * se + sp * sc * ce),
+                         sc, -(cc * se), -(cc * ce)};
+    memcpy(bs->r, r, sizeof r);
+    if (e->opt.no_body_motion) {
+        for (int i = 0; i < 3; i++) bs->om[i] = bs->dom[i] = bs->vel[i] = bs->acc[i] = 0.0;
+        return;
+    }
+    const double p1 = psi[1], p2 = psi[2], c1 = chi[1], c2 = chi[2], e1 = eta[1], e2 = eta[2];
+    bs->om[0] = e1 - sc * p1;
+    bs->om[1] = ce * c1 + se * cc * p1;
+    bs->om[2] = ce * cc * p1 - se * c1;
+    bs->dom[0] = e2 - cc * c1 * p1 - sc * p2;
+    bs->dom[1] = -se * e1 * c1 + ce * c2 + ce * e1 * cc * p1 - se * sc * c1 * p1 + se * cc * p2;
+    bs->dom[2] = -ce * e1 * c1 - se * c2 - se * e1 * cc * p1 - ce * sc * c1 * p1 + ce * cc * p2;
+    for (int i = 0; i < 3; i++) {
+        double v = 0.0, a = 0.0;
+        for (int m = 0; m < 3; m++) {
+            v += r[3 * m + i] * k->q[BEM_VAR_X + m][1];
+            a += r[3 * m + i] * k->q[BEM_VAR_X + m][2];
+        }
+        bs->vel[i] = v;
+        bs->acc[i] = a;
+    }
+}
+
+static void cross(const double a[3], const double b[3], double out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* 1 - cos and sin of q delta, q = 1..4, from the half angle, by double- and
+ * sum-angle identities that keep full relative precision for small delta. */
+static void twist_steps(double delta, double alpha[5], double beta[5])
+{
+    /* delta is the twist across one element, usually well under 0.1 rad: a
+     * short Taylor series (remainder below 1e-19 relative for |x| < 1/16)
+     * saves two library calls per step and wing. */
+    const double x = 0.5 * delta, x2 = x * x;
+    double sh, ch;
+    if (fabs(x) < 0.0625) {
+        const double s4 = 1.0 - x2 * (1.0 / 72), c5 = 1.0 - x2 * (1.0 / 90);
+        const double s3 = 1.0 - x2 * (1.0 / 42) * s4, c4 = 1.0 - x2 * (1.0 / 56) * c5;
+        const double s2 = 1.0 - x2 * (1.0 / 20) * s3, c3 = 1.0 - x2 * (1.0 / 30) * c4;
+        const double c2 = 1.0 - x2 * (1.0 / 12) * c3;
+        sh = x * (1.0 - x2 * (1.0 / 6) * s2);
+        ch = 1.0 - x2 * 0.5 * c2;
+    } else {
+        sh = sin(x);
+        ch = cos(x);
+    }
+    alpha[0] = beta[0] = 0.0;
+    alpha[1] = 2.0 * sh * sh;
+    beta[1] = 2.0 * sh * ch;
+    alpha[2] = 2.0 * beta[1] * beta[1];
+    beta[2] = 2.0 * beta[1] * (1.0 - alpha[1]);
+    alpha[3] = alpha[1] + alpha[2] - alpha[1] * alpha[2] + beta[1] * beta[2];
+    beta[3] = beta[2] * (1.0 - alpha[1]) + (1.0 - alpha[2]) * beta[1];
+    alpha[4] = 2.0 * beta[2] * beta[2];
+    beta[4] = 2.0 * beta[2] * (1.0 - alpha[2]);
+}
+
+/*
+ * The fast kernel resolves everything in the frame G = R_b S Rz(-phi)
+ * Rx(-theta) (MODEL.md §1, §2, §5; S = I right, M left), in which the
+ * element point is l = Ry(omega) (x_c, r, 0) = (c x_c, r, -s x_c),
+ * c = cos omega, s = sin omega, e_c = e_l = (c, 0, -s), n = n_l = (s, 0, c).
+ * From P = X_b + R_b S h_R + G l, with G orthogonal:
+ *
+ *   G^T v = G^T V_h + W l + l',   W = G^T G' (skew-symmetric),
+ *   G^T a = G^T A_h + H l + 2 W l' + l'',   H = G^T G'',
+ *   l' = -omega' x_c n_l,  l'' = -omega'' x_c n_l - omega'^2 x_c e_l,
+ *
+ * V_h, A_h being the hinge velocity and acceleration. With W skew, and
+ * c^2 + s^2 = 1, n_l.e_l = 0, the flow terms of MODEL.md §6 reduce to
+ *
+ *   w_c = -v.e_c = s V_z - c V_x,   w_n = -v.n = (W_xz + omega') x_c - (s V_x + c V_z),
+ *   a.n = s A_x + c A_z + x_c (s c (H_xx - H_zz) - s^2 H_xz + c^2 H_zx - omega''),
+ *
+ * with V = G^T V_h + r W_{.y} and A = G^T A_h + r H_{.y} (x and z rows):
+ * the chordwise flow does not depend on the chord offset, the Coriolis and
+ * centripetal terms drop out of a.n, and what is left per element is the
+ * twist. All the rest is shared by the elements of a step and formed here.
+ *
+ * W and H come from angular velocities, not from differentiated matrices.
+ * With B = Rz(-phi) Rx(-theta), B^T B' = [w_B]x, w_B = (-theta', s_theta phi',
+ * -c_theta phi'), and S [om]x S = [S_om]x, S_om = om (right) or -M om (left):
+ *
+ *   W = [w]x,  w = B^T S_om + w_B,
+ *   H = W' + W^2,  w' = B^T S_om' - w_B x (B^T S_om) + w_B',
+ *   G^T V_h = B^T S (R_b^T dX_b/dt + om x S h_R),
+ *   G^T A_h = B^T S (R_b^T d2X_b/dt2 + om' x S h_R + om x (om x S h_R)).
+ */
+void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
+                         const body_step *bs, bem_side side, wing_step *ws)
+{
+    ws->side = side;
+    if (e->opt.kernel == BEM_KERNEL_REFERENCE) {
+        bem_wing_state_from(k, side, &ws->w);
+        for (int m = 0; m < 9; m++) ws->frame[m] = m % 4 == 0 ? 1.0 : 0.0;
+        return;
+    }
+    const int right = side == BEM_WING_R;
+    const double *phi = k->q[right ? BEM_VAR_PHI_R : BEM_VAR_PHI_L];
+    const double *theta = k->q[right ? BEM_VAR_THETA_R : BEM_VAR_THETA_L];
+    const double *om0 = k->q[right ? BEM_VAR_OMEGA0_R : BEM_VAR_OMEGA0_L];
+    const double *omr = k->q[right ? BEM_VAR_OMEGAR_R : BEM_VAR_OMEGAR_L];
+    for (int i = 0; i < 3; i++) {
+        ws->w.omega0[i] = om0[i];
+        ws->w.omegar[i] = omr[i];
+    }
+    const double sy = right ? 1.0 : -1.0; /* S = diag(1, sy, 1) */
+    const double sf = sin(phi[0]), cf = cos(phi[0]), st = sin(theta[0]), ct = cos(theta[0]);
+    const double B[9] = {cf, sf * ct, sf * st, -sf, cf * ct, cf * st, 0.0, -st, ct};
+    for (int i = 0; i < 3; i++) /* G = R_b S B */
+        for (int j = 0; j < 3; j++)
+            ws->frame[3 * i + j] = bs->r[3 * i] * B[j] + sy * bs->r[3 * i + 1] * B[3 + j] +
+                                   bs->r[3 * i + 2] * B[6 + j];
+    const double u[3] = {sy * bs->om[0], bs->om[1], sy * bs->om[2]};
+    const double du[3] = {sy * bs->dom[0], bs->dom[1], sy * bs->dom[2]};
+    const double ob[3] = {-theta[1], st * phi[1], -ct * phi[1]}; /* w_B and w_B' */
+    const double dob[3] = {-theta[2], ct * theta[1] * phi[1] + st * phi[2],
+                           st * theta[1] * phi[1] - ct * phi[2]};
+    double bu[3], bdu[3], t[3], w[3], dw[3];
+    for (int i = 0; i < 3; i++) { /* B^T */
+        bu[i] = B[i] * u[0] + B[3 + i] * u[1] + B[6 + i] * u[2];
+        bdu[i] = B[i] * du[0] + B[3 + i] * du[1] + B[6 + i] * du[2];
+    }
+    cross(ob, bu, t);
+    for (int i = 0; i < 3; i++) {
+        w[i] = bu[i] + ob[i];
+        dw[i] = bdu[i] - t[i] + dob[i];
+    }
+    const double hs[3] = {wb->hinge[0], sy * wb->hinge[1], wb->hinge[2]}; /* S h_R */
+    double pv[3], pa[3], t1[3], t2[3], t3[3];
+    cross(bs->om, hs, t1);
+    cross(bs->dom, hs, t2);
+    cross(bs->om, t1, t3);
+    for (int i = 0; i < 3; i++) {
+        pv[i] = bs->vel[i] + t1[i];
+        pa[i] = bs->acc[i] + t2[i] + t3[i];
+    }
+    pv[1] *= sy;
+    pa[1] *= sy;
+    ws->vx0 = B[0] * pv[0] + B[3] * pv[1] + B[6] * pv[2];
+    ws->vz0 = B[2] * pv[0] + B[5] * pv[1] + B[8] * pv[2];
+    ws->ax0 = B[0] * pa[0] + B[3] * pa[1] + B[6] * pa[2];
+    ws->az0 = B[2] * pa[0] + B[5] * pa[1] + B[8] * pa[2];
+    ws->vxr = -w[2];
+    ws->vzr = w[0];
+    ws->rate = w[1];
+    ws->axr = -dw[2] + w[0] * w[1];
+    ws->azr = dw[0] + w[2] * w[1];
+    ws->hxx = w[0] * w[0] - w[2] * w[2];
+    ws->hxz = dw[1] + w[0] * w[2];
+    ws->hzx = -dw[1] + w[2] * w[0];
+    twist_steps(omr[0] * e->pitch_step, ws->alpha, ws->beta);
+}
+
+/* cos and sin of omega(r_hat) = omega0 + omegar r_hat at elements j0..j0+m-1
+ * (j0 a multiple of PITCH_ANCHOR). Exact at each anchor; in between,
+ * cos/sin(x + q delta) = cos/sin x - (alpha_q cos/sin x -/+ beta_q sin/cos x),
+ * the form that loses least to rounding when delta is small (Press et al.,
+ * Numerical Recipes, §5.4), as four interleaved chains of steps 4 delta so
+ * that the recurrence does not serialise the loop. */
+static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, double *restrict cs,
+                          double *restrict sn)
+{
+    const double om0 = ws->w.omega0[0], omr = ws->w.omegar[0];
+    const double a4 = ws->alpha[4], b4 = ws->beta[4];
+    for (size_t a = 0; a < m; a += PITCH_ANCHOR) {
+        const size_t end = m - a < PITCH_ANCHOR ? m : a + PITCH_ANCHOR;
+        const double om = om0 + omr * rh[a], c = cos(om), s = sin(om);
+        cs[a] = c;
+        sn[a] = s;
+        for (size_t q = 1; q < 4 && a + q < end; q++) {
+            cs[a + q] = c - (ws->alpha[q] * c + ws->beta[q] * s);
+            sn[a + q] = s - (ws->alpha[q] * s - ws->beta[q] * c);
+        }
+        for (size_t k = a + 4; k < end; k++) {
+            const double cp = cs[k - 4], sp = sn[k - 4];
+            cs[k] = cp - (a4 * cp + b4 * sp);
+            sn[k] = sp - (a4 * sp - b4 * cp);
+        }
+    }
+}
+
+/* w_c, w_n and a.n of MODEL.md §6 by the reduced forms above. */
+static void flow_fast_elements(const wing_step *ws, size_t m, const double *restrict cs,
+                               const double *restrict sn, const double *restrict rh,
+                               const double *restrict r, const double *restrict xq,
+                               const double *restrict xa, double *restrict wc,
+                               double *restrict wn, double *restrict an)
+{
+    const double vx0 = ws->vx0, vxr = ws->vxr, vz0 = ws->vz0, vzr = ws->vzr, rate = ws->rate;
+    const double ax0 = ws->ax0, axr = ws->axr, az0 = ws->az0, azr = ws->azr;
+    const double hxx = ws->hxx, hxz = ws->hxz, hzx = ws->hzx;
+    const double d1_0 = ws->w.omega0[1], d1_r = ws->w.omegar[1];
+    const double d2_0 = ws->w.omega0[2], d2_r = ws->w.omegar[2];
+    for (size_t k = 0; k < m; k++) {
+        const double c = cs[k], s = sn[k];
+        const double om1 = d1_0 + d1_r * rh[k], om2 = d2_0 + d2_r * rh[k];
+        const double vx = vx0 + r[k] * vxr, vz = vz0 + r[k] * vzr;
+        const double ax = ax0 + r[k] * axr, az = az0 + r[k] * azr;
+        wc[k] = s * vz - c * vx;
+        wn[k] = (rate + om1) * xq[k] - (s * vx + c * vz);
+        an[k] = s * ax + c * az + xa[k] * (s * c * hxx - s * s * hxz + c * c * hzx - om2);
+    }
+}
+
+/* The change of w_n of the form above when the chord offset of an element
+ * at pitch coordinate rh changes by dx: d w_n / d x_c = W_xz + omega' (w_c
+ * does not depend on x_c). */
+double bem_eng_flow_fast_dwn(const wing_step *ws, double rh, double dx)
+{
+    return (ws->rate + (ws->w.omega0[1] + ws->w.omegar[1] * rh)) * dx;
+}
+
+void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
+                      wing_flow *fl)
+{
+    pitch_cos_sin(ws, e->rh + j0, m, e->cs, e->sn);
+    flow_fast_elements(ws, m, e->cs, e->sn, e->rh + j0, e->r + j0, xq + j0, e->xa + j0, e->wc,
+                       e->wn, e->an);
+    *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};
+}

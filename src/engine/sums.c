@@ -1,0 +1,250 @@
+/* The blade-element sums: stroke averages of the force terms (MODEL.md
+ * §6-§7) over both wings and every step, with the hidden-effect regressors
+ * (blade.h). */
+#include <math.h>
+#include <string.h>
+
+#include "engine_internal.h"
+
+/* ---- stroke averages (MODEL.md §6-§7) ---- */
+
+/* sigma_Pa = q w_n n, sigma_D0 = q u = q (w_c e_c + w_n n), sigma_A = ka (a.n) n
+ * with q = 1/2 rho c dr U (MODEL.md §6), summed over the m elements of a
+ * planar flow into x (frame axes). Even and odd elements go to two partial
+ * sums, added at the end: a fixed order, the same on every run and for any
+ * thread count. With GCC and Clang the two partial sums are the lanes of
+ * vector registers (the compiler will not form them itself, as that would
+ * reorder the sums); the plain loop below computes the same, bitwise. */
+#if defined(__GNUC__)
+typedef double lane2 __attribute__((vector_size(16)));
+
+static lane2 load2(const double *p)
+{
+    lane2 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+#endif
+
+static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
+                       const double *restrict wc, const double *restrict wn,
+                       const double *restrict an, const double *restrict cs,
+                       const double *restrict sn, double x[3][3])
+{
+    double px[2] = {0}, pz[2] = {0}, dx[2] = {0}, dz[2] = {0}, ax[2] = {0}, az[2] = {0};
+    size_t k = 0;
+#if defined(__GNUC__)
+    lane2 vpx = {0, 0}, vpz = vpx, vdx = vpx, vdz = vpx, vax = vpx, vaz = vpx;
+    for (; k + 2 <= m; k += 2) {
+        const lane2 c = load2(cs + k), s = load2(sn + k), w_c = load2(wc + k), w_n = load2(wn + k);
+        const lane2 u2 = w_c * w_c + w_n * w_n, u = {sqrt(u2[0]), sqrt(u2[1])};
+        const lane2 q = load2(kq + k) * u, qn = q * w_n, a = load2(ka + k) * load2(an + k);
+        vpx += qn * s;
+        vpz += qn * c;
+        vdx += q * (w_c * c + w_n * s);
+        vdz += q * (w_n * c - w_c * s);
+        vax += a * s;
+        vaz += a * c;
+    }
+    for (int l = 0; l < 2; l++) {
+        px[l] = vpx[l], pz[l] = vpz[l], dx[l] = vdx[l];
+        dz[l] = vdz[l], ax[l] = vax[l], az[l] = vaz[l];
+    }
+#else
+    for (; k + 2 <= m; k += 2)
+        for (size_t l = 0; l < 2; l++) {
+            const double c = cs[k + l], s = sn[k + l], w_c = wc[k + l], w_n = wn[k + l];
+            const double q = kq[k + l] * sqrt(w_c * w_c + w_n * w_n);
+            const double qn = q * w_n, a = ka[k + l] * an[k + l];
+            px[l] += qn * s;
+            pz[l] += qn * c;
+            dx[l] += q * (w_c * c + w_n * s);
+            dz[l] += q * (w_n * c - w_c * s);
+            ax[l] += a * s;
+            az[l] += a * c;
+        }
+#endif
+    if (k < m) {
+        const double c = cs[k], s = sn[k], w_c = wc[k], w_n = wn[k];
+        const double q = kq[k] * sqrt(w_c * w_c + w_n * w_n);
+        const double qn = q * w_n, a = ka[k] * an[k];
+        px[0] += qn * s;
+        pz[0] += qn * c;
+        dx[0] += q * (w_c * c + w_n * s);
+        dz[0] += q * (w_n * c - w_c * s);
+        ax[0] += a * s;
+        az[0] += a * c;
+    }
+    x[0][0] += px[0] + px[1];
+    x[0][2] += pz[0] + pz[1];
+    x[1][0] += dx[0] + dx[1];
+    x[1][2] += dz[0] + dz[1];
+    x[2][0] += ax[0] + ax[1];
+    x[2][2] += az[0] + az[1];
+}
+
+/* The same for any flow, one element at a time. */
+static void sum_elements(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
+                         double x[3][3])
+{
+    if (fl->planar) {
+        sum_planar(m, e->kq + j0, e->ka + j0, fl->wc, fl->wn, fl->an, fl->cs, fl->sn, x);
+        return;
+    }
+    for (size_t k = 0; k < m; k++) {
+        const double w_c = fl->wc[k], w_n = fl->wn[k];
+        const double q = e->kq[j0 + k] * sqrt(w_c * w_c + w_n * w_n);
+        const double qn = q * w_n, a = e->ka[j0 + k] * fl->an[k];
+        double ec[3], n[3];
+        flow_axes(fl, k, ec, n);
+        for (int i = 0; i < 3; i++) {
+            x[0][i] += qn * n[i];
+            x[1][i] += q * (w_c * ec[i] + w_n * n[i]);
+            x[2][i] += a * n[i];
+        }
+    }
+}
+
+/* sigma_A alone into x[2] (frame axes): what a chord sweep needs of the
+ * sums, as the quasi-steady terms depend on the chord point. */
+static void sum_added_mass(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
+                           double x[3][3])
+{
+    for (size_t k = 0; k < m; k++) {
+        const double a = e->ka[j0 + k] * fl->an[k];
+        double ec[3], n[3];
+        flow_axes(fl, k, ec, n);
+        for (int i = 0; i < 3; i++) x[2][i] += a * n[i];
+    }
+}
+
+/* Regressors of elements j0..j0+m-1, added to acc[effect][axis] in lab axes
+ * (N): the element layer of the state is formed from what the kernel
+ * computed, so the effects cost no second pass over the kinematics. */
+static void effect_elements(const bem_engine *e, const wing_step *ws, const wing_flow *fl,
+                            size_t j0, size_t m, double dr, bem_element_state *st,
+                            double acc[][3])
+{
+    for (size_t k = 0; k < m; k++) {
+        const size_t j = j0 + k;
+        double ec_f[3], n_f[3], ec[3], n[3], omega[3];
+        flow_axes(fl, k, ec_f, n_f);
+        bem_mat3_vec(ws->frame, ec_f, ec);
+        bem_mat3_vec(ws->frame, n_f, n);
+        for (int i = 0; i < 3; i++) omega[i] = ws->w.omega0[i] + ws->w.omegar[i] * e->rh[j];
+        bem_element_state_element(st, e->r_hat[j], e->c_hat[j], dr, omega, ec, n, fl->wc[k],
+                                  fl->wn[k], fl->an[k]);
+        for (int q = 0; q < e->n_effects; q++) {
+            double f[3];
+            bem_term_element(&e->terms[q], st, f);
+            for (int i = 0; i < 3; i++) acc[q][i] += f[i];
+        }
+    }
+}
+
+/* Stroke averages of the regressors into out (mN); wingbeat-level effects
+ * add their force once, half to each wing. */
+static void effect_finish(const bem_engine *e, const bem_element_state *st, const bem_wingbeat *wb,
+                          double acc[][2][3], double scale, bem_sums *out)
+{
+    out->n_extra = e->n_effects;
+    for (int q = 0; q < BEM_MAX_EXTRA; q++) {
+        const int on = q < e->n_effects;
+        double f[3] = {0.0, 0.0, 0.0};
+        if (on) bem_term_wingbeat(&e->terms[q], st, wb, f);
+        out->extra_id[q] = on && e->terms[q].catalogue ? e->terms[q].effect : (bem_effect_id)0;
+        for (int side = 0; side < 2; side++)
+            for (int i = 0; i < 3; i++)
+                out->extra[q][side][i] = on ? acc[q][side][i] * scale + 0.5 * f[i] * MN : 0.0;
+    }
+}
+
+/* The stroke averages of wb with the quasi-steady point at the offsets xq
+ * (e->xq for f_q). With visit, at every step the elements of both wings go
+ * to visit instead, at their leading edges (xq must then be e->x0), and of
+ * the blade-element sums only Sigma_A is formed. */
+bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, const double *xq,
+                        bem_chord_visit_fn visit, void *ctx, bem_sums *out, bem_error *err)
+{
+    const int n_t = e->opt.n_t;
+    double pa[2][3] = {{0}}, d0[2][3] = {{0}}, am[2][3] = {{0}}, acc[3] = {0}, att[3] = {0};
+    double extra[BEM_MAX_EXTRA][2][3] = {{{0}}};
+    const double dr = wb->length / e->opt.n_e;
+    bem_element_state est;
+    if (e->n_effects) bem_element_state_wingbeat(&est, wb, e->mean_chord_hat, n_t);
+    bem_eng_begin(e, wb);
+    for (int tau = 0; tau < n_t; tau++) {
+        bem_kin k;
+        bem_body_state b;
+        body_step bs;
+        double basis[2][2][3];
+        bem_kin_sample(wb, e->sampler, tau, &k);
+        bem_eng_body_prepare(e, &k, e->opt.kernel == BEM_KERNEL_REFERENCE || e->element_effects, &b, &bs);
+        if (e->element_effects) bem_element_state_step(&est, &b, (double)tau / n_t);
+        for (int i = 0; i < 3; i++) {
+            acc[i] += k.q[BEM_VAR_X + i][2];
+            att[i] += k.q[BEM_VAR_YAW + i][0];
+        }
+        for (int side = 0; side < 2; side++) {
+            wing_step ws;
+            double x[3][3] = {{0}}, xe[BEM_MAX_EXTRA][3], u[2][3];
+            if (e->n_effects) memset(xe, 0, sizeof xe); /* not in every step without them */
+            bem_eng_step_prepare(e, wb, &k, &bs, (bem_side)side, &ws);
+            if (e->element_effects) bem_element_state_wing(&est, &k, &b, (bem_side)side);
+            for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
+                const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
+                wing_flow fl;
+                bem_eng_flow_eval(e, wb, &b, &ws, xq, j0, m, &fl);
+                if (visit) sum_added_mass(e, &fl, j0, m, x);
+                else sum_elements(e, &fl, j0, m, x);
+                if (e->element_effects) effect_elements(e, &ws, &fl, j0, m, dr, &est, xe);
+                if (!visit) continue;
+                if (j0 == 0) { /* the basis: the frame's x and z axes, or the first element's axes */
+                    if (fl.planar) {
+                        const double u1[3] = {1.0, 0.0, 0.0}, u2[3] = {0.0, 0.0, 1.0};
+                        memcpy(u[0], u1, sizeof u1);
+                        memcpy(u[1], u2, sizeof u2);
+                    } else {
+                        flow_axes(&fl, 0, u[0], u[1]);
+                    }
+                    bem_mat3_vec(ws.frame, u[0], basis[side][0]);
+                    bem_mat3_vec(ws.frame, u[1], basis[side][1]);
+                }
+                bem_eng_chord_elements(e, wb, &b, &ws, (const double(*)[3])u, j0, m, &fl,
+                               e->chord + (size_t)side * e->n + j0);
+            }
+            for (int q = 0; q < e->n_effects; q++)
+                for (int i = 0; i < 3; i++) extra[q][side][i] += xe[q][i];
+            frame_add(ws.frame, x, (double *[3]){pa[side], d0[side], am[side]});
+        }
+        if (visit)
+            visit(ctx, (const double(*)[2][3])basis, e->chord);
+    }
+    const double scale = MN / n_t;
+    for (int side = 0; side < 2; side++)
+        for (int i = 0; i < 3; i++) {
+            out->pa[side][i] = pa[side][i] * scale;
+            out->d0[side][i] = d0[side][i] * scale;
+            out->am[side][i] = am[side][i] * scale;
+        }
+    /* F_meas = m (mean d2X_b/dt2 - g), g = (0, 0, -g0): MODEL.md §7. The
+     * true body acceleration is used even under the no-body-motion ablation,
+     * which changes the model, not the measurement. */
+    out->fmeas_from_file = wb->has_force;
+    for (int i = 0; i < 3; i++) {
+        double f = wb->has_force ? wb->force[i]
+                                 : wb->mass * (acc[i] / n_t + (i == 2 ? BEM_G0 : 0.0));
+        out->fmeas[i] = f * MN;
+        out->att_mean[i] = att[i] / n_t / BEM_DEG;
+    }
+    effect_finish(e, &est, wb, extra, scale, out);
+    if (!all_finite(&out->pa[0][0], 18) || !all_finite(out->fmeas, 3) ||
+        !all_finite(&out->extra[0][0][0], 6 * (size_t)BEM_MAX_EXTRA))
+        return bem_error_set(err, BEM_ERR_NUMERIC, "blade-element sums are not finite");
+    return BEM_OK;
+}
+
+bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err)
+{
+    return bem_eng_sweep(e, wb, e->xq, NULL, NULL, out, err);
+}
