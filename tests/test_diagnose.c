@@ -131,7 +131,7 @@ static int term_index(const study *s, const char *name)
 static void check_found(study *s, const char *name, double strength, const char *const *related)
 {
     bem_error err = {0};
-    bem_design_model base = {0};
+    bem_model base = {0};
     bem_screen_row rows[N_CAT + 1];
     CHECK(bem_design_screen(&s->d, &base, 10, 1, rows, &err) == BEM_OK, "screen: %s", err.msg);
     const char *top = s->names[rows[0].term];
@@ -140,23 +140,23 @@ static void check_found(study *s, const char *name, double strength, const char 
     CHECK(!strcmp(top, name), "%s hidden: the screen ranks '%s' first", name, top);
     CHECK(rows[0].evidence >= 1, "%s hidden: no evidence (z %.2f)", name, rows[0].cv_z);
 
-    bem_design_model m = {0};
+    bem_model m = {0};
     m.n_terms = 1;
     m.term[0] = term_index(s, name);
-    bem_design_fit f;
-    CHECK(bem_design_fit_model(&s->d, &m, NULL, &f, &err) == BEM_OK, "fit: %s", err.msg);
+    bem_fit f;
+    CHECK(bem_fit_model(&s->d, &m, NULL, &f, &err) == BEM_OK, "fit: %s", err.msg);
     const double se = f.se_term[0];
     CHECK(fabs(f.coef_term[0] - strength) <= 3 * se, "%s: strength %.4g +/- %.3g, truth %g", name,
           f.coef_term[0], se, strength);
     CHECK(fabs(f.coef_term[0]) >= 5 * se, "%s: not significant: %.4g +/- %.3g", name, f.coef_term[0], se);
-    CHECK(fabs(f.coef_pa - 2.70) <= 3 * f.fit.se_cluster[0], "%s: C_Pa %.4f +/- %.4f", name, f.coef_pa,
-          f.fit.se_cluster[0]);
-    CHECK(fabs(f.coef_d0 - 0.15) <= 3 * f.fit.se_cluster[1], "%s: C_D0 %.4f +/- %.4f", name, f.coef_d0,
-          f.fit.se_cluster[1]);
+    CHECK(fabs(f.c_pa - 2.70) <= 3 * f.se_cluster[0], "%s: C_Pa %.4f +/- %.4f", name, f.c_pa,
+          f.se_cluster[0]);
+    CHECK(fabs(f.c_d0 - 0.15) <= 3 * f.se_cluster[1], "%s: C_D0 %.4f +/- %.4f", name, f.c_d0,
+          f.se_cluster[1]);
     if (!related) return;
-    bem_design_fit f0;
+    bem_fit f0;
     bem_covariate_row cr[BEM_NCOV];
-    CHECK(bem_design_fit_model(&s->d, &base, NULL, &f0, &err) == BEM_OK &&
+    CHECK(bem_fit_model(&s->d, &base, NULL, &f0, &err) == BEM_OK &&
               bem_design_covariates(&s->d, &base, &f0, cr, &err) == BEM_OK,
           "covariates: %s", err.msg);
     int found = 0;
@@ -192,7 +192,7 @@ int main(void)
     for (uint64_t seed = 11; seed <= 13; seed++) {
         study s;
         if (!study_make(&s, seed, NULL, 0.0, NULL, &shape)) continue;
-        bem_design_model base = {0};
+        bem_model base = {0};
         bem_screen_row rows[N_CAT];
         CHECK(bem_design_screen(&s.d, &base, 10, 1, rows, &err) == BEM_OK, "%s", err.msg);
         for (int k = 0; k < N_CAT; k++)

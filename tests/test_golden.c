@@ -10,6 +10,7 @@
 #include "bemfit/core/error.h"
 #include "bemfit/core/numbers.h"
 #include "bemfit/engine/blade.h"
+#include "bemfit/fit/design.h"
 #include "bemfit/fit/lsq.h"
 #include "bemfit/fit/model.h"
 #include "bemfit/io/csv.h"
@@ -147,20 +148,20 @@ static void golden_fit(void)
     bem_dataset ds;
     CHECK(bem_dataset_load(path("golden_wingbeats.csv"), e, NULL, NULL, NULL, NULL, &ds, &err) ==
               BEM_OK, "%s", err.msg);
-    bem_model_spec spec = {0};
-    bem_model_fit m;
-    CHECK(bem_model_fit_run(&ds, &spec, &m, &err) == BEM_OK, "%s", err.msg);
+    bem_model spec = {0};
+    bem_fit m;
+    CHECK(bem_fit_dataset(&ds, &spec, &m, &err) == BEM_OK, "%s", err.msg);
     const char *j = slurp(path("golden_fit.json"));
     CHECK(j != NULL, "golden_fit.json missing");
     if (!j) return;
     CHECK_CLOSE(m.c_pa, json_at(j, "C_Pa", NULL, NULL), REL, 0, "C_Pa");
     CHECK_CLOSE(m.c_d0, json_at(j, "C_D0", NULL, NULL), REL, 0, "C_D0");
     CHECK(!m.c_d0_constrained, "C_D0 unexpectedly constrained");
-    CHECK_CLOSE(m.fit.mse, json_at(j, "MSE_mN2", NULL, NULL), REL, 0, "MSE");
-    CHECK_CLOSE(m.fit.se[0], json_at(j, "se_naive", "C_Pa", NULL), REL, 0, "se C_Pa");
-    CHECK_CLOSE(m.fit.se[1], json_at(j, "se_naive", "C_D0", NULL), REL, 0, "se C_D0");
-    CHECK(m.n == 24 && m.n_seq == 4 && m.n_insect == 2, "counts %zu %zu %zu", m.n, m.n_seq,
-          m.n_insect);
+    CHECK_CLOSE(m.mse, json_at(j, "MSE_mN2", NULL, NULL), REL, 0, "MSE");
+    CHECK_CLOSE(m.se[0], json_at(j, "se_naive", "C_Pa", NULL), REL, 0, "se C_Pa");
+    CHECK_CLOSE(m.se[1], json_at(j, "se_naive", "C_D0", NULL), REL, 0, "se C_D0");
+    CHECK(m.n == 24 && m.n_clusters == 4 && ds.n_insect == 2, "counts %zu %zu %zu", m.n,
+          m.n_clusters, ds.n_insect);
     static const char *const ax[3] = {"x_b", "y_b", "z_b"};
     for (int a = 0; a < 3; a++) {
         const bem_line_fit *l = &m.axis[a];

@@ -10,6 +10,7 @@
 
 #include "bemfit/core/error.h"
 #include "bemfit/engine/blade.h"
+#include "bemfit/fit/design.h"
 #include "bemfit/fit/lsq.h"
 #include "bemfit/fit/model.h"
 #include "bemfit/io/dataset.h"
@@ -194,10 +195,10 @@ static void small_set_init(small_set *s, size_t n)
     s->ds.n_insect = 2;
 }
 
-static void fit_of(const small_set *s, bem_model_spec spec, bem_model_fit *m)
+static void fit_of(const small_set *s, bem_model spec, bem_fit *m)
 {
     bem_error err = {0};
-    CHECK(bem_model_fit_run(&s->ds, &spec, m, &err) == BEM_OK, "%s", err.msg);
+    CHECK(bem_fit_dataset(&s->ds, &spec, m, &err) == BEM_OK, "%s", err.msg);
 }
 
 static void test_invariance_and_recovery(uint64_t *rng, bem_engine *e)
@@ -233,27 +234,27 @@ static void test_invariance_and_recovery(uint64_t *rng, bem_engine *e)
         bem_model_force(&base.sums[i], 2.70, 0.15, 1, truth.sums[i].fmeas);
         bem_model_force(&base.sums[i], 2.70, -0.40, 1, neg.sums[i].fmeas);
     }
-    bem_model_spec full = {0}, no_d0 = {1, 0};
-    bem_model_fit a, b, c;
+    bem_model full = {0}, no_d0 = {.no_drag_offset = 1};
+    bem_fit a, b, c;
     fit_of(&base, full, &a);
     fit_of(&yawed, full, &b);
     fit_of(&moved, full, &c);
     CHECK_CLOSE(b.c_pa, a.c_pa, 1e-10, 0, "yaw-invariant C_Pa");
     CHECK_CLOSE(b.c_d0, a.c_d0, 1e-9, 1e-12, "yaw-invariant C_D0");
-    CHECK_CLOSE(b.fit.mse, a.fit.mse, 1e-10, 0, "yaw-invariant MSE");
+    CHECK_CLOSE(b.mse, a.mse, 1e-10, 0, "yaw-invariant MSE");
     CHECK_CLOSE(c.c_pa, a.c_pa, 1e-12, 0, "translation-invariant C_Pa");
-    CHECK_CLOSE(c.fit.mse, a.fit.mse, 1e-12, 0, "translation-invariant MSE");
+    CHECK_CLOSE(c.mse, a.mse, 1e-12, 0, "translation-invariant MSE");
 
-    bem_model_fit r, q, q1;
+    bem_fit r, q, q1;
     fit_of(&truth, full, &r);
     CHECK_CLOSE(r.c_pa, 2.70, 1e-8, 0, "recovered C_Pa");
     CHECK_CLOSE(r.c_d0, 0.15, 1e-8, 0, "recovered C_D0");
-    CHECK(r.fit.mse < 1e-20, "noise-free MSE %.3g", r.fit.mse);
+    CHECK(r.mse < 1e-20, "noise-free MSE %.3g", r.mse);
     fit_of(&neg, full, &q);
     fit_of(&neg, no_d0, &q1);
     CHECK(q.c_d0_constrained && q.c_d0 == 0.0, "negative C_D0 not constrained: %g", q.c_d0);
     CHECK_CLOSE(q.c_pa, q1.c_pa, 1e-13, 0, "constrained fit is the one-parameter optimum");
-    CHECK_CLOSE(q.fit.mse, q1.fit.mse, 1e-13, 0, "constrained MSE");
+    CHECK_CLOSE(q.mse, q1.mse, 1e-13, 0, "constrained MSE");
 }
 
 /* Mean |L + D + A| over the hover wingbeat (MODEL.md §8, discretisation). */

@@ -117,7 +117,7 @@ static void test_noise_free(void)
             if (fit(&d, &s)) {
                 CHECK_CLOSE(s.fit.c_pa, 2.70, 0, 1e-8, "C_Pa recovered");
                 CHECK_CLOSE(s.fit.c_d0, 0.15, 0, 1e-8, "C_D0 recovered");
-                CHECK(s.fit.fit.mse < 1e-20, "MSE %.3g", s.fit.fit.mse);
+                CHECK(s.fit.mse < 1e-20, "MSE %.3g", s.fit.mse);
             }
         }
         bem_sim_data_free(&d);
@@ -161,11 +161,11 @@ static void test_recovery(void)
         bem_sim_stats s;
         if (!simulate(&p, &d)) return;
         if (fit(&d, &s)) {
-            const double z = (s.fit.c_pa - 2.70) / s.fit.fit.se_cluster[0];
+            const double z = (s.fit.c_pa - 2.70) / s.fit.se_cluster[0];
             CHECK(fabs(z) < 3.0, "seed %llu: C_Pa %.4f is %.2f s.e. from 2.70",
                   (unsigned long long)seed, s.fit.c_pa, z);
             if (!s.fit.c_d0_constrained) {
-                const double z0 = (s.fit.c_d0 - 0.15) / s.fit.fit.se_cluster[1];
+                const double z0 = (s.fit.c_d0 - 0.15) / s.fit.se_cluster[1];
                 CHECK(fabs(z0) < 3.0, "seed %llu: C_D0 %.4f is %.2f s.e. from 0.15",
                       (unsigned long long)seed, s.fit.c_d0, z0);
             }
@@ -216,7 +216,7 @@ static void test_realism(void)
     IN(s.force_body[1].sd, 0.09, 0.14, "y_b force sd");
     IN(s.force_body[2].mean, -1.25, -0.95, "z_b force mean");
     IN(s.force_body[2].sd, 0.30, 0.50, "z_b force sd");
-    IN(s.fit.fit.mse, 0.023, 0.030, "MSE");
+    IN(s.fit.mse, 0.023, 0.030, "MSE");
     IN(s.fit.axis[0].r2, 0.70, 0.90, "R^2 x_b");
     IN(s.fit.axis[1].r2, 0.03, 0.35, "R^2 y_b");
     IN(s.fit.axis[2].r2, 0.68, 0.88, "R^2 z_b");
@@ -250,7 +250,7 @@ static void test_effects(void)
         bem_sim_stats s;
         if (!simulate(&q, &d)) return;
         if (!fit(&d, &s)) return;
-        const double cpa = s.fit.c_pa, cd0 = s.fit.c_d0, mse = s.fit.fit.mse;
+        const double cpa = s.fit.c_pa, cd0 = s.fit.c_d0, mse = s.fit.mse;
         switch (cases[c].id) {
         case BEM_EFFECT_LEV: /* extra normal force ~ sin^2 cos: read as more pressure */
             CHECK(cpa > 2.9 && mse > 1e-6, "lev: C_Pa %.4f, MSE %.3g", cpa, mse);

@@ -55,17 +55,17 @@ static bem_status recompute(const bem_dataset *ds, const bem_wingbeat *wb, const
 }
 
 /* Fit, subsample and fill one row; ds_sums is ds with the row's sums. */
-static bem_status fill_row(const bem_dataset *dsv, const bem_model_spec *spec,
+static bem_status fill_row(const bem_dataset *dsv, const bem_model *spec,
                            const bem_subsample_opts *sub, bem_ablation_row *row, bem_error *err)
 {
-    bem_model_fit m;
-    bem_status st = bem_model_fit_run(dsv, spec, &m, err);
+    bem_fit m;
+    bem_status st = bem_fit_dataset(dsv, spec, &m, err);
     if (st != BEM_OK) return st;
     row->available = 1;
     row->c_pa = m.c_pa;
     row->c_d0 = m.c_d0;
     row->c_d0_constrained = m.c_d0_constrained;
-    row->mse = m.fit.mse;
+    row->mse = m.mse;
     for (int ax = 0; ax < 3; ax++) row->r2[ax] = m.axis[ax].r2;
     row->n_param += spec->no_drag_offset ? 1 : 2;
     bem_normeq ne;
@@ -94,7 +94,8 @@ bem_status bem_ablation_run(const bem_dataset *ds, const bem_wingbeat *wb,
         r->c_pa = r->c_d0 = r->sd_pa = r->sd_d0 = r->mse = r->mse_change_pct = (double)NAN;
         for (int ax = 0; ax < 3; ax++) r->r2[ax] = (double)NAN;
     }
-    const bem_model_spec full = {0, 0}, no_d0 = {1, 0}, no_d0_am = {1, 1};
+    const bem_model full = {0}, no_d0 = {.no_drag_offset = 1},
+                    no_d0_am = {.no_drag_offset = 1, .no_added_mass = 1};
     bem_status st = fill_row(ds, &full, &o->sub, &rows[BEM_ABL_FULL], err);
     if (st == BEM_OK) st = fill_row(ds, &no_d0, &o->sub, &rows[BEM_ABL_NO_D0], err);
     if (st == BEM_OK) st = fill_row(ds, &no_d0_am, &o->sub, &rows[BEM_ABL_NO_D0_AM], err);

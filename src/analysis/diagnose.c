@@ -9,10 +9,10 @@
 #include "bemfit/fit/design.h"
 #include "bemfit/fit/lsq.h"
 
-static bem_status identifiability(const bem_design *d, const bem_design_model *base, int t,
+static bem_status identifiability(const bem_design *d, const bem_model *base, int t,
                                   bem_screen_row *row, bem_error *err)
 {
-    const int p = base->spec.no_drag_offset ? 1 : 2;
+    const int p = base->no_drag_offset ? 1 : 2;
     const size_t nr = 3 * d->n;
     double *x = malloc(nr * (size_t)p * sizeof *x), *y = malloc(nr * sizeof *y);
     if (!x || !y) {
@@ -47,23 +47,23 @@ static int screen_cmp(const void *a, const void *b)
     return x->term - y->term;
 }
 
-bem_status bem_design_screen(const bem_design *d, const bem_design_model *base, int folds,
+bem_status bem_design_screen(const bem_design *d, const bem_model *base, int folds,
                              uint64_t seed, bem_screen_row *rows, bem_error *err)
 {
     if (base->n_terms != 0)
         return bem_error_set(err, BEM_ERR_RANGE, "the screen starts from a model without terms");
-    bem_design_fit f0, f1;
-    bem_status st = bem_design_fit_model(d, base, NULL, &f0, err);
-    if (st == BEM_OK) st = bem_design_cross_validate(d, base, folds, seed, &f0, err);
+    bem_fit f0, f1;
+    bem_status st = bem_fit_model(d, base, NULL, &f0, err);
+    if (st == BEM_OK) st = bem_fit_cross_validate(d, base, folds, seed, &f0, err);
     for (int t = 0; t < d->n_terms && st == BEM_OK; t++) {
         bem_screen_row *row = &rows[t];
         memset(row, 0, sizeof *row);
         row->term = t;
-        bem_design_model m = *base;
+        bem_model m = *base;
         m.n_terms = 1;
         m.term[0] = t;
-        st = bem_design_fit_model(d, &m, NULL, &f1, err);
-        if (st == BEM_OK) st = bem_design_cross_validate(d, &m, folds, seed, &f1, err);
+        st = bem_fit_model(d, &m, NULL, &f1, err);
+        if (st == BEM_OK) st = bem_fit_cross_validate(d, &m, folds, seed, &f1, err);
         if (st == BEM_OK) st = identifiability(d, base, t, row, err);
         if (st != BEM_OK) {
             char why[BEM_ERROR_MSG_MAX];
@@ -100,11 +100,11 @@ bem_status bem_design_screen(const bem_design *d, const bem_design_model *base, 
     return st;
 }
 
-static void residual_body(const bem_design *d, const bem_design_model *m, const bem_design_fit *f,
+static void residual_body(const bem_design *d, const bem_model *m, const bem_fit *f,
                           size_t i, double r[3])
 {
     double pred[3], e[3];
-    bem_design_predict(d, m, f, i, pred);
+    bem_fit_predict(d, m, f, i, pred);
     for (int ax = 0; ax < 3; ax++) e[ax] = d->sums[i].fmeas[ax] - pred[ax];
     bem_lab_to_body(d->sums[i].att_mean, e, r);
 }
@@ -116,8 +116,8 @@ static int cov_cmp(const void *a, const void *b)
     return x->cov - y->cov;
 }
 
-bem_status bem_design_covariates(const bem_design *d, const bem_design_model *m,
-                                 const bem_design_fit *f, bem_covariate_row *rows, bem_error *err)
+bem_status bem_design_covariates(const bem_design *d, const bem_model *m,
+                                 const bem_fit *f, bem_covariate_row *rows, bem_error *err)
 {
     double *x = malloc(d->n * sizeof *x), *res = malloc(3 * d->n * sizeof *res);
     if (!x || !res) {
@@ -165,8 +165,8 @@ static int keyed_cmp(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-bem_status bem_design_residual_bins(const bem_design *d, const bem_design_model *m,
-                                    const bem_design_fit *f, int cov, bem_residual_bins bins[3],
+bem_status bem_design_residual_bins(const bem_design *d, const bem_model *m,
+                                    const bem_fit *f, int cov, bem_residual_bins bins[3],
                                     bem_error *err)
 {
     const size_t n = d->n;
@@ -179,7 +179,7 @@ bem_status bem_design_residual_bins(const bem_design *d, const bem_design_model 
     }
     for (size_t i = 0; i < n; i++) {
         double pred[3];
-        bem_design_predict(d, m, f, i, pred);
+        bem_fit_predict(d, m, f, i, pred);
         bem_lab_to_body(d->sums[i].att_mean, cov == BEM_BIN_MODEL ? pred : d->sums[i].fmeas,
                         meas + 3 * i);
         residual_body(d, m, f, i, res + 3 * i);

@@ -37,8 +37,8 @@ const cli_command cmd_compare_command = {
 
 typedef struct {
     const char *spec;
-    bem_design_model m;
-    bem_design_fit f;
+    bem_model m;
+    bem_fit f;
 } model_row;
 
 static char *trimmed(char *s)
@@ -50,7 +50,7 @@ static char *trimmed(char *s)
 }
 
 /* Resolve a model SPEC against the terms, adding catalogue terms as needed. */
-static int parse_model(const char *cmd, const char *spec, cli_terms *ts, bem_design_model *m)
+static int parse_model(const char *cmd, const char *spec, cli_terms *ts, bem_model *m)
 {
     char buf[1024];
     if (strlen(spec) >= sizeof buf) {
@@ -66,8 +66,8 @@ static int parse_model(const char *cmd, const char *spec, cli_terms *ts, bem_des
         return 0;
     }
     for (const char *p = tok + 4; *p;) {
-        if (!strncmp(p, "-d0", 3)) m->spec.no_drag_offset = 1, p += 3;
-        else if (!strncmp(p, "-am", 3)) m->spec.no_added_mass = 1, p += 3;
+        if (!strncmp(p, "-d0", 3)) m->no_drag_offset = 1, p += 3;
+        else if (!strncmp(p, "-am", 3)) m->no_added_mass = 1, p += 3;
         else {
             cli_usage_error(cmd, "--model '%s': expected 'base', 'base-d0' or 'base-am', got '%s'",
                             spec, tok);
@@ -115,7 +115,7 @@ static void print_table(const char *data, const bem_dataset *ds, const bem_desig
     printf("  %2s  %-30s %2s %11s %8s %11s %8s %10s %10s %6s %6s %6s\n", "#", "model", "k",
            "MSE/mN^2", "change", "CV MSE", "change", "AIC", "BIC", "R2 x_b", "y_b", "z_b");
     for (int r = 0; r < n; r++) {
-        const bem_design_fit *f = &rows[r].f;
+        const bem_fit *f = &rows[r].f;
         char ch[2][32] = {"-", "-"};
         if (r > 0) {
             snprintf(ch[0], 32, "%+.2f%%", 100 * (f->mse - rows[r - 1].f.mse) / rows[r - 1].f.mse);
@@ -123,12 +123,12 @@ static void print_table(const char *data, const bem_dataset *ds, const bem_desig
                      100 * (f->cv_mse - rows[r - 1].f.cv_mse) / rows[r - 1].f.cv_mse);
         }
         printf("  %2d  %-30.30s %2d %11.5g %8s %11.5g %8s %10.1f %10.1f %5.1f%% %5.1f%% %5.1f%%\n",
-               r + 1, rows[r].spec, f->fit.p_free, f->mse, ch[0], f->cv_mse, ch[1], f->aic, f->bic,
+               r + 1, rows[r].spec, f->p_free, f->mse, ch[0], f->cv_mse, ch[1], f->aic, f->bic,
                100 * f->axis[0].r2, 100 * f->axis[1].r2, 100 * f->axis[2].r2);
-        printf("      C_Pa %.4f +/- %.4f", f->coef_pa, f->fit.se_cluster[0]);
-        if (!rows[r].m.spec.no_drag_offset) {
-            if (f->fit.clamped[1]) printf(", C_D0 0 (at its bound)");
-            else printf(", C_D0 %.4f +/- %.4f", f->coef_d0, f->fit.se_cluster[1]);
+        printf("      C_Pa %.4f +/- %.4f", f->c_pa, f->se_cluster[0]);
+        if (!rows[r].m.no_drag_offset) {
+            if (f->clamped[1]) printf(", C_D0 0 (at its bound)");
+            else printf(", C_D0 %.4f +/- %.4f", f->c_d0, f->se_cluster[1]);
         }
         for (int k = 0; k < rows[r].m.n_terms; k++) {
             const char *name = d->term_names[rows[r].m.term[k]];
@@ -148,15 +148,15 @@ static void print_json(const bem_design *d, const model_row *rows, int n)
     cli_json_begin(&j, stdout);
     cli_json_array(&j, "models");
     for (int r = 0; r < n; r++) {
-        const bem_design_fit *f = &rows[r].f;
+        const bem_fit *f = &rows[r].f;
         cli_json_object(&j, NULL);
         cli_json_str(&j, "model", rows[r].spec);
-        cli_json_int(&j, "parameters", f->fit.p_free);
-        cli_json_num(&j, "C_Pa", f->coef_pa);
-        cli_json_num(&j, "se_C_Pa", f->fit.se_cluster[0]);
-        cli_json_num(&j, "C_D0", f->coef_d0);
-        cli_json_num(&j, "se_C_D0", rows[r].m.spec.no_drag_offset || f->fit.clamped[1]
-                                        ? (double)NAN : f->fit.se_cluster[1]);
+        cli_json_int(&j, "parameters", f->p_free);
+        cli_json_num(&j, "C_Pa", f->c_pa);
+        cli_json_num(&j, "se_C_Pa", f->se_cluster[0]);
+        cli_json_num(&j, "C_D0", f->c_d0);
+        cli_json_num(&j, "se_C_D0", rows[r].m.no_drag_offset || f->clamped[1]
+                                        ? (double)NAN : f->se_cluster[1]);
         cli_json_array(&j, "terms");
         for (int k = 0; k < rows[r].m.n_terms; k++) {
             cli_json_object(&j, NULL);
@@ -224,8 +224,8 @@ int cmd_compare(int argc, char **argv)
     bem_error err = {0};
     const int k_folds = (int)(folds < (long)ds.n_seq ? folds : (long)ds.n_seq);
     for (int r = 0; r < n_models; r++)
-        if (bem_design_fit_model(&d, &rows[r].m, NULL, &rows[r].f, &err) != BEM_OK ||
-            bem_design_cross_validate(&d, &rows[r].m, k_folds, (uint64_t)seed, &rows[r].f, &err) !=
+        if (bem_fit_model(&d, &rows[r].m, NULL, &rows[r].f, &err) != BEM_OK ||
+            bem_fit_cross_validate(&d, &rows[r].m, k_folds, (uint64_t)seed, &rows[r].f, &err) !=
                 BEM_OK) {
             cli_msg(cmd, "model '%s': %s", specs[r], err.msg);
             goto done;

@@ -110,12 +110,12 @@ static void print_verdict(const bem_design *d, const cli_diagnosis *r)
 static void print_report(const char *data, const bem_dataset *ds, const bem_design *d, const cli_diagnosis *r)
 {
     char b[8][32];
-    const bem_design_fit *f = &r->f0;
+    const bem_fit *f = &r->f0;
     printf("bemfit diagnose: %s\n  %zu wingbeats, %zu flight sequences, %zu insects; %d-fold "
            "cross-validation by sequence\n",
            data, ds->n, ds->n_seq, ds->n_insect, r->folds);
     printf("  base model: C_Pa %.4f +/- %.4f, C_D0 %.4f; MSE %.5g mN^2, cross-validated %.5g mN^2\n",
-           f->coef_pa, f->fit.se_cluster[0], f->coef_d0, f->mse, f->cv_mse);
+           f->c_pa, f->se_cluster[0], f->c_d0, f->mse, f->cv_mse);
     printf("  R^2 x_b %.1f %%, y_b %.1f %%, z_b %.1f %%\n", 100 * f->axis[0].r2, 100 * f->axis[1].r2,
            100 * f->axis[2].r2);
 
@@ -180,15 +180,15 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
 static void print_json(const bem_dataset *ds, const bem_design *d, const cli_diagnosis *r)
 {
     cli_json j;
-    const bem_design_fit *f = &r->f0;
+    const bem_fit *f = &r->f0;
     cli_json_begin(&j, stdout);
     cli_json_int(&j, "N_wingbeats", (long)ds->n);
     cli_json_int(&j, "N_sequences", (long)ds->n_seq);
     cli_json_int(&j, "folds", r->folds);
     cli_json_object(&j, "base");
-    cli_json_num(&j, "C_Pa", f->coef_pa);
-    cli_json_num(&j, "C_D0", f->coef_d0);
-    cli_json_num(&j, "se_cluster_C_Pa", f->fit.se_cluster[0]);
+    cli_json_num(&j, "C_Pa", f->c_pa);
+    cli_json_num(&j, "C_D0", f->c_d0);
+    cli_json_num(&j, "se_cluster_C_Pa", f->se_cluster[0]);
     cli_json_num(&j, "MSE_mN2", f->mse);
     cli_json_num(&j, "CV_MSE_mN2", f->cv_mse);
     cli_json_close(&j);
@@ -315,7 +315,7 @@ int cmd_diagnose(int argc, char **argv)
     const int json = og.json, quiet = pa.quiet;
     const long folds = cv.folds;
     const uint64_t seed = cv.seed;
-    const bem_model_spec spec = md.spec;
+    const bem_model spec = md.spec;
     cli_terms *ts = &md.terms;
     if (!data) {
         cli_usage_error(cmd, "missing DATA (a wingbeat table)");

@@ -55,24 +55,23 @@ static const char *num(char buf[32], int prec, double v, const char *unit)
 }
 
 /* Index of a model term's column in the fit, or -1 when its strength is fixed. */
-static int term_column(const bem_design_model *m, int k)
+static int term_column(const bem_model *m, int k)
 {
-    int c = m->spec.no_drag_offset ? 1 : 2;
+    int c = m->no_drag_offset ? 1 : 2;
     for (int q = 0; q < k; q++) c += !m->fixed[q];
     return m->fixed[k] ? -1 : c;
 }
 
 static void print_summary(const char *data, const bem_dataset *ds, const cli_model_opts *mo,
-                          const bem_design *d, const bem_design_model *m, const bem_design_fit *df)
+                          const bem_design *d, const bem_model *m, const bem_fit *f)
 {
-    const bem_fit_result *f = &df->fit;
-    const int constrained = !m->spec.no_drag_offset && f->clamped[BEM_COEF_D0];
+    const int constrained = f->c_d0_constrained;
     char b[4][32];
     printf("bemfit fit: %s (%s)\n", strcmp(data, "-") ? data : "<stdin>",
            ds->kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table");
     printf("  %zu wingbeats, %zu flight sequences, %zu insects\n", ds->n, ds->n_seq, ds->n_insect);
-    printf("  model: F_meas%s = C_Pa Sigma_Pa%s", m->spec.no_added_mass ? "" : " - Sigma_A",
-           m->spec.no_drag_offset ? "" : " + C_D0 Sigma_D0");
+    printf("  model: F_meas%s = C_Pa Sigma_Pa%s", m->no_added_mass ? "" : " - Sigma_A",
+           m->no_drag_offset ? "" : " + C_D0 Sigma_D0");
     for (int k = 0; k < m->n_terms; k++) printf(" + %s", d->term_names[m->term[k]]);
     putchar('\n');
     if (ds->kind == BEM_INPUT_WINGBEATS)
@@ -80,24 +79,24 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
                mo->opt.n_t, mo->opt.n_e, mo->opt.f_q, mo->opt.flat_plate ? ", flat plate" : "",
                mo->opt.no_body_motion ? ", no body motion" : "");
     printf("\n  %-6s %12s %14s %12s\n", "", "estimate", "s.e. cluster", "s.e. naive");
-    printf("  %-6s %12.5f %14s %12s\n", "C_Pa", df->coef_pa, num(b[0], 5, f->se_cluster[0], ""),
+    printf("  %-6s %12.5f %14s %12s\n", "C_Pa", f->c_pa, num(b[0], 5, f->se_cluster[0], ""),
            num(b[1], 5, f->se[0], ""));
-    if (!m->spec.no_drag_offset) {
+    if (!m->no_drag_offset) {
         if (constrained)
             printf("  %-6s %12.5f %14s %12s   (held at its bound: the unconstrained fit "
                    "gave C_D0 < 0)\n",
                    "C_D0", 0.0, "-", "-");
         else
-            printf("  %-6s %12.5f %14s %12s\n", "C_D0", df->coef_d0,
+            printf("  %-6s %12.5f %14s %12s\n", "C_D0", f->c_d0,
                    num(b[0], 5, f->se_cluster[1], ""), num(b[1], 5, f->se[1], ""));
     }
     for (int k = 0; k < m->n_terms; k++) {
         const int c = term_column(m, k);
         const char *name = d->term_names[m->term[k]];
         if (c < 0)
-            printf("  %-6s %12.5g %14s %12s   (fixed)\n", name, df->coef_term[k], "-", "-");
+            printf("  %-6s %12.5g %14s %12s   (fixed)\n", name, f->coef_term[k], "-", "-");
         else
-            printf("  %-6s %12.5g %14s %12s\n", name, df->coef_term[k],
+            printf("  %-6s %12.5g %14s %12s\n", name, f->coef_term[k],
                    num(b[0], 5, f->se_cluster[c], ""), num(b[1], 5, f->se[c], ""));
     }
     printf("\n  MSE %.6g mN^2 (RMS error %.4g mN over %zu axis-wingbeats)\n", f->mse, sqrt(f->mse),
@@ -107,7 +106,7 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
            "measured mean sd", "fitted mean sd");
     int undefined = 0;
     for (int ax = 0; ax < 3; ax++) {
-        const bem_line_fit *l = &df->axis[ax];
+        const bem_line_fit *l = &f->axis[ax];
         undefined |= !isfinite(l->r2);
         printf("  %-5s %8s %14s %8s %9.4f %8.4f %9.4f %8.4f\n", axis_names[ax],
                num(b[0], 4, l->slope, ""), num(b[1], 4, l->intercept, ""),
@@ -123,14 +122,13 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
 }
 
 static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const bem_design *d,
-                       const bem_design_model *m, const bem_design_fit *df)
+                       const bem_model *m, const bem_fit *f)
 {
-    const bem_fit_result *f = &df->fit;
-    const int constrained = !m->spec.no_drag_offset && f->clamped[BEM_COEF_D0];
+    const int constrained = f->c_d0_constrained;
     cli_json j;
     cli_json_begin(&j, stdout);
-    cli_json_num(&j, "C_Pa", df->coef_pa);
-    cli_json_num(&j, "C_D0", df->coef_d0);
+    cli_json_num(&j, "C_Pa", f->c_pa);
+    cli_json_num(&j, "C_D0", f->c_d0);
     cli_json_bool(&j, "C_D0_constrained", constrained);
     cli_json_num(&j, "MSE_mN2", f->mse);
     const char *const se_kind[2] = {"se_naive", "se_cluster"};
@@ -138,7 +136,7 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
         const double *se = k == 0 ? f->se : f->se_cluster;
         cli_json_object(&j, se_kind[k]);
         cli_json_num(&j, "C_Pa", se[0]);
-        cli_json_num(&j, "C_D0", m->spec.no_drag_offset || constrained ? (double)NAN : se[1]);
+        cli_json_num(&j, "C_D0", m->no_drag_offset || constrained ? (double)NAN : se[1]);
         cli_json_close(&j);
     }
     if (m->n_terms) {
@@ -147,7 +145,7 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
             const int c = term_column(m, k);
             cli_json_object(&j, NULL);
             cli_json_str(&j, "name", d->term_names[m->term[k]]);
-            cli_json_num(&j, "strength", df->coef_term[k]);
+            cli_json_num(&j, "strength", f->coef_term[k]);
             cli_json_bool(&j, "fixed", c < 0);
             cli_json_num(&j, "se_cluster", c < 0 ? (double)NAN : f->se_cluster[c]);
             cli_json_num(&j, "se_naive", c < 0 ? (double)NAN : f->se[c]);
@@ -159,11 +157,11 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
     cli_json_int(&j, "N_sequences", (long)ds->n_seq);
     cli_json_int(&j, "N_insects", (long)ds->n_insect);
     cli_json_num(&j, "condition_number", f->cond);
-    cli_json_num(&j, "AIC", df->aic);
-    cli_json_num(&j, "BIC", df->bic);
+    cli_json_num(&j, "AIC", f->aic);
+    cli_json_num(&j, "BIC", f->bic);
     cli_json_object(&j, "body_axes");
     for (int ax = 0; ax < 3; ax++) {
-        const bem_line_fit *l = &df->axis[ax];
+        const bem_line_fit *l = &f->axis[ax];
         cli_json_object(&j, axis_names[ax]);
         cli_json_num(&j, "slope", l->slope);
         cli_json_num(&j, "intercept_mN", l->intercept);
@@ -182,8 +180,8 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
     cli_json_num(&j, "f_q", mo->opt.f_q);
     cli_json_bool(&j, "flat_plate", mo->opt.flat_plate);
     cli_json_bool(&j, "no_body_motion", mo->opt.no_body_motion);
-    cli_json_bool(&j, "no_d0", m->spec.no_drag_offset);
-    cli_json_bool(&j, "no_am", m->spec.no_added_mass);
+    cli_json_bool(&j, "no_d0", m->no_drag_offset);
+    cli_json_bool(&j, "no_am", m->no_added_mass);
     cli_json_close(&j);
     cli_json_end(&j);
 }
@@ -203,7 +201,7 @@ int cmd_fit(int argc, char **argv)
     }
     const char *data = pa.data, *residuals = fo.residuals;
     const int json = og.json, quiet = pa.quiet;
-    const bem_model_spec spec = md.spec;
+    const bem_model spec = md.spec;
     cli_terms *ts = &md.terms;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
     if (cli_same_file(residuals, data) || cli_same_file(residuals, mo.wing))
@@ -223,14 +221,15 @@ int cmd_fit(int argc, char **argv)
     if (ds.kind == BEM_INPUT_SUMS && mo.any && !quiet)
         cli_warn((void *)cmd, "model options (--steps, --chord, ...) have no effect on a sums "
                               "table: its sums were computed when it was written");
-    bem_design_model m = {.spec = spec, .n_terms = ts->n};
-    for (int k = 0; k < ts->n; k++) {
-        m.term[k] = k;
-        m.fixed[k] = ts->t[k].fixed;
-        m.strength[k] = ts->t[k].strength;
-    }
-    bem_design_fit f;
-    if (bem_design_fit_model(&d, &m, NULL, &f, &err) != BEM_OK) {
+    /* The flags' model; every --term is in it, in the order given. */
+    bem_model m = spec;
+    for (int k = 0; k < ts->n; k++)
+        if (bem_model_add(&m, k, ts->t[k].fixed, ts->t[k].strength, &err) != BEM_OK) {
+            cli_fail(cmd, &err);
+            goto done;
+        }
+    bem_fit f;
+    if (bem_fit_model(&d, &m, NULL, &f, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }

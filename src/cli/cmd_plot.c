@@ -53,10 +53,10 @@ int cmd_plot(int argc, char **argv)
     cli_study s;
     if (cli_study_load(cmd, data, &mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
-    const bem_model_spec spec = {0, 0};
-    bem_model_fit m;
+    const bem_model spec = {0};
+    bem_fit m;
     int rc = CLI_DATA;
-    if (bem_model_fit_run(&s.ds, &spec, &m, &err) != BEM_OK) {
+    if (bem_fit_dataset(&s.ds, &spec, &m, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }

@@ -252,8 +252,8 @@ int cmd_predict(int argc, char **argv)
             cli_fail(cmd, &err);
             goto done;
         }
-        bem_design_model m = {.spec = {.no_added_mass = md.spec.no_added_mass}};
-        bem_design_fit given = {.coef_pa = po.c_pa, .coef_d0 = po.c_d0};
+        bem_model m = {.no_added_mass = md.spec.no_added_mass};
+        bem_fit given = {.c_pa = po.c_pa, .c_d0 = po.c_d0};
         cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &given);
         rc = CLI_OK;
     }

@@ -177,7 +177,7 @@ static void unavailable(page *pg, const char *what)
 
 typedef struct {
     cli_study s;
-    bem_model_fit fit;
+    bem_fit fit;
     bem_normeq ne;
     bem_subsample_result sub;
     bem_subsample_opts so;
@@ -221,14 +221,14 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
                    const cli_wingbeat_sel *sel, double chord_step, int quiet, results *r)
 {
     bem_error err = {0};
-    const bem_model_spec full = {0, 0};
+    const bem_model full = {0};
     cli_progress pr = {cmd, "", 0, isatty(2), quiet, 0};
     const int N = 8;
     stage(&pr, 1, N, "reading the data", 0);
     if (cli_study_load(cmd, data, mo, 0, quiet, &r->s) != CLI_OK) return 0;
     const int kin = cli_study_has_kinematics(&r->s);
     stage(&pr, 2, N, "fitting the model", 0);
-    if (bem_model_fit_run(&r->s.ds, &full, &r->fit, &err) != BEM_OK) goto fail;
+    if (bem_fit_dataset(&r->s.ds, &full, &r->fit, &err) != BEM_OK) goto fail;
     char what[128];
     snprintf(what, sizeof what, "subsampling (%ld draws)", r->so.draws);
     stage(&pr, 3, N, what, 0);
@@ -282,7 +282,7 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
     if (kin && strcmp(data, "-") != 0) {
         stage(&pr, 7, N, "screening candidate terms (diagnose)", 0);
         cli_terms none = {0};
-        const bem_model_spec base = {0, 0};
+        const bem_model base = {0};
         r->dg = calloc(1, sizeof *r->dg);
         if (!r->dg || cli_diagnosis_run(cmd, data, mo, &base, &none, 10, 1, 1,
                                         r->dg) != CLI_OK) {
@@ -326,8 +326,8 @@ static void write_summary(page *pg, const results *r)
     snprintf(ref, sizeof ref, "%s \xc2\xb7 paper 0.15 \xc2\xb1 0.07",
              r->fit.c_d0_constrained ? "held at its bound C<sub>D0</sub> \xe2\x89\xa5 0" : "\xc2\xb1 s.d. over subsamples");
     card(fp, "C<sub>D0</sub> drag offset", v, ref, 0);
-    snprintf(v, sizeof v, "%.4f <small>mN\xc2\xb2</small>", r->fit.fit.mse);
-    snprintf(ref, sizeof ref, "RMS error %.3f mN \xc2\xb7 paper 0.0265 mN\xc2\xb2", sqrt(r->fit.fit.mse));
+    snprintf(v, sizeof v, "%.4f <small>mN\xc2\xb2</small>", r->fit.mse);
+    snprintf(ref, sizeof ref, "RMS error %.3f mN \xc2\xb7 paper 0.0265 mN\xc2\xb2", sqrt(r->fit.mse));
     card(fp, "Mean squared error", v, ref, 0);
 
     fprintf(fp, "<div class=\"card wide\"><div class=\"k\">Goodness of fit per body axis "
@@ -369,7 +369,7 @@ static void write_summary(page *pg, const results *r)
 static void write_fit_section(page *pg, results *r, const char *seq)
 {
     FILE *fp = pg->fp;
-    const bem_fit_result *f = &r->fit.fit;
+    const bem_fit *f = &r->fit;
     section(pg, "sec-fit", 1, "The fit",
             "F<sub>meas</sub> \xe2\x88\x92 \xce\xa3<sub>A</sub> = C<sub>Pa</sub> \xce\xa3<sub>Pa</sub> + "
             "C<sub>D0</sub> \xce\xa3<sub>D0</sub> + \xce\xb5 over the three lab axes of every wingbeat, "

@@ -226,16 +226,16 @@ static void print_stats(FILE *out, const bem_sim_data *d, const bem_sim_stats *s
     fprintf(out, "  %-18s %.4f, %.4f, %.4f mN (x_b, y_b, z_b; asked %.4g, %.4g, %.4g)\n",
             "noise sd realised", s->noise_realised[0], s->noise_realised[1], s->noise_realised[2],
             p->noise_sd[0], p->noise_sd[1], p->noise_sd[2]);
-    const bem_model_fit *f = &s->fit;
+    const bem_fit *f = &s->fit;
     fprintf(out, "  base-model fit (100 steps, 20 elements, chord 0.75; s.e. clustered by sequence):\n");
-    fprintf(out, "  %-18s %.5f +/- %.5f   (truth %.4g)\n", "C_Pa", f->c_pa, f->fit.se_cluster[0],
+    fprintf(out, "  %-18s %.5f +/- %.5f   (truth %.4g)\n", "C_Pa", f->c_pa, f->se_cluster[0],
             p->c_pa);
     if (f->c_d0_constrained)
         fprintf(out, "  %-18s 0 (held at its bound)   (truth %.4g)\n", "C_D0", p->c_d0);
     else
         fprintf(out, "  %-18s %.5f +/- %.5f   (truth %.4g)\n", "C_D0", f->c_d0,
-                f->fit.se_cluster[1], p->c_d0);
-    fprintf(out, "  %-18s %.5f mN^2   (paper 0.0265)\n", "MSE", f->fit.mse);
+                f->se_cluster[1], p->c_d0);
+    fprintf(out, "  %-18s %.5f mN^2   (paper 0.0265)\n", "MSE", f->mse);
     for (int k = 0; k < 3; k++)
         fprintf(out, "  R^2 %-14s %5.1f %%, slope %.3f   (paper %.1f %%)\n", ax[k],
                 100.0 * f->axis[k].r2, f->axis[k].slope, paper_r2[k]);

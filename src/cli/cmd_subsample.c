@@ -49,7 +49,7 @@ static double now(void)
 }
 
 static void print_text(const char *data, const cli_study *s, const bem_subsample_opts *so,
-                       const bem_model_fit *m, const bem_subsample_result *r)
+                       const bem_fit *m, const bem_subsample_result *r)
 {
     printf("bemfit subsample: %s (%s)\n", strcmp(data, "-") ? data : "<stdin>",
            s->ds.kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table");
@@ -74,14 +74,14 @@ static void print_text(const char *data, const cli_study *s, const bem_subsample
     if (r->p == 2 && r->cov[0] > 0.0 && r->cov[3] > 0.0)
         printf("\n  correlation of C_Pa and C_D0 over the draws: %.3f\n",
                r->cov[1] / sqrt(r->cov[0] * r->cov[3]));
-    printf("  mean in-subsample MSE %.6g mN^2 (all data %.6g mN^2)\n", r->mse_mean, m->fit.mse);
+    printf("  mean in-subsample MSE %.6g mN^2 (all data %.6g mN^2)\n", r->mse_mean, m->mse);
     if (r->singular)
         printf("  %ld draws were singular (their sequences cannot determine the coefficients) "
                "and were skipped\n",
                r->singular);
 }
 
-static void print_json(const bem_subsample_opts *so, const bem_model_fit *m,
+static void print_json(const bem_subsample_opts *so, const bem_fit *m,
                        const bem_subsample_result *r)
 {
     cli_json j;
@@ -92,7 +92,7 @@ static void print_json(const bem_subsample_opts *so, const bem_model_fit *m,
     cli_json_int(&j, "sequences_per_draw", (long)r->k);
     cli_json_int(&j, "N_sequences", (long)r->n_groups);
     cli_json_int(&j, "seed", (long)so->seed);
-    cli_json_num(&j, "MSE_mN2", m->fit.mse);
+    cli_json_num(&j, "MSE_mN2", m->mse);
     cli_json_num(&j, "mean_subsample_MSE_mN2", r->mse_mean);
     const double full[2] = {m->c_pa, m->c_d0};
     cli_json_object(&j, "coefficients");
@@ -135,7 +135,7 @@ int cmd_subsample(int argc, char **argv)
     if (cli_parse(&cmd_subsample_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
     const char *data = pa.data, *draws_out = own.draws_out, *svg = og.svg;
     const int json = og.json, quiet = pa.quiet;
-    const bem_model_spec spec = md.spec;
+    const bem_model spec = md.spec;
     if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
     if (cli_same_file(draws_out, data))
         return cli_usage_error(cmd, "--draws-out '%s' is the input file", draws_out);
@@ -144,10 +144,10 @@ int cmd_subsample(int argc, char **argv)
     if (cli_study_load(cmd, data, &mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
-    bem_model_fit m;
+    bem_fit m;
     bem_normeq ne = {0};
     bem_subsample_result r = {0};
-    if (bem_model_fit_run(&s.ds, &spec, &m, &err) != BEM_OK ||
+    if (bem_fit_dataset(&s.ds, &spec, &m, &err) != BEM_OK ||
         bem_normeq_model(&s.ds, &spec, &ne, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;

@@ -58,7 +58,7 @@ static void phase_table(cli_diagnosis *dg)
     for (size_t i = 0; i < d->n; i++) {
         bem_phase ph = bem_flight_phase(d->cov + i * BEM_NCOV);
         double pred[3], e[3], eb[3];
-        bem_design_predict(d, &dg->base, &dg->f0, i, pred);
+        bem_fit_predict(d, &dg->base, &dg->f0, i, pred);
         for (int ax = 0; ax < 3; ax++) e[ax] = d->sums[i].fmeas[ax] - pred[ax];
         bem_lab_to_body(d->sums[i].att_mean, e, eb);
         c[ph]++;
@@ -76,7 +76,7 @@ static void phase_table(cli_diagnosis *dg)
 }
 
 int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *mo,
-                      const bem_model_spec *spec, cli_terms *ts, int folds, uint64_t seed,
+                      const bem_model *spec, cli_terms *ts, int folds, uint64_t seed,
                       int quiet, cli_diagnosis *dg)
 {
     memset(dg, 0, sizeof *dg);
@@ -92,12 +92,12 @@ int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *m
         cli_msg(cmd, "out of memory");
         return CLI_DATA;
     }
-    dg->base.spec = *spec;
+    dg->base = *spec;
     dg->folds = folds < (int)dg->ds.n_seq ? folds : (int)dg->ds.n_seq;
-    if (bem_design_fit_model(&dg->d, &dg->base, NULL, &dg->f0, &err) != BEM_OK ||
-        bem_design_cross_validate(&dg->d, &dg->base, dg->folds, seed, &dg->f0, &err) != BEM_OK)
+    if (bem_fit_model(&dg->d, &dg->base, NULL, &dg->f0, &err) != BEM_OK ||
+        bem_fit_cross_validate(&dg->d, &dg->base, dg->folds, seed, &dg->f0, &err) != BEM_OK)
         return cli_fail(cmd, &err);
-    rc = compute_covariates(cmd, data, mo, dg->f0.coef_pa, dg->f0.coef_d0, dg->ds.n, dg->cov);
+    rc = compute_covariates(cmd, data, mo, dg->f0.c_pa, dg->f0.c_d0, dg->ds.n, dg->cov);
     if (rc != CLI_OK) return rc;
     for (int k = 0; k < BEM_NCOV; k++) dg->cov_names[k] = bem_covariate_name((bem_covariate)k);
     dg->d.n_cov = BEM_NCOV;

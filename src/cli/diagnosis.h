@@ -21,8 +21,8 @@ typedef struct {
     cli_terms ts;                 /* candidates: the catalogue and the user's */
     double *term_buf, *cov;
     const char *cov_names[BEM_NCOV];
-    bem_design_model base;
-    bem_design_fit f0;
+    bem_model base;
+    bem_fit f0;
     int folds;
     bem_screen_row screen[BEM_MAX_EXTRA];
     bem_covariate_row cov_rank[BEM_NCOV];
@@ -37,7 +37,7 @@ typedef struct {
  * --term candidates) moves into dg, which receives the catalogue too.
  * Prints errors; CLI_OK or CLI_DATA. Free with cli_diagnosis_free. */
 int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *mo,
-                      const bem_model_spec *spec, cli_terms *ts, int folds, uint64_t seed,
+                      const bem_model *spec, cli_terms *ts, int folds, uint64_t seed,
                       int quiet, cli_diagnosis *dg);
 void cli_diagnosis_free(cli_diagnosis *dg);
 

@@ -182,7 +182,7 @@ done:
     return p;
 }
 
-bem_plot *fig_fit(const bem_dataset *ds, const bem_model_fit *m)
+bem_plot *fig_fit(const bem_dataset *ds, const bem_fit *m)
 {
     const size_t n = ds->n;
     bem_plot *p = bem_plot_new(FIG_FIT, "Fitted against measured force, body axes", 1, 3);
@@ -195,7 +195,7 @@ bem_plot *fig_fit(const bem_dataset *ds, const bem_model_fit *m)
     }
     for (size_t i = 0; i < n; i++) {
         double f[3];
-        bem_model_force(&ds->sums[i], m->c_pa, m->c_d0, !m->spec.no_added_mass, f);
+        bem_model_force(&ds->sums[i], m->c_pa, m->c_d0, !m->model.no_added_mass, f);
         bem_lab_to_body(ds->sums[i].att_mean, f, &fit[3 * i]);
         bem_lab_to_body(ds->sums[i].att_mean, ds->sums[i].fmeas, &meas[3 * i]);
     }
@@ -243,7 +243,7 @@ size_t fig_longest_sequence(const bem_dataset *ds)
     return best;
 }
 
-bem_plot *fig_sequence(const cli_study *s, const bem_model_fit *m, const char *seq,
+bem_plot *fig_sequence(const cli_study *s, const bem_fit *m, const char *seq,
                        size_t *chosen)
 {
     const bem_dataset *ds = &s->ds;
@@ -281,7 +281,7 @@ bem_plot *fig_sequence(const cli_study *s, const bem_model_fit *m, const char *s
         t[k] = kin ? clock + 0.5 * T : (double)ds->wingbeat[i];
         clock += T;
         double f[3];
-        bem_model_force(&ds->sums[i], m->c_pa, m->c_d0, !m->spec.no_added_mass, f);
+        bem_model_force(&ds->sums[i], m->c_pa, m->c_d0, !m->model.no_added_mass, f);
         bem_lab_to_body(ds->sums[i].att_mean, f, &fit[3 * k]);
         bem_lab_to_body(ds->sums[i].att_mean, ds->sums[i].fmeas, &meas[3 * k]);
         k++;
@@ -317,7 +317,7 @@ done:
     return p;
 }
 
-bem_plot *fig_subsample(const bem_subsample_result *r, const bem_model_fit *m)
+bem_plot *fig_subsample(const bem_subsample_result *r, const bem_fit *m)
 {
     const int p2 = r->p;
     char title[160];

@@ -34,12 +34,12 @@ bem_plot *fig_forces(const cli_study *s);
  * individual; needs kinematics (NULL without). */
 bem_plot *fig_individuals(const cli_study *s);
 /* Fitted against measured force, 2-D histograms per body axis. */
-bem_plot *fig_fit(const bem_dataset *ds, const bem_model_fit *m);
+bem_plot *fig_fit(const bem_dataset *ds, const bem_fit *m);
 /* Measured and fitted force over one flight sequence; seq NULL: the
  * longest. *chosen receives the sequence's index. */
-bem_plot *fig_sequence(const cli_study *s, const bem_model_fit *m, const char *seq,
+bem_plot *fig_sequence(const cli_study *s, const bem_fit *m, const char *seq,
                        size_t *chosen);
-bem_plot *fig_subsample(const bem_subsample_result *r, const bem_model_fit *m);
+bem_plot *fig_subsample(const bem_subsample_result *r, const bem_fit *m);
 bem_plot *fig_ablation(const bem_ablation_row rows[BEM_ABL_COUNT]);
 bem_plot *fig_chordscan(const bem_chordscan_result *r);
 bem_plot *fig_convergence(const bem_conv_point *el, size_t n_el, const bem_conv_point *st,

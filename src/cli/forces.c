@@ -8,7 +8,7 @@
 #include "output.h"
 
 void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, const bem_design *d,
-                               const bem_design_model *m, const bem_design_fit *fit)
+                               const bem_model *m, const bem_fit *fit)
 {
     static const char *const lab[3] = {"X", "Y", "Z"}, *const body[3] = {"xb", "yb", "zb"};
     static const char *const kinds[3] = {"measured", "model", "residual"};
@@ -25,7 +25,7 @@ void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, const bem_design
     for (size_t i = 0; i < ds->n; i++) {
         const bem_sums *s = &ds->sums[i];
         double v[2][3][3];
-        bem_design_predict(d, m, fit, i, v[0][1]);
+        bem_fit_predict(d, m, fit, i, v[0][1]);
         for (int ax = 0; ax < 3; ax++) {
             v[0][0][ax] = s->fmeas[ax];
             v[0][2][ax] = s->fmeas[ax] - v[0][1][ax];

@@ -11,6 +11,6 @@
  * or given): ids, measured, model and residual force in lab and body axes
  * (mN), then the carried-through columns. */
 void cli_write_wingbeat_forces(FILE *fp, const bem_dataset *ds, const bem_design *d,
-                               const bem_design_model *m, const bem_design_fit *fit);
+                               const bem_model *m, const bem_fit *fit);
 
 #endif

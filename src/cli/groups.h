@@ -19,7 +19,7 @@
  * cli_model_spec_group, over the same struct). */
 #define CLI_MAX_MODELS 16
 typedef struct {
-    bem_model_spec spec;
+    bem_model spec;
     cli_terms terms;
     const char *models[CLI_MAX_MODELS];
     int n_models;

@@ -226,12 +226,12 @@ int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo
     cli_study s;
     if (cli_study_load(cmd, data, mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
-    const bem_model_spec spec = {0, 0};
-    bem_model_fit m;
+    const bem_model spec = {0};
+    bem_fit m;
     bem_normeq ne = {0};
     bem_subsample_result r = {0};
     int rc = CLI_DATA;
-    if (bem_model_fit_run(&s.ds, &spec, &m, &err) != BEM_OK ||
+    if (bem_fit_dataset(&s.ds, &spec, &m, &err) != BEM_OK ||
         bem_normeq_model(&s.ds, &spec, &ne, &err) != BEM_OK ||
         bem_subsample_run(&ne, so, &r, &err) != BEM_OK) {
         cli_fail(cmd, &err);

@@ -1,3 +1,5 @@
+/* The design over a data set, the regression rows of a model, and the fit
+ * of a model with its cross-validation (design.h). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -8,6 +10,7 @@
 #include "bemfit/engine/blade.h"
 #include "bemfit/fit/design.h"
 #include "bemfit/fit/lsq.h"
+#include "bemfit/fit/model.h"
 #include "bemfit/io/dataset.h"
 
 
@@ -46,37 +49,38 @@ bem_status bem_design_from_dataset(const bem_dataset *ds, int n_terms,
 }
 
 
-/* Response of wingbeat i and axis ax: F_meas less every known part of the
- * model (Sigma_A unless dropped, and the fixed-strength terms). */
-static double response(const bem_design *d, const bem_design_model *m, size_t i, int ax)
+int bem_design_row(const bem_design *d, const bem_model *m, size_t i, int ax, double *x, double *y)
 {
     const bem_sums *s = &d->sums[i];
-    double y = s->fmeas[ax] - (m->spec.no_added_mass ? 0.0 : bem_lr_sum(s->am, ax));
-    for (int k = 0; k < m->n_terms; k++)
-        if (m->fixed[k]) y -= m->strength[k] * bem_design_term(d, i, m->term[k])[ax];
-    return y;
-}
-
-void bem_design_predict(const bem_design *d, const bem_design_model *m, const bem_design_fit *f,
-                        size_t i, double out[3])
-{
-    const bem_sums *s = &d->sums[i];
-    for (int ax = 0; ax < 3; ax++) {
-        double v = f->coef_pa * bem_lr_sum(s->pa, ax) + f->coef_d0 * bem_lr_sum(s->d0, ax);
-        if (!m->spec.no_added_mass) v += bem_lr_sum(s->am, ax);
-        for (int k = 0; k < m->n_terms; k++) v += f->coef_term[k] * bem_design_term(d, i, m->term[k])[ax];
-        out[ax] = v;
+    int c = 0;
+    x[c++] = bem_lr_sum(s->pa, ax);
+    if (!m->no_drag_offset) x[c++] = bem_lr_sum(s->d0, ax);
+    double v = s->fmeas[ax] - (m->no_added_mass ? 0.0 : bem_lr_sum(s->am, ax));
+    for (int k = 0; k < m->n_terms; k++) {
+        const double t = bem_design_term(d, i, m->term[k])[ax];
+        if (m->fixed[k]) v -= m->strength[k] * t;
+        else x[c++] = t;
     }
+    *y = v;
+    return c;
 }
 
-bem_status bem_design_fit_model(const bem_design *d, const bem_design_model *m,
-                                const unsigned char *mask, bem_design_fit *out, bem_error *err)
+void bem_fit_predict(const bem_design *d, const bem_model *m, const bem_fit *f, size_t i,
+                     double out[3])
 {
-    memset(out, 0, sizeof *out);
-    out->cv_mse = (double)NAN;
-    int col_term[BEM_MAX_REG], p = 0;
+    bem_model_force(&d->sums[i], f->c_pa, f->c_d0, !m->no_added_mass, out);
+    for (int ax = 0; ax < 3; ax++)
+        for (int k = 0; k < m->n_terms; k++)
+            out[ax] += f->coef_term[k] * bem_design_term(d, i, m->term[k])[ax];
+}
+
+/* The column names of m, with the column of each term (-1: fixed). */
+static bem_status name_columns(const bem_design *d, const bem_model *m, bem_fit *out,
+                               int col_term[BEM_MAX_REG], bem_error *err)
+{
+    int p = 0;
     out->names[p++] = "C_Pa";
-    if (!m->spec.no_drag_offset) out->names[p++] = "C_D0";
+    if (!m->no_drag_offset) out->names[p++] = "C_D0";
     for (int k = 0; k < m->n_terms; k++) {
         if (m->term[k] < 0 || m->term[k] >= d->n_terms)
             return bem_error_set(err, BEM_ERR_RANGE, "model term %d is not in the design", m->term[k]);
@@ -88,91 +92,102 @@ bem_status bem_design_fit_model(const bem_design *d, const bem_design_model *m,
         out->names[p++] = d->term_names[m->term[k]];
     }
     out->p = p;
-    size_t n = 0;
-    for (size_t i = 0; i < d->n; i++) n += !mask || mask[i];
-    if (n < (size_t)p) {
-        char list[256] = "";
-        for (int k = 0, len = 0; k < p && len < 200; k++)
-            len += snprintf(list + len, sizeof list - (size_t)len, "%s%s", k ? ", " : "", out->names[k]);
-        return bem_error_set(err, BEM_ERR_RANK,
-                             "%zu wingbeat%s for %d coefficients (%s): need at least %d wingbeats", n,
-                             n == 1 ? "" : "s", p, list, p);
-    }
-    double *x = malloc(3 * n * (size_t)p * sizeof *x), *y = malloc(3 * n * sizeof *y);
-    int *cl = malloc(n * sizeof *cl), *remap = malloc((d->n_clusters + 1) * sizeof *remap);
-    bem_status st = BEM_OK;
-    if (!x || !y || !cl || !remap) {
-        st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %zu wingbeats", n);
-        goto done;
-    }
-    /* Clusters are renumbered over the wingbeats used, so that the CR1
-     * factor counts only sequences that are present. */
+    return BEM_OK;
+}
+
+static bem_status too_few(const bem_fit *f, size_t n, bem_error *err)
+{
+    char list[256] = "";
+    for (int k = 0, len = 0; k < f->p && len < 200; k++)
+        len += snprintf(list + len, sizeof list - (size_t)len, "%s%s", k ? ", " : "", f->names[k]);
+    return bem_error_set(err, BEM_ERR_RANK,
+                         "%zu wingbeat%s for %d coefficients (%s): need at least %d wingbeats", n,
+                         n == 1 ? "" : "s", f->p, list, f->p);
+}
+
+/* The rows of the masked wingbeats into x, y, with clusters renumbered over
+ * the wingbeats used, so that the CR1 factor counts only sequences that are
+ * present; returns that count. remap: n_clusters + 1 scratch. */
+static size_t fill_rows(const bem_design *d, const bem_model *m, const unsigned char *mask,
+                        int p, double *x, double *y, int *cl, int *remap)
+{
     for (size_t g = 0; g <= d->n_clusters; g++) remap[g] = -1;
     size_t n_cl = 0, r = 0;
     for (size_t i = 0; i < d->n; i++) {
         if (mask && !mask[i]) continue;
-        const bem_sums *s = &d->sums[i];
         int g = d->cluster ? d->cluster[i] : 0;
         if (remap[g] < 0) remap[g] = (int)n_cl++;
         cl[r] = remap[g];
-        for (int ax = 0; ax < 3; ax++) {
-            double *row = x + (3 * r + (size_t)ax) * (size_t)p;
-            int c = 0;
-            row[c++] = bem_lr_sum(s->pa, ax);
-            if (!m->spec.no_drag_offset) row[c++] = bem_lr_sum(s->d0, ax);
-            for (int k = 0; k < m->n_terms; k++)
-                if (!m->fixed[k]) row[c++] = bem_design_term(d, i, m->term[k])[ax];
-            y[3 * r + (size_t)ax] = response(d, m, i, ax);
-        }
+        for (int ax = 0; ax < 3; ax++)
+            bem_design_row(d, m, i, ax, x + (3 * r + (size_t)ax) * (size_t)p, y + 3 * r + (size_t)ax);
         r++;
     }
-    /* Identical design rows in every wingbeat make each term constant across
-     * wingbeats: the coefficients would rest on one wingbeat's three axes and
-     * the per-axis goodness of fit would be undefined. Real recordings never
-     * do this; an export that repeats one row does. */
+    return n_cl;
+}
+
+/* Identical design rows in every wingbeat make each term constant across
+ * wingbeats: the coefficients would rest on one wingbeat's three axes and
+ * the per-axis goodness of fit would be undefined. Real recordings never
+ * do this; an export that repeats one row does. */
+static bem_status check_rows_vary(size_t n, int p, const double *x, bem_error *err)
+{
     size_t differ = 1;
     while (differ < n && memcmp(x, x + 3 * differ * (size_t)p, 3 * (size_t)p * sizeof *x) == 0)
         differ++;
-    if (n > 1 && differ == n) {
-        st = bem_error_set(err, BEM_ERR_RANK,
-                           "rank deficient across wingbeats: all %zu wingbeats have the same "
-                           "blade-element sums, so %s constant across wingbeats and the fit would "
-                           "rest on one wingbeat (rows repeated in the export?)",
-                           n, p == 1 ? "the term of C_Pa is" : p == 2 ? "the terms of C_Pa and C_D0 are"
-                                                                        : "the model's terms are");
-        goto done;
-    }
-    int nonneg[BEM_MAX_REG] = {0};
-    if (!m->spec.no_drag_offset) nonneg[1] = 1; /* C_D0 >= 0 (MODEL.md §7) */
-    bem_fit_problem pb = {.n = n, .p = p, .x = x, .y = y, .cluster = d->cluster ? cl : NULL,
-                          .n_clusters = n_cl, .nonneg = nonneg, .names = out->names};
-    st = bem_fit_solve(&pb, &out->fit, err);
-    if (st != BEM_OK) goto done;
-    const bem_fit_result *f = &out->fit;
-    const int clustered = d->cluster && n_cl > 1;
-    out->coef_pa = f->beta[0];
-    out->coef_d0 = m->spec.no_drag_offset ? 0.0 : f->beta[1];
+    if (n > 1 && differ == n)
+        return bem_error_set(err, BEM_ERR_RANK,
+                             "rank deficient across wingbeats: all %zu wingbeats have the same "
+                             "blade-element sums, so %s constant across wingbeats and the fit would "
+                             "rest on one wingbeat (rows repeated in the export?)",
+                             n, p == 1 ? "the term of C_Pa is" : p == 2 ? "the terms of C_Pa and C_D0 are"
+                                                                          : "the model's terms are");
+    return BEM_OK;
+}
+
+/* The solver's result into the fit, and what follows from it per model term. */
+static void take_solution(const bem_model *m, const bem_fit_result *r, const int *col_term,
+                          int clustered, bem_fit *out)
+{
+    memcpy(out->beta, r->beta, sizeof out->beta);
+    memcpy(out->se, r->se, sizeof out->se);
+    memcpy(out->se_cluster, r->se_cluster, sizeof out->se_cluster);
+    memcpy(out->cov, r->cov, sizeof out->cov);
+    memcpy(out->cov_cluster, r->cov_cluster, sizeof out->cov_cluster);
+    memcpy(out->clamped, r->clamped, sizeof out->clamped);
+    out->p_free = r->p_free;
+    out->n_obs = r->n_obs;
+    out->rss = r->rss;
+    out->mse = r->mse;
+    out->cond = r->cond;
+    out->c_pa = r->beta[BEM_COEF_PA];
+    out->c_d0 = m->no_drag_offset ? 0.0 : r->beta[BEM_COEF_D0];
+    out->c_d0_constrained = !m->no_drag_offset && r->clamped[BEM_COEF_D0];
     for (int k = 0; k < m->n_terms; k++) {
-        out->coef_term[k] = m->fixed[k] ? m->strength[k] : f->beta[col_term[k]];
-        out->se_term[k] = m->fixed[k] ? 0.0 : clustered ? f->se_cluster[col_term[k]] : f->se[col_term[k]];
+        const int c = col_term[k];
+        out->coef_term[k] = m->fixed[k] ? m->strength[k] : r->beta[c];
+        out->se_term[k] = m->fixed[k] ? 0.0 : clustered ? r->se_cluster[c] : r->se[c];
     }
-    out->mse = f->mse;
-    const double nobs = (double)(3 * n), ll = nobs * log(f->rss / nobs);
-    out->aic = ll + 2.0 * f->p_free;
-    out->bic = ll + log(nobs) * f->p_free;
-    /* Body-axis goodness of fit of the whole model force (MODEL.md §7). */
+    const double nobs = (double)r->n_obs, ll = nobs * log(r->rss / nobs);
+    out->aic = ll + 2.0 * r->p_free;
+    out->bic = ll + log(nobs) * r->p_free;
+}
+
+/* Body-axis goodness of fit of the whole model force (MODEL.md §7). */
+static bem_status fit_axes(const bem_design *d, const bem_model *m, const unsigned char *mask,
+                           bem_fit *out, bem_error *err)
+{
+    const size_t n = out->n;
     double *meas = malloc(3 * n * sizeof *meas), *fit = malloc(3 * n * sizeof *fit);
     if (!meas || !fit) {
         free(meas);
         free(fit);
-        st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
-        goto done;
+        return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
     }
-    r = 0;
+    size_t r = 0;
     for (size_t i = 0; i < d->n; i++) {
         if (mask && !mask[i]) continue;
         double pred[3];
-        bem_design_predict(d, m, out, i, pred);
+        bem_fit_predict(d, m, out, i, pred);
         bem_lab_to_body(d->sums[i].att_mean, d->sums[i].fmeas, meas + 3 * r);
         bem_lab_to_body(d->sums[i].att_mean, pred, fit + 3 * r);
         r++;
@@ -180,11 +195,59 @@ bem_status bem_design_fit_model(const bem_design *d, const bem_design_model *m,
     for (int ax = 0; ax < 3; ax++) bem_line_fit_compute(n, meas + ax, fit + ax, 3, &out->axis[ax]);
     free(meas);
     free(fit);
+    return BEM_OK;
+}
+
+bem_status bem_fit_model(const bem_design *d, const bem_model *m, const unsigned char *mask,
+                         bem_fit *out, bem_error *err)
+{
+    memset(out, 0, sizeof *out);
+    out->model = *m;
+    out->cv_mse = (double)NAN;
+    int col_term[BEM_MAX_REG];
+    bem_status st = name_columns(d, m, out, col_term, err);
+    if (st != BEM_OK) return st;
+    const int p = out->p;
+    size_t n = 0;
+    for (size_t i = 0; i < d->n; i++) n += !mask || mask[i];
+    if (n < (size_t)p) return too_few(out, n, err);
+    double *x = malloc(3 * n * (size_t)p * sizeof *x), *y = malloc(3 * n * sizeof *y);
+    int *cl = malloc(n * sizeof *cl), *remap = malloc((d->n_clusters + 1) * sizeof *remap);
+    if (!x || !y || !cl || !remap) {
+        st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %zu wingbeats", n);
+        goto done;
+    }
+    const size_t n_cl = fill_rows(d, m, mask, p, x, y, cl, remap);
+    st = check_rows_vary(n, p, x, err);
+    if (st != BEM_OK) goto done;
+    int nonneg[BEM_MAX_REG] = {0};
+    if (!m->no_drag_offset) nonneg[BEM_COEF_D0] = 1; /* C_D0 >= 0 (MODEL.md §7) */
+    bem_fit_problem pb = {.n = n, .p = p, .x = x, .y = y, .cluster = d->cluster ? cl : NULL,
+                          .n_clusters = n_cl, .nonneg = nonneg, .names = out->names};
+    bem_fit_result r;
+    st = bem_fit_solve(&pb, &r, err);
+    if (st != BEM_OK) goto done;
+    out->n = n;
+    out->n_clusters = n_cl;
+    take_solution(m, &r, col_term, d->cluster && n_cl > 1, out);
+    st = fit_axes(d, m, mask, out, err);
 done:
     free(x);
     free(y);
     free(cl);
     free(remap);
+    return st;
+}
+
+bem_status bem_fit_dataset(const bem_dataset *ds, const bem_model *m, bem_fit *out,
+                           bem_error *err)
+{
+    memset(out, 0, sizeof *out);
+    bem_design d;
+    double *terms = NULL;
+    bem_status st = bem_design_from_dataset(ds, 0, NULL, &d, &terms, err);
+    if (st == BEM_OK) st = bem_fit_model(&d, m, NULL, out, err);
+    free(terms);
     return st;
 }
 
@@ -210,14 +273,14 @@ static int *assign_folds(size_t n_clusters, int folds, uint64_t seed)
     return fold;
 }
 
-bem_status bem_design_cross_validate(const bem_design *d, const bem_design_model *m, int folds,
-                                     uint64_t seed, bem_design_fit *out, bem_error *err)
+bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int folds,
+                                  uint64_t seed, bem_fit *out, bem_error *err)
 {
     if (!d->cluster || d->n_clusters < 2)
         return bem_error_set(err, BEM_ERR_RANGE,
                              "cross-validation by sequence needs at least 2 flight sequences");
     if ((size_t)folds > d->n_clusters) folds = (int)d->n_clusters;
-    if (folds > 64) folds = 64;
+    if (folds > BEM_MAX_FOLDS) folds = BEM_MAX_FOLDS;
     if (folds < 2) folds = 2;
     int *fold = assign_folds(d->n_clusters, folds, seed);
     unsigned char *mask = malloc(d->n);
@@ -230,14 +293,14 @@ bem_status bem_design_cross_validate(const bem_design *d, const bem_design_model
     double sse_total = 0.0;
     for (int k = 0; k < folds && st == BEM_OK; k++) {
         for (size_t i = 0; i < d->n; i++) mask[i] = fold[d->cluster[i]] != k;
-        bem_design_fit train;
-        st = bem_design_fit_model(d, m, mask, &train, err);
+        bem_fit train;
+        st = bem_fit_model(d, m, mask, &train, err);
         if (st != BEM_OK) break;
         double sse = 0.0;
         for (size_t i = 0; i < d->n; i++) {
             if (mask[i]) continue;
             double pred[3];
-            bem_design_predict(d, m, &train, i, pred);
+            bem_fit_predict(d, m, &train, i, pred);
             for (int ax = 0; ax < 3; ax++) {
                 double e = d->sums[i].fmeas[ax] - pred[ax];
                 sse += e * e;
@@ -252,11 +315,6 @@ bem_status bem_design_cross_validate(const bem_design *d, const bem_design_model
     free(mask);
     return st;
 }
-
-/* Regression of a term's Sigma_T on the base regressors (stacked lab axes,
- * no intercept, as the model): the share of ||Sigma_T||^2 left outside their
- * span, and the coefficients, which are the omitted-variable bias per unit
- * strength of the term (its absence adds strength x delta to C_Pa, C_D0). */
 
 const double *bem_design_term(const bem_design *d, size_t i, int t)
 {

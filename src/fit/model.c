@@ -1,6 +1,6 @@
 /*
  * The model (bem_model): its text form, parsed and written in this one place
- * for every command, the base model fit and the model force of MODEL.md §7.
+ * for every command, and the model force of MODEL.md §7.
  */
 #include <math.h>
 #include <stdarg.h>
@@ -11,10 +11,7 @@
 #include "bemfit/core/error.h"
 #include "bemfit/core/numbers.h"
 #include "bemfit/engine/effects.h"
-#include "bemfit/engine/blade.h"
-#include "bemfit/fit/design.h"
 #include "bemfit/fit/model.h"
-#include "bemfit/io/dataset.h"
 
 void bem_model_force(const bem_sums *s, double c_pa, double c_d0, int with_added_mass,
                      double f[3])
@@ -23,33 +20,6 @@ void bem_model_force(const bem_sums *s, double c_pa, double c_d0, int with_added
         f[ax] = c_pa * (s->pa[0][ax] + s->pa[1][ax]) + c_d0 * (s->d0[0][ax] + s->d0[1][ax]);
         if (with_added_mass) f[ax] += s->am[0][ax] + s->am[1][ax];
     }
-}
-
-bem_status bem_model_fit_run(const bem_dataset *ds, const bem_model_spec *spec,
-                             bem_model_fit *out, bem_error *err)
-{
-    /* The base model is the design fit without terms: one fitting path for
-     * every model bemfit knows. */
-    memset(out, 0, sizeof *out);
-    bem_design d;
-    double *terms = NULL;
-    bem_status st = bem_design_from_dataset(ds, 0, NULL, &d, &terms, err);
-    if (st != BEM_OK) return st;
-    bem_design_model m = {.spec = *spec};
-    bem_design_fit f;
-    st = bem_design_fit_model(&d, &m, NULL, &f, err);
-    free(terms);
-    if (st != BEM_OK) return st;
-    out->spec = *spec;
-    out->n = ds->n;
-    out->n_seq = ds->n_seq;
-    out->n_insect = ds->n_insect;
-    out->fit = f.fit;
-    out->c_pa = f.coef_pa;
-    out->c_d0 = f.coef_d0;
-    out->c_d0_constrained = !spec->no_drag_offset && f.fit.clamped[BEM_COEF_D0];
-    memcpy(out->axis, f.axis, sizeof out->axis);
-    return BEM_OK;
 }
 
 double bem_coef_sd(const double cov[4], double g_pa, double g_d0)

@@ -3,6 +3,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bemfit/fit/design.h"
+#include "bemfit/fit/model.h"
 #include "bemfit/fit/normeq.h"
 
 void bem_normeq_free(bem_normeq *ne)
@@ -68,24 +70,29 @@ bem_status bem_normeq_build(const bem_fit_problem *pb, bem_normeq *ne, bem_error
     return BEM_OK;
 }
 
-bem_status bem_normeq_model(const bem_dataset *ds, const bem_model_spec *spec, bem_normeq *ne,
+bem_status bem_normeq_model(const bem_dataset *ds, const bem_model *m, bem_normeq *ne,
                             bem_error *err)
 {
-    const int p = spec->no_drag_offset ? 1 : 2;
-    bem_status st = normeq_alloc(ne, p, ds->n_seq, err);
+    memset(ne, 0, sizeof *ne);
+    if (m->n_terms)
+        return bem_error_set(err, BEM_ERR_RANGE, "normal equations: a data set's model has no terms");
+    bem_design dd;
+    double *no_terms;
+    bem_status st = bem_design_from_dataset(ds, 0, NULL, &dd, &no_terms, err);
     if (st != BEM_OK) return st;
-    ne->nonneg[BEM_COEF_PA] = 0;
-    if (p == 2) ne->nonneg[BEM_COEF_D0] = 1;
-    /* The rows of MODEL.md §7, accumulated directly rather than through a
-     * 3N x p design matrix. */
-    for (size_t w = 0; w < ds->n; w++) {
-        const bem_sums *s = &ds->sums[w];
-        const size_t g = (size_t)ds->seq_id[w], pp = (size_t)p;
+    const bem_design *d = &dd;
+    double x[BEM_MAX_REG], y;
+    const int p = 1 + !m->no_drag_offset;
+    st = normeq_alloc(ne, p, d->n_clusters, err);
+    if (st != BEM_OK) return st;
+    if (!m->no_drag_offset) ne->nonneg[BEM_COEF_D0] = 1; /* C_D0 >= 0 (MODEL.md §7) */
+    /* The rows accumulated directly rather than through a 3N x p matrix. */
+    const size_t pp = (size_t)p;
+    for (size_t w = 0; w < d->n; w++) {
+        const size_t g = (size_t)d->cluster[w];
         double *a = ne->xtx + g * pp * pp, *b = ne->xty + g * pp;
         for (int ax = 0; ax < 3; ax++) {
-            const double x[2] = {s->pa[0][ax] + s->pa[1][ax], s->d0[0][ax] + s->d0[1][ax]};
-            const double y =
-                s->fmeas[ax] - (spec->no_added_mass ? 0.0 : s->am[0][ax] + s->am[1][ax]);
+            bem_design_row(d, m, w, ax, x, &y);
             for (size_t r = 0; r < pp; r++) {
                 for (size_t c = 0; c < pp; c++) a[r * pp + c] += x[r] * x[c];
                 b[r] += x[r] * y;

@@ -7,7 +7,7 @@
 #include "bemfit/kin/rotation.h"
 #include "sim_internal.h"
 
-/* A bem_dataset over the sums for bem_model_fit_run, which needs the sums
+/* A bem_dataset over the sums for bem_fit_dataset, which needs the sums
  * and the flight sequence of each wingbeat. It owns copies, so
  * bem_dataset_free releases it; the text ids are not needed and left NULL. */
 static bem_status dataset_view(const bem_sim_data *d, const bem_sums *sums, bem_dataset *ds,
@@ -180,8 +180,8 @@ bem_status bem_sim_stats_compute(const bem_sim_data *d, const bem_wing_shape *sh
     bem_dataset ds;
     st = dataset_view(d, sums, &ds, err);
     if (st != BEM_OK) goto done;
-    const bem_model_spec spec = {0};
-    st = bem_model_fit_run(&ds, &spec, &s->fit, err);
+    const bem_model spec = {0};
+    st = bem_fit_dataset(&ds, &spec, &s->fit, err);
     bem_dataset_free(&ds);
 done:
     free(x);

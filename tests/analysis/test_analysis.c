@@ -65,19 +65,19 @@ static void unload(data *d)
 /* Summed per-sequence normal equations reproduce the QR fit of model.c. */
 static void test_normeq(const data *d)
 {
-    const bem_model_spec specs[3] = {{0, 0}, {1, 0}, {1, 1}};
+    const bem_model specs[3] = {{0}, {.no_drag_offset = 1}, {.no_drag_offset = 1, .no_added_mass = 1}};
     for (int k = 0; k < 3; k++) {
         bem_error err = {0};
-        bem_model_fit m;
+        bem_fit m;
         bem_normeq ne;
         bem_normeq_fit f;
-        CHECK(bem_model_fit_run(&d->ds, &specs[k], &m, &err) == BEM_OK, "fit: %s", err.msg);
+        CHECK(bem_fit_dataset(&d->ds, &specs[k], &m, &err) == BEM_OK, "fit: %s", err.msg);
         CHECK(bem_normeq_model(&d->ds, &specs[k], &ne, &err) == BEM_OK, "normeq: %s", err.msg);
         CHECK(ne.n_groups == d->ds.n_seq, "one block per sequence");
         CHECK(bem_normeq_solve(&ne, NULL, 0, &f, &err) == BEM_OK, "solve: %s", err.msg);
         CHECK_CLOSE(f.beta[0], m.c_pa, 1e-10, 0, "normal equations C_Pa");
         if (!specs[k].no_drag_offset) CHECK_CLOSE(f.beta[1], m.c_d0, 1e-10, 1e-12, "normal equations C_D0");
-        CHECK_CLOSE(f.mse, m.fit.mse, 1e-8, 0, "normal equations MSE");
+        CHECK_CLOSE(f.mse, m.mse, 1e-8, 0, "normal equations MSE");
         CHECK(f.n_obs == 3 * d->ds.n, "3N rows");
         bem_normeq_free(&ne);
     }
@@ -95,7 +95,7 @@ static void test_normeq(const data *d)
     bem_fit_problem pb = {n, 2, x, y, d->ds.seq_id, d->ds.n_seq, nonneg, NULL};
     bem_normeq a, b;
     bem_error err = {0};
-    const bem_model_spec full = {0, 0};
+    const bem_model full = {0};
     CHECK(bem_normeq_build(&pb, &a, &err) == BEM_OK, "build: %s", err.msg);
     CHECK(bem_normeq_model(&d->ds, &full, &b, &err) == BEM_OK, "model: %s", err.msg);
     double maxd = 0.0;
@@ -110,10 +110,10 @@ static void test_normeq(const data *d)
 static void test_subsample(const data *d)
 {
     bem_error err = {0};
-    const bem_model_spec full = {0, 0};
-    bem_model_fit m;
+    const bem_model full = {0};
+    bem_fit m;
     bem_normeq ne;
-    bem_model_fit_run(&d->ds, &full, &m, &err);
+    bem_fit_dataset(&d->ds, &full, &m, &err);
     bem_normeq_model(&d->ds, &full, &ne, &err);
     bem_subsample_opts o;
     bem_subsample_opts_default(&o);
@@ -222,7 +222,7 @@ static double scan_vs_engine(const data *d, const bem_options *opt, const bem_ch
     if (!s) return mse_c;
     bem_dataset at = d->ds;
     at.sums = s;
-    const bem_model_spec full = {0, 0};
+    const bem_model full = {0};
     bem_normeq ne;
     bem_normeq_fit r;
     if (bem_normeq_model(&at, &full, &ne, &err) != BEM_OK) {
@@ -283,15 +283,15 @@ static void test_chordscan_exact(const data *d)
         bem_sums *s = sums_at(d, &d->opt, nb.f);
         if (!s) continue;
         bem_error e2 = {0};
-        bem_model_fit m;
+        bem_fit m;
         bem_dataset ds = d->ds;
         ds.sums = s;
-        const bem_model_spec full = {0, 0};
-        const int fitted = bem_model_fit_run(&ds, &full, &m, &e2) == BEM_OK;
+        const bem_model full = {0};
+        const int fitted = bem_fit_dataset(&ds, &full, &m, &e2) == BEM_OK;
         CHECK(fitted, "fit at the optimum's neighbour: %s", e2.msg);
         if (fitted)
-            CHECK(m.fit.mse >= best * (1 - 1e-12), "optimum %.3f: its neighbour %.3f fits better "
-                  "(%.12g < %.12g)", r2.opt.f, nb.f, m.fit.mse, best);
+            CHECK(m.mse >= best * (1 - 1e-12), "optimum %.3f: its neighbour %.3f fits better "
+                  "(%.12g < %.12g)", r2.opt.f, nb.f, m.mse, best);
         free(s);
     }
     bem_chordscan_free(&r1);
@@ -389,14 +389,14 @@ static void test_chordscan(double truth, double c_d0, int sequences)
           r.opt.c_pa_c, so.c_pa);
     /* The grid point at the engine's default reference point is the fit of
      * the data set, which was computed there. */
-    const bem_model_spec full = {0, 0};
-    bem_model_fit m;
-    bem_model_fit_run(&d.ds, &full, &m, &err);
+    const bem_model full = {0};
+    bem_fit m;
+    bem_fit_dataset(&d.ds, &full, &m, &err);
     const bem_chord_point *p = &r.pt[75];
     CHECK_CLOSE(p->f, 0.75, 1e-15, 0, "grid point 75");
     CHECK_CLOSE(p->c_pa_c, m.c_pa, 1e-9, 0, "scan at 75 % = fit: C_Pa");
     CHECK_CLOSE(p->c_d0_c, m.c_d0, 1e-8, 1e-12, "scan at 75 % = fit: C_D0");
-    CHECK_CLOSE(p->mse_c, m.fit.mse, 1e-8, 0, "scan at 75 % = fit: MSE");
+    CHECK_CLOSE(p->mse_c, m.mse, 1e-8, 0, "scan at 75 % = fit: MSE");
     CHECK(r.opt.mse_c <= p->mse_c, "the optimum is no worse than the default point");
     for (size_t i = 0; i < r.n; i++) {
         CHECK(r.pt[i].mse_c >= r.pt[i].mse - 1e-12, "the constraint cannot lower the MSE");

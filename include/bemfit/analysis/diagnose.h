@@ -30,7 +30,7 @@ typedef struct {
 
 /* Screen every term of the design against base (which must hold no terms),
  * rows sorted best first. rows must hold d->n_terms entries. */
-bem_status bem_design_screen(const bem_design *d, const bem_design_model *base, int folds,
+bem_status bem_design_screen(const bem_design *d, const bem_model *base, int folds,
                              uint64_t seed, bem_screen_row *rows, bem_error *err);
 
 /* Residual (measured - model, body axes) regressed on each covariate. */
@@ -43,8 +43,8 @@ typedef struct {
 } bem_covariate_row;
 
 /* rows: d->n_cov entries, sorted by best_r2, highest first. */
-bem_status bem_design_covariates(const bem_design *d, const bem_design_model *m,
-                                 const bem_design_fit *f, bem_covariate_row *rows, bem_error *err);
+bem_status bem_design_covariates(const bem_design *d, const bem_model *m,
+                                 const bem_fit *f, bem_covariate_row *rows, bem_error *err);
 
 /* Mean residual (body axes) in ten equal-count bins of a key, per axis: the
  * measured force on that axis (BEM_BIN_MEASURED), the model force on it
@@ -61,8 +61,8 @@ typedef struct {
     size_t count[BEM_RESIDUAL_BINS];
 } bem_residual_bins;
 
-bem_status bem_design_residual_bins(const bem_design *d, const bem_design_model *m,
-                                    const bem_design_fit *f, int cov, bem_residual_bins bins[3],
+bem_status bem_design_residual_bins(const bem_design *d, const bem_model *m,
+                                    const bem_fit *f, int cov, bem_residual_bins bins[3],
                                     bem_error *err);
 
 #ifdef __cplusplus

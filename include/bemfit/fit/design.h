@@ -1,14 +1,14 @@
 /*
- * Finding what the model misses: fits with extra terms, cross-validation by
- * flight sequence, the screen of candidate terms with their identifiability,
- * and the residuals against per-wingbeat covariates (docs/diagnose.md).
+ * The design and the fit of a model on it (MODEL.md §7).
  *
- * Everything works on a bem_design: per wingbeat the base sums, the extra
- * regressors Sigma_T of some terms (lab axes, mN per unit strength) and a
- * few covariates. The design only points at arrays the caller owns.
+ * A bem_design holds per wingbeat the base sums, the extra regressors
+ * Sigma_T of some terms (lab axes, mN per unit strength) and a few
+ * covariates; it only points at arrays the caller owns. A bem_model
+ * (model.h) names the parts of the design a fit uses; bem_fit_model fits it
+ * into a bem_fit, the result type of every command.
  */
-#ifndef BEMFIT_DIAGNOSE_H
-#define BEMFIT_DIAGNOSE_H
+#ifndef BEMFIT_FIT_DESIGN_H
+#define BEMFIT_FIT_DESIGN_H
 
 #include <stddef.h>
 #include <stdint.h>
@@ -44,43 +44,65 @@ bem_status bem_design_from_dataset(const bem_dataset *ds, int n_terms,
 /* Sigma_T of term t at wingbeat i: 3 lab components, mN per unit strength. */
 const double *bem_design_term(const bem_design *d, size_t i, int t);
 
-/* A model: the base spec plus terms of the design, each fitted or fixed. */
-typedef struct {
-    bem_model_spec spec;
-    int n_terms;
-    int term[BEM_MAX_REG];          /* indices into the design's terms */
-    int fixed[BEM_MAX_REG];         /* 1: strength fixed, not fitted */
-    double strength[BEM_MAX_REG];   /* the fixed strength */
-} bem_design_model;
+/* The fitted columns' regressors x[0..p) of wingbeat i, lab axis ax, for
+ * model m (C_Pa, [C_D0], the fitted terms in model order) and the response
+ * *y: F_meas less the parts of the model that are known (Sigma_A unless
+ * dropped, the fixed terms) (MODEL.md §7). The one builder of regression
+ * rows: the QR fit, the normal equations and the simulator's power analysis
+ * all take their rows from it. Returns p. */
+int bem_design_row(const bem_design *d, const bem_model *m, size_t i, int ax, double *x, double *y);
 
+#define BEM_MAX_FOLDS 64
+
+/*
+ * The fit of a model on a design: the one result type of bemfit.
+ *
+ * Columns are C_Pa, [C_D0], the fitted terms, in that order. bem_fit_model
+ * fills every field except cv_* (bem_fit_cross_validate adds them). The
+ * per-sequence normal equations (normeq.h) solve into their own small
+ * struct because a subsample draw needs only beta and the MSE, a hundred
+ * thousand times. Units: force mN, so rss and mse in mN^2.
+ */
 typedef struct {
-    bem_fit_result fit;             /* columns: C_Pa, [C_D0], fitted terms, in that order */
+    bem_model model;                /* the model fitted */
     int p;                          /* fitted coefficients */
-    const char *names[BEM_MAX_REG];
-    double coef_pa, coef_d0;        /* C_D0 = 0 when dropped or constrained */
+    const char *names[BEM_MAX_REG]; /* per column */
+    /* The solver's output (bem_fit_result, lsq.h, says how each is computed). */
+    double beta[BEM_MAX_REG], se[BEM_MAX_REG], se_cluster[BEM_MAX_REG];
+    double cov[BEM_MAX_REG * BEM_MAX_REG], cov_cluster[BEM_MAX_REG * BEM_MAX_REG];
+    int clamped[BEM_MAX_REG], p_free;
+    size_t n_obs;                   /* 3N rows */
+    double rss, mse, cond;          /* mN^2, mN^2 (rss / n_obs), of the column-scaled X */
+    size_t n, n_clusters;           /* wingbeats and flight sequences fitted */
+    double c_pa, c_d0;              /* C_D0 = 0 when dropped or held at its bound */
+    int c_d0_constrained;           /* the unconstrained C_D0 was < 0 */
     double coef_term[BEM_MAX_REG];  /* per model term: fitted or fixed strength */
-    double se_term[BEM_MAX_REG];    /* clustered s.e. (0 for fixed terms) */
-    double mse;                     /* mN^2 */
-    double aic, bic;                /* Gaussian, n = 3N rows, k = p */
-    double cv_mse;                  /* K-fold by sequence; NAN when not computed */
-    double cv_fold_sse[64];         /* held-out SSE per fold */
+    double se_term[BEM_MAX_REG];    /* clustered s.e. (naive with one sequence; 0 when fixed) */
+    double aic, bic;                /* Gaussian, n = 3N rows, k = p_free */
+    double cv_mse;                  /* K-fold by sequence, mN^2; NAN when not computed */
+    double cv_fold_sse[BEM_MAX_FOLDS]; /* held-out SSE per fold */
     int cv_folds;
-    bem_line_fit axis[3];           /* body axes: whole model force on measured */
-} bem_design_fit;
+    bem_line_fit axis[3];           /* body axes: whole model force (y) on measured (x) */
+} bem_fit;
 
-/* Fit a model on the wingbeats with mask[i] != 0 (mask NULL: all). */
-bem_status bem_design_fit_model(const bem_design *d, const bem_design_model *m,
-                                const unsigned char *mask, bem_design_fit *out, bem_error *err);
+/* Fit model m on the wingbeats with mask[i] != 0 (mask NULL: all), with
+ * C_D0 >= 0: the one fit entry point of every command. */
+bem_status bem_fit_model(const bem_design *d, const bem_model *m, const unsigned char *mask,
+                         bem_fit *out, bem_error *err);
+
+/* The base model m (no terms) on a data set: bem_fit_model on its design. */
+bem_status bem_fit_dataset(const bem_dataset *ds, const bem_model *m, bem_fit *out,
+                           bem_error *err);
 
 /* Model force (lab, mN) of wingbeat i for a fit: the fitted and fixed parts
  * and Sigma_A unless no_added_mass. */
-void bem_design_predict(const bem_design *d, const bem_design_model *m, const bem_design_fit *f,
-                        size_t i, double out[3]);
+void bem_fit_predict(const bem_design *d, const bem_model *m, const bem_fit *f, size_t i,
+                     double out[3]);
 
 /* K-fold cross-validation with whole flight sequences held out together,
  * folds assigned by a seeded shuffle of the sequences. Fills out->cv_*. */
-bem_status bem_design_cross_validate(const bem_design *d, const bem_design_model *m, int folds,
-                                     uint64_t seed, bem_design_fit *out, bem_error *err);
+bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int folds,
+                                  uint64_t seed, bem_fit *out, bem_error *err);
 
 #ifdef __cplusplus
 }

@@ -50,6 +50,10 @@ typedef struct {
     const char *const *names; /* per regressor, for messages */
 } bem_fit_problem;
 
+/* The solver's own result: what one least-squares solve gives, with no
+ * notion of a model. bem_fit_model (design.h) copies it into a bem_fit and
+ * adds what follows from the model; the simulator's power analysis reads it
+ * directly. */
 typedef struct {
     int p;
     double beta[BEM_MAX_REG];

@@ -1,11 +1,11 @@
 /*
- * The blade-element model fitted to a data set (MODEL.md §7):
+ * The blade-element model of MODEL.md §7 and what it adds to:
  *
- *   F_meas - Sigma_A^LR = C_Pa Sigma_Pa^LR + C_D0 Sigma_D0^LR + eps
+ *   F_meas - Sigma_A^LR = C_Pa Sigma_Pa^LR + C_D0 Sigma_D0^LR [+ s_T Sigma_T] + eps
  *
- * with the ablations of the paper's table 1 as switches, the constraint
- * C_D0 >= 0, standard errors naive and clustered by flight sequence, and the
- * per-body-axis goodness of fit.
+ * with the ablations of the paper's table 1 as switches and extra terms
+ * fitted or fixed: the model (bem_model), its text form, and the model force.
+ * The fit itself is bem_fit_model (design.h).
  */
 #ifndef BEMFIT_MODEL_H
 #define BEMFIT_MODEL_H
@@ -72,25 +72,7 @@ bem_status bem_model_names_of(const char *text, bem_model_names *out, bem_error 
  * into buf of `size` bytes; returns the length it needs, as snprintf. */
 size_t bem_model_format(const bem_model *m, const char *const *names, char *buf, size_t size);
 
-typedef struct {
-    int no_drag_offset; /* drop C_D0 */
-    int no_added_mass;  /* drop Sigma_A from the model */
-} bem_model_spec;
-
-enum { BEM_COEF_PA = 0, BEM_COEF_D0 = 1 };
-
-typedef struct {
-    bem_model_spec spec;
-    double c_pa, c_d0;          /* fitted (c_d0 = 0 when dropped or constrained) */
-    int c_d0_constrained;       /* the unconstrained C_D0 was < 0 */
-    bem_fit_result fit;         /* column 0 C_Pa, column 1 C_D0 (when present) */
-    bem_line_fit axis[3];       /* body axes: fitted (y) on measured (x) */
-    size_t n, n_seq, n_insect;
-} bem_model_fit;
-
-/* Fit the model; uses the clusters of ds (flight sequences). */
-bem_status bem_model_fit_run(const bem_dataset *ds, const bem_model_spec *spec,
-                             bem_model_fit *out, bem_error *err);
+enum { BEM_COEF_PA = 0, BEM_COEF_D0 = 1 }; /* columns of C_Pa and C_D0 in a fit */
 
 /* Whole model force C_Pa Sigma_Pa + C_D0 Sigma_D0 (+ Sigma_A unless
  * no_added_mass) of one wingbeat, lab axes, mN. */

@@ -6,6 +6,7 @@
 #define BEMFIT_FIT_NORMEQ_H
 
 #include <stddef.h>
+#include "bemfit/fit/design.h"
 #include "bemfit/fit/lsq.h"
 #include "bemfit/fit/model.h"
 #include "bemfit/io/dataset.h"
@@ -30,12 +31,16 @@ typedef struct {
 
 /* From a regression problem with clusters (pb->cluster required). */
 bem_status bem_normeq_build(const bem_fit_problem *pb, bem_normeq *ne, bem_error *err);
-/* The regression of MODEL.md §7 on ds for spec: column 0 C_Pa, column 1 C_D0
- * (unless no_drag_offset), C_D0 >= 0, groups = flight sequences. */
-bem_status bem_normeq_model(const bem_dataset *ds, const bem_model_spec *spec, bem_normeq *ne,
+/* The regression of the base model m (no terms) on ds, rows from
+ * bem_design_row: column 0 C_Pa, column 1 C_D0 (unless no_drag_offset),
+ * C_D0 >= 0, groups = flight sequences. */
+bem_status bem_normeq_model(const bem_dataset *ds, const bem_model *m, bem_normeq *ne,
                             bem_error *err);
 void bem_normeq_free(bem_normeq *ne);
 
+/* The solution of summed normal equations: the few fields of a bem_fit
+ * (design.h) that beta and the RSS give, in a struct small enough for a
+ * hundred thousand subsample draws (no standard errors, no axis fits). */
 typedef struct {
     int p;
     double beta[BEM_MAX_REG];

@@ -38,7 +38,7 @@
 #include "bemfit/core/error.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/engine/effects.h"
-#include "bemfit/fit/model.h"
+#include "bemfit/fit/design.h"
 #include "bemfit/io/dataset.h"
 #include "bemfit/io/table_write.h"
 #include "bemfit/kin/wing.h"
@@ -196,7 +196,7 @@ typedef struct {
     double noise_realised[3];     /* sd of the realised noise, body axes, mN */
     int max_evaluations;
     double mean_evaluations;
-    bem_model_fit fit;            /* the base model on the written data */
+    bem_fit fit;            /* the base model on the written data */
 } bem_sim_stats;
 
 /* Statistics of d; the base-model fit uses the default engine options. */
