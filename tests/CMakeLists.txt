@@ -1,6 +1,9 @@
 # Unit tests: small programs over the bem library, each ending with the line
 # "N passed, M failed"; data under tests/data (copies of shared/golden).
 set(BEMFIT_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# Every command-line test is a case file under tests/cli/cases, run by one
+# runner (tests/cli/run.sh BEMFIT PATTERN CASES) with one set of checks.
+set(BEMFIT_CLI_CASES ${CMAKE_CURRENT_SOURCE_DIR}/cli/run.sh $<TARGET_FILE:bemfit>)
 
 function(bemfit_unit_test name)
   add_executable(${name} ${name}.c)
@@ -18,13 +21,12 @@ bemfit_unit_test(test_terms)
 # Statistical proof on simulated data sets; long under the sanitizers, so labelled.
 bemfit_unit_test(test_diagnose)
 set_tests_properties(test_diagnose PROPERTIES LABELS slow)
-add_test(NAME cli_core COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_core.sh $<TARGET_FILE:bemfit>
-         ${BEMFIT_TEST_DATA})
+add_test(NAME cli_core COMMAND ${BEMFIT_CLI_CASES} "" core.sh)
 
 # Issue 7: bad input gets a clear error and nothing is lost (tests/cli), and
 # every input the fuzzers once crashed on, with the seed corpus, replayed
 # through the harnesses by the normal compiler (tests/fuzz; run.sh fuzzes).
-add_test(NAME cli_bad_input COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/run.sh $<TARGET_FILE:bemfit>)
+add_test(NAME cli_bad_input COMMAND ${BEMFIT_CLI_CASES} "" "[0-9]*.sh")
 foreach(harness fuzz_table fuzz_wing fuzz_expr)
   add_executable(${harness}_replay fuzz/${harness}.c fuzz/replay.c)
   target_link_libraries(${harness}_replay PRIVATE bem bemfit_options)
@@ -38,7 +40,7 @@ endforeach()
 bemfit_unit_test(test_effects)
 bemfit_unit_test(test_simulate)
 set_tests_properties(test_simulate PROPERTIES LABELS slow)
-add_test(NAME cli_simulate COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_simulate.sh $<TARGET_FILE:bemfit>)
+add_test(NAME cli_simulate COMMAND ${BEMFIT_CLI_CASES} "" simulate.sh)
 
 # Issue 5: the analyses (subsampling, ablations, chord scan, hover, polars,
 # convergence), their figures and `bemfit report`, on synthetic data with a
@@ -72,8 +74,7 @@ set_tests_properties(report_render PROPERTIES SKIP_RETURN_CODE 77)
 # for any --threads.
 bemfit_unit_test(test_speed ${BEMFIT_TEST_DATA})
 bemfit_unit_test(test_numbers)
-add_test(NAME cli_threads COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_threads.sh $<TARGET_FILE:bemfit>
-         ${BEMFIT_TEST_DATA})
+add_test(NAME cli_threads COMMAND ${BEMFIT_CLI_CASES} "" threads.sh)
 
 # Issue 11: the include graph points downward only (docs/ARCHITECTURE.md).
 add_test(NAME layers COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers.sh ${PROJECT_SOURCE_DIR})

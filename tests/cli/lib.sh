@@ -127,11 +127,12 @@ check() {
     fi
 }
 
-# A case with its own procedure: `custom NAME` returns false when the case is
-# not selected and counts it as bad input; the body then calls pass or fail.
+# A case with its own procedure: `custom NAME [--accepted]` returns false when
+# the case is not selected and counts it as bad input unless --accepted (a
+# valid input); the body then calls pass or fail.
 custom() {
     selected "$1" || return 1
-    N_BAD=$((N_BAD + 1))
+    [ "${2:-}" = --accepted ] || N_BAD=$((N_BAD + 1))
     return 0
 }
 

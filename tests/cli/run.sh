@@ -5,9 +5,10 @@
 # expression the standard error must match, and what must (not) be left on
 # standard output and on disk.
 #
-# Usage: tests/cli/run.sh BEMFIT [PATTERN]
+# Usage: tests/cli/run.sh BEMFIT [PATTERN] [CASES]
 #   BEMFIT   the binary under test (ctest passes $<TARGET_FILE:bemfit>)
 #   PATTERN  run only the cases whose name matches this extended regex
+#   CASES    a glob of case files under tests/cli/cases [default: all]
 #
 # The case tables are tests/cli/cases/*.sh; the helpers they call (check,
 # pass, fail, skip) are in lib.sh, the bad files are made by fixtures.sh.
@@ -19,6 +20,7 @@ if [ $# -lt 1 ] || [ ! -x "$1" ]; then
 fi
 BEMFIT=$(cd "$(dirname "$1")" && pwd)/$(basename "$1")
 PATTERN=${2:-}
+CASES=${3:-*.sh}
 HERE=$(cd "$(dirname "$0")" && pwd)
 DATA=$HERE/../data
 for f in golden_wingbeats.csv golden_wing.csv; do
@@ -42,7 +44,8 @@ umask 022
 make_fixtures || { echo "$0: could not build the fixtures" >&2; exit 1; }
 snapshot_inputs
 
-for f in "$HERE"/cases/*.sh; do
+for f in "$HERE"/cases/$CASES; do
+    [ -e "$f" ] || { echo "$0: no case file matches $CASES" >&2; exit 2; }
     # shellcheck disable=SC1090
     . "$f"
 done

@@ -1,0 +1,77 @@
+# shellcheck shell=bash
+# bemfit simulate and bemfit power: the written table carries the truth
+# exactly, outputs are reproducible on any thread count and atomic, gzip
+# works, the true reference point gives the lowest MSE, and bad options are
+# usage errors that leave no output.
+
+# json_num FILE KEY: the number after "KEY": in a bemfit JSON object.
+json_num() { sed -n "s/^ *\"$2\": \([-0-9.eE+]*\),*$/\1/p" "$1" | head -n 1; }
+# within A B TOL: |A - B| <= TOL
+within() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
+
+if custom "simulate: noise-free data fit to the truth" --accepted; then
+    if run_bemfit simulate --wingbeats 600 --noise 0,0,0 --seed 4 -q -o nf.csv &&
+        run_bemfit fit -q --json nf.csv >nf.json; then
+        cpa=$(json_num nf.json C_Pa) cd0=$(json_num nf.json C_D0) mse=$(json_num nf.json MSE_mN2)
+        within "$cpa" 2.70 1e-8 && within "$cd0" 0.15 1e-8 && within "$mse" 0 1e-20 && pass ||
+            fail "noise-free fit: C_Pa $cpa, C_D0 $cd0, MSE $mse (truth 2.70, 0.15, 0)"
+    else
+        fail "noise-free simulate | fit did not run"
+    fi
+fi
+
+# Same seed, same bytes, on any thread count; gzip holds the same table;
+# --truth is JSON with the parameters and one entry per wingbeat.
+check "simulate, 1 thread" 0 "" --stdout-empty --no-tmp \
+    -- simulate --wingbeats 900 --seed 9 --threads 1 -q -o sim_a.csv --truth sim_a.json
+check "simulate, 2 threads, gzip" 0 "" --stdout-empty --no-tmp \
+    -- simulate --wingbeats 900 --seed 9 --threads 2 -q -o sim_b.csv.gz --truth sim_b.json
+check "simulate to standard output" 0 "" --stdout-same sim_a.csv \
+    -- simulate --wingbeats 900 --seed 9 --threads 2 -q
+if custom "simulate: the same seed gives the same table and truth" --accepted; then
+    gzip -dc sim_b.csv.gz 2>/dev/null | cmp -s - sim_a.csv && cmp -s sim_a.json sim_b.json && pass ||
+        fail "simulate --seed 9: 1 thread and 2 threads (gzip) differ"
+fi
+if custom "simulate: the truth file" --accepted; then
+    [ "$(grep -c '"F_true_mN"' sim_a.json)" -eq 900 ] && grep -q '"seed": 9,' sim_a.json && pass ||
+        fail "truth file: wingbeat entries or seed missing"
+fi
+if custom "simulate: another seed, another table" --accepted; then
+    run_bemfit simulate --wingbeats 900 --seed 10 -q 2>/dev/null | cmp -s - sim_a.csv &&
+        fail "seeds 9 and 10 give the same table" || pass
+fi
+check "fit reads the simulated gzip table" 0 "" --stdout-regex "C_Pa" -- fit -q sim_b.csv.gz
+
+# The true reference point gives the lowest MSE of a few.
+if custom "simulate --chord 0.6: the lowest MSE at 0.6" --accepted; then
+    if run_bemfit simulate --wingbeats 900 --seed 2 --chord 0.6 -q -o ch.csv; then
+        best="" best_mse=""
+        for f in 0.45 0.6 0.75 0.9; do
+            run_bemfit fit -q --json --chord $f ch.csv >ch.json
+            m=$(json_num ch.json MSE_mN2)
+            if [ -z "$best_mse" ] || awk -v a="$m" -v b="$best_mse" 'BEGIN { exit !(a < b) }'; then
+                best=$f best_mse=$m
+            fi
+        done
+        [ "$best" = 0.6 ] && pass || fail "truth chord 0.6: lowest MSE at $best"
+    else
+        fail "simulate --chord 0.6 did not run"
+    fi
+fi
+
+check "simulate --stats" 0 "" --stdout-regex 'frequency variance between insects' \
+    -- simulate --wingbeats 600 -q -o stats.csv --stats
+check "simulate --stats: the base fit" 0 "" --stdout-regex 'R\^2 x_b' \
+    -- simulate --wingbeats 600 -q -o stats.csv --stats
+check "power" 0 "" --stdout-regex 'detectable at 80 % power' \
+    -- power --effect lev=1 --wingbeats 600 --reps 2 -q
+check "power --json" 0 "" --stdout-regex '"power":' \
+    -- power --effect bodydrag=0 --wingbeats 600 --reps 1 -q --json
+
+# Usage errors exit 2 and leave no output.
+for args in "--effect nope=1" "--effect lev=x" "--noise 1,2" "--noise-ar 1" \
+    "--wingbeats 10 --sequences 6" "--kin-noise -1" "--coef 2.7" "--bogus"; do
+    # shellcheck disable=SC2086
+    check "simulate $args" 2 "." --no-file never.csv -- simulate $args -o never.csv
+done
+check "power without --effect" 2 "--effect" -- power --wingbeats 600
