@@ -6,9 +6,8 @@
 #include <string.h>
 
 #include "bemfit/core/error.h"
-#include "bemfit/engine/effects.h"
-#include "bemfit/engine/terms.h"
 #include "bemfit/fit/design.h"
+#include "bemfit/fit/model.h"
 #include "bemfit/io/dataset.h"
 #include "cli.h"
 #include "commands.h"
@@ -41,69 +40,23 @@ typedef struct {
     bem_fit f;
 } model_row;
 
-static char *trimmed(char *s)
-{
-    while (*s == ' ' || *s == '\t') s++;
-    char *e = s + strlen(s);
-    while (e > s && (e[-1] == ' ' || e[-1] == '\t')) *--e = '\0';
-    return s;
-}
-
-/* Resolve a model SPEC against the terms, adding catalogue terms as needed. */
+/* Resolve a model SPEC against the terms (bem_model_parse), first adding
+ * the terms it names that are not defined yet, which only catalogue
+ * effects may be (cli_terms_add says so otherwise). */
 static int parse_model(const char *cmd, const char *spec, cli_terms *ts, bem_model *m)
 {
-    char buf[1024];
-    if (strlen(spec) >= sizeof buf) {
-        cli_usage_error(cmd, "--model: too long");
-        return 0;
-    }
-    memcpy(buf, spec, strlen(spec) + 1);
-    memset(m, 0, sizeof *m);
-    char *save = NULL, *tok = strtok_r(buf, "+", &save);
-    tok = tok ? trimmed(tok) : NULL;
-    if (!tok || strncmp(tok, "base", 4) != 0) {
-        cli_usage_error(cmd, "--model '%s': a model starts with 'base'", spec);
-        return 0;
-    }
-    for (const char *p = tok + 4; *p;) {
-        if (!strncmp(p, "-d0", 3)) m->no_drag_offset = 1, p += 3;
-        else if (!strncmp(p, "-am", 3)) m->no_added_mass = 1, p += 3;
-        else {
-            cli_usage_error(cmd, "--model '%s': expected 'base', 'base-d0' or 'base-am', got '%s'",
-                            spec, tok);
-            return 0;
-        }
-    }
-    while ((tok = strtok_r(NULL, "+", &save))) {
-        tok = trimmed(tok);
-        char name[BEM_TERM_NAME_MAX];
-        char *eq = strchr(tok, '=');
-        size_t len = eq ? (size_t)(eq - tok) : strlen(tok);
-        if (len >= sizeof name) len = sizeof name - 1;
-        memcpy(name, tok, len);
-        name[len] = '\0';
+    bem_error err = {0};
+    bem_model_names names;
+    if (bem_model_names_of(spec, &names, &err) != BEM_OK) goto bad;
+    for (int q = 0; q < names.n; q++) {
         int k = 0;
-        while (k < ts->n && strcmp(ts->t[k].name, trimmed(name))) k++;
-        if (k == ts->n && !cli_terms_add(cmd, ts, trimmed(name))) return 0;
-        if (m->n_terms == BEM_MAX_TERMS) {
-            cli_usage_error(cmd, "--model '%s': at most %d terms", spec, BEM_MAX_TERMS);
-            return 0;
-        }
-        const int fixed = eq && !strcmp(trimmed(eq + 1), "fixed");
-        if (eq && !fixed) {
-            cli_usage_error(cmd, "--model '%s': '%s': define user terms with --term", spec, tok);
-            return 0;
-        }
-        if (fixed && !ts->t[k].catalogue) {
-            cli_usage_error(cmd, "--model '%s': '%s' has no documented strength to fix", spec, name);
-            return 0;
-        }
-        m->term[m->n_terms] = k;
-        m->fixed[m->n_terms] = fixed;
-        m->strength[m->n_terms] = fixed ? bem_effect_info_of(ts->t[k].effect)->realistic : 0.0;
-        m->n_terms++;
+        while (k < ts->n && strcmp(ts->t[k].name, names.name[q])) k++;
+        if (k == ts->n && !cli_terms_add(cmd, ts, names.name[q])) return 0;
     }
-    return 1;
+    if (bem_model_parse(spec, ts->names, ts->n, m, &err) == BEM_OK) return 1;
+bad:
+    cli_usage_error(cmd, "--model '%s': %s", spec, err.msg);
+    return 0;
 }
 
 static void print_table(const char *data, const bem_dataset *ds, const bem_design *d,
