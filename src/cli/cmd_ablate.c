@@ -31,15 +31,14 @@ static const cli_option ablate_table[] = {
      CLI_REAL, .off = offsetof(bem_ablation_opts, chord_opt), .lo = 0.0, .hi = 1.0,
      .expect = "a chord fraction in [0, 1]", .def = ""},
 };
-static const cli_group ablate_group = CLI_GROUP("Options", ablate_table, bem_ablation_opts,
-                                                own_init);
+static const cli_group ablate_group = CLI_OWN_GROUP(ablate_table, bem_ablation_opts, own_init);
 static const cli_use uses[] = {{&ablate_group, NULL},
                                {&cli_output_group, "--output"},
                                {&cli_subsample_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_ablate_command = {"ablate", cmd_ablate,
                                         "the ablation table (the paper's table 1)", usage,
-                                        CLI_USES(uses), 1, NULL};
+                                        CLI_USES(uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
 static void print_text(const char *data, const cli_study *s, const bem_subsample_opts *so,
                        const bem_ablation_row *rows)
@@ -104,18 +103,15 @@ static void print_json(const bem_ablation_row *rows)
 int cmd_ablate(int argc, char **argv)
 {
     static char cmd[] = "ablate";
+    cli_opts o;
     bem_ablation_opts ao;
-    cli_output og;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&ao, &og, &ao.sub, &mo};
-    if (cli_parse(&cmd_ablate_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
-    const char *data = pa.data, *svg = og.svg;
-    const int json = og.json, quiet = pa.quiet;
-    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
+    if (cli_parse(&cmd_ablate_command, argc, argv, &ao, &o) != CLI_OK) return CLI_USAGE;
+    ao.sub = o.sub;
+    const char *data = o.p.data, *svg = o.out.svg;
+    const int json = o.out.json, quiet = o.p.quiet;
 
     cli_study s;
-    if (cli_study_load(cmd, data, &mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o.mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     ao.base = s.mo.opt;
     ao.shape = &s.shape;
     bem_error err = {0};

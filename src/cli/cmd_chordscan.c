@@ -49,12 +49,12 @@ static const cli_option chordscan_table[] = {
      .off = offsetof(chordscan_own, summary)},
 };
 static const cli_group chordscan_group =
-    CLI_GROUP("Options", chordscan_table, chordscan_own, own_init);
+    CLI_OWN_GROUP(chordscan_table, chordscan_own, own_init);
 static const cli_use uses[] = {
     {&chordscan_group, NULL}, {&cli_output_group, NULL}, {&cli_model_group, NULL}};
 const cli_command cmd_chordscan_command = {
     "chordscan", cmd_chordscan, "scan the chordwise reference point, 0 to 100 % (fig. 7)", usage,
-    CLI_USES(uses), 1, NULL};
+    CLI_USES(uses), 1, NULL, "a wingbeat table, '-' for stdin"};
 
 static void print_point_csv(FILE *fp, const bem_chord_point *p)
 {
@@ -95,23 +95,19 @@ static void json_point(cli_json *j, const char *key, const bem_chord_point *p, i
 int cmd_chordscan(int argc, char **argv)
 {
     static char cmd[] = "chordscan";
+    cli_opts o;
     chordscan_own own;
-    cli_output og;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&own, &og, &mo};
-    if (cli_parse(&cmd_chordscan_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
-    const char *data = pa.data, *svg = og.svg, *output = og.output;
-    const int json = og.json, quiet = pa.quiet, summary = own.summary, refine = own.refine;
+    if (cli_parse(&cmd_chordscan_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
+    const char *data = o.p.data, *svg = o.out.svg, *output = o.out.output;
+    const int json = o.out.json, quiet = o.p.quiet, summary = own.summary, refine = own.refine;
     const double step = own.step;
-    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat table, '-' for stdin)");
     if (cli_same_file(output, data))
         return cli_usage_error(cmd, "--output '%s' is the input file; it would be replaced", output);
-    if (mo.any && mo.opt.f_q != BEM_DEFAULT_CHORD)
+    if (o.mo.any && o.mo.opt.f_q != BEM_DEFAULT_CHORD)
         return cli_usage_error(cmd, "--chord has no meaning here: the scan varies the reference point");
 
     cli_study s;
-    if (cli_study_load(cmd, data, &mo, 1, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o.mo, 1, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_chordscan_result r = {0};
@@ -144,11 +140,11 @@ int cmd_chordscan(int argc, char **argv)
     } else if (summary) {
         print_summary(stdout, &r, secs);
     } else {
-        cli_out o;
-        if (!cli_out_open(cmd, output, &o)) goto done;
-        fputs("chord,C_Pa,C_D0,MSE,C_Pa_c,C_D0_c,MSE_c,constrained,C_Pa_noD0,MSE_noD0\n", o.fp);
-        for (size_t i = 0; i < r.n; i++) print_point_csv(o.fp, &r.pt[i]);
-        if (!cli_out_close(cmd, &o, 1)) goto done;
+        cli_out f;
+        if (!cli_out_open(cmd, output, &f)) goto done;
+        fputs("chord,C_Pa,C_D0,MSE,C_Pa_c,C_D0_c,MSE_c,constrained,C_Pa_noD0,MSE_noD0\n", f.fp);
+        for (size_t i = 0; i < r.n; i++) print_point_csv(f.fp, &r.pt[i]);
+        if (!cli_out_close(cmd, &f, 1)) goto done;
         if (!quiet) print_summary(stderr, &r, secs);
     }
     rc = CLI_OK;

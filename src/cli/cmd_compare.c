@@ -31,7 +31,7 @@ static const cli_use uses[] = {{&cli_model_spec_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_compare_command = {
     "compare", cmd_compare, "models side by side: watch the error fall as terms are added",
-    usage, CLI_USES(uses), 1, NULL};
+    usage, CLI_USES(uses), 1, NULL, "a wingbeat table"};
 
 
 typedef struct {
@@ -136,24 +136,15 @@ static void print_json(const bem_design *d, const model_row *rows, int n)
 int cmd_compare(int argc, char **argv)
 {
     static char cmd[] = "compare";
-    cli_model md;
-    cli_output og;
-    cli_cv cv;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&md, &md, &og, &cv, &mo};
+    cli_opts o;
     model_row *rows = NULL;
     int rc = CLI_USAGE;
-    if (cli_parse(&cmd_compare_command, argc, argv, target, &pa) != CLI_OK) goto out;
-    const char *data = pa.data, *const *specs = md.models;
-    const int n_models = md.n_models, json = og.json, quiet = pa.quiet;
-    const long folds = cv.folds;
-    const uint64_t seed = cv.seed;
-    cli_terms *ts = &md.terms;
-    if (!data) {
-        cli_usage_error(cmd, "missing DATA (a wingbeat table)");
-        goto out;
-    }
+    if (cli_parse(&cmd_compare_command, argc, argv, NULL, &o) != CLI_OK) goto out;
+    const char *data = o.p.data, *const *specs = o.model.models;
+    const int n_models = o.model.n_models, json = o.out.json, quiet = o.p.quiet;
+    const long folds = o.cv.folds;
+    const uint64_t seed = o.cv.seed;
+    cli_terms *ts = &o.model.terms;
     if (!n_models) {
         cli_usage_error(cmd, "no --model given (e.g. --model base --model base+clapfling)");
         goto out;
@@ -171,7 +162,7 @@ int cmd_compare(int argc, char **argv)
     bem_dataset ds;
     bem_design d;
     double *term_buf = NULL;
-    rc = cli_load_design(cmd, data, &mo, ts, quiet, &ds, &d, &term_buf);
+    rc = cli_load_design(cmd, data, &o.mo, ts, quiet, &ds, &d, &term_buf);
     if (rc != CLI_OK) goto out;
     rc = CLI_DATA;
     bem_error err = {0};
@@ -191,6 +182,6 @@ done:
     bem_dataset_free(&ds);
 out:
     free(rows);
-    cli_model_free(&md);
+    cli_model_free(&o.model);
     return rc;
 }

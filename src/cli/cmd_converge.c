@@ -106,7 +106,7 @@ static const cli_option converge_table[] = {
      .show = show_steps},
 };
 static const cli_group converge_group =
-    CLI_GROUP("Options", converge_table, converge_own, own_init);
+    CLI_OWN_GROUP(converge_table, converge_own, own_init);
 static const cli_use uses[] = {{&converge_group, NULL},
                                {&cli_coef_group, "--sd"},
                                {&cli_wingbeat_group, NULL},
@@ -114,19 +114,14 @@ static const cli_use uses[] = {{&converge_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_converge_command = {
     "converge", cmd_converge, "discretisation: mean |F| against elements and steps (fig. S2)",
-    usage, CLI_USES(uses), 0, " (the wingbeat is given with --wingbeat FILE)"};
+    usage, CLI_USES(uses), 0, " (the wingbeat is given with --wingbeat FILE)", NULL};
 
 int cmd_converge(int argc, char **argv)
 {
     static char cmd[] = "converge";
+    cli_opts o;
     converge_own c;
-    cli_coef co;
-    cli_wingbeat_sel sel;
-    cli_output og;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&c, &co, &sel, &og, &mo};
-    if (cli_parse(&cmd_converge_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    if (cli_parse(&cmd_converge_command, argc, argv, &c, &o) != CLI_OK) return CLI_USAGE;
     const int *el = c.el, *st = c.st;
     const size_t n_el = c.n_el, n_st = c.n_st;
     bem_wingbeat_set one = {0};
@@ -134,36 +129,36 @@ int cmd_converge(int argc, char **argv)
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_conv_point pe[MAX_COUNTS], ps[MAX_COUNTS];
-    if (cli_load_wingbeat(cmd, &sel, &one) != CLI_OK) return CLI_DATA;
-    if (!cli_wing_shape(cmd, &mo, &shape)) goto done;
-    if (bem_convergence_run(&one.wb[0], &shape, &mo.opt, co.c_pa, co.c_d0, el, n_el, st, n_st,
+    if (cli_load_wingbeat(cmd, &o.wb, &one) != CLI_OK) return CLI_DATA;
+    if (!cli_wing_shape(cmd, &o.mo, &shape)) goto done;
+    if (bem_convergence_run(&one.wb[0], &shape, &o.mo.opt, o.coef.c_pa, o.coef.c_d0, el, n_el, st, n_st,
                             pe, ps, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
-    if (og.svg && (!cli_mkdir(cmd, og.svg) ||
-                   !cli_write_figure(cmd, og.svg, fig_convergence(pe, n_el, ps, n_st))))
+    if (o.out.svg && (!cli_mkdir(cmd, o.out.svg) ||
+                   !cli_write_figure(cmd, o.out.svg, fig_convergence(pe, n_el, ps, n_st))))
         goto done;
-    cli_out o;
-    if (!cli_out_open(cmd, og.output, &o)) goto done;
-    fputs("kind,n,mean_abs_F_mN,change_pct\n", o.fp);
+    cli_out f;
+    if (!cli_out_open(cmd, o.out.output, &f)) goto done;
+    fputs("kind,n,mean_abs_F_mN,change_pct\n", f.fp);
     for (int k = 0; k < 2; k++) {
         const bem_conv_point *p = k ? ps : pe;
         for (size_t i = 0; i < (k ? n_st : n_el); i++) {
-            fprintf(o.fp, "%s,%d,", k ? "steps" : "elements", p[i].n);
-            cli_csv_num(o.fp, p[i].mean_abs_f);
-            fputc(',', o.fp);
-            cli_csv_num(o.fp, p[i].change_pct);
-            fputc('\n', o.fp);
+            fprintf(f.fp, "%s,%d,", k ? "steps" : "elements", p[i].n);
+            cli_csv_num(f.fp, p[i].mean_abs_f);
+            fputc(',', f.fp);
+            cli_csv_num(f.fp, p[i].change_pct);
+            fputc('\n', f.fp);
         }
     }
-    if (!cli_out_close(cmd, &o, 1)) goto done;
-    if (!pa.quiet)
+    if (!cli_out_close(cmd, &f, 1)) goto done;
+    if (!o.p.quiet)
         fprintf(stderr,
                 "# mean |F| changes by %+.3f %% from 20 to %d elements (at %d steps) and by "
                 "%+.4f %% from 100 to %d steps (at %d elements)\n",
-                pe[n_el - 1].change_pct, pe[n_el - 1].n, mo.opt.n_t, ps[n_st - 1].change_pct,
-                ps[n_st - 1].n, mo.opt.n_e);
+                pe[n_el - 1].change_pct, pe[n_el - 1].n, o.mo.opt.n_t, ps[n_st - 1].change_pct,
+                ps[n_st - 1].n, o.mo.opt.n_e);
     rc = CLI_OK;
 done:
     bem_wing_shape_free(&shape);

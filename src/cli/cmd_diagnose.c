@@ -35,7 +35,7 @@ static const cli_option diagnose_table[] = {
      CLI_TEXT, .off = offsetof(diagnose_own, csv)},
 };
 static const cli_group diagnose_group =
-    CLI_GROUP("Options", diagnose_table, diagnose_own, NULL);
+    CLI_OWN_GROUP(diagnose_table, diagnose_own, NULL);
 static const cli_use uses[] = {{&diagnose_group, NULL},
                                {&cli_output_group, "--output --svg"},
                                {&cli_model_flags_group, NULL},
@@ -43,7 +43,7 @@ static const cli_use uses[] = {{&diagnose_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_diagnose_command = {
     "diagnose", cmd_diagnose, "where the model fails, against what, and which missing effect",
-    usage, CLI_USES(uses), 1, NULL};
+    usage, CLI_USES(uses), 1, NULL, "a wingbeat table"};
 
 static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
 #define evidence_names cli_evidence_names
@@ -302,25 +302,16 @@ static int write_csv(char *cmd, const char *dir, const bem_design *d, const cli_
 int cmd_diagnose(int argc, char **argv)
 {
     static char cmd[] = "diagnose";
+    cli_opts o;
     diagnose_own own;
-    cli_output og;
-    cli_model md;
-    cli_cv cv;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&own, &og, &md, &cv, &mo};
     int rc = CLI_USAGE;
-    if (cli_parse(&cmd_diagnose_command, argc, argv, target, &pa) != CLI_OK) goto out;
-    const char *data = pa.data, *csv_dir = own.csv;
-    const int json = og.json, quiet = pa.quiet;
-    const long folds = cv.folds;
-    const uint64_t seed = cv.seed;
-    const bem_model spec = md.spec;
-    cli_terms *ts = &md.terms;
-    if (!data) {
-        cli_usage_error(cmd, "missing DATA (a wingbeat table)");
-        goto out;
-    }
+    if (cli_parse(&cmd_diagnose_command, argc, argv, &own, &o) != CLI_OK) goto out;
+    const char *data = o.p.data, *csv_dir = own.csv;
+    const int json = o.out.json, quiet = o.p.quiet;
+    const long folds = o.cv.folds;
+    const uint64_t seed = o.cv.seed;
+    const bem_model spec = o.model.spec;
+    cli_terms *ts = &o.model.terms;
     if (!strcmp(data, "-")) {
         cli_usage_error(cmd, "DATA is read twice: give a file, not standard input");
         goto out;
@@ -331,7 +322,7 @@ int cmd_diagnose(int argc, char **argv)
         rc = CLI_DATA;
         goto out;
     }
-    rc = cli_diagnosis_run(cmd, data, &mo, &spec, ts, (int)folds, seed, quiet, dg);
+    rc = cli_diagnosis_run(cmd, data, &o.mo, &spec, ts, (int)folds, seed, quiet, dg);
     if (rc == CLI_OK && csv_dir && !write_csv(cmd, csv_dir, &dg->d, dg)) rc = CLI_DATA;
     if (rc == CLI_OK) {
         if (json) print_json(&dg->ds, &dg->d, dg);
@@ -340,6 +331,6 @@ int cmd_diagnose(int argc, char **argv)
     cli_diagnosis_free(dg);
     free(dg);
 out:
-    cli_model_free(&md);
+    cli_model_free(&o.model);
     return rc;
 }

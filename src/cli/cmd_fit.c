@@ -33,14 +33,14 @@ static const cli_option fit_table[] = {
      "lab and body axes (mN), and every input column not used", CLI_TEXT,
      .off = offsetof(fit_opts, residuals)},
 };
-static const cli_group fit_group = CLI_GROUP("Options", fit_table, fit_opts, NULL);
+static const cli_group fit_group = CLI_OWN_GROUP(fit_table, fit_opts, NULL);
 static const cli_use fit_uses[] = {{&fit_group, NULL},
                                    {&cli_output_group, "--output --svg"},
                                    {&cli_model_flags_group, NULL},
                                    {&cli_model_group, NULL}};
 const cli_command cmd_fit_command = {"fit", cmd_fit,
                                      "fit C_Pa and C_D0 to a data set (MODEL.md section 7)",
-                                     usage, CLI_USES(fit_uses), 1, NULL};
+                                     usage, CLI_USES(fit_uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
 static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
 
@@ -189,36 +189,31 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
 int cmd_fit(int argc, char **argv)
 {
     static char cmd[] = "fit";
+    cli_opts o;
     fit_opts fo;
-    cli_output og;
-    cli_model md;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&fo, &og, &md, &mo};
-    if (cli_parse(&cmd_fit_command, argc, argv, target, &pa) != CLI_OK) {
-        cli_model_free(&md);
+    if (cli_parse(&cmd_fit_command, argc, argv, &fo, &o) != CLI_OK) {
+        cli_model_free(&o.model);
         return CLI_USAGE;
     }
-    const char *data = pa.data, *residuals = fo.residuals;
-    const int json = og.json, quiet = pa.quiet;
-    const bem_model spec = md.spec;
-    cli_terms *ts = &md.terms;
-    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
-    if (cli_same_file(residuals, data) || cli_same_file(residuals, mo.wing))
+    const char *data = o.p.data, *residuals = fo.residuals;
+    const int json = o.out.json, quiet = o.p.quiet;
+    const bem_model spec = o.model.spec;
+    cli_terms *ts = &o.model.terms;
+    if (cli_same_file(residuals, data) || cli_same_file(residuals, o.mo.wing))
         return cli_usage_error(cmd, "--residuals '%s' is an input file; it would be replaced",
                                residuals);
 
     bem_dataset ds;
     bem_design d;
     double *term_buf = NULL;
-    int rc = cli_load_design(cmd, data, &mo, ts, quiet, &ds, &d, &term_buf);
+    int rc = cli_load_design(cmd, data, &o.mo, ts, quiet, &ds, &d, &term_buf);
     if (rc != CLI_OK) {
         cli_terms_free(ts);
         return rc;
     }
     rc = CLI_DATA;
     bem_error err = {0};
-    if (ds.kind == BEM_INPUT_SUMS && mo.any && !quiet)
+    if (ds.kind == BEM_INPUT_SUMS && o.mo.any && !quiet)
         cli_warn((void *)cmd, "model options (--steps, --chord, ...) have no effect on a sums "
                               "table: its sums were computed when it was written");
     /* The flags' model; every --term is in it, in the order given. */
@@ -239,8 +234,8 @@ int cmd_fit(int argc, char **argv)
         cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &f);
         if (!cli_out_close(cmd, &out, 1)) goto done;
     }
-    if (json) print_json(&ds, &mo, &d, &m, &f);
-    else print_summary(data, &ds, &mo, &d, &m, &f);
+    if (json) print_json(&ds, &o.mo, &d, &m, &f);
+    else print_summary(data, &ds, &o.mo, &d, &m, &f);
     rc = CLI_OK;
 done:
     free(term_buf);

@@ -33,12 +33,12 @@ static const cli_option hover_table[] = {
     {"--span", 0, "FILE", "the spanwise distribution of the right wing at the start and\n"
      "middle of each half-stroke (fig. 11) as CSV", CLI_TEXT, .off = offsetof(hover_own, span)},
 };
-static const cli_group hover_group = CLI_GROUP("Options", hover_table, hover_own, NULL);
+static const cli_group hover_group = CLI_OWN_GROUP(hover_table, hover_own, NULL);
 static const cli_use uses[] = {CLI_SINGLE_USES(&hover_group)};
 const cli_command cmd_hover_command = {
     "hover", cmd_hover,
     "hover time histories with uncertainty bands, spanwise forces (figs 10-11)", usage,
-    CLI_USES(uses), 1, NULL};
+    CLI_USES(uses), 1, NULL, NULL};
 
 static const char *const part_key[BEM_NPART] = {"lift", "drag", "am", "total"};
 static const char *const comp_key[BEM_NCOMP] = {"xb", "yb", "zb", "vertical"};
@@ -117,17 +117,16 @@ int cmd_hover(int argc, char **argv)
 {
     static char cmd[] = "hover";
     hover_own own = {0};
-    cli_single_opts o;
-    cli_parsed pa;
-    if (cli_single_parse(&cmd_hover_command, argc, argv, &own, &o, &pa, &own.span) != CLI_OK)
+    cli_opts o;
+    if (cli_single_parse(&cmd_hover_command, argc, argv, &own, &o, &own.span) != CLI_OK)
         return CLI_USAGE;
-    const char *svg = o.og.svg, *span = own.span;
+    const char *svg = o.out.svg, *span = own.span;
     const int n_t = o.mo.opt.n_t, n_e = o.mo.opt.n_e;
     cli_single h;
     bem_span_point *spm = NULL;
     double ph[4];
     bem_error err = {0};
-    int rc = cli_single_run(cmd, pa.data, &o, pa.quiet, &h);
+    int rc = cli_single_run(cmd, &o, &h);
     if (rc != CLI_OK) goto done;
     rc = CLI_DATA;
     if (!(spm = malloc(4 * (size_t)n_e * sizeof *spm))) {
@@ -154,10 +153,10 @@ int cmd_hover(int argc, char **argv)
         if (!cli_out_close(cmd, &so, 1)) goto done;
     }
     cli_out out;
-    if (!cli_out_open(cmd, o.og.output, &out)) goto done;
+    if (!cli_out_open(cmd, o.out.output, &out)) goto done;
     write_history(out.fp, h.st, n_t);
     if (!cli_out_close(cmd, &out, 1)) goto done;
-    if (!pa.quiet) print_summary(&h, n_t, n_e, ph[2]);
+    if (!o.p.quiet) print_summary(&h, n_t, n_e, ph[2]);
     rc = CLI_OK;
 done:
     free(spm);

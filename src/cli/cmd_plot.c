@@ -29,29 +29,25 @@ static const cli_option plot_table[] = {
     {"--sequence", 0, "ID", "the flight sequence of the 'sequence' figure", CLI_TEXT,
      .off = offsetof(plot_own, sequence), .def = "the longest"},
 };
-static const cli_group plot_group = CLI_GROUP("Options", plot_table, plot_own, NULL);
+static const cli_group plot_group = CLI_OWN_GROUP(plot_table, plot_own, NULL);
 static const cli_use uses[] = {
     {&plot_group, NULL}, {&cli_output_group, "--output --json"}, {&cli_model_group, NULL}};
 const cli_command cmd_plot_command = {
     "plot", cmd_plot, "figures of the data and the fit as SVG + CSV (figs 3, 4, 8, 9)", usage,
-    CLI_USES(uses), 1, NULL};
+    CLI_USES(uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
 int cmd_plot(int argc, char **argv)
 {
     static char cmd[] = "plot";
+    cli_opts o;
     plot_own own;
-    cli_output og;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&own, &og, &mo};
-    if (cli_parse(&cmd_plot_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
-    const char *data = pa.data, *svg = og.svg, *seq = own.sequence;
-    const int quiet = pa.quiet;
-    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
+    if (cli_parse(&cmd_plot_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
+    const char *data = o.p.data, *svg = o.out.svg, *seq = own.sequence;
+    const int quiet = o.p.quiet;
     if (!svg) return cli_usage_error(cmd, "missing --svg DIR (where the figures go)");
 
     cli_study s;
-    if (cli_study_load(cmd, data, &mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o.mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
     const bem_model spec = {0};
     bem_fit m;

@@ -33,11 +33,11 @@ static const cli_option polar_table[] = {
     {"--distribution", 0, "FILE", "the share of |L + D| of the hovering wingbeat per 1-degree\n"
      "bin of alpha, as CSV", CLI_TEXT, .off = offsetof(polar_own, distribution)},
 };
-static const cli_group polar_group = CLI_GROUP("Options", polar_table, polar_own, NULL);
+static const cli_group polar_group = CLI_OWN_GROUP(polar_table, polar_own, NULL);
 static const cli_use uses[] = {CLI_SINGLE_USES(&polar_group)};
 const cli_command cmd_polar_command = {
     "polar", cmd_polar, "fitted C_L, C_D and force direction against alpha (figs 6, 12)", usage,
-    CLI_USES(uses), 1, NULL};
+    CLI_USES(uses), 1, NULL, NULL};
 
 #define NPOLAR 91 /* one point per degree */
 
@@ -45,14 +45,13 @@ int cmd_polar(int argc, char **argv)
 {
     static char cmd[] = "polar";
     polar_own own = {0};
-    cli_single_opts o;
-    cli_parsed pa;
-    if (cli_single_parse(&cmd_polar_command, argc, argv, &own, &o, &pa, &own.distribution) !=
+    cli_opts o;
+    if (cli_single_parse(&cmd_polar_command, argc, argv, &own, &o, &own.distribution) !=
         CLI_OK)
         return CLI_USAGE;
-    const char *svg = o.og.svg, *dist = own.distribution;
+    const char *svg = o.out.svg, *dist = own.distribution;
     cli_single h;
-    int rc = cli_single_run(cmd, pa.data, &o, pa.quiet, &h);
+    int rc = cli_single_run(cmd, &o, &h);
     if (rc != CLI_OK) goto done;
     rc = CLI_DATA;
     const cli_coef co = h.co;
@@ -76,7 +75,7 @@ int cmd_polar(int argc, char **argv)
         if (!cli_out_close(cmd, &d, 1)) goto done;
     }
     cli_out out;
-    if (!cli_out_open(cmd, o.og.output, &out)) goto done;
+    if (!cli_out_open(cmd, o.out.output, &out)) goto done;
     fputs("alpha_deg,C_L,C_L_sd,C_D,C_D_sd,gamma_deg\n", out.fp);
     for (int i = 0; i < NPOLAR; i++) {
         const double x[6] = {pt[i].alpha, pt[i].c_l, pt[i].c_l_sd, pt[i].c_d, pt[i].c_d_sd,
@@ -88,7 +87,7 @@ int cmd_polar(int argc, char **argv)
         fputc('\n', out.fp);
     }
     if (!cli_out_close(cmd, &out, 1)) goto done;
-    if (!pa.quiet) {
+    if (!o.p.quiet) {
         fprintf(stderr, "# C_Pa %.4f, C_D0 %.4f (%s)\n", co.c_pa, co.c_d0,
                 co.fitted ? "fitted" : "given");
         fprintf(stderr, "# C_L = %.4f sin 2a;  C_D = %.4f - %.4f cos 2a  (eqs 4.1-4.2)\n",

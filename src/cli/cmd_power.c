@@ -51,14 +51,14 @@ static const cli_option power_table[] = {
     {"--alpha", 0, "A", "two-sided significance level", CLI_REAL, .off = offsetof(power_own, alpha),
      .lo = 0.0, .hi = 1.0, .open = CLI_OPEN_LO | CLI_OPEN_HI, .expect = "0 < A < 1"},
 };
-static const cli_group power_group = CLI_GROUP("Options", power_table, power_own, own_init);
+static const cli_group power_group = CLI_OWN_GROUP(power_table, power_own, own_init);
 static const cli_use uses[] = {{&power_group, NULL},
                                {&cli_output_group, "--output --svg"},
                                {&sim_opts_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_power_command = {
     "power", cmd_power, "power analysis: chance of detecting an effect of a given size", usage,
-    CLI_USES(uses), 0, NULL};
+    CLI_USES(uses), 0, NULL, NULL};
 
 /* z with P(|N(0,1)| > z) = alpha, by bisection on erfc. */
 static double z_two_sided(double alpha)
@@ -91,23 +91,19 @@ static void progress(void *ctx, size_t done)
 int cmd_power(int argc, char **argv)
 {
     static char cmd[] = "power";
+    cli_opts o;
     power_own own;
-    cli_output og;
-    sim_opts so;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&own, &og, &so, &mo};
-    if (cli_parse(&cmd_power_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
+    if (cli_parse(&cmd_power_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
     const long reps = own.reps;
     const double alpha = own.alpha;
-    const int json = og.json, quiet = pa.quiet;
-    if (so.p.n_effects != 1)
+    const int json = o.out.json, quiet = o.p.quiet;
+    if (o.sim.p.n_effects != 1)
         return cli_usage_error(cmd, "expected exactly one --effect NAME=STRENGTH, got %d",
-                               so.p.n_effects);
+                               o.sim.p.n_effects);
     bem_sim_params p;
-    if (!sim_opts_params(cmd, &so, &mo, &p)) return CLI_USAGE;
+    if (!sim_opts_params(cmd, &o.sim, &o.mo, &p)) return CLI_USAGE;
     bem_wing_shape shape;
-    if (!cli_wing_shape(cmd, &mo, &shape)) return CLI_DATA;
+    if (!cli_wing_shape(cmd, &o.mo, &shape)) return CLI_DATA;
     bem_error err = {0};
     const bem_power_spec spec = {p.effect[0], p.strength[0], (int)reps, z_two_sided(alpha)};
     const bem_effect_info *info = bem_effect_info_of(spec.effect);

@@ -44,7 +44,7 @@ static const cli_option predict_table[] = {
     {"--lab", 0, NULL, "time history in lab axes instead of body axes", CLI_FLAG,
      .off = offsetof(predict_own, lab)},
 };
-static const cli_group predict_group = CLI_GROUP("Options", predict_table, predict_own, NULL);
+static const cli_group predict_group = CLI_OWN_GROUP(predict_table, predict_own, NULL);
 static const cli_use uses[] = {{&predict_group, NULL},
                                {&cli_coef_group, "--sd"},
                                {&cli_wingbeat_group, NULL},
@@ -53,7 +53,7 @@ static const cli_use uses[] = {{&predict_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_predict_command = {
     "predict", cmd_predict, "force time histories of the hover wingbeat, or per-wingbeat forces",
-    usage, CLI_USES(uses), 1, NULL};
+    usage, CLI_USES(uses), 1, NULL, NULL};
 
 typedef struct {
     double c_pa, c_d0;
@@ -197,32 +197,26 @@ static int history_of(const char *cmd, bem_input *in, const cli_wingbeat_sel *se
 int cmd_predict(int argc, char **argv)
 {
     static char cmd[] = "predict";
+    cli_opts o;
     predict_own own;
-    cli_coef co;
-    cli_wingbeat_sel sel;
-    cli_output og;
-    cli_model md;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&own, &co, &sel, &og, &md, &mo};
-    if (cli_parse(&cmd_predict_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
-    const char *data = pa.data, *output = og.output;
-    const predict_opts po = {co.c_pa, co.c_d0, own.summary, own.lab};
-    if (own.hover && sel.file)
+    if (cli_parse(&cmd_predict_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
+    const char *data = o.p.data, *output = o.out.output;
+    const predict_opts po = {o.coef.c_pa, o.coef.c_d0, own.summary, own.lab};
+    if (own.hover && o.wb.file)
         return cli_usage_error(cmd, "give either --hover or --wingbeat FILE");
-    if ((own.hover || sel.file) == !!data)
+    if ((own.hover || o.wb.file) == !!data)
         return cli_usage_error(cmd, "give either --hover or a DATA file");
-    if (sel.have_row && !data && !sel.file)
-        return cli_usage_error(cmd, "%s needs a DATA file or --wingbeat FILE", sel.row_opt);
-    if (cli_same_file(output, data) || cli_same_file(output, mo.wing) ||
-        cli_same_file(output, sel.file))
+    if (o.wb.have_row && !data && !o.wb.file)
+        return cli_usage_error(cmd, "%s needs a DATA file or --wingbeat FILE", o.wb.row_opt);
+    if (cli_same_file(output, data) || cli_same_file(output, o.mo.wing) ||
+        cli_same_file(output, o.wb.file))
         return cli_usage_error(cmd, "--output '%s' is an input file; it would be replaced", output);
     /* A time history: of the built-in wingbeat, of --wingbeat FILE, or of
      * row --row of DATA; else the forces of every wingbeat of DATA. */
-    const char *history = own.hover ? NULL : sel.file ? sel.file : sel.have_row ? data : NULL;
+    const char *history = own.hover ? NULL : o.wb.file ? o.wb.file : o.wb.have_row ? data : NULL;
 
     bem_wing_shape shape;
-    bem_engine *eng = cli_engine(cmd, &mo, &shape);
+    bem_engine *eng = cli_engine(cmd, &o.mo, &shape);
     if (!eng) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
@@ -239,7 +233,7 @@ int cmd_predict(int argc, char **argv)
             goto done;
         }
         if (!cli_out_open(cmd, output, &out)) goto done;
-        rc = history_of(cmd, in, &sel, eng, &po, out.fp);
+        rc = history_of(cmd, in, &o.wb, eng, &po, out.fp);
     } else {
         if (bem_dataset_load(data, eng, cli_warn, (void *)cmd, NULL, NULL, &ds, &err) != BEM_OK) {
             cli_fail(cmd, &err);
@@ -252,7 +246,7 @@ int cmd_predict(int argc, char **argv)
             cli_fail(cmd, &err);
             goto done;
         }
-        bem_model m = {.no_added_mass = md.spec.no_added_mass};
+        bem_model m = {.no_added_mass = o.model.spec.no_added_mass};
         bem_fit given = {.c_pa = po.c_pa, .c_d0 = po.c_d0};
         cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &given);
         rc = CLI_OK;

@@ -46,14 +46,14 @@ static const cli_option report_table[] = {
     {"--chord-step", 0, "S", "step of the chord scan", CLI_REAL, .off = offsetof(report_own, chord_step),
      .lo = BEM_CHORDSCAN_TOL, .hi = 0.5, .expect = "0.001..0.5"},
 };
-static const cli_group report_group = CLI_GROUP("Options", report_table, report_own, own_init);
+static const cli_group report_group = CLI_OWN_GROUP(report_table, report_own, own_init);
 static const cli_use uses[] = {{&report_group, NULL},
                                {&cli_wingbeat_group, NULL},
                                {&cli_subsample_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_report_command = {"report", cmd_report,
                                         "every analysis on one self-contained HTML page", usage,
-                                        CLI_USES(uses), 1, NULL};
+                                        CLI_USES(uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
 /* ---- the page ---- */
 
@@ -757,21 +757,18 @@ static int write_page(const char *cmd, const char *dir, const char *data, result
 int cmd_report(int argc, char **argv)
 {
     static char cmd[] = "report";
+    cli_opts o;
     report_own own;
-    cli_wingbeat_sel sel;
-    cli_model_opts mo;
-    cli_parsed pa;
     results r;
     memset(&r, 0, sizeof r);
-    void *const target[] = {&own, &sel, &r.so, &mo};
-    if (cli_parse(&cmd_report_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
-    const char *data = pa.data, *dir = own.dir, *seq = own.sequence;
-    const int quiet = pa.quiet;
-    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
+    if (cli_parse(&cmd_report_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
+    r.so = o.sub;
+    const char *data = o.p.data, *dir = own.dir, *seq = own.sequence;
+    const int quiet = o.p.quiet;
     if (!dir) return cli_usage_error(cmd, "missing -o DIR (where the report goes)");
     if (!cli_mkdir(cmd, dir)) return CLI_DATA;
     int rc = CLI_DATA;
-    if (!run_all(cmd, data, &mo, &sel, own.chord_step, quiet, &r)) goto done;
+    if (!run_all(cmd, data, &o.mo, &o.wb, own.chord_step, quiet, &r)) goto done;
     if (seq) {
         size_t i = 0;
         while (i < r.s.ds.n && strcmp(r.s.ds.sequence[i], seq) != 0) i++;

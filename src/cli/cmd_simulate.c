@@ -44,14 +44,14 @@ static const cli_option simulate_table[] = {
      "standard error when the table goes to standard output)", CLI_FLAG,
      .off = offsetof(simulate_own, stats)},
 };
-static const cli_group simulate_group = CLI_GROUP("Options", simulate_table, simulate_own, NULL);
+static const cli_group simulate_group = CLI_OWN_GROUP(simulate_table, simulate_own, NULL);
 static const cli_use uses[] = {{&simulate_group, NULL},
                                {&cli_output_group, "--json --svg"},
                                {&sim_opts_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_simulate_command = {
     "simulate", cmd_simulate, "synthetic free-flight data with a known truth and hidden effects",
-    usage, CLI_USES(uses), 0, NULL};
+    usage, CLI_USES(uses), 0, NULL, NULL};
 
 /* ---- the table ---- */
 
@@ -305,23 +305,19 @@ static int write_outputs(const char *cmd, const char *output, const char *truth,
 int cmd_simulate(int argc, char **argv)
 {
     static char cmd[] = "simulate";
+    cli_opts o;
     simulate_own own;
-    cli_output og;
-    sim_opts so;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&own, &og, &so, &mo};
-    if (cli_parse(&cmd_simulate_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
-    const char *output = og.output, *truth = own.truth;
-    const int stats = own.stats, quiet = pa.quiet;
+    if (cli_parse(&cmd_simulate_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
+    const char *output = o.out.output, *truth = own.truth;
+    const int stats = own.stats, quiet = o.p.quiet;
     if (truth && strcmp(truth, "-") == 0 && strcmp(output, "-") == 0)
         return cli_usage_error(cmd, "--truth and the table cannot both go to standard output");
-    if (cli_same_file(output, mo.wing) || cli_same_file(truth, mo.wing))
+    if (cli_same_file(output, o.mo.wing) || cli_same_file(truth, o.mo.wing))
         return cli_usage_error(cmd, "an output file is the --wing file; it would be replaced");
     bem_sim_params p;
-    if (!sim_opts_params(cmd, &so, &mo, &p)) return CLI_USAGE;
+    if (!sim_opts_params(cmd, &o.sim, &o.mo, &p)) return CLI_USAGE;
     bem_wing_shape shape;
-    if (!cli_wing_shape(cmd, &mo, &shape)) return CLI_DATA;
+    if (!cli_wing_shape(cmd, &o.mo, &shape)) return CLI_DATA;
     bem_error err = {0};
     const int show = !quiet && isatty(2);
     size_t total = (size_t)p.n_wingbeats;
@@ -335,7 +331,7 @@ int cmd_simulate(int argc, char **argv)
     }
     const double t1 = seconds();
     int rc = CLI_DATA;
-    if (!write_outputs(cmd, output, truth, &d, mo.wing)) goto done;
+    if (!write_outputs(cmd, output, truth, &d, o.mo.wing)) goto done;
     if (!quiet)
         cli_msg(cmd, "%zu wingbeats, %d sequences, %d insects: generated in %.2f s, written in "
                      "%.2f s (%d threads)",

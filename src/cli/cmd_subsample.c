@@ -29,7 +29,7 @@ static const cli_option subsample_table[] = {
      .off = offsetof(subsample_own, draws_out)},
 };
 static const cli_group subsample_group =
-    CLI_GROUP("Options", subsample_table, subsample_own, NULL);
+    CLI_OWN_GROUP(subsample_table, subsample_own, NULL);
 static const cli_use uses[] = {{&subsample_group, NULL},
                                {&cli_output_group, "--output"},
                                {&cli_model_flags_group, "--term"},
@@ -37,7 +37,7 @@ static const cli_use uses[] = {{&subsample_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_subsample_command = {
     "subsample", cmd_subsample, "robustness: refit on random subsamples of the flight sequences",
-    usage, CLI_USES(uses), 1, NULL};
+    usage, CLI_USES(uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
 static const char *const coef_name[2] = {"C_Pa", "C_D0"};
 
@@ -125,23 +125,17 @@ static void print_json(const bem_subsample_opts *so, const bem_fit *m,
 int cmd_subsample(int argc, char **argv)
 {
     static char cmd[] = "subsample";
+    cli_opts o;
     subsample_own own;
-    cli_output og;
-    cli_model md;
-    bem_subsample_opts so;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&own, &og, &md, &so, &mo};
-    if (cli_parse(&cmd_subsample_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
-    const char *data = pa.data, *draws_out = own.draws_out, *svg = og.svg;
-    const int json = og.json, quiet = pa.quiet;
-    const bem_model spec = md.spec;
-    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat or sums table, '-' for stdin)");
+    if (cli_parse(&cmd_subsample_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
+    const char *data = o.p.data, *draws_out = own.draws_out, *svg = o.out.svg;
+    const int json = o.out.json, quiet = o.p.quiet;
+    const bem_model spec = o.model.spec;
     if (cli_same_file(draws_out, data))
         return cli_usage_error(cmd, "--draws-out '%s' is the input file", draws_out);
 
     cli_study s;
-    if (cli_study_load(cmd, data, &mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o.mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_fit m;
@@ -153,29 +147,29 @@ int cmd_subsample(int argc, char **argv)
         goto done;
     }
     const double t0 = now();
-    if (bem_subsample_run(&ne, &so, &r, &err) != BEM_OK) {
+    if (bem_subsample_run(&ne, &o.sub, &r, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
-    if (!quiet) cli_msg(cmd, "%ld draws in %.3f s", so.draws, now() - t0);
+    if (!quiet) cli_msg(cmd, "%ld draws in %.3f s", o.sub.draws, now() - t0);
     if (draws_out) {
-        cli_out o;
-        if (!cli_out_open(cmd, draws_out, &o)) goto done;
-        fputs(r.p == 2 ? "draw,C_Pa,C_D0\n" : "draw,C_Pa\n", o.fp);
+        cli_out f;
+        if (!cli_out_open(cmd, draws_out, &f)) goto done;
+        fputs(r.p == 2 ? "draw,C_Pa,C_D0\n" : "draw,C_Pa\n", f.fp);
         for (long d = 0; d < r.draws; d++) {
-            fprintf(o.fp, "%ld", d + 1);
+            fprintf(f.fp, "%ld", d + 1);
             for (int k = 0; k < r.p; k++) {
-                fputc(',', o.fp);
-                cli_csv_num(o.fp, r.draw[(size_t)d * (size_t)r.p + (size_t)k]);
+                fputc(',', f.fp);
+                cli_csv_num(f.fp, r.draw[(size_t)d * (size_t)r.p + (size_t)k]);
             }
-            fputc('\n', o.fp);
+            fputc('\n', f.fp);
         }
-        if (!cli_out_close(cmd, &o, 1)) goto done;
+        if (!cli_out_close(cmd, &f, 1)) goto done;
     }
     if (svg && (!cli_mkdir(cmd, svg) || !cli_write_figure(cmd, svg, fig_subsample(&r, &m))))
         goto done;
-    if (json) print_json(&so, &m, &r);
-    else print_text(data, &s, &so, &m, &r);
+    if (json) print_json(&o.sub, &m, &r);
+    else print_text(data, &s, &o.sub, &m, &r);
     rc = CLI_OK;
 done:
     bem_subsample_free(&r);

@@ -20,7 +20,7 @@ static const char usage[] =
 static const cli_use uses[] = {{&cli_output_group, "--json --svg"}, {&cli_model_group, NULL}};
 const cli_command cmd_sums_command = {
     "sums", cmd_sums, "per-wingbeat blade-element sums (the design matrix) as CSV", usage,
-    CLI_USES(uses), 1, NULL};
+    CLI_USES(uses), 1, NULL, "a wingbeat table, or '-' for stdin"};
 
 /* Rows are evaluated SUMS_BATCH at a time on the engine's threads
  * (bem_engine_sums_batch) and written in input order. The batch holds copies
@@ -130,26 +130,38 @@ static void write_row(FILE *fp, const sums_batch *b, size_t i, size_t n_extra)
     fputc('\n', fp);
 }
 
+/* The comment line that records how the sums were computed, and the header. */
+static void write_header(FILE *fp, const bem_options *eo, const char *wing, const bem_input *in)
+{
+    fprintf(fp, "# bemfit %s sums: steps=%d elements=%d chord=%.17g flat_plate=%d "
+                "no_body_motion=%d wing=%s\n",
+            BEMFIT_VERSION, eo->n_t, eo->n_e, eo->f_q, eo->flat_plate, eo->no_body_motion,
+            wing ? wing : "built-in");
+    fputs("insect,sequence,wingbeat", fp);
+    for (size_t k = 0; k < bem_sums_ncolumns(); k++) fprintf(fp, ",%s", bem_sums_column(k));
+    for (size_t k = 0; k < bem_input_extra_count(in); k++) {
+        fputc(',', fp);
+        cli_csv_text(fp, bem_input_extra_name(in, k));
+    }
+    fputc('\n', fp);
+}
+
 int cmd_sums(int argc, char **argv)
 {
     static char cmd[] = "sums";
-    cli_output og;
-    cli_model_opts mo;
-    cli_parsed pa;
-    void *const target[] = {&og, &mo};
-    if (cli_parse(&cmd_sums_command, argc, argv, target, &pa) != CLI_OK) return CLI_USAGE;
-    const char *data = pa.data, *output = og.output;
-    if (!data) return cli_usage_error(cmd, "missing DATA (a wingbeat table, or '-' for stdin)");
-    if (cli_same_file(output, data) || cli_same_file(output, mo.wing))
+    cli_opts o;
+    if (cli_parse(&cmd_sums_command, argc, argv, NULL, &o) != CLI_OK) return CLI_USAGE;
+    const char *data = o.p.data, *output = o.out.output;
+    if (cli_same_file(output, data) || cli_same_file(output, o.mo.wing))
         return cli_usage_error(cmd, "--output '%s' is an input file; it would be replaced", output);
 
     bem_wing_shape shape;
-    bem_engine *eng = cli_engine(cmd, &mo, &shape);
+    bem_engine *eng = cli_engine(cmd, &o.mo, &shape);
     if (!eng) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
     cli_out out = {0};
-    bem_input *in = bem_input_open(data, pa.quiet ? NULL : cli_warn, (void *)cmd, &err);
+    bem_input *in = bem_input_open(data, o.p.quiet ? NULL : cli_warn, (void *)cmd, &err);
     if (!in) {
         cli_fail(cmd, &err);
         goto done;
@@ -161,18 +173,7 @@ int cmd_sums(int argc, char **argv)
     }
     if (!cli_out_open(cmd, output, &out)) goto done;
     FILE *fp = out.fp;
-    const bem_options *o = bem_engine_options(eng);
-    fprintf(fp, "# bemfit %s sums: steps=%d elements=%d chord=%.17g flat_plate=%d "
-                "no_body_motion=%d wing=%s\n",
-            BEMFIT_VERSION, o->n_t, o->n_e, o->f_q, o->flat_plate, o->no_body_motion,
-            mo.wing ? mo.wing : "built-in");
-    fputs("insect,sequence,wingbeat", fp);
-    for (size_t k = 0; k < bem_sums_ncolumns(); k++) fprintf(fp, ",%s", bem_sums_column(k));
-    for (size_t k = 0; k < bem_input_extra_count(in); k++) {
-        fputc(',', fp);
-        cli_csv_text(fp, bem_input_extra_name(in, k));
-    }
-    fputc('\n', fp);
+    write_header(fp, bem_engine_options(eng), o.mo.wing, in);
     /* While the engine's threads compute one batch, this thread writes the
      * batch before it and reads the one after it into the same buffer. */
     int ok = 1;

@@ -16,7 +16,7 @@ static const char usage[] =
 
 const cli_command cmd_terms_command = {
     "terms", cmd_terms, "the term catalogue and the variables of user-defined terms", usage,
-    NULL, 0, 0, NULL};
+    NULL, 0, 0, NULL, NULL};
 
 int cmd_terms(int argc, char **argv)
 {

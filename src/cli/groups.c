@@ -36,7 +36,7 @@ static const cli_option model_table[] = {
      "NAME=fixed for its documented strength, or a user term\n"
      "'NAME = EXPR @ DIRECTION' (docs/terms.md; 'bemfit terms')", CLI_CALL, .call = add_term},
 };
-const cli_group cli_model_flags_group = CLI_GROUP("Model options", model_table, cli_model, NULL);
+const cli_group cli_model_flags_group = CLI_GROUP("Model options", model_table, cli_model, NULL, offsetof(cli_opts, model));
 
 static const cli_option model_spec_table[] = {
     {"--model", 0, "SPEC", "a model (repeatable, in the order of the table): 'base', 'base-d0'\n"
@@ -44,7 +44,7 @@ static const cli_option model_spec_table[] = {
      "or names of user terms defined with --term", CLI_CALL, .call = add_model},
 };
 const cli_group cli_model_spec_group =
-    CLI_GROUP("Models", model_spec_table, cli_model, NULL);
+    CLI_GROUP("Models", model_spec_table, cli_model, NULL, offsetof(cli_opts, model));
 
 static void coefs_init(void *grp)
 {
@@ -62,7 +62,7 @@ static const cli_option coef_table[] = {
      .off = offsetof(cli_coef, sd_pa), offsetof(cli_coef, sd_d0),
      .expect = "SD_PA,SD_D0 (e.g. 0.04,0.07)"},
 };
-const cli_group cli_coef_group = CLI_GROUP("Coefficients", coef_table, cli_coef, coefs_init);
+const cli_group cli_coef_group = CLI_GROUP("Coefficients", coef_table, cli_coef, coefs_init, offsetof(cli_opts, coef));
 
 static void subsample_init(void *grp) { bem_subsample_opts_default(grp); }
 
@@ -76,7 +76,8 @@ static const cli_option subsample_table[] = {
      .off = offsetof(bem_subsample_opts, seed), .lo = 0, .hi = 2147483647},
 };
 const cli_group cli_subsample_group =
-    CLI_GROUP("Subsampling options", subsample_table, bem_subsample_opts, subsample_init);
+    CLI_GROUP("Subsampling options", subsample_table, bem_subsample_opts, subsample_init,
+              offsetof(cli_opts, sub));
 
 static void cv_init(void *grp)
 {
@@ -91,7 +92,7 @@ static const cli_option cv_table[] = {
     {"--seed", 0, "N", "seed of the fold assignment", CLI_U64, .off = offsetof(cli_cv, seed), .lo = 0,
      .hi = 2147483647},
 };
-const cli_group cli_cv_group = CLI_GROUP("Cross-validation", cv_table, cli_cv, cv_init);
+const cli_group cli_cv_group = CLI_GROUP("Cross-validation", cv_table, cli_cv, cv_init, offsetof(cli_opts, cv));
 
 static void wingbeat_init(void *grp)
 {
@@ -115,7 +116,7 @@ static const cli_option wingbeat_table[] = {
      .given = CLI_GIVEN(cli_wingbeat_sel, have_row), .def = "1", .alias = "--history"},
 };
 const cli_group cli_wingbeat_group =
-    CLI_GROUP("Wingbeat", wingbeat_table, cli_wingbeat_sel, wingbeat_init);
+    CLI_GROUP("Wingbeat", wingbeat_table, cli_wingbeat_sel, wingbeat_init, offsetof(cli_opts, wb));
 
 static void output_init(void *grp) { ((cli_output *)grp)->output = "-"; }
 
@@ -127,4 +128,4 @@ static const cli_option output_table[] = {
     {"--svg", 0, "DIR", "figures as DIR/ID.svg, with their numbers in DIR/ID.csv", CLI_TEXT,
      .off = offsetof(cli_output, svg)},
 };
-const cli_group cli_output_group = CLI_GROUP("Output", output_table, cli_output, output_init);
+const cli_group cli_output_group = CLI_GROUP("Output", output_table, cli_output, output_init, offsetof(cli_opts, out));

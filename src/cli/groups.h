@@ -1,8 +1,9 @@
 /*
  * The option groups several commands share (groups.c), each a table for
- * cli_parse (options.h) over the struct below; the blade-element options
- * are in model_opts.h, the simulation's in sim_opts.h. A command takes a
- * group by listing it in its cli_command and passing one of these structs.
+ * cli_parse (options.h) over one of the structs below; the blade-element
+ * options are in model_opts.h, the simulation's in sim_opts.h. A command
+ * takes a group by listing it in its cli_command; cli_parse fills the
+ * group's member of one cli_opts, the end of this file.
  */
 #ifndef BEMFIT_CLI_GROUPS_H
 #define BEMFIT_CLI_GROUPS_H
@@ -13,6 +14,7 @@
 #include "bemfit/fit/model.h"
 #include "cli.h"
 #include "options.h"
+#include "sim_opts.h"
 
 /* The model: which base terms, which added terms (--no-drag-offset,
  * --no-added-mass, --term SPEC), and the models of 'compare' (--model SPEC,
@@ -77,5 +79,18 @@ typedef struct {
 } cli_output;
 
 extern const cli_group cli_output_group;
+
+/* Every shared group's struct, each at the slot its group names. */
+typedef struct {
+    cli_parsed p; /* DATA and -q; first, as cli_parse wants */
+    cli_output out;
+    cli_model model;
+    cli_coef coef;
+    bem_subsample_opts sub;
+    cli_cv cv;
+    cli_wingbeat_sel wb;
+    sim_opts sim;
+    cli_model_opts mo;
+} cli_opts;
 
 #endif

@@ -12,6 +12,7 @@
 #include "bemfit/io/shipped.h"
 #include "bemfit/io/wing_table.h"
 #include "bemfit/kin/wing.h"
+#include "groups.h"
 #include "messages.h"
 #include "model_opts.h"
 
@@ -81,7 +82,8 @@ static const cli_option table[] = {
 #undef ANY
 
 const cli_group cli_model_group =
-    CLI_GROUP("Blade-element options", table, cli_model_opts, model_opts_init);
+    CLI_GROUP("Blade-element options", table, cli_model_opts, model_opts_init,
+              offsetof(cli_opts, mo));
 
 int cli_wing_shape(const char *cmd, const cli_model_opts *m, bem_wing_shape *shape)
 {

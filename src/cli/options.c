@@ -23,7 +23,7 @@ static const cli_option common_table[] = {
      .off = offsetof(common_opts, quiet)},
     {"--help", 'h', NULL, "this help, on standard output", CLI_FLAG, .off = offsetof(common_opts, help)},
 };
-static const cli_group common_group = CLI_GROUP("", common_table, common_opts, NULL);
+static const cli_group common_group = CLI_GROUP("", common_table, common_opts, NULL, CLI_OWN);
 
 int cli_parse_int(const char *cmd, const char *opt, const char *s, long lo, long hi, long *out)
 {
@@ -152,11 +152,18 @@ static int operand(const cli_command *c, const char *arg, cli_parsed *out)
     return CLI_OK;
 }
 
-int cli_parse(const cli_command *c, int argc, char **argv, void *const *target, cli_parsed *out)
+static char *target_of(const cli_command *c, int k, void *own, void *opts)
+{
+    const size_t slot = c->uses[k].group->slot;
+    return slot == CLI_OWN ? own : (char *)opts + slot;
+}
+
+int cli_parse(const cli_command *c, int argc, char **argv, void *own, void *opts)
 {
     common_opts common = {0};
+    cli_parsed *out = opts;
+    for (int k = 0; k < c->n_uses; k++) init_group(c->uses[k].group, target_of(c, k, own, opts));
     memset(out, 0, sizeof *out);
-    for (int k = 0; k < c->n_uses; k++) init_group(c->uses[k].group, target[k]);
     int i = 1;
     for (; i < argc; i++) {
         const char *arg = argv[i];
@@ -180,12 +187,13 @@ int cli_parse(const cli_command *c, int argc, char **argv, void *const *target, 
             if (i + 1 >= argc) return cli_usage_error(c->name, "option '%s' needs a value", name);
             v = argv[++i];
         }
-        if (!store(c->name, o, name, v, use < 0 ? (char *)&common : (char *)target[use]))
+        if (!store(c->name, o, name, v, use < 0 ? (char *)&common : target_of(c, use, own, opts)))
             return CLI_USAGE;
     }
     for (i++; i < argc; i++)
         if (operand(c, argv[i], out) != CLI_OK) return CLI_USAGE;
     out->quiet = common.quiet;
+    if (c->needs && !out->data) return cli_usage_error(c->name, "missing DATA (%s)", c->needs);
     return CLI_OK;
 }
 

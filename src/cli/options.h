@@ -64,10 +64,13 @@ typedef struct {
     int n;
     size_t size;             /* of the struct the options fill */
     void (*init)(void *grp); /* its defaults; NULL: all zero */
+    size_t slot;             /* where that struct is in the caller's opts, or CLI_OWN */
 } cli_group;
 
-#define CLI_GROUP(title, table, type, init)                                                     \
-    {title, table, (int)(sizeof table / sizeof table[0]), sizeof(type), init}
+#define CLI_OWN ((size_t)-1) /* the command's own options: the struct own of cli_parse */
+#define CLI_GROUP(title, table, type, init, slot)                                               \
+    {title, table, (int)(sizeof table / sizeof table[0]), sizeof(type), init, slot}
+#define CLI_OWN_GROUP(table, type, init) CLI_GROUP("Options", table, type, init, CLI_OWN)
 
 /* A group as a command takes it; skip lists options of the group the
  * command does not take ("--term --no-drag-offset"), or is NULL. */
@@ -87,19 +90,22 @@ typedef struct {
     int n_uses;
     int operands;         /* how many DATA operands it takes: 0 or 1 */
     const char *stray;    /* operands == 0: what to say of one, e.g. " (the wingbeat is ...)" */
+    const char *needs;    /* DATA is required: what it is, for "missing DATA (...)"; or NULL */
 } cli_command;
 
 #define CLI_USES(uses) uses, (int)(sizeof uses / sizeof uses[0])
 
-/* What cli_parse found besides the groups' fields. */
+/* What cli_parse finds besides the groups' fields; the opts struct of
+ * cli_parse begins with one. */
 typedef struct {
     const char *data; /* the DATA operand, or NULL */
     int quiet;        /* -q, --quiet */
 } cli_parsed;
 
-/* Initialise every group (target[k] for c->uses[k]) to its defaults, then
- * read argv[1..argc-1]. CLI_OK, or CLI_USAGE after printing the error. */
-int cli_parse(const cli_command *c, int argc, char **argv, void *const *target, cli_parsed *out);
+/* Initialise every group of c to its defaults (the command's own in *own,
+ * the shared ones at their slots in *opts, which begins with a cli_parsed),
+ * then read argv[1..argc-1]. CLI_OK, or CLI_USAGE after printing the error. */
+int cli_parse(const cli_command *c, int argc, char **argv, void *own, void *opts);
 /* The command's help: usage, then every group's options with defaults. */
 void cli_help(const cli_command *c, FILE *out);
 /* Text with "{effects}" replaced by the catalogue's names, comma-separated. */

@@ -8,6 +8,7 @@
 #include "bemfit/core/numbers.h"
 #include "bemfit/engine/effects.h"
 #include "bemfit/sim/simulate.h"
+#include "groups.h"
 #include "sim_opts.h"
 
 static void sim_opts_init(void *grp)
@@ -131,7 +132,7 @@ static const cli_option table[] = {
 #undef SEQ
 
 const cli_group sim_opts_group =
-    CLI_GROUP("Data set and truth", table, sim_opts, sim_opts_init);
+    CLI_GROUP("Data set and truth", table, sim_opts, sim_opts_init, offsetof(cli_opts, sim));
 
 static long scaled(double ref, double num, double den)
 {

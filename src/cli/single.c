@@ -7,23 +7,22 @@
 #include "single.h"
 #include "study.h"
 
-int cli_single_parse(const cli_command *c, int argc, char **argv, void *own, cli_single_opts *o,
-                     cli_parsed *pa, const char *const *extra)
+int cli_single_parse(const cli_command *c, int argc, char **argv, void *own, cli_opts *o,
+                     const char *const *extra)
 {
-    void *const target[] = {own, &o->co, &o->so, &o->sel, &o->og, &o->mo};
-    if (cli_parse(c, argc, argv, target, pa) != CLI_OK) return CLI_USAGE;
-    if (cli_same_file(o->og.output, pa->data) || cli_same_file(*extra, pa->data))
-        return cli_usage_error(c->name, "an output is the input file '%s'", pa->data);
+    if (cli_parse(c, argc, argv, own, o) != CLI_OK) return CLI_USAGE;
+    if (cli_same_file(o->out.output, o->p.data) || cli_same_file(*extra, o->p.data))
+        return cli_usage_error(c->name, "an output is the input file '%s'", o->p.data);
     return CLI_OK;
 }
 
-int cli_single_run(const char *cmd, const char *data, const cli_single_opts *o, int quiet,
-                   cli_single *s)
+int cli_single_run(const char *cmd, const cli_opts *o, cli_single *s)
 {
     memset(s, 0, sizeof *s);
-    s->co = o->co;
-    if (cli_coef_resolve(cmd, data, &o->mo, &o->so, quiet, &s->co) != CLI_OK) return CLI_DATA;
-    if (cli_load_wingbeat(cmd, &o->sel, &s->one) != CLI_OK) return CLI_DATA;
+    s->co = o->coef;
+    if (cli_coef_resolve(cmd, o->p.data, &o->mo, &o->sub, o->p.quiet, &s->co) != CLI_OK)
+        return CLI_DATA;
+    if (cli_load_wingbeat(cmd, &o->wb, &s->one) != CLI_OK) return CLI_DATA;
     if (!(s->eng = cli_engine(cmd, &o->mo, &s->shape))) return CLI_DATA;
     if (!(s->st = malloc((size_t)o->mo.opt.n_t * sizeof *s->st))) {
         cli_msg(cmd, "out of memory");

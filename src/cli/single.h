@@ -9,24 +9,16 @@
 #include "bemfit/io/wbset.h"
 #include "groups.h"
 
-/* The groups, after the command's own (c->uses[0]): a command lists them
- * with CLI_SINGLE_USES(&own_group) and parses with cli_single_parse. */
-typedef struct {
-    cli_coef co;
-    bem_subsample_opts so;
-    cli_wingbeat_sel sel;
-    cli_output og;
-    cli_model_opts mo;
-} cli_single_opts;
-
+/* The groups, after the command's own: a command lists them with
+ * CLI_SINGLE_USES(&own_group) and parses with cli_single_parse. */
 #define CLI_SINGLE_USES(own)                                                                    \
     {own, NULL}, {&cli_coef_group, NULL}, {&cli_subsample_group, NULL},                          \
         {&cli_wingbeat_group, NULL}, {&cli_output_group, "--json"}, {&cli_model_group, NULL}
 
-/* Parse into own and o; *extra is the command's own output file (or NULL),
- * which like --output must not be DATA. CLI_OK or CLI_USAGE. */
-int cli_single_parse(const cli_command *c, int argc, char **argv, void *own, cli_single_opts *o,
-                     cli_parsed *pa, const char *const *extra);
+/* cli_parse into own and o; *extra is the command's own output file (or
+ * NULL), which like --output must not be DATA. CLI_OK or CLI_USAGE. */
+int cli_single_parse(const cli_command *c, int argc, char **argv, void *own, cli_opts *o,
+                     const char *const *extra);
 
 typedef struct {
     cli_coef co;          /* resolved: fitted to DATA, or as given */
@@ -40,8 +32,7 @@ typedef struct {
 /* Resolve the coefficients, load the wingbeat, build the engine and run
  * bem_hover_run. Prints its errors; CLI_OK or CLI_DATA. Free s with
  * cli_single_free whatever the result. */
-int cli_single_run(const char *cmd, const char *data, const cli_single_opts *o, int quiet,
-                   cli_single *s);
+int cli_single_run(const char *cmd, const cli_opts *o, cli_single *s);
 void cli_single_free(cli_single *s);
 
 #endif
