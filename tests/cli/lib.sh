@@ -158,3 +158,25 @@ summary() {
     echo "cli tests: $total checks, $N_PASS passed, $N_FAIL failed, $N_SKIP skipped; $N_BAD bad-input cases"
     [ "$N_FAIL" -eq 0 ]
 }
+
+# check_table EXIT [OPTION...] <<'EOF' ... EOF
+#
+# A table of checks with the same exit status and options, one per line:
+#   NAME | STDERR_REGEX | ARG...
+# where ARG... are shell words (quotes allowed, expanded as on a command
+# line) and STDERR_REGEX is taken as written. Each line runs
+#   check NAME EXIT STDERR_REGEX OPTION... -- ARG...
+check_table() {
+    local want=$1 line name re args
+    shift
+    local -a opts=("$@") argv
+    while IFS= read -r line; do
+        case $line in '' | '#'*) continue ;; esac
+        name=${line%% | *}
+        line=${line#* | }
+        re=${line%% | *}
+        args=${line##* | }
+        eval "argv=($args)"
+        check "$name" "$want" "$re" "${opts[@]+"${opts[@]}"}" -- "${argv[@]}"
+    done
+}

@@ -3,23 +3,16 @@
 
 check "gzip input" 0 "" --accepted --stdout-same ref_sums.csv -- sums wb.csv.gz
 check "gzip on standard input" 0 "" --accepted --stdin wb.csv.gz --stdout-same ref_sums.csv -- sums -
-check "truncated gzip" 1 \
-    "^bemfit fit: truncated\.csv\.gz:[0-9]+: truncated gzip data \(the file ends inside the compressed stream\)$" \
-    --stdout-empty -- fit truncated.csv.gz
-check "gzip magic only" 1 "^bemfit fit: gzip_magic_only\.gz:1: truncated gzip data" --stdout-empty \
-    -- fit gzip_magic_only.gz
-check "corrupt gzip" 1 "^bemfit fit: corrupt\.csv\.gz:1: corrupt gzip data \(invalid block type\)$" \
-    --stdout-empty -- fit corrupt.csv.gz
-check "gzip with a wrong CRC" 1 "^bemfit fit: bad_crc\.csv\.gz:[0-9]+: corrupt gzip data \(incorrect data check\)$" \
-    --stdout-empty -- fit bad_crc.csv.gz
-check "binary file" 1 "^bemfit fit: binary\.csv:1: binary data \(NUL byte\), expected comma-separated text$" \
-    --stdout-empty -- fit binary.csv
-check "directory" 1 "^bemfit fit: a_directory\.csv: is a directory, expected a file$" --stdout-empty \
-    -- fit a_directory.csv
-check "no such file" 1 "^bemfit sums: no_such\.csv: cannot open: No such file or directory$" \
-    --stdout-empty -- sums no_such.csv
-check "empty standard input" 1 "^bemfit fit: <stdin>: empty file, expected a header row$" \
-    --stdout-empty -- fit -
+check_table 1 --stdout-empty <<'EOF'
+truncated gzip | ^bemfit fit: truncated\.csv\.gz:[0-9]+: truncated gzip data \(the file ends inside the compressed stream\)$ | fit truncated.csv.gz
+gzip magic only | ^bemfit fit: gzip_magic_only\.gz:1: truncated gzip data | fit gzip_magic_only.gz
+corrupt gzip | ^bemfit fit: corrupt\.csv\.gz:1: corrupt gzip data \(invalid block type\)$ | fit corrupt.csv.gz
+gzip with a wrong CRC | ^bemfit fit: bad_crc\.csv\.gz:[0-9]+: corrupt gzip data \(incorrect data check\)$ | fit bad_crc.csv.gz
+binary file | ^bemfit fit: binary\.csv:1: binary data \(NUL byte\), expected comma-separated text$ | fit binary.csv
+directory | ^bemfit fit: a_directory\.csv: is a directory, expected a file$ | fit a_directory.csv
+no such file | ^bemfit sums: no_such\.csv: cannot open: No such file or directory$ | sums no_such.csv
+empty standard input | ^bemfit fit: <stdin>: empty file, expected a header row$ | fit -
+EOF
 if [ -r /proc/self/mem ]; then
     # Opens, then every read fails (EIO): the read-error path of the reader.
     check "read error" 1 "^bemfit fit: /proc/self/mem:1: read error \(Input/output error\)$" \

@@ -6,14 +6,11 @@ check "fewer wingbeats than unknowns" 1 \
     --stdout-empty -- fit one_wingbeat.csv
 check "one wingbeat, one unknown: no nan" 0 "" --accepted \
     --stdout-regex "^  x_b +- +- +- " -- fit --no-drag-offset one_wingbeat.csv
-check "every wingbeat identical" 1 \
-    "^bemfit fit: rank deficient across wingbeats: all 5 wingbeats have the same blade-element sums, so the terms of C_Pa and C_D0 are constant" \
-    --stdout-empty -- fit identical.csv
-check "collinear terms" 1 \
-    "^bemfit fit: the regressors are collinear \(condition number .*\): C_Pa, C_D0; the data cannot separate their coefficients$" \
-    --stdout-empty -- fit collinear_sums.csv
-check "all-zero terms" 1 "^bemfit fit: rank deficient across wingbeats: all 24 wingbeats" \
-    --stdout-empty -- fit zero_sums.csv
+check_table 1 --stdout-empty <<'EOF'
+every wingbeat identical | ^bemfit fit: rank deficient across wingbeats: all 5 wingbeats have the same blade-element sums, so the terms of C_Pa and C_D0 are constant | fit identical.csv
+collinear terms | ^bemfit fit: the regressors are collinear \(condition number .*\): C_Pa, C_D0; the data cannot separate their coefficients$ | fit collinear_sums.csv
+all-zero terms | ^bemfit fit: rank deficient across wingbeats: all 24 wingbeats | fit zero_sums.csv
+EOF
 check "one flight sequence: no nan" 0 "" --accepted --stdout-regex '^  C_Pa +[0-9.]+ +- +[0-9.]+$' \
     -- fit one_sequence.csv
 check "one flight sequence: json null" 0 "" --accepted --stdout-regex '"C_Pa": null' \

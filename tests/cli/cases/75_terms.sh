@@ -1,20 +1,15 @@
 # Terms (--term) and the commands that take them: unknown names, malformed
 # expressions (the message points at the column), collinear terms.
 
-check "unknown catalogue term" 2 "^bemfit fit: --term: term 'clapflop': unknown catalogue term \(known: clapfling, " \
-    --stdout-empty -- fit --term clapflop wb.csv
-check "malformed expression: column" 2 "^bemfit fit: --term: term 'x': column 9: expected a number, a variable, a function or '\(', got '\*'" \
-    --stdout-empty -- fit --term 'x = 1 + * 2 @ normal' wb.csv
-check "unknown variable: nearest name" 2 "column 9: unknown variable 'alpah' \(did you mean 'alpha'\?\)" \
-    --stdout-empty -- fit --term 'x = sin(alpah) @ normal' wb.csv
-check "missing direction" 2 "term 'x': column [0-9]+: expected '@ DIRECTION' after the expression" \
-    --stdout-empty -- fit --term 'x = U*U' wb.csv
-check "unknown direction" 2 "term 'x': column 11: unknown direction 'up' \(normal, drag, lift" \
-    --stdout-empty -- fit --term 'x = U*U @ up' wb.csv
-check "vector expression needs @ lab" 2 "term 'x': the expression is a vector: give it the direction '@ lab'" \
-    --stdout-empty -- fit --term 'x = n @ normal' wb.csv
-check "wingbeat term must be a vector" 2 "term 'x': with '@ lab' or '@ wingbeat' the expression must be a vector" \
-    --stdout-empty -- fit --term 'x = speed @ wingbeat' wb.csv
+check_table 2 --stdout-empty <<'EOF'
+unknown catalogue term | ^bemfit fit: --term: term 'clapflop': unknown catalogue term \(known: clapfling,  | fit --term clapflop wb.csv
+malformed expression: column | ^bemfit fit: --term: term 'x': column 9: expected a number, a variable, a function or '\(', got '\*' | fit --term 'x = 1 + * 2 @ normal' wb.csv
+unknown variable: nearest name | column 9: unknown variable 'alpah' \(did you mean 'alpha'\?\) | fit --term 'x = sin(alpah) @ normal' wb.csv
+missing direction | term 'x': column [0-9]+: expected '@ DIRECTION' after the expression | fit --term 'x = U*U' wb.csv
+unknown direction | term 'x': column 11: unknown direction 'up' \(normal, drag, lift | fit --term 'x = U*U @ up' wb.csv
+vector expression needs @ lab | term 'x': the expression is a vector: give it the direction '@ lab' | fit --term 'x = n @ normal' wb.csv
+wingbeat term must be a vector | term 'x': with '@ lab' or '@ wingbeat' the expression must be a vector | fit --term 'x = speed @ wingbeat' wb.csv
+EOF
 check "control character in a term" 2 "^bemfit fit: --term: term 'a\\\\x0ab': " \
     --stdout-empty -- fit --term "$(printf 'a\nb')" wb.csv
 check "term name of a catalogue term" 2 "term 'lev': the name belongs to a catalogue term" \
@@ -25,11 +20,11 @@ check "collinear user terms named" 1 \
     --stdout-empty -- fit --term 'u1 = rho*U^2*c*dr @ drag' --term 'u2 = 2*rho*U^2*c*dr @ drag' wb.csv
 check "terms need a wingbeat table" 1 "terms need the kinematics: give the wingbeat table, not a sums table" \
     --stdout-empty -- fit --term lev sums.csv
-check "compare without a model" 2 "no --model given" --stdout-empty -- compare wb.csv
-check "compare: model must start with base" 2 "--model 'lev': a model starts with 'base'" \
-    --stdout-empty -- compare --model lev wb.csv
-check "compare: undefined term" 2 "--term: term 'mine': unknown catalogue term" \
-    --stdout-empty -- compare --model base+mine wb.csv
+check_table 2 --stdout-empty <<'EOF'
+compare without a model | no --model given | compare wb.csv
+compare: model must start with base | --model 'lev': a model starts with 'base' | compare --model lev wb.csv
+compare: undefined term | --term: term 'mine': unknown catalogue term | compare --model base+mine wb.csv
+EOF
 check "diagnose reads a file twice" 2 "DATA is read twice: give a file, not standard input" \
     --stdout-empty --stdin wb.csv -- diagnose -
 check "diagnose --folds out of range" 2 "--folds: expected an integer in 2..64, got '1'" \
