@@ -12,15 +12,8 @@
 
 #include "bemfit/engine/terms.h"
 
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-static void require(int ok, const char *what)
-{
-    if (!ok) {
-        fprintf(stderr, "fuzz_expr: contract broken: %s\n", what);
-        abort();
-    }
-}
+#define FUZZ_HARNESS "fuzz_expr"
+#include "fuzz.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {

@@ -23,15 +23,8 @@
 #include "bemfit/kin/harmonic.h"
 #include "bemfit/kin/wingbeat.h"
 
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-static void require(int ok, const char *what)
-{
-    if (!ok) {
-        fprintf(stderr, "fuzz_table: contract broken: %s\n", what);
-        abort();
-    }
-}
+#define FUZZ_HARNESS "fuzz_table"
+#include "fuzz.h"
 
 static void check_message(const bem_error *err)
 {

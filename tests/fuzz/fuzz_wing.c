@@ -13,15 +13,8 @@
 #include "bemfit/io/wing_table.h"
 #include "bemfit/kin/wing.h"
 
-int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
-
-static void require(int ok, const char *what)
-{
-    if (!ok) {
-        fprintf(stderr, "fuzz_wing: contract broken: %s\n", what);
-        abort();
-    }
-}
+#define FUZZ_HARNESS "fuzz_wing"
+#include "fuzz.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {

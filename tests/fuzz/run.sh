@@ -24,10 +24,16 @@ cc=${CC:-clang}
 build=${BEMFIT_FUZZ_BUILD:-$root/build-fuzz}
 mkdir -p "$build" || exit 2
 
-# The library sources each harness reaches; compiled into the harness so
-# that all of it is instrumented.
-lib=(error.c csv.c table.c wing.c wingbeat.c harmonic.c expr.c terms.c effects.c kinematics.c
-     rotation.c)
+# The library layers the parsers live in (docs/ARCHITECTURE.md), compiled
+# into each harness so that all of it is instrumented, with the shipped data
+# embedded as the CMake build embeds it.
+lib=("$root"/src/{core,kin,engine,io}/*.c)
+for d in eristalis_wing:bem_data_eristalis_wing hover:bem_data_hover; do
+    out=$build/embed_${d#*:}.c
+    cmake -DIN="$root/data/${d%%:*}.csv" -DOUT="$out" -DNAME="${d#*:}" \
+        -P "$root/scripts/embed.cmake" || exit 2
+    lib+=("$out")
+done
 # shellcheck disable=SC2054 # the commas belong to -fsanitize=
 flags=(-g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all
        -fno-omit-frame-pointer -std=c17 -D_POSIX_C_SOURCE=200809L -I"$root/include")
@@ -40,7 +46,7 @@ for h in "${harnesses[@]}"; do
         exit 2
     fi
     echo "== $h: build"
-    if ! "$cc" "${flags[@]}" -o "$build/$h" "$here/$h.c" "${lib[@]/#/$root/src/}" -lz -lm; then
+    if ! "$cc" "${flags[@]}" -o "$build/$h" "$here/$h.c" "${lib[@]}" -lz -lm -lpthread; then
         echo "run.sh: cannot build $h (clang and libclang-rt-14-dev installed?)" >&2
         exit 2
     fi

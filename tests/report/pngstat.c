@@ -15,6 +15,8 @@
 #include <string.h>
 #include <zlib.h>
 
+#include "slurp.h"
+
 static uint32_t be32(const unsigned char *p)
 {
     return (uint32_t)p[0] << 24 | (uint32_t)p[1] << 16 | (uint32_t)p[2] << 8 | p[3];
@@ -49,20 +51,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: pngstat FILE.png [MIN_COLOURS MIN_INK_PERCENT]\n");
         return 2;
     }
-    FILE *fp = fopen(argv[1], "rb");
-    if (!fp) {
-        perror(argv[1]);
-        return 1;
-    }
-    fseek(fp, 0, SEEK_END);
-    const long size = ftell(fp);
-    fseek(fp, 0, SEEK_SET);
-    unsigned char *png = size > 0 ? malloc((size_t)size) : NULL;
-    if (!png || fread(png, 1, (size_t)size, fp) != (size_t)size) {
-        fprintf(stderr, "%s: cannot read\n", argv[1]);
-        return 1;
-    }
-    fclose(fp);
+    size_t file_size;
+    unsigned char *png = slurp(argv[1], &file_size);
+    if (!png) return 1;
+    const long size = (long)file_size;
     static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     if (size < 33 || memcmp(png, sig, 8) != 0) {
         fprintf(stderr, "%s: not a PNG\n", argv[1]);

@@ -17,6 +17,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "slurp.h"
+
 typedef struct {
     const char *s, *end, *name;
     long line;
@@ -101,20 +103,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: xmlcheck FILE [EXPECTED_SERIES]\n");
         return 2;
     }
-    FILE *fp = fopen(argv[1], "rb");
-    if (!fp) {
-        perror(argv[1]);
-        return 1;
-    }
-    size_t cap = 1 << 16, len = 0, got;
-    char *buf = malloc(cap);
-    while (buf && (got = fread(buf + len, 1, cap - len, fp)) > 0) {
-        len += got;
-        if (len == cap) buf = realloc(buf, cap *= 2);
-    }
-    fclose(fp);
+    size_t len;
+    char *buf = (char *)slurp(argv[1], &len);
     if (!buf) return 1;
-    buf[len] = '\0'; /* len < cap: the strstr calls below stop here */
     parser p = {buf, buf + len, argv[1], 1};
     if (!utf8_valid(&p)) {
         fail(&p, "not UTF-8, or a control character");
