@@ -310,7 +310,11 @@ int cmd_diagnose(int argc, char **argv)
     const int json = o.out.json, quiet = o.p.quiet;
     const long folds = o.cv.folds;
     const uint64_t seed = o.cv.seed;
-    const bem_model spec = o.model.spec;
+    bem_model spec; /* the base model: the screen adds the terms one by one */
+    if (!cli_model_of_flags(cmd, &o.model, 0, &spec)) {
+        rc = CLI_DATA;
+        goto out;
+    }
     cli_terms *ts = &o.model.terms;
     if (!strcmp(data, "-")) {
         cli_usage_error(cmd, "DATA is read twice: give a file, not standard input");

@@ -197,7 +197,6 @@ int cmd_fit(int argc, char **argv)
     }
     const char *data = o.p.data, *residuals = fo.residuals;
     const int json = o.out.json, quiet = o.p.quiet;
-    const bem_model spec = o.model.spec;
     cli_terms *ts = &o.model.terms;
     if (cli_same_file(residuals, data) || cli_same_file(residuals, o.mo.wing))
         return cli_usage_error(cmd, "--residuals '%s' is an input file; it would be replaced",
@@ -217,12 +216,8 @@ int cmd_fit(int argc, char **argv)
         cli_warn((void *)cmd, "model options (--steps, --chord, ...) have no effect on a sums "
                               "table: its sums were computed when it was written");
     /* The flags' model; every --term is in it, in the order given. */
-    bem_model m = spec;
-    for (int k = 0; k < ts->n; k++)
-        if (bem_model_add(&m, k, ts->t[k].fixed, ts->t[k].strength, &err) != BEM_OK) {
-            cli_fail(cmd, &err);
-            goto done;
-        }
+    bem_model m;
+    if (!cli_model_of_flags(cmd, &o.model, 1, &m)) goto done;
     bem_fit f;
     if (bem_fit_model(&d, &m, NULL, &f, &err) != BEM_OK) {
         cli_fail(cmd, &err);

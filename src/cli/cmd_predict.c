@@ -246,7 +246,8 @@ int cmd_predict(int argc, char **argv)
             cli_fail(cmd, &err);
             goto done;
         }
-        bem_model m = {.no_added_mass = o.model.spec.no_added_mass};
+        bem_model m;
+        if (!cli_model_of_flags(cmd, &o.model, 0, &m)) goto done;
         bem_fit given = {.c_pa = po.c_pa, .c_d0 = po.c_d0};
         cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &given);
         rc = CLI_OK;

@@ -130,7 +130,8 @@ int cmd_subsample(int argc, char **argv)
     if (cli_parse(&cmd_subsample_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
     const char *data = o.p.data, *draws_out = own.draws_out, *svg = o.out.svg;
     const int json = o.out.json, quiet = o.p.quiet;
-    const bem_model spec = o.model.spec;
+    bem_model spec;
+    if (!cli_model_of_flags(cmd, &o.model, 0, &spec)) return CLI_DATA;
     if (cli_same_file(draws_out, data))
         return cli_usage_error(cmd, "--draws-out '%s' is the input file", draws_out);
 

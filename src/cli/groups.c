@@ -1,7 +1,10 @@
 /* The option groups several commands share (groups.h): the model and the
  * models of compare, given coefficients, subsampling, cross-validation, the
  * one-wingbeat selection and the outputs, each default from its constant. */
+#include <stdio.h>
 #include <string.h>
+
+#include "bemfit/core/error.h"
 
 #include "bemfit/core/constants.h"
 #include "groups.h"
@@ -26,11 +29,30 @@ static int add_model(const char *cmd, const char *opt, const char *v, void *grp)
 
 void cli_model_free(cli_model *m) { cli_terms_free(&m->terms); }
 
+int cli_model_of_flags(const char *cmd, const cli_model *md, int with_terms, bem_model *m)
+{
+    char text[2048];
+    size_t len = (size_t)snprintf(text, sizeof text, "base%s%s", md->no_drag_offset ? "-d0" : "",
+                                  md->no_added_mass ? "-am" : "");
+    for (int k = 0; with_terms && k < md->terms.n && len < sizeof text; k++) {
+        const bem_term *t = &md->terms.t[k];
+        len += (size_t)snprintf(text + len, sizeof text - len, "+%s", t->name);
+        /* %.17g reads back to the same double. */
+        if (t->fixed && len < sizeof text)
+            len += (size_t)snprintf(text + len, sizeof text - len, "=%.17g", t->strength);
+    }
+    bem_error err = {0};
+    if (len >= sizeof text) bem_error_set(&err, BEM_ERR_RANGE, "the model is too long");
+    else if (bem_model_parse(text, md->terms.names, md->terms.n, m, &err) == BEM_OK) return 1;
+    cli_fail(cmd, &err);
+    return 0;
+}
+
 static const cli_option model_table[] = {
     {"--no-drag-offset", 0, NULL, "fit C_Pa alone (C_D0 = 0)", CLI_FLAG,
-     .off = offsetof(cli_model, spec.no_drag_offset)},
+     .off = offsetof(cli_model, no_drag_offset)},
     {"--no-added-mass", 0, NULL, "leave Sigma_A out of the model", CLI_FLAG,
-     .off = offsetof(cli_model, spec.no_added_mass)},
+     .off = offsetof(cli_model, no_added_mass)},
     {"--term", 0, "SPEC", "add a term with its own coefficient (repeatable): a catalogue\n"
      "effect ({effects}),\n"
      "NAME=fixed for its documented strength, or a user term\n"

@@ -16,12 +16,12 @@
 #include "options.h"
 #include "sim_opts.h"
 
-/* The model: which base terms, which added terms (--no-drag-offset,
- * --no-added-mass, --term SPEC), and the models of 'compare' (--model SPEC,
- * cli_model_spec_group, over the same struct). */
+/* The model as flags give it (--no-drag-offset, --no-added-mass, --term
+ * SPEC), and the models of 'compare' (--model SPEC, cli_model_spec_group,
+ * over the same struct). */
 #define CLI_MAX_MODELS 16
 typedef struct {
-    bem_model spec;
+    int no_drag_offset, no_added_mass;
     cli_terms terms;
     const char *models[CLI_MAX_MODELS];
     int n_models;
@@ -31,6 +31,12 @@ extern const cli_group cli_model_flags_group;
 extern const cli_group cli_model_spec_group;
 /* Frees the terms; the struct may then be parsed into again. */
 void cli_model_free(cli_model *m);
+/* The model of the flags, through the one parser of model texts
+ * (bem_model_parse, fit/model.h) as compare's --model: "base", "-d0",
+ * "-am", then with_terms "+NAME" for each --term ("+NAME=S" when its
+ * strength is fixed), term k being the design's term k. 0 after printing
+ * the error. */
+int cli_model_of_flags(const char *cmd, const cli_model *md, int with_terms, bem_model *m);
 
 /* Coefficients for the single-wingbeat analyses (predict, converge, hover,
  * polar): given, --coef CPA,CD0 and --sd SD_PA,SD_D0 (the paper's
