@@ -9,7 +9,6 @@
 #include "bemfit/core/error.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/fit/model.h"
-#include "bemfit/fit/normeq.h"
 #include "bemfit/io/dataset.h"
 #include "bemfit/kin/wing.h"
 #include "bemfit/kin/wingbeat.h"
@@ -59,8 +58,12 @@ static bem_status fill_row(const bem_dataset *dsv, const bem_model *spec,
                            const bem_subsample_opts *sub, bem_ablation_row *row, bem_error *err)
 {
     bem_fit m;
-    bem_status st = bem_fit_dataset(dsv, spec, &m, err);
-    if (st != BEM_OK) return st;
+    bem_subsample_result r;
+    bem_status st = bem_subsample_fit(dsv, spec, sub, &m, &r, err);
+    if (st != BEM_OK) {
+        bem_subsample_free(&r);
+        return st;
+    }
     row->available = 1;
     row->c_pa = m.c_pa;
     row->c_d0 = m.c_d0;
@@ -68,13 +71,6 @@ static bem_status fill_row(const bem_dataset *dsv, const bem_model *spec,
     row->mse = m.mse;
     for (int ax = 0; ax < 3; ax++) row->r2[ax] = m.axis[ax].r2;
     row->n_param += spec->no_drag_offset ? 1 : 2;
-    bem_normeq ne;
-    st = bem_normeq_model(dsv, spec, &ne, err);
-    if (st != BEM_OK) return st;
-    bem_subsample_result r;
-    st = bem_subsample_run(&ne, sub, &r, err);
-    bem_normeq_free(&ne);
-    if (st != BEM_OK) return st;
     row->sd_pa = r.sd[BEM_COEF_PA];
     row->sd_d0 = spec->no_drag_offset ? (double)NAN : r.sd[BEM_COEF_D0];
     bem_subsample_free(&r);

@@ -1,3 +1,5 @@
+/* The per-wingbeat covariates of diagnose (covariates.h): their names, the
+ * flight phase, and their evaluation from a wingbeat history. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -8,33 +10,44 @@
 #include "bemfit/core/constants.h"
 
 
-static const struct {
-    const char *name, *doc;
-} cov_table[BEM_NCOV] = {
-    [BEM_COV_STROKE_AMP] = {"stroke_amplitude_deg",
-                            "peak-to-peak stroke angle phi over the N_t samples, mean of both wings"},
-    [BEM_COV_STROKE_ASYM] = {"stroke_asymmetry_deg", "stroke amplitude of the right wing minus the left"},
-    [BEM_COV_TIP_SEP_DOWN] = {"tip_separation_down", "distance between the wing tips at s = 0 (start "
-                                                     "of the downstroke), in mean chords"},
-    [BEM_COV_TIP_SEP_UP] = {"tip_separation_up", "distance between the wing tips at the start of the "
-                                                 "upstroke (maximum mean stroke angle, refined between samples), in mean chords"},
-    [BEM_COV_FREQ] = {"frequency_hz", "wingbeat frequency 1/T"},
-    [BEM_COV_SPEED] = {"speed_ms", "magnitude of the mean body velocity over the wingbeat, m/s"},
-    [BEM_COV_ADVANCE] = {"advance_ratio", "J = |V| / (2 Phi f R), Phi the stroke amplitude in rad"},
-    [BEM_COV_CLIMB] = {"climb_ms", "vertical (lab Z) component of the mean body velocity, m/s"},
-    [BEM_COV_BODY_RATE] = {"body_rate_degs", "mean magnitude of the body angular velocity, deg/s"},
-    [BEM_COV_YAW_RATE] = {"yaw_rate_degs", "mean d(yaw)/dt, deg/s (positive: nose turning right)"},
-    [BEM_COV_PITCH_RATE_REV] = {"pitch_rate_reversal_degs",
-                                "|d omega/dt| at mid-span at both stroke reversals, mean of both wings, deg/s"},
-    [BEM_COV_ALPHA_MEAN] = {"alpha_mean_deg", "mean angle of attack of element-steps weighted by |L+D|"},
-    [BEM_COV_ALPHA_PEAK] = {"alpha_p90_deg", "90th percentile of the |L+D|-weighted angle of attack"},
-    [BEM_COV_SHARE_ABOVE_45] = {"share_above_45", "share of |L+D| produced at alpha > 45 deg"},
-    [BEM_COV_PITCH] = {"body_pitch_deg", "mean body pitch over the N_t samples"},
-    [BEM_COV_ROLL] = {"body_roll_deg", "mean body roll over the N_t samples"},
+/* Column names of the covariates, each with its definition. */
+static const char *const cov_names[BEM_NCOV] = {
+    /* peak-to-peak stroke angle phi over the N_t samples, mean of both wings */
+    [BEM_COV_STROKE_AMP] = "stroke_amplitude_deg",
+    /* stroke amplitude of the right wing minus the left */
+    [BEM_COV_STROKE_ASYM] = "stroke_asymmetry_deg",
+    /* distance between the wing tips at s = 0 (start of the downstroke), in mean chords */
+    [BEM_COV_TIP_SEP_DOWN] = "tip_separation_down",
+    /* distance between the wing tips at the start of the upstroke (maximum mean stroke
+     * angle, refined between samples), in mean chords */
+    [BEM_COV_TIP_SEP_UP] = "tip_separation_up",
+    /* wingbeat frequency 1/T */
+    [BEM_COV_FREQ] = "frequency_hz",
+    /* magnitude of the mean body velocity over the wingbeat, m/s */
+    [BEM_COV_SPEED] = "speed_ms",
+    /* J = |V| / (2 Phi f R), Phi the stroke amplitude in rad */
+    [BEM_COV_ADVANCE] = "advance_ratio",
+    /* vertical (lab Z) component of the mean body velocity, m/s */
+    [BEM_COV_CLIMB] = "climb_ms",
+    /* mean magnitude of the body angular velocity, deg/s */
+    [BEM_COV_BODY_RATE] = "body_rate_degs",
+    /* mean d(yaw)/dt, deg/s (positive: nose turning right) */
+    [BEM_COV_YAW_RATE] = "yaw_rate_degs",
+    /* |d omega/dt| at mid-span at both stroke reversals, mean of both wings, deg/s */
+    [BEM_COV_PITCH_RATE_REV] = "pitch_rate_reversal_degs",
+    /* mean angle of attack of element-steps weighted by |L+D| */
+    [BEM_COV_ALPHA_MEAN] = "alpha_mean_deg",
+    /* 90th percentile of the |L+D|-weighted angle of attack */
+    [BEM_COV_ALPHA_PEAK] = "alpha_p90_deg",
+    /* share of |L+D| produced at alpha > 45 deg */
+    [BEM_COV_SHARE_ABOVE_45] = "share_above_45",
+    /* mean body pitch over the N_t samples */
+    [BEM_COV_PITCH] = "body_pitch_deg",
+    /* mean body roll over the N_t samples */
+    [BEM_COV_ROLL] = "body_roll_deg",
 };
 
-const char *bem_covariate_name(bem_covariate c) { return cov_table[c].name; }
-const char *bem_covariate_doc(bem_covariate c) { return cov_table[c].doc; }
+const char *bem_covariate_name(bem_covariate c) { return cov_names[c]; }
 
 static const char *const phase_names[BEM_NPHASE] = {"hover", "forward", "climb", "descent", "turn"};
 const char *bem_phase_name(bem_phase p) { return phase_names[p]; }

@@ -140,15 +140,9 @@ int cmd_subsample(int argc, char **argv)
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_fit m;
-    bem_normeq ne = {0};
-    bem_subsample_result r = {0};
-    if (bem_fit_dataset(&s.ds, &spec, &m, &err) != BEM_OK ||
-        bem_normeq_model(&s.ds, &spec, &ne, &err) != BEM_OK) {
-        cli_fail(cmd, &err);
-        goto done;
-    }
+    bem_subsample_result r;
     const double t0 = now();
-    if (bem_subsample_run(&ne, &o.sub, &r, &err) != BEM_OK) {
+    if (bem_subsample_fit(&s.ds, &spec, &o.sub, &m, &r, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
@@ -174,7 +168,6 @@ int cmd_subsample(int argc, char **argv)
     rc = CLI_OK;
 done:
     bem_subsample_free(&r);
-    bem_normeq_free(&ne);
     cli_study_free(&s);
     return rc;
 }

@@ -11,7 +11,6 @@
 #include "bemfit/core/error.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/fit/model.h"
-#include "bemfit/fit/normeq.h"
 #include "bemfit/io/dataset.h"
 #include "bemfit/io/table.h"
 #include "bemfit/io/wbset.h"
@@ -228,12 +227,9 @@ int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo
     bem_error err = {0};
     const bem_model spec = {0};
     bem_fit m;
-    bem_normeq ne = {0};
-    bem_subsample_result r = {0};
+    bem_subsample_result r;
     int rc = CLI_DATA;
-    if (bem_fit_dataset(&s.ds, &spec, &m, &err) != BEM_OK ||
-        bem_normeq_model(&s.ds, &spec, &ne, &err) != BEM_OK ||
-        bem_subsample_run(&ne, so, &r, &err) != BEM_OK) {
+    if (bem_subsample_fit(&s.ds, &spec, so, &m, &r, &err) != BEM_OK) {
         cli_fail(cmd, &err);
     } else {
         c->c_pa = m.c_pa;
@@ -245,7 +241,6 @@ int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo
         rc = CLI_OK;
     }
     bem_subsample_free(&r);
-    bem_normeq_free(&ne);
     cli_study_free(&s);
     return rc;
 }

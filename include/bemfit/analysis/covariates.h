@@ -38,7 +38,6 @@ typedef enum {
 } bem_covariate;
 
 const char *bem_covariate_name(bem_covariate c);
-const char *bem_covariate_doc(bem_covariate c);
 
 typedef struct bem_covariates bem_covariates;
 

@@ -9,7 +9,10 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include "bemfit/fit/design.h"
+#include "bemfit/fit/model.h"
 #include "bemfit/fit/normeq.h"
+#include "bemfit/io/dataset.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -52,6 +55,15 @@ typedef struct {
 bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
                              bem_subsample_result *r, bem_error *err);
 void bem_subsample_free(bem_subsample_result *r);
+
+/* The fit of the base model m on ds (bem_fit_dataset) and its subsampling
+ * from the per-sequence normal equations: the coefficients with their
+ * spread that subsample, ablate, the report and the single-wingbeat
+ * analyses start from. *r is to be freed with bem_subsample_free, also
+ * after an error. */
+bem_status bem_subsample_fit(const bem_dataset *ds, const bem_model *m,
+                             const bem_subsample_opts *o, bem_fit *fit,
+                             bem_subsample_result *r, bem_error *err);
 
 #ifdef __cplusplus
 }
