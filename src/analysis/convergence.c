@@ -5,6 +5,9 @@
 
 #include "bemfit/analysis/convergence.h"
 
+const int bem_conv_elements[BEM_CONV_GRID] = {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
+const int bem_conv_steps[BEM_CONV_GRID] = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};
+
 /* Time mean of |L + D + A| of both wings on options o (MODEL.md §8). */
 static bem_status mean_abs_force(const bem_wingbeat *wb, const bem_wing_shape *shape,
                                  const bem_options *o, double c_pa, double c_d0, double *out,

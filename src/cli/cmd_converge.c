@@ -24,8 +24,6 @@ static const char usage[] =
     "error.\n";
 
 #define MAX_COUNTS 64
-static const int default_elements[] = {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
-static const int default_steps[] = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};
 
 typedef struct {
     int el[MAX_COUNTS], st[MAX_COUNTS];
@@ -35,10 +33,9 @@ typedef struct {
 static void own_init(void *grp)
 {
     converge_own *c = grp;
-    c->n_el = sizeof default_elements / sizeof *default_elements;
-    c->n_st = sizeof default_steps / sizeof *default_steps;
-    memcpy(c->el, default_elements, sizeof default_elements);
-    memcpy(c->st, default_steps, sizeof default_steps);
+    c->n_el = c->n_st = BEM_CONV_GRID;
+    memcpy(c->el, bem_conv_elements, sizeof bem_conv_elements);
+    memcpy(c->st, bem_conv_steps, sizeof bem_conv_steps);
 }
 
 /* A comma-separated list of counts into out[0..*n). */

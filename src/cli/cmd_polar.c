@@ -39,7 +39,6 @@ const cli_command cmd_polar_command = {
     "polar", cmd_polar, "fitted C_L, C_D and force direction against alpha (figs 6, 12)", usage,
     CLI_USES(uses), 1, NULL, NULL};
 
-#define NPOLAR 91 /* one point per degree */
 
 int cmd_polar(int argc, char **argv)
 {
@@ -56,10 +55,10 @@ int cmd_polar(int argc, char **argv)
     rc = CLI_DATA;
     const cli_coef co = h.co;
     const bem_hover_summary sum = h.sum;
-    bem_polar_point pt[NPOLAR];
-    bem_polar(co.c_pa, co.c_d0, co.cov, NPOLAR, pt);
-    if (svg && (!cli_mkdir(cmd, svg) || !cli_write_figure(cmd, svg, fig_polar(pt, NPOLAR)) ||
-                !cli_write_figure(cmd, svg, fig_direction(pt, NPOLAR, &sum))))
+    bem_polar_point pt[BEM_POLAR_POINTS];
+    bem_polar(co.c_pa, co.c_d0, co.cov, BEM_POLAR_POINTS, pt);
+    if (svg && (!cli_mkdir(cmd, svg) || !cli_write_figure(cmd, svg, fig_polar(pt, BEM_POLAR_POINTS)) ||
+                !cli_write_figure(cmd, svg, fig_direction(pt, BEM_POLAR_POINTS, &sum))))
         goto done;
     if (dist) {
         cli_out d;
@@ -77,7 +76,7 @@ int cmd_polar(int argc, char **argv)
     cli_out out;
     if (!cli_out_open(cmd, o.out.output, &out)) goto done;
     fputs("alpha_deg,C_L,C_L_sd,C_D,C_D_sd,gamma_deg\n", out.fp);
-    for (int i = 0; i < NPOLAR; i++) {
+    for (int i = 0; i < BEM_POLAR_POINTS; i++) {
         const double x[6] = {pt[i].alpha, pt[i].c_l, pt[i].c_l_sd, pt[i].c_d, pt[i].c_d_sd,
                              pt[i].gamma};
         for (int k = 0; k < 6; k++) {

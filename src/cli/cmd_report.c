@@ -188,13 +188,11 @@ typedef struct {
     bem_hover_summary hsum;
     double phase[4];
     bem_span_point *span;
-    bem_polar_point polar[91];
-    bem_conv_point conv_el[10], conv_st[10];
+    bem_polar_point polar[BEM_POLAR_POINTS];
+    bem_conv_point conv_el[BEM_CONV_GRID], conv_st[BEM_CONV_GRID];
     cli_diagnosis *dg; /* the missing-effect screen; NULL without kinematics */
 } results;
 
-static const int conv_elements[10] = {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
-static const int conv_steps[10] = {10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000};
 
 static void results_free(results *r)
 {
@@ -267,9 +265,9 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
                           r->span + (size_t)k * (size_t)o->n_e, &err);
     bem_engine_free(eng);
     if (st != BEM_OK) goto fail;
-    bem_polar(r->fit.c_pa, r->fit.c_d0, r->sub.cov, 91, r->polar);
-    if (bem_convergence_run(wb, &r->s.shape, o, r->fit.c_pa, r->fit.c_d0, conv_elements, 10,
-                            conv_steps, 10, r->conv_el, r->conv_st, &err) != BEM_OK)
+    bem_polar(r->fit.c_pa, r->fit.c_d0, r->sub.cov, BEM_POLAR_POINTS, r->polar);
+    if (bem_convergence_run(wb, &r->s.shape, o, r->fit.c_pa, r->fit.c_d0, bem_conv_elements,
+                            BEM_CONV_GRID, bem_conv_steps, BEM_CONV_GRID, r->conv_el, r->conv_st, &err) != BEM_OK)
         goto fail;
     /* The screen reads the table a second time for the covariates, so it
      * needs a file; standard input and sums tables skip it, and say so. */
@@ -278,7 +276,7 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
         cli_terms none = {0};
         const bem_model base = {0};
         r->dg = calloc(1, sizeof *r->dg);
-        if (!r->dg || cli_diagnosis_run(cmd, data, mo, &base, &none, 10, 1, 1,
+        if (!r->dg || cli_diagnosis_run(cmd, data, mo, &base, &none, CLI_CV_FOLDS, CLI_CV_SEED, 1,
                                         r->dg) != CLI_OK) {
             cli_progress_done(&pr);
             return 0;
@@ -542,7 +540,7 @@ static void write_polar(page *pg, const results *r)
                 " &#160;&#160; C<sub>D</sub> = (C<sub>Pa</sub>/2 + C<sub>D0</sub>) \xe2\x88\x92 "
                 "(C<sub>Pa</sub>/2) cos 2\xce\xb1 = %.3f \xe2\x88\x92 %.3f cos 2\xce\xb1</p>\n",
             a / 2, a / 2 + d, a / 2);
-    figure(pg, fig_polar(r->polar, 91),
+    figure(pg, fig_polar(r->polar, BEM_POLAR_POINTS),
            "C<sub>L</sub> peaks at 45\xc2\xb0 and C<sub>D</sub> rises from C<sub>D0</sub> at 0\xc2\xb0 "
            "to C<sub>Pa</sub> + C<sub>D0</sub> at 90\xc2\xb0, with bands of \xc2\xb1 1 s.d.; compare "
            "the polar with measured ones of revolving wings (paper fig. 6).");
@@ -553,7 +551,7 @@ static void write_polar(page *pg, const results *r)
              "quasi-steady force of the hovering wingbeat \xe2\x80\x94 here %.0f %% below 45\xc2\xb0, "
              "mode %d\xc2\xb0 (paper: 47 %%, 36\xc2\xb0, its fig. 12).",
              100.0 * r->hsum.below45, r->hsum.mode_alpha);
-    figure(pg, fig_direction(r->polar, 91, &r->hsum), cap);
+    figure(pg, fig_direction(r->polar, BEM_POLAR_POINTS, &r->hsum), cap);
     fprintf(fp, "</section>\n");
 }
 
@@ -588,9 +586,9 @@ static void write_numerics(page *pg, const results *r)
     snprintf(lead, sizeof lead,
              "Mean |F| over the hovering wingbeat changes by %+.3f %% from 20 to 1000 elements and "
              "by %+.4f %% from 100 to 10 000 time steps (paper: 0.30 %% and 0.14 %%).",
-             r->conv_el[9].change_pct, r->conv_st[9].change_pct);
+             r->conv_el[BEM_CONV_GRID - 1].change_pct, r->conv_st[BEM_CONV_GRID - 1].change_pct);
     section(pg, "sec-numerics", 8, "Discretisation", lead);
-    figure(pg, fig_convergence(r->conv_el, 10, r->conv_st, 10),
+    figure(pg, fig_convergence(r->conv_el, BEM_CONV_GRID, r->conv_st, BEM_CONV_GRID),
            "Mean |F| against the number of blade elements and time steps (logarithmic axes): the "
            "curves should be flat by the defaults (dashed), so that the results above do not "
            "depend on the discretisation (paper fig. S2).");

@@ -25,6 +25,9 @@ typedef struct {
     double gamma;          /* deg */
 } bem_polar_point;
 
+/* The polar of `bemfit polar` and the report: one point per degree. */
+#define BEM_POLAR_POINTS 91
+
 /* n >= 2 points from alpha 0 to 90 deg; cov as for bem_hover_run or NULL. */
 void bem_polar(double c_pa, double c_d0, const double cov[4], size_t n, bem_polar_point *out);
 
