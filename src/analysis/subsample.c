@@ -133,15 +133,23 @@ bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
     return BEM_OK;
 }
 
+bem_status bem_subsample_model(const bem_dataset *ds, const bem_model *m,
+                               const bem_subsample_opts *o, bem_subsample_result *r,
+                               bem_error *err)
+{
+    memset(r, 0, sizeof *r);
+    bem_normeq ne;
+    bem_status st = bem_normeq_model(ds, m, &ne, err);
+    if (st == BEM_OK) st = bem_subsample_run(&ne, o, r, err);
+    bem_normeq_free(&ne);
+    return st;
+}
+
 bem_status bem_subsample_fit(const bem_dataset *ds, const bem_model *m,
                              const bem_subsample_opts *o, bem_fit *fit,
                              bem_subsample_result *r, bem_error *err)
 {
     memset(r, 0, sizeof *r);
-    bem_normeq ne = {0};
     bem_status st = bem_fit_dataset(ds, m, fit, err);
-    if (st == BEM_OK) st = bem_normeq_model(ds, m, &ne, err);
-    if (st == BEM_OK) st = bem_subsample_run(&ne, o, r, err);
-    bem_normeq_free(&ne);
-    return st;
+    return st == BEM_OK ? bem_subsample_model(ds, m, o, r, err) : st;
 }

@@ -219,17 +219,19 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
     bem_error err = {0};
     const bem_model full = {0};
     cli_progress pr = {cmd, "", 0, isatty(2), quiet, 0};
-    const int N = 7;
+    const int N = 8;
     stage(&pr, 1, N, "reading the data", 0);
     if (cli_study_load(cmd, data, mo, 0, quiet, &r->s) != CLI_OK) return 0;
     const int kin = cli_study_has_kinematics(&r->s);
+    stage(&pr, 2, N, "fitting the model", 0);
+    if (bem_fit_dataset(&r->s.ds, &full, &r->fit, &err) != BEM_OK) goto fail;
     char what[128];
-    snprintf(what, sizeof what, "fitting the model, subsampling (%ld draws)", r->so.draws);
-    stage(&pr, 2, N, what, 0);
-    if (bem_subsample_fit(&r->s.ds, &full, &r->so, &r->fit, &r->sub, &err) != BEM_OK) goto fail;
+    snprintf(what, sizeof what, "subsampling (%ld draws)", r->so.draws);
+    stage(&pr, 3, N, what, 0);
+    if (bem_subsample_model(&r->s.ds, &full, &r->so, &r->sub, &err) != BEM_OK) goto fail;
     bem_ablation_opts ao = {r->s.mo.opt, &r->s.shape, r->so, (double)NAN};
     if (kin) {
-        stage(&pr, 3, N, "chord scan (two passes)", 2 * r->s.ds.n);
+        stage(&pr, 4, N, "chord scan (two passes)", 2 * r->s.ds.n);
         if (bem_chordscan_run(r->s.ds.n, r->s.set.wb, &r->s.mo.opt, &r->s.shape, chord_step, 1,
                               cli_progress_cb, &pr, &r->scan, &err) != BEM_OK)
             goto fail;
@@ -237,15 +239,15 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
         r->have_scan = 1;
         ao.chord_opt = r->scan.opt.f;
     } else {
-        stage(&pr, 3, N, "chord scan skipped: a sums table has no kinematics", 0);
+        stage(&pr, 4, N, "chord scan skipped: a sums table has no kinematics", 0);
     }
-    stage(&pr, 4, N, "ablations", kin ? 3 * r->s.ds.n : 0);
+    stage(&pr, 5, N, "ablations", kin ? 3 * r->s.ds.n : 0);
     if (bem_ablation_run(&r->s.ds, kin ? r->s.set.wb : NULL, &ao, cli_progress_cb, &pr, r->abl,
                          &err) != BEM_OK)
         goto fail;
     cli_progress_done(&pr);
 
-    stage(&pr, 5, N, "hovering wingbeat: histories, span, polars, convergence", 0);
+    stage(&pr, 6, N, "hovering wingbeat: histories, span, polars, convergence", 0);
     if (cli_load_wingbeat(cmd, sel, &r->hover) != CLI_OK) return 0;
     const bem_options *o = &r->s.mo.opt;
     bem_engine *eng = bem_engine_new(o, &r->s.shape, &err);
@@ -272,7 +274,7 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
     /* The screen reads the table a second time for the covariates, so it
      * needs a file; standard input and sums tables skip it, and say so. */
     if (kin && strcmp(data, "-") != 0) {
-        stage(&pr, 6, N, "screening candidate terms (diagnose)", 0);
+        stage(&pr, 7, N, "screening candidate terms (diagnose)", 0);
         cli_terms none = {0};
         const bem_model base = {0};
         r->dg = calloc(1, sizeof *r->dg);
@@ -282,9 +284,9 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
             return 0;
         }
     } else {
-        stage(&pr, 6, N, "screen skipped: it needs the kinematics of a wingbeat table in a file", 0);
+        stage(&pr, 7, N, "screen skipped: it needs the kinematics of a wingbeat table in a file", 0);
     }
-    stage(&pr, 7, N, "writing the page", 0);
+    stage(&pr, 8, N, "writing the page", 0);
     return 1;
 fail:
     cli_progress_done(&pr);

@@ -56,11 +56,16 @@ bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
                              bem_subsample_result *r, bem_error *err);
 void bem_subsample_free(bem_subsample_result *r);
 
+/* The subsampling of the base model m on ds: its per-sequence normal
+ * equations (normeq.h) through bem_subsample_run. *r is to be freed with
+ * bem_subsample_free, also after an error. */
+bem_status bem_subsample_model(const bem_dataset *ds, const bem_model *m,
+                               const bem_subsample_opts *o, bem_subsample_result *r,
+                               bem_error *err);
+
 /* The fit of the base model m on ds (bem_fit_dataset) and its subsampling
- * from the per-sequence normal equations: the coefficients with their
- * spread that subsample, ablate, the report and the single-wingbeat
- * analyses start from. *r is to be freed with bem_subsample_free, also
- * after an error. */
+ * (bem_subsample_model): the coefficients with their spread that subsample,
+ * ablate, the report and the single-wingbeat analyses start from. */
 bem_status bem_subsample_fit(const bem_dataset *ds, const bem_model *m,
                              const bem_subsample_opts *o, bem_fit *fit,
                              bem_subsample_result *r, bem_error *err);
