@@ -74,6 +74,15 @@ add_executable(bemfit
   src/cli/cmd_simulate.c src/cli/cmd_power.c src/cli/sim_opts.c)
 target_link_libraries(bemfit PRIVATE bem bemfit_options)
 
+# The statistical study behind docs/statistics.md (scripts/study), built with
+# everything else so that it keeps compiling against the library it measures.
+# A research program, not part of bemfit: the product's stricter warning set
+# (bemfit_options) is not imposed on it.
+add_executable(bemfit_study scripts/study/study.c)
+target_compile_options(bemfit_study PRIVATE -Wall -Wextra)
+target_compile_definitions(bemfit_study PRIVATE _POSIX_C_SOURCE=200809L)
+target_link_libraries(bemfit_study PRIVATE bem)
+
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)

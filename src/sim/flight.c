@@ -149,6 +149,10 @@ typedef struct {
     solver_state sv;
     double a[3];           /* mean body acceleration, lab, m/s^2 */
     double mean_s;         /* grid mean of s_tau */
+    /* What the controller sees: the velocity, the last force and the
+     * amplitude it was made with, j wingbeats ago at index j. */
+    double seen_v[BEM_SIM_DELAY_MAX + 1][3], seen_f[BEM_SIM_DELAY_MAX + 1][3];
+    double seen_amp[BEM_SIM_DELAY_MAX + 1];
 } flight;
 
 static void flight_start(flight *fl, const bem_sim_params *p, const bem_sim_insect *in,
@@ -188,12 +192,30 @@ static void flight_advance(flight *fl, const bem_sim_params *p)
                              sqrt(1.0 - p->noise_ar * p->noise_ar) * bem_sim_rng_normal(&fl->rn);
 }
 
+/* The state the controller will see, pushed once per wingbeat: delay 0 is
+ * the state now, a larger delay what it was that many wingbeats ago (the
+ * start of the sequence until then). */
+static void observe(flight *fl, size_t n, int delay)
+{
+    if (n > 0) {
+        memmove(fl->seen_v[1], fl->seen_v[0], (size_t)delay * sizeof fl->seen_v[0]);
+        memmove(fl->seen_f[1], fl->seen_f[0], (size_t)delay * sizeof fl->seen_f[0]);
+        memmove(fl->seen_amp + 1, fl->seen_amp, (size_t)delay * sizeof fl->seen_amp[0]);
+    }
+    for (int j = 0; j < (n == 0 ? delay + 1 : 1); j++) {
+        memcpy(fl->seen_v[j], fl->bm.v, sizeof fl->bm.v);
+        memcpy(fl->seen_f[j], fl->f_body, sizeof fl->f_body);
+        fl->seen_amp[j] = fl->amp;
+    }
+}
+
 /* The controller: attitude accelerations towards the force direction the
- * target velocity asks for, and the new stroke amplitude. */
-static void steer(flight *fl, const bem_sim_insect *in)
+ * target velocity asks for, and the new stroke amplitude, from the state
+ * it sees `delay` wingbeats late. */
+static void steer(flight *fl, const bem_sim_insect *in, int delay)
 {
     body_motion *bm = &fl->bm;
-    const double *f_body = fl->f_body;
+    const double *f_body = fl->seen_f[delay], *v_seen = fl->seen_v[delay];
     /* Velocity controller: accelerate towards the target at most A_MAX. */
     const double psi = bm->ang[0] * BEM_DEG;
     double v_tgt[3];
@@ -202,7 +224,7 @@ static void steer(flight *fl, const bem_sim_insect *in)
      * limits let the insect gain force faster than shed it, and without
      * the cap climbs would outpace descents and the programme drift up. */
     double a_des[3], an = 0.0;
-    for (int i = 0; i < 3; i++) a_des[i] = (v_tgt[i] - bm->v[i]) / TAU_V;
+    for (int i = 0; i < 3; i++) a_des[i] = (v_tgt[i] - v_seen[i]) / TAU_V;
     a_des[2] = fmin(A_VERT, fmax(-A_VERT, a_des[2]));
     for (int i = 0; i < 3; i++) an += a_des[i] * a_des[i];
     an = sqrt(an);
@@ -233,7 +255,10 @@ static void steer(flight *fl, const bem_sim_insect *in)
     bem_sim_body_to_lab(bm->ang, f_body, fl_prev);
     const double fz_share = fmax(0.5, fl_prev[2] / fb);
     const double f_mag = fmax(0.2 * fb, f_des[2] / fz_share);
-    double step = AMP_GAIN * fl->amp * (sqrt(f_mag / fb) - 1.0);
+    /* The amplitude that gives f_mag, from the force seen at the amplitude
+     * it was made with (the same as fl->amp without a delay). */
+    double step = delay == 0 ? AMP_GAIN * fl->amp * (sqrt(f_mag / fb) - 1.0)
+                             : AMP_GAIN * (fl->seen_amp[delay] * sqrt(f_mag / fb) - fl->amp);
     step = fmin(AMP_STEP, fmax(-AMP_STEP, step));
     fl->amp = fmin(AMP_MAX, fmax(AMP_MIN, fl->amp + step));
 }
@@ -330,7 +355,8 @@ bem_status bem_sim_gen_sequence(const bem_sim_params *p, bem_sim_data *d, const 
         const double period_ms = 1e3 / (fl.f_seq + ou_sd[OU_FREQ] * fl.ou[OU_FREQ]);
         const double T = from_ms(period_ms);
         const double amp_prev = fl.amp;
-        steer(&fl, in);
+        observe(&fl, n, p->control_delay);
+        steer(&fl, in, p->control_delay);
         wing_knobs k;
         perturbed_knobs(&fl, im, &k);
         bem_wingbeat *wb = &w->wb;

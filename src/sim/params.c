@@ -76,6 +76,9 @@ bem_status bem_sim_params_check(const bem_sim_params *p, bem_error *err)
     if (!(p->rho > 0.0 && isfinite(p->rho)))
         return bem_error_set(err, BEM_ERR_RANGE, "rho: expected a positive density, got %g",
                              p->rho);
+    if (p->control_delay < 0 || p->control_delay > BEM_SIM_DELAY_MAX)
+        return bem_error_set(err, BEM_ERR_RANGE, "control-delay: expected 0..%d, got %d",
+                             BEM_SIM_DELAY_MAX, p->control_delay);
     if (p->threads < 1 || p->threads > BEM_MAX_THREADS)
         return bem_error_set(err, BEM_ERR_RANGE, "threads: expected 1..%d, got %d",
                              BEM_MAX_THREADS, p->threads);

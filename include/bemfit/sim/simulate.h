@@ -55,6 +55,7 @@ extern "C" {
 #define BEM_SIM_WINGBEATS 26541
 #define BEM_SIM_CPA 2.70
 #define BEM_SIM_CD0 0.15
+#define BEM_SIM_DELAY_MAX 4 /* longest controller delay, wingbeats */
 #define BEM_SIM_NOISE_X 0.185 /* mN, body axes */
 #define BEM_SIM_NOISE_Y 0.105
 #define BEM_SIM_NOISE_Z 0.185
@@ -76,6 +77,11 @@ typedef struct {
                               * coefficients (c0, a_k, b_k of phi, theta, omega0, omegar),
                               * deg; the truth is computed without it */
     double rho;              /* air density, kg m^-3 */
+    int control_delay;       /* wingbeats between the state the controller sees and the
+                              * wingbeat it sets, 0..BEM_SIM_DELAY_MAX: 0 (default) steers
+                              * from the state at the start of this wingbeat (velocity,
+                              * last wingbeat's force, amplitude); 1 from the state one
+                              * wingbeat older (docs/statistics.md: causality) */
     int threads;             /* 1..BEM_MAX_THREADS; the result does not depend on it */
 } bem_sim_params;
 
