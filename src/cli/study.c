@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "bemfit/analysis/study.h"
 #include "bemfit/analysis/subsample.h"
 #include "bemfit/core/error.h"
 #include "bemfit/engine/blade.h"
@@ -116,29 +117,18 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     bem_engine *eng = cli_engine(cmd, mo, &s->shape);
     if (!eng) goto done;
     cli_progress pr = {cmd, "reading wingbeats", 0, isatty(2), quiet, 0};
-    bem_status st = bem_dataset_load(path, eng, quiet ? NULL : cli_warn, name,
-                                     pr.tty && !quiet ? cli_progress_cb : NULL, &pr, &s->ds, &err);
+    bem_status st = bem_study_load(path, eng, quiet ? NULL : cli_warn, name,
+                                   pr.tty && !quiet ? cli_progress_cb : NULL, &pr, &s->ds, &s->set,
+                                   &err);
     cli_progress_done(&pr);
     bem_engine_free(eng);
     if (st != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
-    if (s->ds.kind == BEM_INPUT_SUMS) {
-        if (mo->any && !quiet)
-            cli_warn(name, "model options (--steps, --chord, ...) have no effect on a sums "
-                                  "table: its sums were computed when it was written");
-    } else {
-        if (bem_wingbeat_set_load(path, NULL, NULL, &s->set, &err) != BEM_OK) {
-            cli_fail(cmd, &err);
-            goto done;
-        }
-        if (s->set.n != s->ds.n) {
-            cli_msg(cmd, "%s: changed while being read (%zu rows, then %zu)", data, s->ds.n,
-                    s->set.n);
-            goto done;
-        }
-    }
+    if (s->ds.kind == BEM_INPUT_SUMS && mo->any && !quiet)
+        cli_warn(name, "model options (--steps, --chord, ...) have no effect on a sums "
+                       "table: its sums were computed when it was written");
     rc = CLI_OK;
 done:
     if (spooled) {
