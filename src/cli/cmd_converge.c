@@ -20,7 +20,8 @@ static const char usage[] =
     "steps of --steps) and for 10 to 10 000 time steps (at the elements of --elements).\n"
     "Walker & Taylor (2021, fig. S2) report changes of 0.30 % from 20 to 1000 elements\n"
     "and 0.14 % from 100 to 10 000 steps. Writes CSV (kind, n, mean_abs_F_mN,\n"
-    "change_pct from the default 20 elements or 100 steps) and a summary on standard\n"
+    "change_pct from the default " CLI_STR(BEM_DEFAULT_ELEMENTS) " elements or "
+    CLI_STR(BEM_DEFAULT_STEPS) " steps) and a summary on standard\n"
     "error.\n";
 
 #define MAX_COUNTS 64

@@ -111,6 +111,10 @@ void cli_help(const cli_command *c, FILE *out);
 /* Text with "{effects}" replaced by the catalogue's names, comma-separated. */
 void cli_put_text(FILE *out, const char *text);
 
+/* A constant's text, for a default named in a command's description. */
+#define CLI_STR_(x) #x
+#define CLI_STR(x) CLI_STR_(x)
+
 /* Numbers of custom options, reported as "OPT: expected ..., got 'S'". */
 int cli_parse_int(const char *cmd, const char *opt, const char *s, long lo, long hi, long *out);
 int cli_parse_double(const char *cmd, const char *opt, const char *s, double *out);
