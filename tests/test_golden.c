@@ -47,6 +47,14 @@ static bem_engine *engine(const bem_options *o, bem_wing_shape *shape)
     return e;
 }
 
+/* The engine of the default options on the golden wing. */
+static bem_engine *default_engine(bem_wing_shape *shape)
+{
+    bem_options o;
+    bem_options_default(&o);
+    return engine(&o, shape);
+}
+
 /* Index of a column of the current header of c, or -1. */
 static long column(const bem_csv *c, const char *name)
 {
@@ -140,10 +148,8 @@ static char *slurp(const char *file)
 
 static void golden_fit(void)
 {
-    bem_options o;
-    bem_options_default(&o);
     bem_wing_shape shape;
-    bem_engine *e = engine(&o, &shape);
+    bem_engine *e = default_engine(&shape);
     bem_error err = {0};
     bem_dataset ds;
     CHECK(bem_dataset_load(path("golden_wingbeats.csv"), e, NULL, NULL, NULL, NULL, &ds, &err) ==
@@ -181,10 +187,8 @@ static void golden_fit(void)
 
 static void golden_history(void)
 {
-    bem_options o;
-    bem_options_default(&o);
     bem_wing_shape shape;
-    bem_engine *e = engine(&o, &shape);
+    bem_engine *e = default_engine(&shape);
     bem_error err = {0};
     bem_input *in = bem_input_open(path("golden_wingbeats.csv"), NULL, NULL, &err);
     bem_csv *g = bem_csv_open(path("golden_history_row1.csv"), &err);

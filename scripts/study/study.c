@@ -336,6 +336,16 @@ static void fit_ivqd(const row *rw, size_t n, size_t ncl, const double phi[3], i
 }
 
 /* Expected X'eps per wingbeat (2 values per wingbeat into bw). */
+/* tr(A B C) of 3 x 3 matrices. */
+static double trace3(const double a[3][3], double b[3][3], double c[3][3])
+{
+    double h[3][3], tr = 0.0;
+    mat_mul(a, b, h);
+    for (int k = 0; k < 3; k++)
+        for (int l = 0; l < 3; l++) tr += h[k][l] * c[l][k];
+    return tr;
+}
+
 static void ac_bias(const row *rw, size_t n, const double b[2], const double cov[3][3],
                     const double phi[3], int lags, double *bw)
 {
@@ -355,14 +365,7 @@ static void ac_bias(const row *rw, size_t n, const double b[2], const double cov
             for (int l = 0; l < 3; l++) R[k][l] = rw[i].rt[l][k];
         mat_mul(R, cov, t1);
         mat_mul(t1, rw[i].rt, S);
-        for (int j = 0; j < 2; j++) {
-            double H[3][3];
-            mat_mul(rw[i].ga[j], Minv[i], H);
-            double tr = 0.0;
-            for (int k = 0; k < 3; k++)
-                for (int l = 0; l < 3; l++) tr += H[k][l] * S[l][k];
-            bw[2 * i + (size_t)j] = tr;
-        }
+        for (int j = 0; j < 2; j++) bw[2 * i + (size_t)j] = trace3(rw[i].ga[j], Minv[i], S);
         if (!lags) continue;
         /* earlier wingbeats of the sequence: dv0_i = T_q Minv_q eps_q */
         double phij[3] = {1, 1, 1};
@@ -374,14 +377,8 @@ static void ac_bias(const row *rw, size_t n, const double b[2], const double cov
                 for (int l = 0; l < 3; l++) Rq[k][l] = rw[q].rt[l][k], C[k][l] = cov[k][l] * phij[l];
             mat_mul(Rq, C, t2);
             mat_mul(t2, rw[i].rt, E);
-            for (int j = 0; j < 2; j++) {
-                double H[3][3];
-                mat_mul(rw[i].gv[j], Minv[q], H);
-                double tr = 0.0;
-                for (int k = 0; k < 3; k++)
-                    for (int l = 0; l < 3; l++) tr += rw[q].T * H[k][l] * E[l][k];
-                bw[2 * i + (size_t)j] += tr;
-            }
+            for (int j = 0; j < 2; j++)
+                bw[2 * i + (size_t)j] += rw[q].T * trace3(rw[i].gv[j], Minv[q], E);
             if (fabs(phij[0]) + fabs(phij[1]) + fabs(phij[2]) < 1e-6) break;
         }
     }

@@ -35,20 +35,12 @@ typedef struct {
 
 static void synth_defaults(synth_opts *o)
 {
-    o->insects = 6;
-    o->sequences = 60;
-    o->min_len = 4;
-    o->max_len = 12;
-    o->c_pa = 2.70;
-    o->c_d0 = 0.15;
-    o->chord = 0.75;
-    o->noise_seq = 0.02;
-    o->noise_wb = 0.05;
-    o->jitter = 0.05;
-    /* Real wings twist by some 20-40 deg root to tip; twice the random
-     * wingbeat's amplitude gets there. */
-    o->twist = 2.0;
-    o->seed = 1;
+    /* Real wings twist by some 20-40 deg root to tip: twice the random
+     * wingbeat's amplitude (twist 2) gets there. */
+    *o = (synth_opts){.insects = 6, .sequences = 60, .min_len = 4, .max_len = 12,
+                      .c_pa = 2.70, .c_d0 = 0.15, .chord = 0.75,
+                      .noise_seq = 0.02, .noise_wb = 0.05, .jitter = 0.05,
+                      .twist = 2.0, .seed = 1};
 }
 
 static double synth_gauss(uint64_t *s)
