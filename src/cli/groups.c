@@ -78,9 +78,9 @@ static void coefs_init(void *grp)
 }
 
 static const cli_option coef_table[] = {
-    {"--coef", 0, "CPA,CD0", "coefficients (without DATA; Walker & Taylor 2021)", CLI_PAIR,
+    {"--coef", 0, "CPA,CD0", "the coefficients C_Pa, C_D0 (Walker & Taylor 2021)", CLI_PAIR,
      .off = offsetof(cli_coef, c_pa), offsetof(cli_coef, c_d0), .expect = "CPA,CD0 (e.g. 2.7,0.15)"},
-    {"--sd", 0, "SPA,SD0", "their s.d. (without DATA; uncorrelated)", CLI_PAIR,
+    {"--sd", 0, "SPA,SD0", "their s.d., taken as uncorrelated", CLI_PAIR,
      .off = offsetof(cli_coef, sd_pa), offsetof(cli_coef, sd_d0),
      .expect = "SD_PA,SD_D0 (e.g. 0.04,0.07)"},
 };
