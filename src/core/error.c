@@ -1,3 +1,4 @@
+/* Status codes, their messages and the located error a caller owns (error.h). */
 #include <stdarg.h>
 #include <stdio.h>
 
@@ -29,10 +30,3 @@ bem_status bem_error_set(bem_error *err, bem_status code, const char *fmt, ...)
     return code;
 }
 
-void bem_error_clear(bem_error *err)
-{
-    if (err) {
-        err->code = BEM_OK;
-        err->msg[0] = '\0';
-    }
-}

@@ -1,3 +1,5 @@
+/* The worker-thread pool on POSIX threads (parallel.h): each item of a loop
+ * exactly once, the threads kept between runs. */
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdlib.h>
@@ -109,8 +111,6 @@ nomem:
     bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %d threads", n_threads);
     return NULL;
 }
-
-int bem_workers_count(const bem_workers *w) { return w->n; }
 
 void bem_workers_start(bem_workers *w, size_t n, bem_work_fn fn, void *ctx)
 {

@@ -1,3 +1,4 @@
+/* xoshiro256** and splitmix64 (rng.h): random streams in the caller's state. */
 #include "bemfit/core/rng.h"
 
 uint64_t bem_splitmix64(uint64_t *x)

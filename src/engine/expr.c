@@ -1,3 +1,5 @@
+/* User expressions for model terms (expr.h): parsed once into a program
+ * for a small stack machine, evaluated per element and time step. */
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>

@@ -1,3 +1,6 @@
+/* Model terms beyond C_Pa and C_D0 (terms.h): parsing a term's text, and
+ * its regressor per element and per wingbeat, for catalogue effects and user
+ * expressions alike. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

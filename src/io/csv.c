@@ -1,9 +1,7 @@
+/* Comma-separated input (csv.h, FORMAT.md): plain or gzip, records one at a
+ * time with located fields. */
 #include <errno.h>
 #include <fcntl.h>
-#include <float.h>
-#include <limits.h>
-#include <math.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

@@ -1,3 +1,5 @@
+/* A data set in memory (dataset.h): every wingbeat's sums and ids, loaded
+ * from a wingbeat table (through an engine) or a sums table. */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>

@@ -1,3 +1,5 @@
+/* The data compiled into the library (shipped.h): the Eristalis wing shape
+ * and the standard hovering wingbeat. */
 #include <string.h>
 
 #include "bemfit/core/error.h"

@@ -1,3 +1,5 @@
+/* Harmonic series of the kinematic variables and their sampling at the
+ * time steps, with first and second derivatives (harmonic.h, MODEL.md §3). */
 #include <math.h>
 #include <stdlib.h>
 
@@ -65,8 +67,6 @@ void bem_sampler_free(bem_sampler *sm)
     free(sm->sin_tab);
     free(sm);
 }
-
-int bem_sampler_steps(const bem_sampler *sm) { return sm->n_t; }
 
 void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, double *val,
                       double *d1, double *d2)

@@ -1,4 +1,6 @@
-#include <math.h>
+/* Point kinematics in the lab frame (kinematics.h, MODEL.md §5): body and
+ * wing states at one instant, and a wing point's position, velocity,
+ * acceleration and element axes. */
 
 #include "bemfit/kin/kinematics.h"
 #include "bemfit/core/constants.h"

@@ -1,5 +1,6 @@
+/* Rotations and frames with exact time derivatives (rotation.h, MODEL.md
+ * §1-§2). */
 #include <math.h>
-#include <string.h>
 
 #include "bemfit/kin/rotation.h"
 

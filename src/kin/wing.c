@@ -1,5 +1,4 @@
 /* Wing geometry (wing.h): the checked shape table and its interpolation. */
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 

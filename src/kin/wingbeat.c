@@ -1,3 +1,5 @@
+/* The kinematic variables (names, default orders, lookup) and wingbeats as
+ * values: coefficient counts, deep copies and growing batches (wingbeat.h). */
 #include <stdlib.h>
 #include <string.h>
 

@@ -2,7 +2,6 @@
  * axes with their ticks and labels, markers and the colour bar. */
 #include <math.h>
 #include <stdio.h>
-#include <string.h>
 
 #include "plot_internal.h"
 

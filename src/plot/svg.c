@@ -2,7 +2,6 @@
  * title around the pieces of draw.c. */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "plot_internal.h"

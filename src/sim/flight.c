@@ -8,7 +8,6 @@
 #include <string.h>
 
 #include "bemfit/core/constants.h"
-#include "bemfit/kin/rotation.h"
 #include "sim_internal.h"
 
 /* Ornstein-Uhlenbeck step of unit variance with correlation time tau

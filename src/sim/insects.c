@@ -4,7 +4,6 @@
 #include <string.h>
 
 #include "bemfit/core/constants.h"
-#include "bemfit/kin/rotation.h"
 #include "sim_internal.h"
 
 /* Wingbeat at the individual's hover knobs, body still. */

@@ -2,6 +2,7 @@
  * (seed, purpose, index), with normal and truncated-normal deviates. */
 #include <math.h>
 
+#include "bemfit/core/constants.h"
 #include "sim_internal.h"
 
 /* The state is hashed out of the three numbers by splitmix64, as its

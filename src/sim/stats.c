@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/kin/rotation.h"
 #include "sim_internal.h"
 
 /* A bem_dataset over the sums for bem_fit_dataset, which needs the sums

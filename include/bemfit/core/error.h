@@ -42,9 +42,6 @@ bem_status bem_error_set(bem_error *err, bem_status code, const char *fmt, ...)
 #endif
     ;
 
-/* Reset err to BEM_OK with an empty message. */
-void bem_error_clear(bem_error *err);
-
 #ifdef __cplusplus
 }
 #endif

@@ -37,7 +37,6 @@ typedef void (*bem_work_fn)(void *ctx, int worker, size_t i);
  * BEM_ERR_NOMEM when a thread cannot be started. */
 bem_workers *bem_workers_new(int n_threads, bem_error *err);
 void bem_workers_free(bem_workers *w);
-int bem_workers_count(const bem_workers *w);
 
 void bem_workers_run(bem_workers *w, size_t n, bem_work_fn fn, void *ctx);
 

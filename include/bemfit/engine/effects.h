@@ -28,7 +28,6 @@
 #ifndef BEMFIT_EFFECTS_H
 #define BEMFIT_EFFECTS_H
 
-#include "bemfit/kin/harmonic.h"
 #include "bemfit/kin/kinematics.h"
 #include "bemfit/kin/wingbeat.h"
 

@@ -6,7 +6,6 @@
 #ifndef BEMFIT_DEFAULTS_H
 #define BEMFIT_DEFAULTS_H
 
-#include <stddef.h>
 #include "bemfit/core/error.h"
 #include "bemfit/kin/wing.h"
 

@@ -36,7 +36,6 @@ typedef struct bem_sampler bem_sampler;
 /* Allocate a sampler for n_t >= 1 steps; NULL if out of memory. */
 bem_sampler *bem_sampler_new(int n_t);
 void bem_sampler_free(bem_sampler *sm); /* accepts NULL */
-int bem_sampler_steps(const bem_sampler *sm);
 
 /* Value and derivatives of q with respect to s at step tau (0-based). */
 void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau,
