@@ -21,23 +21,37 @@ static void poly_eval(const double *p, double s, double *v, double *d1, double *
     *d2 = 2.0 * p[1] + 6.0 * s * p[2];
 }
 
+/* Harmonic k of MODEL.md §3 at cos(2 pi k s) = ck, sin(2 pi k s) = sk added to
+ * the value and its two s-derivatives in acc; one expression for the direct
+ * evaluation and the sampled ones, so that they round alike. */
+static inline void fourier_add(const double *c, int k, double ck, double sk, double acc[3])
+{
+    const double w = TWO_PI * k, ak = c[2 * k - 1], bk = c[2 * k];
+    const double f = ak * ck + bk * sk;
+    acc[0] += f;
+    acc[1] += w * (bk * ck - ak * sk);
+    acc[2] -= w * w * f;
+}
+
+static void store(const double acc[3], double *val, double *d1, double *d2)
+{
+    if (val) *val = acc[0];
+    if (d1) *d1 = acc[1];
+    if (d2) *d2 = acc[2];
+}
+
 void bem_series_eval(const bem_series *q, double s, double *val, double *d1, double *d2)
 {
     const double *c = q->coef;
     double v, a1, a2;
     poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
     v += c[0];
+    double acc[3] = {v, a1, a2};
     for (int k = 1; k <= q->order; k++) {
-        double w = TWO_PI * k, ck = cos(w * s), sk = sin(w * s);
-        double ak = c[2 * k - 1], bk = c[2 * k];
-        double f = ak * ck + bk * sk;
-        v += f;
-        a1 += w * (bk * ck - ak * sk);
-        a2 -= w * w * f;
+        const double w = TWO_PI * k;
+        fourier_add(c, k, cos(w * s), sin(w * s), acc);
     }
-    if (val) *val = v;
-    if (d1) *d1 = a1;
-    if (d2) *d2 = a2;
+    store(acc, val, d1, d2);
 }
 
 bem_sampler *bem_sampler_new(int n_t)
@@ -77,20 +91,14 @@ void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, doubl
     poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
     v += c[0];
     const int step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
+    double acc[3] = {v, a1, a2};
     int j = 0; /* (k tau) mod n, advanced incrementally without a division */
     for (int k = 1; k <= q->order; k++) {
         j += step;
         if (j >= n) j -= n;
-        double w = TWO_PI * k, ck = sm->cos_tab[j], sk = sm->sin_tab[j];
-        double ak = c[2 * k - 1], bk = c[2 * k];
-        double f = ak * ck + bk * sk;
-        v += f;
-        a1 += w * (bk * ck - ak * sk);
-        a2 -= w * w * f;
+        fourier_add(c, k, sm->cos_tab[j], sm->sin_tab[j], acc);
     }
-    if (val) *val = v;
-    if (d1) *d1 = a1;
-    if (d2) *d2 = a2;
+    store(acc, val, d1, d2);
 }
 
 void bem_sampler_eval_many(const bem_sampler *sm, const bem_series *q, int nq, int tau,
@@ -120,15 +128,9 @@ void bem_sampler_eval_many(const bem_sampler *sm, const bem_series *q, int nq, i
         double v, a1, a2;
         poly_eval(c + 1 + 2 * q[i].order, s, &v, &a1, &a2);
         v += c[0];
-        for (int k = 1; k <= q[i].order; k++) {
-            double w = TWO_PI * k, ak = c[2 * k - 1], bk = c[2 * k];
-            double f = ak * ck[k] + bk * sk[k];
-            v += f;
-            a1 += w * (bk * ck[k] - ak * sk[k]);
-            a2 -= w * w * f;
-        }
         out[i][0] = v;
         out[i][1] = a1;
         out[i][2] = a2;
+        for (int k = 1; k <= q[i].order; k++) fourier_add(c, k, ck[k], sk[k], out[i]);
     }
 }
