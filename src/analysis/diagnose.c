@@ -1,5 +1,6 @@
+/* The screen of candidate terms (identifiability, CV gain, evidence) and the
+ * residuals against covariates and in force bins (diagnose.h, docs/diagnose.md). */
 #include <math.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 

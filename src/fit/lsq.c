@@ -1,3 +1,5 @@
+/* Least squares through LAPACK (QR of [X y], SVD of R), the constrained fit
+ * of MODEL.md §7 with naive and clustered errors, and line fits (lsq.h). */
 #include <float.h>
 #include <stdio.h>
 #include <math.h>
