@@ -190,33 +190,36 @@ static series *add_series(bem_plot *p, int i, skind kind, const char *name, cons
     return s;
 }
 
+/* A series of n points: nx x values (n + 1 bin edges for bars) and n y
+ * values (none for y NULL), copied. NULL when it could not be added. */
+static series *add_data(bem_plot *p, int i, skind kind, const char *name, const bem_style *st,
+                        size_t n, size_t nx, const double *x, const double *y)
+{
+    series *s = add_series(p, i, kind, name, st);
+    if (!s) return NULL;
+    s->n = n;
+    s->x = dupv(p, x, nx);
+    s->y = dupv(p, y, n);
+    return s;
+}
+
 void bem_plot_line(bem_plot *p, int i, const char *name, size_t n, const double *x,
                    const double *y, const bem_style *st)
 {
-    series *s = add_series(p, i, S_LINE, name, st);
-    if (!s) return;
-    s->n = n;
-    s->x = dupv(p, x, n);
-    s->y = dupv(p, y, n);
+    add_data(p, i, S_LINE, name, st, n, n, x, y);
 }
 
 void bem_plot_points(bem_plot *p, int i, const char *name, size_t n, const double *x,
                      const double *y, const bem_style *st)
 {
-    series *s = add_series(p, i, S_POINTS, name, st);
-    if (!s) return;
-    s->n = n;
-    s->x = dupv(p, x, n);
-    s->y = dupv(p, y, n);
+    add_data(p, i, S_POINTS, name, st, n, n, x, y);
 }
 
 void bem_plot_band(bem_plot *p, int i, const char *name, size_t n, const double *x,
                    const double *lo, const double *hi, const bem_style *st)
 {
-    series *s = add_series(p, i, S_BAND, name, st);
+    series *s = add_data(p, i, S_BAND, name, st, n, n, x, NULL);
     if (!s) return;
-    s->n = n;
-    s->x = dupv(p, x, n);
     s->lo = dupv(p, lo, n);
     s->hi = dupv(p, hi, n);
 }
@@ -224,11 +227,7 @@ void bem_plot_band(bem_plot *p, int i, const char *name, size_t n, const double 
 void bem_plot_bars(bem_plot *p, int i, const char *name, size_t n, const double *edges,
                    const double *h, const bem_style *st)
 {
-    series *s = add_series(p, i, S_BARS, name, st);
-    if (!s) return;
-    s->n = n;
-    s->x = dupv(p, edges, n + 1);
-    s->y = dupv(p, h, n);
+    add_data(p, i, S_BARS, name, st, n, n + 1, edges, h);
 }
 
 void bem_plot_hbars(bem_plot *p, int i, const char *name, size_t n,
@@ -260,11 +259,8 @@ void bem_plot_hbars(bem_plot *p, int i, const char *name, size_t n,
 void bem_plot_errorbars(bem_plot *p, int i, const char *name, size_t n, const double *x,
                         const double *y, const double *lo, const double *hi, const bem_style *st)
 {
-    series *s = add_series(p, i, S_ERR, name, st);
+    series *s = add_data(p, i, S_ERR, name, st, n, n, x, y);
     if (!s) return;
-    s->n = n;
-    s->x = dupv(p, x, n);
-    s->y = dupv(p, y, n);
     s->lo = dupv(p, lo, n);
     s->hi = dupv(p, hi, n);
 }
