@@ -1,4 +1,6 @@
-/* User text made safe for a one-line message (quote.h). */
+/* User text in one-line messages: quoting and name distances (quote.h). */
+#include <ctype.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -26,4 +28,25 @@ const char *bem_quote(const char *s, size_t len, char *out)
     }
     out[o] = '\0';
     return out;
+}
+
+size_t bem_edit_distance(const char *a, size_t la, const char *b, int fold_case)
+{
+    const size_t lb = strlen(b);
+    if (lb > BEM_EDIT_MAX) return SIZE_MAX;
+    size_t row[BEM_EDIT_MAX + 1];
+    for (size_t j = 0; j <= lb; j++) row[j] = j;
+    for (size_t i = 1; i <= la; i++) {
+        size_t diag = row[0]++;
+        for (size_t j = 1; j <= lb; j++) {
+            const int ca = (unsigned char)a[i - 1], cb = (unsigned char)b[j - 1];
+            const int same = fold_case ? tolower(ca) == tolower(cb) : ca == cb;
+            size_t best = diag + !same;
+            if (row[j] + 1 < best) best = row[j] + 1;
+            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
+            diag = row[j];
+            row[j] = best;
+        }
+    }
+    return row[lb];
 }

@@ -165,25 +165,6 @@ static void emit(parser *p, opcode op, int arg, double value, int stack_delta)
     if (p->depth > p->max_depth) p->max_depth = p->depth;
 }
 
-static size_t edit_distance(const char *a, size_t la, const char *b)
-{
-    size_t lb = strlen(b), row[64];
-    if (la >= 63 || lb >= 63) return 99;
-    for (size_t j = 0; j <= lb; j++) row[j] = j;
-    for (size_t i = 1; i <= la; i++) {
-        size_t prev = row[0];
-        row[0] = i;
-        for (size_t j = 1; j <= lb; j++) {
-            size_t cur = row[j];
-            size_t sub = prev + (a[i - 1] != b[j - 1]);
-            size_t best = row[j] + 1 < row[j - 1] + 1 ? row[j] + 1 : row[j - 1] + 1;
-            row[j] = sub < best ? sub : best;
-            prev = cur;
-        }
-    }
-    return row[lb];
-}
-
 typedef bem_expr_type type;
 
 static type parse_expr(parser *p);
@@ -277,7 +258,7 @@ static type parse_primary(parser *p)
         const char *best = NULL;
         size_t best_d = 3;
         for (size_t k = 0; k < p->nvars; k++) {
-            size_t d = edit_distance(name, len, p->vars[k].name);
+            size_t d = bem_edit_distance(name, len, p->vars[k].name, 0);
             if (d < best_d) best_d = d, best = p->vars[k].name;
         }
         char nm[64];

@@ -10,6 +10,7 @@
 
 #include "bemfit/core/error.h"
 #include "bemfit/core/numbers.h"
+#include "bemfit/core/quote.h"
 #include "bemfit/engine/effects.h"
 #include "bemfit/fit/model.h"
 
@@ -141,31 +142,13 @@ bem_status bem_model_names_of(const char *text, bem_model_names *out, bem_error 
     return BEM_OK;
 }
 
-/* Levenshtein distance of a[0..la) and b, for "did you mean". */
-static size_t name_distance(const char *a, size_t la, const char *b)
-{
-    size_t lb = strlen(b), row[BEM_TERM_NAME_MAX + 1];
-    if (lb > BEM_TERM_NAME_MAX) return (size_t)-1;
-    for (size_t j = 0; j <= lb; j++) row[j] = j;
-    for (size_t i = 1; i <= la; i++) {
-        size_t diag = row[0]++;
-        for (size_t j = 1; j <= lb; j++) {
-            const size_t up = row[j], v = diag + (a[i - 1] != b[j - 1]);
-            row[j] = v < up + 1 ? v : up + 1;
-            if (row[j - 1] + 1 < row[j]) row[j] = row[j - 1] + 1;
-            diag = up;
-        }
-    }
-    return row[lb];
-}
-
 static bem_status unknown_name(const char *text, const spec_term *t, const char *const *names,
                                int n_names, bem_error *err)
 {
     int best = -1;
     size_t best_d = (size_t)-1;
     for (int k = 0; k < n_names; k++) {
-        const size_t d = name_distance(text + t->at, t->len, names[k]);
+        const size_t d = bem_edit_distance(text + t->at, t->len, names[k], 0);
         if (d < best_d) best = k, best_d = d;
     }
     if (best < 0)

@@ -1,6 +1,5 @@
 /* The wingbeat and sums tables read row by row, checked against FORMAT.md
  * (table.h); the column names are those of table_schema.h. */
-#include <ctype.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
@@ -158,31 +157,6 @@ static void warnf(bem_input *in, const char *fmt, ...)
     in->warn(in->warn_ctx, msg);
 }
 
-/* Levenshtein distance between s[0..n) and t, ignoring case (phir is phiR
- * typed in lower case); SIZE_MAX for names too long to be a variable. */
-static size_t edit_distance(const char *s, size_t n, const char *t)
-{
-    enum { MAXN = 32 };
-    const size_t m = strlen(t);
-    if (n > MAXN || m > MAXN) return SIZE_MAX;
-    size_t row[MAXN + 1];
-    for (size_t j = 0; j <= m; j++) row[j] = j;
-    for (size_t i = 1; i <= n; i++) {
-        size_t diag = row[0];
-        row[0] = i;
-        for (size_t j = 1; j <= m; j++) {
-            const size_t up = row[j];
-            size_t best = diag + (tolower((unsigned char)s[i - 1]) !=
-                                  tolower((unsigned char)t[j - 1]));
-            if (up + 1 < best) best = up + 1;
-            if (row[j - 1] + 1 < best) best = row[j - 1] + 1;
-            row[j] = best;
-            diag = up;
-        }
-    }
-    return row[m];
-}
-
 /* Column i is "<prefix>_<valid coefficient>" with an unknown prefix of n
  * bytes. FORMAT.md carries unknown columns through, but one that differs from
  * a variable by a typo or a missing side letter (phiRR_a1, phir_a1,
@@ -194,7 +168,8 @@ static void warn_close_variable(bem_input *in, size_t i, size_t n)
     for (int v = 0; v < BEM_NVAR; v++) {
         const char *known = bem_var_name((bem_var)v);
         const size_t limit = strlen(known) <= 2 ? 1 : 2;
-        dist[v] = edit_distance(s, n, known);
+        /* Ignoring case: phir is phiR typed in lower case. */
+        dist[v] = bem_edit_distance(s, n, known, 1);
         if (dist[v] > limit) dist[v] = SIZE_MAX;
         if (dist[v] < best) best = dist[v];
     }

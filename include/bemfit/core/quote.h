@@ -1,6 +1,7 @@
 /*
- * Quoting of user text (file names, fields, option values) for one-line
- * messages: bounded, with control bytes escaped.
+ * User text in one-line messages: quoting (file names, fields, option
+ * values; bounded, with control bytes escaped) and the distance behind
+ * "did you mean" suggestions.
  */
 #ifndef BEMFIT_CORE_QUOTE_H
 #define BEMFIT_CORE_QUOTE_H
@@ -16,6 +17,12 @@ extern "C" {
  * character boundary). out must hold BEM_QUOTE_MAX bytes; returns out. */
 #define BEM_QUOTE_MAX 200
 const char *bem_quote(const char *s, size_t len, char *out);
+
+/* Levenshtein distance between a[0..la) and the string b, byte by byte or,
+ * with fold_case, ignoring ASCII case; SIZE_MAX when b is longer than
+ * BEM_EDIT_MAX bytes (no name bemfit suggests is). */
+#define BEM_EDIT_MAX 64
+size_t bem_edit_distance(const char *a, size_t la, const char *b, int fold_case);
 
 #ifdef __cplusplus
 }
