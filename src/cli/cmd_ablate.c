@@ -100,42 +100,39 @@ static void print_json(const bem_ablation_row *rows)
     cli_json_end(&j);
 }
 
-int cmd_ablate(int argc, char **argv)
+int cmd_ablate(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "ablate";
-    cli_opts o;
-    bem_ablation_opts ao;
-    if (cli_parse(&cmd_ablate_command, argc, argv, &ao, &o) != CLI_OK) return CLI_USAGE;
-    ao.sub = o.sub;
-    ao.estimator = o.est;
-    const char *data = o.p.data, *svg = o.out.svg;
-    const int json = o.out.json, quiet = o.p.quiet;
+    bem_ablation_opts *ao = arg;
+    ao->sub = o->sub;
+    ao->estimator = o->est;
+    const char *data = o->p.data, *svg = o->out.svg;
+    const int json = o->out.json, quiet = o->p.quiet;
 
     cli_study s;
-    if (cli_study_load(cmd, data, &o.mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
-    ao.base = s.mo.opt;
-    ao.shape = &s.shape;
+    if (cli_study_load(cmd, data, &o->mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    ao->base = s.mo.opt;
+    ao->shape = &s.shape;
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_ablation_row rows[BEM_ABL_COUNT] = {{0}};
     bem_status st;
     cli_progress pr = {cmd, "", 0, isatty(2), quiet, 0};
-    if (cli_study_has_kinematics(&s) && isnan(ao.chord_opt)) {
+    if (cli_study_has_kinematics(&s) && isnan(ao->chord_opt)) {
         bem_chordscan_result cs;
         cli_progress_stage(&pr, "chord scan (two passes)", 2 * s.ds.n);
-        st = bem_chordscan_run(s.ds.n, s.set.wb, &ao.base, &s.shape, BEM_CHORDSCAN_STEP, 1,
+        st = bem_chordscan_run(s.ds.n, s.set.wb, &ao->base, &s.shape, BEM_CHORDSCAN_STEP, 1,
                                cli_progress_cb, &pr, &cs, &err);
         cli_progress_done(&pr);
         if (st != BEM_OK) {
             cli_fail(cmd, &err);
             goto done;
         }
-        ao.chord_opt = cs.opt.f;
+        ao->chord_opt = cs.opt.f;
         bem_chordscan_free(&cs);
     }
     if (cli_study_has_kinematics(&s))
         cli_progress_stage(&pr, "recomputing the sums for the kinematic ablations", 3 * s.ds.n);
-    st = bem_ablation_run(&s.ds, cli_study_has_kinematics(&s) ? s.set.wb : NULL, &ao,
+    st = bem_ablation_run(&s.ds, cli_study_has_kinematics(&s) ? s.set.wb : NULL, ao,
                                      cli_progress_cb, &pr, rows, &err);
     cli_progress_done(&pr);
     if (st != BEM_OK) {
@@ -146,7 +143,7 @@ int cmd_ablate(int argc, char **argv)
                 !cli_write_figure(cmd, svg, fig_ablation_draws(rows))))
         goto done;
     if (json) print_json(rows);
-    else print_text(data, &s, &ao.sub, rows);
+    else print_text(data, &s, &ao->sub, rows);
     rc = CLI_OK;
 done:
     bem_ablation_free(rows);

@@ -177,19 +177,16 @@ static void print_json(const bem_calibrate_result *r, const bem_calibrate_opts *
     cli_json_end(&j);
 }
 
-int cmd_calibrate(int argc, char **argv)
+int cmd_calibrate(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "calibrate";
-    cli_opts o;
-    calibrate_own own;
-    if (cli_parse(&cmd_calibrate_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    const int quiet = o.p.quiet;
+    calibrate_own *own = arg;
+    const int quiet = o->p.quiet;
     bem_model spec;
-    if (!cli_model_of_flags(cmd, &o.model, 0, &spec)) return CLI_DATA;
-    spec.estimator = o.est;
+    if (!cli_model_of_flags(cmd, &o->model, 0, &spec)) return CLI_DATA;
+    spec.estimator = o->est;
     const double t0 = now();
     cli_study s;
-    if (cli_study_load(cmd, o.p.data, &o.mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, o->p.data, &o->mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     int rc = CLI_DATA;
     bem_error err = {0};
     bem_calib_lin *lin = NULL;
@@ -198,7 +195,7 @@ int cmd_calibrate(int argc, char **argv)
     bem_engine *eng = NULL;
     if (!cli_study_has_kinematics(&s)) {
         cli_msg(cmd, "%s: a sums table has no kinematics; calibration needs a wingbeat table",
-                o.p.data);
+                o->p.data);
         goto done;
     }
     bem_fit fit;
@@ -209,7 +206,7 @@ int cmd_calibrate(int argc, char **argv)
         goto done;
     }
     /* The study's own shape: cli_engine would load it again over it. */
-    if (!(eng = bem_engine_new(&o.mo.opt, &s.shape, &err))) {
+    if (!(eng = bem_engine_new(&o->mo.opt, &s.shape, &err))) {
         cli_fail(cmd, &err);
         goto done;
     }
@@ -224,9 +221,9 @@ int cmd_calibrate(int argc, char **argv)
     }
     bem_calibrate_opts co;
     bem_calibrate_opts_default(&co);
-    co.reps = own.reps;
-    co.seed = own.seed;
-    co.threads = o.mo.opt.threads;
+    co.reps = own->reps;
+    co.seed = own->seed;
+    co.threads = o->mo.opt.threads;
     cli_progress_stage(&pr, "fitting the replicas", (size_t)co.reps);
     st = bem_calibrate_run(&s.ds, lin, &spec, &nm, &co, cli_progress_cb, &pr, &r, &err);
     cli_progress_done(&pr);
@@ -236,8 +233,8 @@ int cmd_calibrate(int argc, char **argv)
     }
     const double secs = now() - t0;
     if (!quiet) cli_msg(cmd, "%ld replicas in %.1f s", r.reps, secs);
-    if (o.out.json) print_json(&r, &co);
-    else print_text(o.p.data, &s.ds, &r, &co);
+    if (o->out.json) print_json(&r, &co);
+    else print_text(o->p.data, &s.ds, &r, &co);
     rc = CLI_OK;
 done:
     bem_calibrate_free(&r);

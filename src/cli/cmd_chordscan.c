@@ -92,20 +92,17 @@ static void json_point(cli_json *j, const char *key, const bem_chord_point *p, i
     cli_json_close(j);
 }
 
-int cmd_chordscan(int argc, char **argv)
+int cmd_chordscan(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "chordscan";
-    cli_opts o;
-    chordscan_own own;
-    if (cli_parse(&cmd_chordscan_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    const char *data = o.p.data, *svg = o.out.svg, *output = o.out.output;
-    const int json = o.out.json, quiet = o.p.quiet, summary = own.summary, refine = own.refine;
-    const double step = own.step;
-    if (o.mo.any && o.mo.opt.f_q != BEM_DEFAULT_CHORD)
+    chordscan_own *own = arg;
+    const char *data = o->p.data, *svg = o->out.svg, *output = o->out.output;
+    const int json = o->out.json, quiet = o->p.quiet, summary = own->summary, refine = own->refine;
+    const double step = own->step;
+    if (o->mo.any && o->mo.opt.f_q != BEM_DEFAULT_CHORD)
         return cli_usage_error(cmd, "--chord has no meaning here: the scan varies the reference point");
 
     cli_study s;
-    if (cli_study_load(cmd, data, &o.mo, 1, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o->mo, 1, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_chordscan_result r = {0};

@@ -134,18 +134,16 @@ static void print_json(const bem_design *d, const model_row *rows, int n)
     cli_json_end(&j);
 }
 
-int cmd_compare(int argc, char **argv)
+int cmd_compare(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "compare";
-    cli_opts o;
+    (void)arg; /* no options of its own */
     model_row *rows = NULL;
     int rc = CLI_USAGE;
-    if (cli_parse(&cmd_compare_command, argc, argv, NULL, &o) != CLI_OK) goto out;
-    const char *data = o.p.data, *const *specs = o.model.models;
-    const int n_models = o.model.n_models, json = o.out.json, quiet = o.p.quiet;
-    const long folds = o.cv.folds;
-    const uint64_t seed = o.cv.seed;
-    cli_terms *ts = &o.model.terms;
+    const char *data = o->p.data, *const *specs = o->model.models;
+    const int n_models = o->model.n_models, json = o->out.json, quiet = o->p.quiet;
+    const long folds = o->cv.folds;
+    const uint64_t seed = o->cv.seed;
+    cli_terms *ts = &o->model.terms;
     if (!n_models) {
         cli_usage_error(cmd, "no --model given (e.g. --model base --model base+clapfling)");
         goto out;
@@ -161,12 +159,12 @@ int cmd_compare(int argc, char **argv)
         if (!parse_model(cmd, specs[r], ts, &rows[r].m)) goto out;
         /* Time-resolved rows come from tethered or robotic wings, whose
          * body does not respond to the force: plain least squares. */
-        rows[r].m.estimator = o.tr.steps ? BEM_EST_OLS : o.est;
+        rows[r].m.estimator = o->tr.steps ? BEM_EST_OLS : o->est;
     }
     bem_dataset ds;
     bem_design d;
     double *term_buf = NULL;
-    rc = cli_load_design(cmd, data, &o.mo, ts, o.tr.steps, NULL, quiet, &ds, &d, &term_buf, NULL);
+    rc = cli_load_design(cmd, data, &o->mo, ts, o->tr.steps, NULL, quiet, &ds, &d, &term_buf, NULL);
     if (rc != CLI_OK) goto out;
     rc = CLI_DATA;
     bem_error err = {0};
@@ -187,6 +185,5 @@ done:
     bem_dataset_free(&ds);
 out:
     free(rows);
-    cli_model_free(&o.model);
     return rc;
 }

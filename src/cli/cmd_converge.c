@@ -114,31 +114,28 @@ const cli_command cmd_converge_command = {
     "converge", cmd_converge, "discretisation: mean |F| against elements and steps (fig. S2)",
     usage, CLI_USES(uses), 0, " (the wingbeat is given with --wingbeat FILE)", NULL};
 
-int cmd_converge(int argc, char **argv)
+int cmd_converge(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "converge";
-    cli_opts o;
-    converge_own c;
-    if (cli_parse(&cmd_converge_command, argc, argv, &c, &o) != CLI_OK) return CLI_USAGE;
-    const int *el = c.el, *st = c.st;
-    const size_t n_el = c.n_el, n_st = c.n_st;
+    converge_own *c = arg;
+    const int *el = c->el, *st = c->st;
+    const size_t n_el = c->n_el, n_st = c->n_st;
     bem_wingbeat_set one = {0};
     bem_wing_shape shape = {0};
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_conv_point pe[MAX_COUNTS], ps[MAX_COUNTS];
-    if (cli_load_wingbeat(cmd, &o.wb, &one) != CLI_OK) return CLI_DATA;
-    if (!cli_wing_shape(cmd, &o.mo, &shape)) goto done;
-    if (bem_convergence_run(&one.wb[0], &shape, &o.mo.opt, o.coef.c_pa, o.coef.c_d0, el, n_el, st, n_st,
-                            pe, ps, &err) != BEM_OK) {
+    if (cli_load_wingbeat(cmd, &o->wb, &one) != CLI_OK) return CLI_DATA;
+    if (!cli_wing_shape(cmd, &o->mo, &shape)) goto done;
+    if (bem_convergence_run(&one.wb[0], &shape, &o->mo.opt, o->coef.c_pa, o->coef.c_d0, el, n_el,
+                            st, n_st, pe, ps, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
-    if (o.out.svg && (!cli_mkdir(cmd, o.out.svg) ||
-                   !cli_write_figure(cmd, o.out.svg, fig_convergence(pe, n_el, ps, n_st))))
+    if (o->out.svg && (!cli_mkdir(cmd, o->out.svg) ||
+                       !cli_write_figure(cmd, o->out.svg, fig_convergence(pe, n_el, ps, n_st))))
         goto done;
     cli_out f;
-    if (!cli_out_open(cmd, o.out.output, &f)) goto done;
+    if (!cli_out_open(cmd, o->out.output, &f)) goto done;
     fputs("kind,n,mean_abs_F_mN,change_pct\n", f.fp);
     for (int k = 0; k < 2; k++) {
         const bem_conv_point *p = k ? ps : pe;
@@ -151,12 +148,12 @@ int cmd_converge(int argc, char **argv)
         }
     }
     if (!cli_out_close(cmd, &f, 1)) goto done;
-    if (!o.p.quiet)
+    if (!o->p.quiet)
         fprintf(stderr,
                 "# mean |F| changes by %+.3f %% from 20 to %d elements (at %d steps) and by "
                 "%+.4f %% from 100 to %d steps (at %d elements)\n",
-                pe[n_el - 1].change_pct, pe[n_el - 1].n, o.mo.opt.n_t, ps[n_st - 1].change_pct,
-                ps[n_st - 1].n, o.mo.opt.n_e);
+                pe[n_el - 1].change_pct, pe[n_el - 1].n, o->mo.opt.n_t, ps[n_st - 1].change_pct,
+                ps[n_st - 1].n, o->mo.opt.n_e);
     rc = CLI_OK;
 done:
     bem_wing_shape_free(&shape);

@@ -437,7 +437,7 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
     cli_json_end(&j);
 }
 
-static int write_csv(char *cmd, const char *dir, const bem_design *d, const cli_diagnosis *r)
+static int write_csv(const char *cmd, const char *dir, const bem_design *d, const cli_diagnosis *r)
 {
     if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
         cli_msg(cmd, "%s: cannot create directory: %s", dir, strerror(errno));
@@ -525,24 +525,21 @@ static int write_csv(char *cmd, const char *dir, const bem_design *d, const cli_
     return cli_out_close(cmd, &o, 1);
 }
 
-int cmd_diagnose(int argc, char **argv)
+int cmd_diagnose(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "diagnose";
-    cli_opts o;
-    diagnose_own own;
+    diagnose_own *own = arg;
     int rc = CLI_USAGE;
-    if (cli_parse(&cmd_diagnose_command, argc, argv, &own, &o) != CLI_OK) goto out;
-    const char *data = o.p.data, *csv_dir = own.csv;
-    const int json = o.out.json, quiet = o.p.quiet;
-    const long folds = o.cv.folds;
-    const uint64_t seed = o.cv.seed;
+    const char *data = o->p.data, *csv_dir = own->csv;
+    const int json = o->out.json, quiet = o->p.quiet;
+    const long folds = o->cv.folds;
+    const uint64_t seed = o->cv.seed;
     bem_model spec; /* the base model: the screen adds the terms one by one */
-    if (!cli_model_of_flags(cmd, &o.model, 0, &spec)) {
+    if (!cli_model_of_flags(cmd, &o->model, 0, &spec)) {
         rc = CLI_DATA;
         goto out;
     }
-    spec.estimator = o.est;
-    cli_terms *ts = &o.model.terms;
+    spec.estimator = o->est;
+    cli_terms *ts = &o->model.terms;
     if (!cli_regular_file(data)) {
         cli_usage_error(cmd, "DATA is read twice: give a regular file, not standard input or a pipe");
         goto out;
@@ -553,8 +550,8 @@ int cmd_diagnose(int argc, char **argv)
         rc = CLI_DATA;
         goto out;
     }
-    rc = cli_diagnosis_run(cmd, data, &o.mo, &spec, ts, o.tr.steps, (int)folds, seed, own.max_steps,
-                           quiet, dg);
+    rc = cli_diagnosis_run(cmd, data, &o->mo, &spec, ts, o->tr.steps, (int)folds, seed,
+                           own->max_steps, quiet, dg);
     if (rc == CLI_OK && csv_dir && !write_csv(cmd, csv_dir, &dg->d, dg)) rc = CLI_DATA;
     if (rc == CLI_OK) {
         if (json) print_json(&dg->ds, &dg->d, dg);
@@ -563,6 +560,5 @@ int cmd_diagnose(int argc, char **argv)
     cli_diagnosis_free(dg);
     free(dg);
 out:
-    cli_model_free(&o.model);
     return rc;
 }

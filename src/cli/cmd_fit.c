@@ -549,83 +549,70 @@ done:
     return rc;
 }
 
-int cmd_fit(int argc, char **argv)
+int cmd_fit(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "fit";
-    cli_opts o;
-    fit_opts fo;
-    if (cli_parse(&cmd_fit_command, argc, argv, &fo, &o) != CLI_OK) {
-        cli_model_free(&o.model);
-        return CLI_USAGE;
-    }
-    const char *data = o.p.data, *residuals = fo.residuals;
-    const int json = o.out.json, quiet = o.p.quiet;
-    cli_terms *ts = &o.model.terms;
-    if (fo.by_table && !fo.by) return cli_usage_error(cmd, "--by-table needs --by COLUMN");
-    if ((fo.perm_given || fo.seed_given) && !fo.by)
+    fit_opts *fo = arg;
+    const char *data = o->p.data, *residuals = fo->residuals;
+    const int json = o->out.json, quiet = o->p.quiet;
+    cli_terms *ts = &o->model.terms;
+    if (fo->by_table && !fo->by) return cli_usage_error(cmd, "--by-table needs --by COLUMN");
+    if ((fo->perm_given || fo->seed_given) && !fo->by)
         return cli_usage_error(cmd, "%s needs --by COLUMN",
-                               fo.perm_given ? "--permutations" : "--seed");
-    fo.groups.threads = o.mo.opt.threads;
-    if (fo.by && o.tr.steps)
+                               fo->perm_given ? "--permutations" : "--seed");
+    fo->groups.threads = o->mo.opt.threads;
+    if (fo->by && o->tr.steps)
         return cli_usage_error(cmd, "--by and --time-resolved cannot be combined");
 
     bem_dataset ds;
     bem_design d;
     double *term_buf = NULL;
     bem_tr_info tr;
-    const char *steps = o.tr.steps;
-    if (!cli_moments_check(cmd, &o.mom)) return CLI_USAGE;
-    if (fo.scale_given && !o.mom.moments)
+    const char *steps = o->tr.steps;
+    if (!cli_moments_check(cmd, &o->mom)) return CLI_USAGE;
+    if (fo->scale_given && !o->mom.moments)
         return cli_usage_error(cmd, "--moment-scale needs --moments");
-    if (o.mom.moments && !steps)
+    if (o->mom.moments && !steps)
         return cli_usage_error(cmd, "--moments fits the measured moments of a step table: give "
                                     "--time-resolved STEPS");
-    if (o.mom.moments && residuals)
+    if (o->mom.moments && residuals)
         return cli_usage_error(cmd, "--residuals is per force row: not with --moments");
-    const bem_tr_moments tm = {o.mom.about, fo.moment_scale};
+    const bem_tr_moments tm = {o->mom.about, fo->moment_scale};
     /* The flags' model; every --term is in it, in the order given. */
     bem_model m;
-    if (!cli_model_of_flags(cmd, &o.model, 1, &m)) {
-        cli_terms_free(ts);
-        return CLI_DATA;
-    }
+    if (!cli_model_of_flags(cmd, &o->model, 1, &m)) return CLI_DATA;
     /* Time-resolved rows come from tethered or robotic wings, whose body
      * does not respond to the force (docs/time-resolved.md): plain least squares. */
-    m.estimator = steps ? BEM_EST_OLS : o.est;
+    m.estimator = steps ? BEM_EST_OLS : o->est;
     bem_fit f;
     /* Step rows are streamed, never held, unless every row is wanted
      * afterwards (--residuals) or refitted (the moments' noise weighting). */
-    if (steps && !o.mom.moments && !residuals) {
-        int rc = cli_fit_streamed(cmd, data, &o.mo, ts, steps, quiet, &m, &f, &tr, &ds);
+    if (steps && !o->mom.moments && !residuals) {
+        int rc = cli_fit_streamed(cmd, data, &o->mo, ts, steps, quiet, &m, &f, &tr, &ds);
         d = (bem_design){.n_terms = ts->n, .term_names = ts->names};
         if (rc == CLI_OK) {
-            if (json) print_json(&ds, &o.mo, &d, &m, &f, steps, &tr, o.mom.about);
-            else print_summary(data, &ds, &o.mo, &d, &m, &f, steps, &tr, o.mom.about, 0);
+            if (json) print_json(&ds, &o->mo, &d, &m, &f, steps, &tr, o->mom.about);
+            else print_summary(data, &ds, &o->mo, &d, &m, &f, steps, &tr, o->mom.about, 0);
         }
         bem_tr_info_free(&tr);
-        cli_terms_free(ts);
         return rc;
     }
-    int rc = cli_load_design(cmd, data, &o.mo, ts, steps, o.mom.moments ? &tm : NULL, quiet, &ds,
-                             &d, &term_buf, &tr);
-    if (rc != CLI_OK) {
-        cli_terms_free(ts);
-        return rc;
-    }
+    int rc = cli_load_design(cmd, data, &o->mo, ts, steps, o->mom.moments ? &tm : NULL, quiet,
+                             &ds, &d, &term_buf, &tr);
+    if (rc != CLI_OK) return rc;
     rc = CLI_DATA;
     bem_error err = {0};
-    if (ds.kind == BEM_INPUT_SUMS && o.mo.any && !quiet)
+    if (ds.kind == BEM_INPUT_SUMS && o->mo.any && !quiet)
         cli_warn((void *)cmd, "model options (--steps, --chord, ...) have no effect on a sums "
                               "table: its sums were computed when it was written");
-    if (fo.by) {
-        rc = fit_groups(cmd, data, &fo, json, &ds, &d, &m);
+    if (fo->by) {
+        rc = fit_groups(cmd, data, fo, json, &ds, &d, &m);
         goto done;
     }
     if (bem_fit_model(&d, &m, NULL, &f, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
-    if (tr.n_moment_rows && !fo.scale_given) {
+    if (tr.n_moment_rows && !fo->scale_given) {
         /* The noise weighting (docs/time-resolved.md): refit with the moment
          * rows divided by L = RMS moment / RMS force residual of this fit. */
         double rf, rm;
@@ -648,13 +635,12 @@ int cmd_fit(int argc, char **argv)
         cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &f);
         if (!cli_out_close(cmd, &out, 1)) goto done;
     }
-    if (json) print_json(&ds, &o.mo, &d, &m, &f, steps, &tr, o.mom.about);
-    else print_summary(data, &ds, &o.mo, &d, &m, &f, steps, &tr, o.mom.about, fo.scale_given);
+    if (json) print_json(&ds, &o->mo, &d, &m, &f, steps, &tr, o->mom.about);
+    else print_summary(data, &ds, &o->mo, &d, &m, &f, steps, &tr, o->mom.about, fo->scale_given);
     rc = CLI_OK;
 done:
     free(term_buf);
     bem_tr_info_free(&tr);
     bem_dataset_free(&ds);
-    cli_terms_free(ts);
     return rc;
 }

@@ -200,12 +200,9 @@ static void summary(const char *cmd, const bem_frames *f, const bem_harmonics_re
     free(tmp);
 }
 
-int cmd_harmonics(int argc, char **argv)
+int cmd_harmonics(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "harmonics";
-    cli_opts o;
-    harmonics_own own;
-    if (cli_parse(&cmd_harmonics_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
+    harmonics_own *own = arg;
     bem_error err = {0};
     bem_frames f;
     bem_bounds b = {0};
@@ -213,19 +210,19 @@ int cmd_harmonics(int argc, char **argv)
     int rc = CLI_DATA;
     double t[4];
     t[0] = seconds();
-    if (bem_frames_load(o.p.data, own.fps, cli_warn, cmd, &f, &err) != BEM_OK)
+    if (bem_frames_load(o->p.data, own->fps, cli_warn, cmd, &f, &err) != BEM_OK)
         return cli_fail(cmd, &err);
-    if (own.wingbeats && bem_bounds_load(own.wingbeats, &b, &err) != BEM_OK) {
+    if (own->wingbeats && bem_bounds_load(own->wingbeats, &b, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
     t[1] = seconds();
     bem_harmonics_options ho;
     bem_harmonics_options_default(&ho);
-    memcpy(ho.order, own.order, sizeof ho.order);
-    memcpy(ho.cubic, own.cubic, sizeof ho.cubic);
-    ho.threads = o.mo.opt.threads;
-    if (bem_harmonics(&f, own.wingbeats ? &b : NULL, &ho, cli_warn, cmd, &h, &err) != BEM_OK) {
+    memcpy(ho.order, own->order, sizeof ho.order);
+    memcpy(ho.cubic, own->cubic, sizeof ho.cubic);
+    ho.threads = o->mo.opt.threads;
+    if (bem_harmonics(&f, own->wingbeats ? &b : NULL, &ho, cli_warn, cmd, &h, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
@@ -243,9 +240,9 @@ int cmd_harmonics(int argc, char **argv)
     snprintf(names[X_PRESERVED], sizeof names[0], "preserved");
     for (int k = 0; k < X_COUNT; k++) name_ptr[k] = names[k];
     const table_job job = {&f, &h, name_ptr, ho.threads};
-    if (!cli_write_produced(cmd, o.out.output, produce, &job)) goto done;
+    if (!cli_write_produced(cmd, o->out.output, produce, &job)) goto done;
     t[3] = seconds();
-    if (!o.p.quiet) summary(cmd, &f, &h, t, ho.threads);
+    if (!o->p.quiet) summary(cmd, &f, &h, t, ho.threads);
     rc = CLI_OK;
 done:
     bem_harmonics_free(&h);

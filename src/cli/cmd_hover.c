@@ -186,20 +186,17 @@ static int build(const char *cmd, const cli_opts *o, const hover_own *own)
     return rc;
 }
 
-int cmd_hover(int argc, char **argv)
+int cmd_hover(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "hover";
-    hover_own own = {0};
-    cli_opts o;
-    if (cli_parse(&cmd_hover_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    if (own.build) return build(cmd, &o, &own);
-    const char *svg = o.out.svg, *span = own.span;
-    const int n_t = o.mo.opt.n_t, n_e = o.mo.opt.n_e;
+    hover_own *own = arg;
+    if (own->build) return build(cmd, o, own);
+    const char *svg = o->out.svg, *span = own->span;
+    const int n_t = o->mo.opt.n_t, n_e = o->mo.opt.n_e;
     cli_single h;
     bem_span_point *spm = NULL, *anim = NULL;
     double ph[4], aph[FIG_ANIMATION_FRAMES];
     bem_error err = {0};
-    int rc = cli_single_run(cmd, &o, &h);
+    int rc = cli_single_run(cmd, o, &h);
     if (rc != CLI_OK) goto done;
     rc = CLI_DATA;
     if (!(spm = malloc(4 * (size_t)n_e * sizeof *spm))) {
@@ -233,10 +230,10 @@ int cmd_hover(int argc, char **argv)
         if (!cli_out_close(cmd, &so, 1)) goto done;
     }
     cli_out out;
-    if (!cli_out_open(cmd, o.out.output, &out)) goto done;
+    if (!cli_out_open(cmd, o->out.output, &out)) goto done;
     write_history(out.fp, h.st, n_t);
     if (!cli_out_close(cmd, &out, 1)) goto done;
-    if (!o.p.quiet) print_summary(&h, n_t, n_e, ph[2]);
+    if (!o->p.quiet) print_summary(&h, n_t, n_e, ph[2]);
     rc = CLI_OK;
 done:
     free(spm);

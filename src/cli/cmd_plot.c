@@ -43,20 +43,17 @@ const cli_command cmd_plot_command = {
     "plot", cmd_plot, "figures of the data and the fit as SVG + CSV (figs 3, 4, 5, 8, 9)", usage,
     CLI_USES(uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
-int cmd_plot(int argc, char **argv)
+int cmd_plot(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "plot";
-    cli_opts o;
-    plot_own own;
-    if (cli_parse(&cmd_plot_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    const char *data = o.p.data, *svg = o.out.svg, *seq = own.sequence;
-    const int quiet = o.p.quiet;
+    plot_own *own = arg;
+    const char *data = o->p.data, *svg = o->out.svg, *seq = own->sequence;
+    const int quiet = o->p.quiet;
     if (!svg) return cli_usage_error(cmd, "missing --svg DIR (where the figures go)");
 
     cli_study s;
-    if (cli_study_load(cmd, data, &o.mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o->mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
-    const bem_model spec = {.estimator = o.est};
+    const bem_model spec = {.estimator = o->est};
     bem_fit m;
     int rc = CLI_DATA;
     if (bem_fit_dataset(&s.ds, &spec, &m, &err) != BEM_OK) {

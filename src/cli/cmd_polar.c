@@ -31,15 +31,12 @@ CLI_SINGLE_COMMAND(polar, "--distribution",
                    "fitted C_L, C_D and force direction against alpha (figs 6, 12)", usage);
 
 
-int cmd_polar(int argc, char **argv)
+int cmd_polar(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "polar";
-    cli_single_own own = {0};
-    cli_opts o;
-    if (cli_parse(&cmd_polar_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    const char *svg = o.out.svg, *dist = own.file;
+    cli_single_own *own = arg;
+    const char *svg = o->out.svg, *dist = own->file;
     cli_single h;
-    int rc = cli_single_run(cmd, &o, &h);
+    int rc = cli_single_run(cmd, o, &h);
     if (rc != CLI_OK) goto done;
     rc = CLI_DATA;
     const cli_coef co = h.co;
@@ -49,10 +46,10 @@ int cmd_polar(int argc, char **argv)
     /* Figs 6b and 12b pool every wingbeat of DATA when it has kinematics. */
     bem_alpha_hist all;
     int have_all = 0;
-    if (svg && o.p.data) {
+    if (svg && o->p.data) {
         cli_study s;
         bem_error err = {0};
-        if (cli_study_load(cmd, o.p.data, &o.mo, 0, 1, &s) != CLI_OK) goto done;
+        if (cli_study_load(cmd, o->p.data, &o->mo, 0, 1, &s) != CLI_OK) goto done;
         bem_status st = BEM_OK;
         if (cli_study_has_kinematics(&s)) {
             st = bem_alpha_hist_set(h.eng, s.ds.n, s.set.wb, co.c_pa, co.c_d0, &all, &err);
@@ -83,7 +80,7 @@ int cmd_polar(int argc, char **argv)
         if (!cli_out_close(cmd, &d, 1)) goto done;
     }
     cli_out out;
-    if (!cli_out_open(cmd, o.out.output, &out)) goto done;
+    if (!cli_out_open(cmd, o->out.output, &out)) goto done;
     fputs("alpha_deg,C_L,C_L_sd,C_D,C_D_sd,gamma_deg\n", out.fp);
     for (int i = 0; i < BEM_POLAR_POINTS; i++) {
         const double x[6] = {pt[i].alpha, pt[i].c_l, pt[i].c_l_sd, pt[i].c_d, pt[i].c_d_sd,
@@ -95,7 +92,7 @@ int cmd_polar(int argc, char **argv)
         fputc('\n', out.fp);
     }
     if (!cli_out_close(cmd, &out, 1)) goto done;
-    if (!o.p.quiet) {
+    if (!o->p.quiet) {
         fprintf(stderr, "# C_Pa %.4f, C_D0 %.4f (%s)\n", co.c_pa, co.c_d0,
                 co.fitted ? "fitted" : "given");
         fprintf(stderr, "# C_L = %.4f sin 2a;  C_D = %.4f - %.4f cos 2a  (eqs 4.1-4.2)\n",

@@ -79,22 +79,19 @@ static void progress(void *ctx, size_t done)
     fprintf(stderr, "\rbemfit power: %zu of %d data sets...", done, *reps);
 }
 
-int cmd_power(int argc, char **argv)
+int cmd_power(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "power";
-    cli_opts o;
-    power_own own;
-    if (cli_parse(&cmd_power_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    const long reps = own.reps;
-    const double alpha = own.alpha;
-    const int json = o.out.json, quiet = o.p.quiet;
-    if (o.sim.p.n_effects != 1)
+    power_own *own = arg;
+    const long reps = own->reps;
+    const double alpha = own->alpha;
+    const int json = o->out.json, quiet = o->p.quiet;
+    if (o->sim.p.n_effects != 1)
         return cli_usage_error(cmd, "expected exactly one --effect NAME=STRENGTH, got %d",
-                               o.sim.p.n_effects);
+                               o->sim.p.n_effects);
     bem_sim_params p;
-    if (!sim_opts_params(cmd, &o.sim, &o.mo, &p)) return CLI_USAGE;
+    if (!sim_opts_params(cmd, &o->sim, &o->mo, &p)) return CLI_USAGE;
     bem_wing_shape shape;
-    if (!cli_wing_shape(cmd, &o.mo, &shape)) return CLI_DATA;
+    if (!cli_wing_shape(cmd, &o->mo, &shape)) return CLI_DATA;
     bem_error err = {0};
     const bem_power_spec spec = {p.effect[0], p.strength[0], (int)reps, z_two_sided(alpha)};
     const bem_effect_info *info = bem_effect_info_of(spec.effect);

@@ -250,47 +250,44 @@ static int history_of(const char *cmd, bem_input *in, const cli_wingbeat_sel *se
     return run_history(cmd, eng, &row.wb, po, fp);
 }
 
-int cmd_predict(int argc, char **argv)
+int cmd_predict(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "predict";
-    cli_opts o;
-    predict_own own;
-    if (cli_parse(&cmd_predict_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    const char *data = o.p.data, *output = o.out.output;
-    const predict_opts po = {o.coef.c_pa, o.coef.c_d0, own.summary, own.lab, o.mom};
-    if (!cli_moments_check(cmd, &o.mom)) return CLI_USAGE;
-    if (o.mom.moments && data && !o.wb.have_row)
+    predict_own *own = arg;
+    const char *data = o->p.data, *output = o->out.output;
+    const predict_opts po = {o->coef.c_pa, o->coef.c_d0, own->summary, own->lab, o->mom};
+    if (!cli_moments_check(cmd, &o->mom)) return CLI_USAGE;
+    if (o->mom.moments && data && !o->wb.have_row)
         return cli_usage_error(cmd, "--moments gives a time history: with --hover, --wingbeat "
                                     "FILE or --row N");
-    if (own.hover && o.wb.file)
+    if (own->hover && o->wb.file)
         return cli_usage_error(cmd, "give either --hover or --wingbeat FILE");
-    if ((own.hover || o.wb.file) == !!data)
+    if ((own->hover || o->wb.file) == !!data)
         return cli_usage_error(cmd, "give either --hover or a DATA file");
-    if (o.wb.have_row && !data && !o.wb.file)
-        return cli_usage_error(cmd, "%s needs a DATA file or --wingbeat FILE", o.wb.row_opt);
+    if (o->wb.have_row && !data && !o->wb.file)
+        return cli_usage_error(cmd, "%s needs a DATA file or --wingbeat FILE", o->wb.row_opt);
     /* A time history: of the built-in wingbeat, of --wingbeat FILE, or of
      * row --row of DATA; else the forces of every wingbeat of DATA. */
-    const char *history = own.hover ? NULL : o.wb.file ? o.wb.file : o.wb.have_row ? data : NULL;
+    const char *history = own->hover ? NULL : o->wb.file ? o->wb.file : o->wb.have_row ? data : NULL;
 
     bem_wing_shape shape;
-    bem_engine *eng = cli_engine(cmd, &o.mo, &shape);
+    bem_engine *eng = cli_engine(cmd, &o->mo, &shape);
     if (!eng) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
     cli_out out = {0};
     bem_input *in = NULL;
     bem_dataset ds = {0};
-    if (own.hover || history) {
+    if (own->hover || history) {
         const char *text = bem_hover_csv();
-        in = own.hover ? bem_input_open_mem("hover.csv (built in)", text, strlen(text), cli_warn,
-                                            (void *)cmd, &err)
-                       : bem_input_open(history, cli_warn, (void *)cmd, &err);
+        in = own->hover ? bem_input_open_mem("hover.csv (built in)", text, strlen(text), cli_warn,
+                                             (void *)cmd, &err)
+                        : bem_input_open(history, cli_warn, (void *)cmd, &err);
         if (!in) {
             cli_fail(cmd, &err);
             goto done;
         }
         if (!cli_out_open(cmd, output, &out)) goto done;
-        rc = history_of(cmd, in, &o.wb, eng, &po, out.fp);
+        rc = history_of(cmd, in, &o->wb, eng, &po, out.fp);
     } else {
         if (bem_dataset_load(data, eng, cli_warn, (void *)cmd, NULL, NULL, &ds, &err) != BEM_OK) {
             cli_fail(cmd, &err);
@@ -304,7 +301,7 @@ int cmd_predict(int argc, char **argv)
             goto done;
         }
         bem_model m;
-        if (!cli_model_of_flags(cmd, &o.model, 0, &m)) goto done;
+        if (!cli_model_of_flags(cmd, &o->model, 0, &m)) goto done;
         bem_fit given = {.c_pa = po.c_pa, .c_d0 = po.c_d0};
         cli_write_wingbeat_forces(out.fp, &ds, &d, &m, &given);
         rc = CLI_OK;

@@ -987,22 +987,19 @@ static int write_page(const char *cmd, const char *dir, const char *data, result
     return cli_out_close(cmd, &o, pg.ok) && pg.ok;
 }
 
-int cmd_report(int argc, char **argv)
+int cmd_report(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "report";
-    cli_opts o;
-    report_own own;
+    report_own *own = arg;
     results r;
     memset(&r, 0, sizeof r);
-    if (cli_parse(&cmd_report_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    r.so = o.sub;
-    r.steps = o.tr.steps;
-    const char *data = o.p.data, *dir = own.dir, *seq = own.sequence;
-    const int quiet = o.p.quiet;
+    r.so = o->sub;
+    r.steps = o->tr.steps;
+    const char *data = o->p.data, *dir = own->dir, *seq = own->sequence;
+    const int quiet = o->p.quiet;
     if (!dir) return cli_usage_error(cmd, "missing -o DIR (where the report goes)");
     if (!cli_mkdir(cmd, dir)) return CLI_DATA;
     int rc = CLI_DATA;
-    if (!run_all(cmd, data, &o.mo, &o.wb, own.chord_step, o.est, quiet, &r)) goto done;
+    if (!run_all(cmd, data, &o->mo, &o->wb, own->chord_step, o->est, quiet, &r)) goto done;
     if (seq) {
         size_t i = 0;
         while (i < r.s.ds.n && strcmp(r.s.ds.sequence[i], seq) != 0) i++;
@@ -1011,7 +1008,7 @@ int cmd_report(int argc, char **argv)
             goto done;
         }
     }
-    if (!write_page(cmd, dir, data, &r, seq, argc - 1, argv + 1)) goto done;
+    if (!write_page(cmd, dir, data, &r, seq, o->p.argc - 1, o->p.argv + 1)) goto done;
     if (!quiet) cli_msg(cmd, "wrote %s/index.html", dir);
     rc = CLI_OK;
 done:

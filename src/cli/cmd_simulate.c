@@ -322,18 +322,15 @@ static int write_outputs(const char *cmd, const char *output, const simulate_own
     return cli_write_produced(cmd, output, produce_table, d);
 }
 
-int cmd_simulate(int argc, char **argv)
+int cmd_simulate(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "simulate";
-    cli_opts o;
-    simulate_own own;
-    if (cli_parse(&cmd_simulate_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    const char *output = o.out.output;
-    const int stats = own.stats, quiet = o.p.quiet;
+    simulate_own *own = arg;
+    const char *output = o->out.output;
+    const int stats = own->stats, quiet = o->p.quiet;
     bem_sim_params p;
-    if (!sim_opts_params(cmd, &o.sim, &o.mo, &p)) return CLI_USAGE;
+    if (!sim_opts_params(cmd, &o->sim, &o->mo, &p)) return CLI_USAGE;
     bem_wing_shape shape;
-    if (!cli_wing_shape(cmd, &o.mo, &shape)) return CLI_DATA;
+    if (!cli_wing_shape(cmd, &o->mo, &shape)) return CLI_DATA;
     bem_error err = {0};
     const int show = !quiet && isatty(2);
     size_t total = (size_t)p.n_wingbeats;
@@ -347,7 +344,7 @@ int cmd_simulate(int argc, char **argv)
     }
     const double t1 = seconds();
     int rc = CLI_DATA;
-    if (!write_outputs(cmd, output, &own, &d, o.mo.wing, &shape)) goto done;
+    if (!write_outputs(cmd, output, own, &d, o->mo.wing, &shape)) goto done;
     if (!quiet)
         cli_msg(cmd, "%zu wingbeats, %d sequences, %d insects: generated in %.2f s, written in "
                      "%.2f s (%d threads)",

@@ -135,37 +135,34 @@ static void print_json(const bem_subsample_opts *so, const bem_fit *m,
     cli_json_end(&j);
 }
 
-int cmd_subsample(int argc, char **argv)
+int cmd_subsample(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "subsample";
-    cli_opts o;
-    subsample_own own;
-    if (cli_parse(&cmd_subsample_command, argc, argv, &own, &o) != CLI_OK) return CLI_USAGE;
-    const char *data = o.p.data, *draws_out = own.draws_out, *svg = o.out.svg;
-    const int json = o.out.json, quiet = o.p.quiet;
-    const char *steps = o.tr.steps;
+    subsample_own *own = arg;
+    const char *data = o->p.data, *draws_out = own->draws_out, *svg = o->out.svg;
+    const int json = o->out.json, quiet = o->p.quiet;
+    const char *steps = o->tr.steps;
     bem_model spec;
-    if (!cli_model_of_flags(cmd, &o.model, 0, &spec)) return CLI_DATA;
+    if (!cli_model_of_flags(cmd, &o->model, 0, &spec)) return CLI_DATA;
     /* Time-resolved rows are fitted by plain least squares, as by fit
      * (docs/time-resolved.md: a prescribed wing has no feedback). */
-    spec.estimator = steps ? BEM_EST_OLS : o.est;
+    spec.estimator = steps ? BEM_EST_OLS : o->est;
 
     cli_study s;
     bem_tr_info tr = {0};
-    if ((steps ? cli_study_load_steps(cmd, data, steps, &o.mo, quiet, &s, &tr)
-               : cli_study_load(cmd, data, &o.mo, 0, quiet, &s)) != CLI_OK)
+    if ((steps ? cli_study_load_steps(cmd, data, steps, &o->mo, quiet, &s, &tr)
+               : cli_study_load(cmd, data, &o->mo, 0, quiet, &s)) != CLI_OK)
         return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_fit m;
     bem_subsample_result r;
     const double t0 = now();
-    if (bem_subsample_fit(&s.ds, &spec, &o.sub, &m, &r, &err) != BEM_OK) {
+    if (bem_subsample_fit(&s.ds, &spec, &o->sub, &m, &r, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
     if (m.fallback && !quiet) cli_warn((void *)cmd, m.fallback);
-    if (!quiet) cli_msg(cmd, "%ld draws in %.3f s", o.sub.draws, now() - t0);
+    if (!quiet) cli_msg(cmd, "%ld draws in %.3f s", o->sub.draws, now() - t0);
     if (draws_out) {
         cli_out f;
         if (!cli_out_open(cmd, draws_out, &f)) goto done;
@@ -182,8 +179,8 @@ int cmd_subsample(int argc, char **argv)
     }
     if (svg && (!cli_mkdir(cmd, svg) || !cli_write_figure(cmd, svg, fig_subsample(&r, &m))))
         goto done;
-    if (json) print_json(&o.sub, &m, &r, steps, &tr);
-    else print_text(data, &s, &o.sub, &m, &r, steps, &tr);
+    if (json) print_json(&o->sub, &m, &r, steps, &tr);
+    else print_text(data, &s, &o->sub, &m, &r, steps, &tr);
     rc = CLI_OK;
 done:
     bem_tr_info_free(&tr);

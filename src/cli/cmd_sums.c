@@ -183,21 +183,19 @@ static void write_header(FILE *fp, const bem_input *in, const cli_moments *so)
     fputc('\n', fp);
 }
 
-int cmd_sums(int argc, char **argv)
+int cmd_sums(char *cmd, cli_opts *o, void *arg)
 {
-    static char cmd[] = "sums";
-    cli_opts o;
-    if (cli_parse(&cmd_sums_command, argc, argv, NULL, &o) != CLI_OK) return CLI_USAGE;
-    const cli_moments so = o.mom;
+    (void)arg; /* no options of its own */
+    const cli_moments so = o->mom;
     if (!cli_moments_check(cmd, &so)) return CLI_USAGE;
-    const char *data = o.p.data, *output = o.out.output;
+    const char *data = o->p.data, *output = o->out.output;
 
-    bem_engine *eng = cli_engine_wings(cmd, &o.mo);
+    bem_engine *eng = cli_engine_wings(cmd, &o->mo);
     if (!eng) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
     cli_out out = {0};
-    bem_input *in = bem_input_open(data, o.p.quiet ? NULL : cli_warn, (void *)cmd, &err);
+    bem_input *in = bem_input_open(data, o->p.quiet ? NULL : cli_warn, (void *)cmd, &err);
     if (!in) {
         cli_fail(cmd, &err);
         goto done;
@@ -242,7 +240,7 @@ int cmd_sums(int argc, char **argv)
             ok = 0;
         }
         if (so.moments && so.about == BEM_MOMENT_COM && n && !cur->wb.wb[0].has_com &&
-            !warned_com++ && !o.p.quiet)
+            !warned_com++ && !o->p.quiet)
             cli_msg(cmd, "warning: %s: no com_x_mm, com_y_mm, com_z_mm columns: moments about "
                          "the body origin (0, 0, 0) (MODEL.md section 9)",
                     bem_input_name(in));

@@ -18,10 +18,9 @@ const cli_command cmd_terms_command = {
     "terms", cmd_terms, "the term catalogue and the variables of user-defined terms", usage,
     NULL, 0, 0, NULL, NULL};
 
-int cmd_terms(int argc, char **argv)
+int cmd_terms(char *cmd, struct cli_opts *o, void *arg)
 {
-    cli_parsed pa;
-    if (cli_parse(&cmd_terms_command, argc, argv, NULL, &pa) != CLI_OK) return CLI_USAGE;
+    (void)cmd, (void)o, (void)arg; /* it takes no options but -q and -h */
     printf("Catalogue terms (--term NAME, or NAME=fixed for the realistic strength):\n");
     for (int k = 0; k < BEM_EFFECT_COUNT; k++) {
         const bem_effect_info *e = bem_effect_info_of((bem_effect_id)k);

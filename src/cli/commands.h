@@ -1,29 +1,30 @@
 /* The subcommands of bemfit: each lives in its own cmd_*.c file, which
  * defines its entry of the dispatch table (name, summary, help, option
- * groups); main.c lists them once. */
+ * groups); main.c lists them once, parses a command's options from its
+ * groups and runs it on the result (cli_command.run). */
 #ifndef BEMFIT_COMMANDS_H
 #define BEMFIT_COMMANDS_H
 
 #include "options.h"
 
-int cmd_fit(int argc, char **argv);
-int cmd_sums(int argc, char **argv);
-int cmd_predict(int argc, char **argv);
-int cmd_diagnose(int argc, char **argv);
-int cmd_compare(int argc, char **argv);
-int cmd_terms(int argc, char **argv);
-int cmd_subsample(int argc, char **argv);
-int cmd_ablate(int argc, char **argv);
-int cmd_chordscan(int argc, char **argv);
-int cmd_converge(int argc, char **argv);
-int cmd_hover(int argc, char **argv);
-int cmd_polar(int argc, char **argv);
-int cmd_plot(int argc, char **argv);
-int cmd_report(int argc, char **argv);
-int cmd_simulate(int argc, char **argv);
-int cmd_power(int argc, char **argv);
-int cmd_harmonics(int argc, char **argv);
-int cmd_calibrate(int argc, char **argv);
+int cmd_fit(char *cmd, struct cli_opts *o, void *own);
+int cmd_sums(char *cmd, struct cli_opts *o, void *own);
+int cmd_predict(char *cmd, struct cli_opts *o, void *own);
+int cmd_diagnose(char *cmd, struct cli_opts *o, void *own);
+int cmd_compare(char *cmd, struct cli_opts *o, void *own);
+int cmd_terms(char *cmd, struct cli_opts *o, void *own);
+int cmd_subsample(char *cmd, struct cli_opts *o, void *own);
+int cmd_ablate(char *cmd, struct cli_opts *o, void *own);
+int cmd_chordscan(char *cmd, struct cli_opts *o, void *own);
+int cmd_converge(char *cmd, struct cli_opts *o, void *own);
+int cmd_hover(char *cmd, struct cli_opts *o, void *own);
+int cmd_polar(char *cmd, struct cli_opts *o, void *own);
+int cmd_plot(char *cmd, struct cli_opts *o, void *own);
+int cmd_report(char *cmd, struct cli_opts *o, void *own);
+int cmd_simulate(char *cmd, struct cli_opts *o, void *own);
+int cmd_power(char *cmd, struct cli_opts *o, void *own);
+int cmd_harmonics(char *cmd, struct cli_opts *o, void *own);
+int cmd_calibrate(char *cmd, struct cli_opts *o, void *own);
 
 extern const cli_command cmd_fit_command;
 extern const cli_command cmd_harmonics_command;

@@ -120,7 +120,7 @@ extern const cli_group cli_moments_group;
 int cli_moments_check(const char *cmd, const cli_moments *m);
 
 /* Every shared group's struct, each at the slot its group names. */
-typedef struct {
+typedef struct cli_opts {
     cli_parsed p; /* DATA and -q; first, as cli_parse wants */
     cli_output out;
     cli_model model;

@@ -2,11 +2,13 @@
 #include <lapacke.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <zlib.h>
 
 #include "cli.h"
 #include "commands.h"
+#include "groups.h"
 
 static const cli_command *const commands[] = {
     &cmd_harmonics_command,
@@ -68,6 +70,25 @@ static void print_version(void)
            patch);
 }
 
+/* Parse c's options from its groups (argv[0] is the command), run it on
+ * them, then free what parsing allocated (the --term definitions). */
+static int run(const cli_command *c, int argc, char **argv)
+{
+    cli_opts o = {0};
+    char cmd[32];
+    snprintf(cmd, sizeof cmd, "%s", c->name);
+    const size_t own_size = cli_own_size(c);
+    void *own = own_size ? calloc(1, own_size) : NULL;
+    if (own_size && !own) {
+        cli_msg(c->name, "out of memory");
+        return CLI_DATA;
+    }
+    int rc = cli_parse(c, argc, argv, own, &o) == CLI_OK ? c->run(cmd, &o, own) : CLI_USAGE;
+    cli_model_free(&o.model);
+    free(own);
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     /* A closed pipe downstream (bemfit sums big.csv | head) ends the run
@@ -117,5 +138,5 @@ int main(int argc, char **argv)
             return cli_finish_stdout(c->name, CLI_OK);
         }
     }
-    return cli_finish_stdout(c->name, c->run(argc - 1, argv + 1));
+    return cli_finish_stdout(c->name, run(c, argc - 1, argv + 1));
 }

@@ -187,6 +187,8 @@ int cli_parse(const cli_command *c, int argc, char **argv, void *own, void *opts
     cli_parsed *out = opts;
     for (int k = 0; k < c->n_uses; k++) init_group(c->uses[k].group, target_of(c, k, own, opts));
     memset(out, 0, sizeof *out);
+    out->argc = argc;
+    out->argv = argv;
     int i = 1;
     for (; i < argc; i++) {
         const char *arg = argv[i];
@@ -218,6 +220,13 @@ int cli_parse(const cli_command *c, int argc, char **argv, void *own, void *opts
     out->quiet = common.quiet;
     if (c->needs && !out->data) return cli_usage_error(c->name, "missing DATA (%s)", c->needs);
     return check_files(c, own, opts);
+}
+
+size_t cli_own_size(const cli_command *c)
+{
+    for (int k = 0; k < c->n_uses; k++)
+        if (c->uses[k].group->slot == CLI_OWN) return c->uses[k].group->size;
+    return 0;
 }
 
 void cli_put_text(FILE *out, const char *text)

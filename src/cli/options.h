@@ -92,11 +92,16 @@ typedef struct {
     const char *skip;
 } cli_use;
 
+struct cli_opts; /* every shared group's struct, groups.h */
+
 /* A command of the dispatch table (main.c). usage: the synopsis and the
- * description; the help appends the options of every group in uses. */
+ * description; the help appends the options of every group in uses. run
+ * gets the options cli_parse read: the shared groups' in *o, its own group's
+ * (the use with slot CLI_OWN; NULL when it has none) in *own; cmd is a copy
+ * of name, writable because it is the library's warning context (void *). */
 typedef struct {
     const char *name;
-    int (*run)(int argc, char **argv);
+    int (*run)(char *cmd, struct cli_opts *o, void *own);
     const char *summary;
     const char *usage;
     const cli_use *uses;
@@ -113,12 +118,16 @@ typedef struct {
 typedef struct {
     const char *data; /* the DATA operand, or NULL */
     int quiet;        /* -q, --quiet */
+    int argc;         /* the command line cli_parse read, argv[0] the command */
+    char **argv;
 } cli_parsed;
 
 /* Initialise every group of c to its defaults (the command's own in *own,
  * the shared ones at their slots in *opts, which begins with a cli_parsed),
  * then read argv[1..argc-1]. CLI_OK, or CLI_USAGE after printing the error. */
 int cli_parse(const cli_command *c, int argc, char **argv, void *own, void *opts);
+/* The size of c's own group's struct (cli_parse's own), 0 when it has none. */
+size_t cli_own_size(const cli_command *c);
 /* The command's help: usage, then every group's options with defaults. */
 void cli_help(const cli_command *c, FILE *out);
 /* Text with "{effects}" replaced by the catalogue's names, comma-separated. */
