@@ -87,8 +87,11 @@ static void golden_sums(const char *file, const bem_options *o)
     long idx[64];
     const size_t nc = bem_sums_ncolumns();
     for (size_t k = 0; k < nc; k++) {
-        idx[k] = column(g, bem_sums_column(k));
-        CHECK(idx[k] >= 0, "%s: golden file lacks column %s", file, bem_sums_column(k));
+        const char *c = bem_sums_column(k);
+        idx[k] = column(g, c);
+        /* The independent implementation has no instruments (IPa_*, ID0_*). */
+        const int instrument = !strncmp(c, "IPa_", 4) || !strncmp(c, "ID0_", 4);
+        CHECK(idx[k] >= 0 || instrument, "%s: golden file lacks column %s", file, c);
     }
     long wb_col = column(g, "wingbeat");
     int rows = 0;
@@ -111,7 +114,8 @@ static void golden_sums(const char *file, const bem_options *o)
                       "%s", what);
                 continue;
             }
-            CHECK_CLOSE(bem_sums_value(&s, k), field_num(g, idx[k]), REL, ABS, what);
+            /* The golden files have no instrument columns (idx < 0 above). */
+            CHECK_CLOSE(bem_sums_value(&s, NULL, k), field_num(g, idx[k]), REL, ABS, what);
         }
     }
     CHECK(rows == 24, "%s: %d rows, expected 24", file, rows);

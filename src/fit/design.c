@@ -273,7 +273,8 @@ static bem_status take_ivqd(const bem_design *d, const bem_model *m, const unsig
                             bem_error *err)
 {
     if (!d->iv) {
-        out->fallback = "the data carry no instruments (a sums table has no kinematics): "
+        out->fallback = "the data carry no instruments (a sums table without IPa_*, ID0_* "
+                        "columns): "
                         "coefficients by OLS, which the feedback of the body's motion biases";
         return BEM_OK;
     }

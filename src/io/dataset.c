@@ -113,7 +113,8 @@ typedef struct {
     long *line;
     hmap seqs, insects, keys;
     int no_sums;  /* bem_dataset_load_kinematics: ds->sums stays NULL */
-    int with_iv;  /* a wingbeat table through an engine: ds->iv is kept */
+    int with_iv;  /* a wingbeat table through an engine, or a sums table with
+                   * instrument columns: ds->iv is kept */
 } loader;
 
 static int grow(loader *ld)
@@ -210,6 +211,7 @@ static bem_status load_sums(loader *ld, bem_input *in, bem_progress_fn progress,
         if (st != BEM_OK || !got) return st;
         st = add_row(ld, in, &row, &row.sums, err);
         if (st != BEM_OK) return st;
+        if (ld->with_iv) ld->ds->iv[ld->ds->n - 1] = row.iv;
         if (progress && ld->ds->n % 4096 == 0) progress(progress_ctx, ld->ds->n);
     }
 }
@@ -394,7 +396,7 @@ static bem_status load(const char *path, bem_engine *engine, bem_wingbeat_set *s
                            bem_input_name(in));
         goto done;
     }
-    ld.with_iv = !set && ds->kind == BEM_INPUT_WINGBEATS;
+    ld.with_iv = !set && (ds->kind == BEM_INPUT_WINGBEATS || bem_input_has_iv(in));
     if (set)
         st = load_kinematics(&ld, in, set, err);
     else if (ds->kind == BEM_INPUT_WINGBEATS)

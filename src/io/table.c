@@ -54,6 +54,7 @@ struct bem_input {
     size_t nextra;
     const char **extra_val; /* current row */
     int has_hinge, has_force, has_com;
+    int has_iv; /* sums table with the instrument columns */
     int stationary[6], n_stationary; /* body variables without columns, held at zero */
     int warned_period, warned_length, warned_radians, warned_range;
     char source_text[8];
@@ -63,7 +64,7 @@ struct bem_input {
 /* ---- sums table layout (shared/golden/sums.csv) ---- */
 
 enum { SUMS_LR_PA, SUMS_LR_D0, SUMS_LR_AM, SUMS_FMEAS, SUMS_PA, SUMS_D0, SUMS_AM, SUMS_SOURCE,
-       SUMS_ATT };
+       SUMS_ATT, SUMS_IV_PA, SUMS_IV_D0 };
 
 static const struct {
     const char *name;
@@ -82,6 +83,11 @@ static const struct {
     {"Fmeas_source", SUMS_SOURCE, -1, 0},
     {"yaw_mean_deg", SUMS_ATT, -1, 0}, {"pitch_mean_deg", SUMS_ATT, -1, 1},
     {"roll_mean_deg", SUMS_ATT, -1, 2},
+    /* The instruments (docs/statistics.md §0): optional, all or none. */
+    {"IPa_R_X", SUMS_IV_PA, 0, 0},  {"IPa_R_Y", SUMS_IV_PA, 0, 1},  {"IPa_R_Z", SUMS_IV_PA, 0, 2},
+    {"IPa_L_X", SUMS_IV_PA, 1, 0},  {"IPa_L_Y", SUMS_IV_PA, 1, 1},  {"IPa_L_Z", SUMS_IV_PA, 1, 2},
+    {"ID0_R_X", SUMS_IV_D0, 0, 0},  {"ID0_R_Y", SUMS_IV_D0, 0, 1},  {"ID0_R_Z", SUMS_IV_D0, 0, 2},
+    {"ID0_L_X", SUMS_IV_D0, 1, 0},  {"ID0_L_Y", SUMS_IV_D0, 1, 1},  {"ID0_L_Z", SUMS_IV_D0, 1, 2},
 };
 #define N_SUMS_COLS (sizeof sums_cols / sizeof sums_cols[0])
 
@@ -89,7 +95,7 @@ size_t bem_sums_ncolumns(void) { return N_SUMS_COLS; }
 const char *bem_sums_column(size_t i) { return sums_cols[i].name; }
 const char *bem_sums_source(const bem_sums *s) { return s->fmeas_from_file ? "file" : "acc"; }
 
-double bem_sums_value(const bem_sums *s, size_t i)
+double bem_sums_value(const bem_sums *s, const bem_sums *iv, size_t i)
 {
     int sd = sums_cols[i].side, ax = sums_cols[i].axis;
     switch (sums_cols[i].what) {
@@ -101,6 +107,8 @@ double bem_sums_value(const bem_sums *s, size_t i)
     case SUMS_D0: return s->d0[sd][ax];
     case SUMS_AM: return s->am[sd][ax];
     case SUMS_ATT: return s->att_mean[ax];
+    case SUMS_IV_PA: return iv->pa[sd][ax];
+    case SUMS_IV_D0: return iv->d0[sd][ax];
     default: return (double)NAN;
     }
 }
@@ -353,14 +361,26 @@ static bem_status check_required(bem_input *in, bem_error *err)
         if (!seen_id[k])
             return missing_id(in, bem_tcol_name[BEM_TCOL_INSECT + k], err);
     if (in->kind == BEM_INPUT_SUMS) {
+        int n_iv = 0, first_missing = -1;
         for (size_t j = 0; j < N_SUMS_COLS; j++) {
             int w = sums_cols[j].what;
+            if (w == SUMS_IV_PA || w == SUMS_IV_D0) {
+                n_iv += seen_sums[j];
+                if (!seen_sums[j] && first_missing < 0) first_missing = (int)j;
+                continue;
+            }
             if (!seen_sums[j] && w != SUMS_LR_PA && w != SUMS_LR_D0 && w != SUMS_LR_AM &&
                 w != SUMS_SOURCE)
                 return bem_error_set(err, BEM_ERR_FORMAT,
                                      "%s:%ld: sums table: missing required column '%s'", name,
                                      bem_csv_line(in->csv), sums_cols[j].name);
         }
+        if (n_iv && first_missing >= 0)
+            return bem_error_set(err, BEM_ERR_FORMAT,
+                                 "%s:%ld: sums table: instrument column '%s' missing (give all "
+                                 "12 or none)", name, bem_csv_line(in->csv),
+                                 sums_cols[first_missing].name);
+        in->has_iv = n_iv > 0;
         return BEM_OK;
     }
     for (int k = 0; k < 4; k++)
@@ -475,6 +495,7 @@ void bem_input_close(bem_input *in)
 }
 
 bem_input_kind bem_input_kind_of(const bem_input *in) { return in->kind; }
+int bem_input_has_iv(const bem_input *in) { return in->has_iv; }
 const char *bem_input_name(const bem_input *in) { return bem_csv_name(in->csv); }
 long bem_input_line(const bem_input *in) { return bem_csv_line(in->csv); }
 size_t bem_input_extra_count(const bem_input *in) { return in->nextra; }
@@ -521,6 +542,7 @@ static bem_status parse_sums_row(bem_input *in, bem_row *row, bem_error *err)
 {
     bem_sums *s = &row->sums;
     memset(s, 0, sizeof *s);
+    memset(&row->iv, 0, sizeof row->iv);
     for (size_t i = 0; i < in->ncol; i++) {
         const column *col = &in->cols[i];
         if (col->kind == COL_MADE) {
@@ -546,6 +568,8 @@ static bem_status parse_sums_row(bem_input *in, bem_row *row, bem_error *err)
         case SUMS_D0: s->d0[sd][ax] = v; break;
         case SUMS_AM: s->am[sd][ax] = v; break;
         case SUMS_ATT: s->att_mean[ax] = v; break;
+        case SUMS_IV_PA: row->iv.pa[sd][ax] = v; break;
+        case SUMS_IV_D0: row->iv.d0[sd][ax] = v; break;
         default: break; /* LR totals follow from the wings */
         }
     }

@@ -51,11 +51,18 @@ check "subsample: draws file" test "$(wc -l <"$work/draws.csv")" -eq 2001
 check "subsample: figure" "$xmlcheck" "$work/fig/subsample.svg" 2
 expect 0 "subsample from stdin" sh -c "'$bemfit' subsample - $small --seed 3 --json < '$data'"
 check "subsample: stdin gives the same" cmp -s "$work/out" "$work/s1.json"
-# A sums table carries no instruments: its draws are those of the OLS fit.
+# A sums table carries the instruments: its draws are those of the wingbeat
+# table; without the instrument columns they are the OLS fit's.
+expect 0 "subsample of a sums table" "$bemfit" subsample "$work/sums.csv" $small --seed 3 --json
+check "subsample: sums table gives the same draws" cmp -s "$work/out" "$work/s1.json"
 expect 0 "subsample by OLS" "$bemfit" subsample "$data" $small --seed 3 --json --estimator ols
 cp "$work/out" "$work/s_ols.json"
-expect 0 "subsample of a sums table" "$bemfit" subsample "$work/sums.csv" $small --seed 3 --json
-check "subsample: sums table gives the OLS draws" cmp -s "$work/out" "$work/s_ols.json"
+check "subsample: OLS differs from ivqd (test cannot fail otherwise)" sh -c "! cmp -s '$work/s_ols.json' '$work/s1.json'"
+awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i !~ /^I(Pa|D0)_/) keep[i] = 1 }
+    { s = ""; for (i = 1; i <= NF; i++) if (i in keep) s = s (s == "" ? "" : ",") $i; print s }' \
+    "$work/sums.csv" >"$work/sums_noiv.csv"
+expect 0 "subsample of a sums table without instruments" "$bemfit" subsample "$work/sums_noiv.csv" $small --seed 3 --json -q
+check "subsample: sums table without instruments gives the OLS draws" cmp -s "$work/out" "$work/s_ols.json"
 expect 2 "subsample: fraction 0" "$bemfit" subsample "$data" --fraction 0
 
 # chordscan: the truth's reference point (0.6) within 1 % of the chord.

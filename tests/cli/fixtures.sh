@@ -146,6 +146,16 @@ make_fixtures() {
     sed '3s/,acc,/,measured,/' sums.csv >sums_bad_source.csv
     xawk 'NR == 4 { $20 = "nan" } { print }' sums.csv >sums_nan.csv
     { cat sums.csv; sed 's/_S00/_T00/' sums.csv; } >sums_concatenated.csv
+    # Without the instrument columns (an older bemfit, or another program),
+    # and with one of them missing.
+    xawk '{ s = ""; for (i = 1; i <= NF; i++) {
+            if (NR == 1 && $i ~ /^I(Pa|D0)_/) drop[i] = 1
+            if (!(i in drop)) s = s (s == "" ? "" : ",") $i }
+        print s }' sums.csv >sums_noiv.csv
+    xawk '{ s = ""; for (i = 1; i <= NF; i++) {
+            if (NR == 1 && $i == "ID0_L_Z") drop[i] = 1
+            if (!(i in drop)) s = s (s == "" ? "" : ",") $i }
+        print s }' sums.csv >sums_iv_partial.csv
     # Sigma_D0 = 2 Sigma_Pa in every wingbeat and wing: exactly collinear.
     xawk '/^#/ { print; next } !h { h = 1; for (i = 1; i <= NF; i++) n[$i] = i; print; next }
         { for (k in n) if (k ~ /^SPa_/) { d = k; sub(/^SPa/, "SD0", d); $n[d] = 2 * $n[k] } print }' \

@@ -35,6 +35,7 @@ typedef struct {
     long line;          /* line of the row in its file, for messages */
     bem_wingbeat wb;    /* BEM_INPUT_WINGBEATS */
     bem_sums sums;      /* BEM_INPUT_SUMS */
+    bem_sums iv;        /* BEM_INPUT_SUMS with instrument columns: their Sigma_Pa, Sigma_D0 */
 } bem_row;
 
 /* Open path ("-" for stdin), read its header and decide its kind: a header
@@ -80,7 +81,9 @@ size_t bem_sums_ncolumns(void);
 const char *bem_sums_column(size_t i);
 /* Value of sums column i for s; Fmeas_source (text) is not a value: for it
  * the function returns NAN and bem_sums_source gives the text. */
-double bem_sums_value(const bem_sums *s, size_t i);
+double bem_sums_value(const bem_sums *s, const bem_sums *iv, size_t i);
+/* 1 when the sums table's header has the instrument columns (FORMAT.md). */
+int bem_input_has_iv(const bem_input *in);
 const char *bem_sums_source(const bem_sums *s);
 /* The column, after the sums (and moments), that records how each row was
  * made: "bemfit VERSION sums: OPTIONS" (FORMAT.md). Rows that disagree on

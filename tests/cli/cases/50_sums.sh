@@ -1,14 +1,19 @@
 # shellcheck shell=bash
 # Sums tables, as `bemfit sums` writes them and `bemfit fit` reads them back.
 
-NOIV="warning: the data carry no instruments"
-check "sums table round trip" 0 "$NOIV" --accepted --stdout-regex '"source": "sums table"' -- fit --json sums.csv
+check "sums table round trip" 0 "" --accepted --stdout-regex '"source": "sums table"' -- fit --json sums.csv
 check_table 1 --stdout-empty <<'EOF'
 sums table: missing column | ^bemfit fit: sums_missing\.csv:1: sums table: missing required column 'SPa_R_Y'$ | fit sums_missing.csv
 sums table: bad Fmeas_source | ^bemfit fit: sums_bad_source\.csv:3:[0-9]+: column 'Fmeas_source': expected "acc" or "file", got "measured"$ | fit sums_bad_source.csv
 sums table: nan | ^bemfit fit: sums_nan\.csv:4:[0-9]+: column 'SPa_L_Y': expected a number, got "nan"$ | fit sums_nan.csv
 EOF
-check "sums tables concatenated" 0 "$NOIV" --accepted -- fit sums_concatenated.csv
+check "sums tables concatenated" 0 "" --accepted -- fit sums_concatenated.csv
+check "sums table without instruments: OLS, and says so" 0 \
+    "^bemfit fit: warning: the data carry no instruments" --accepted \
+    --stdout-regex '"estimator": "ols"' -- fit --json sums_noiv.csv
+check "sums table with 11 instrument columns" 1 \
+    "^bemfit fit: sums_iv_partial\.csv:1: sums table: instrument column 'ID0_L_Z' missing \(give all 12 or none\)$" \
+    --stdout-empty -- fit sums_iv_partial.csv
 
 # Batch safety: `cat a.csv b.csv | bemfit ...` works for every table kind
 # (the repeated header is skipped), and sums made with other model options

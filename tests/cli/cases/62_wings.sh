@@ -50,14 +50,14 @@ if custom "wings: two insects, two shapes == the halves with their own shape, me
         run_bemfit sums wb_e02.csv --wing wings_e02.csv -o w_2.csv 2>>err &&
         cat w_1.csv w_2.csv >w_merged.csv &&
         run_bemfit fit --json w_merged.csv >w_fit_merged.json 2>>err &&
-        run_bemfit fit --json --estimator ols wb.csv --wing wings_two.csv >w_fit_two.json 2>>err &&
-        run_bemfit fit --json --estimator ols wb.csv --wing-dir wings_dir >w_fit_dir.json 2>>err
+        run_bemfit fit --json wb.csv --wing wings_two.csv >w_fit_two.json 2>>err &&
+        run_bemfit fit --json wb.csv --wing-dir wings_dir >w_fit_dir.json 2>>err
     rc=$?
     if [ $rc -ne 0 ]; then
         fail "wings: two insects" "exit $rc" "$(head -c 300 err)"
     elif ! cmp -s <(grep -v '^#' w_all.csv) <(grep -v '^#' w_merged.csv | awk '!(/^insect/ && seen++)'); then
         fail "wings: two insects" "sums differ from the halves' sums"
-    elif ! cmp -s <(grep -v '"source"\|"estimator_fallback"' w_fit_merged.json) <(grep -v '"source"' w_fit_two.json); then
+    elif ! cmp -s <(grep -v '"source"' w_fit_merged.json) <(grep -v '"source"' w_fit_two.json); then
         fail "wings: two insects" "fit differs from the fit of the merged halves"
     elif ! cmp -s w_fit_two.json w_fit_dir.json; then
         fail "wings: two insects" "--wing-dir differs from the table with 'insect'"
@@ -70,7 +70,7 @@ fi
 check "wings: identical L/R shapes per insect are the single shape" 0 "" --accepted \
     --stdout-same wings_ref_fit.json -- fit --json wb.csv --wing wings_sym.csv
 check "wings: the default covers an insect without a shape" 0 "" --accepted \
-    --stdout-same w_fit_two.json -- fit --json --estimator ols wb.csv --wing wings_e01_only.csv --default-wing wings_e02.csv
+    --stdout-same w_fit_two.json -- fit --json wb.csv --wing wings_e01_only.csv --default-wing wings_e02.csv
 check "wings: only the insects present need a shape" 0 "" --accepted -- \
     fit -q wb_e01.csv --wing wings_e01_only.csv
 

@@ -21,18 +21,15 @@ if custom "piped input" --accepted; then
 fi
 
 # sums, then fit the sums table: identical numbers (the source label differs).
-as_wingbeat_fit() { sed -e 's/"source": "sums table"/"source": "wingbeat table"/' -e '/"estimator_fallback"/d'; }
+as_wingbeat_fit() { sed 's/"source": "sums table"/"source": "wingbeat table"/'; }
 run_bemfit sums wb.csv "${W[@]}" >core_sums.csv 2>/dev/null
 if custom "sums: a header and 24 rows" --accepted; then
     n=$(grep -vc '^#' core_sums.csv)
     [ "$n" -eq 25 ] && pass || fail "sums: $n lines, expected a header and 24 rows"
 fi
-# A sums table carries no instruments: its fit is the direct OLS fit.
-run_bemfit fit wb.csv "${W[@]}" --json --estimator ols >direct_ols.json 2>/dev/null
-check "sums table detected" 0 "warning: the data carry no instruments" \
-    --stdout-regex '"source": "sums table"' -- fit core_sums.csv --json
+check "sums table detected" 0 "" --stdout-regex '"source": "sums table"' -- fit core_sums.csv --json
 if custom "fit of sums equals direct fit" --accepted; then
-    run_bemfit fit core_sums.csv --json 2>/dev/null | as_wingbeat_fit | cmp -s - direct_ols.json &&
+    run_bemfit fit core_sums.csv --json 2>/dev/null | as_wingbeat_fit | cmp -s - direct.json &&
         pass || fail "fit of the sums table differs from the direct fit"
 fi
 # Batches: split the wingbeats in two, sum each, concatenate.
@@ -44,7 +41,7 @@ run_bemfit sums half_b.csv "${W[@]}" >sums_b.csv 2>/dev/null
 cat sums_a.csv sums_b.csv >cat_two_headers.csv
 for f in cat_one_header cat_two_headers; do
     if custom "concatenated sums files: $f" --accepted; then
-        run_bemfit fit $f.csv --json 2>/dev/null | as_wingbeat_fit | cmp -s - direct_ols.json &&
+        run_bemfit fit $f.csv --json 2>/dev/null | as_wingbeat_fit | cmp -s - direct.json &&
             pass || fail "concatenated sums files ($f) fit differently from the whole"
     fi
 done
