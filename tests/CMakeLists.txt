@@ -27,6 +27,7 @@ bemfit_unit_test(test_timeres)
 set_tests_properties(test_timeres PROPERTIES LABELS slow)
 bemfit_unit_test(test_wings)
 bemfit_unit_test(test_groups)
+bemfit_unit_test(test_distributions)
 # Statistical proof on simulated data sets; long under the sanitizers, so labelled.
 bemfit_unit_test(test_calibrate)
 bemfit_unit_test(test_diagnose)

@@ -213,69 +213,128 @@ static int mem_write(void *ctx, const char *p, size_t n)
     return 1;
 }
 
-/* simulate -> frames -> harmonics at the simulator's boundaries gives back
- * the simulator's coefficients (to the conditioning of the cubic). */
-static void test_round_trip(void)
-{
-    bem_sim_params p;
-    sim_params_sized(&p, BEM_SIM_SEED, 2, 4, 60);
-
-    bem_wing_shape shape;
-    bem_error err = {0};
-    bem_sim_data d;
-    CHECK(bem_wing_shape_default(&shape, &err) == BEM_OK, "%s", err.msg);
-    CHECK(bem_simulate(&p, &shape, NULL, NULL, &d, &err) == BEM_OK, "%s", err.msg);
-    membuf m = {0};
-    CHECK(bem_sim_write_frames(&d, BEM_SIM_FPS, 0.0, mem_write, &m, &err) == BEM_OK, "%s", err.msg);
-    bem_frames f;
-    CHECK(bem_frames_load_mem("sim", m.p, m.len, 0.0, NULL, NULL, &f, &err) == BEM_OK, "%s", err.msg);
-    bem_bounds b = {0};
-    b.n_seq = (size_t)d.n_sequences;
-    b.n_wb = d.n;
+/* The simulator's wingbeat boundaries as a bem_bounds (the --wingbeats of
+ * harmonics): each sequence's wingbeats one after another from t = 0. */
+typedef struct {
+    bem_bounds b;
     char ids[64][BEM_TABLE_ID_MAX];
     char *idp[64];
     size_t first[64], cnt[64];
-    double *t0 = malloc(d.n * sizeof *t0), *per = malloc(d.n * sizeof *per);
-    for (int k = 0; k < d.n_sequences; k++) {
-        bem_sim_sequence_id(&d, k, ids[k], sizeof ids[k]);
-        idp[k] = ids[k];
-        first[k] = d.seq[k].first;
-        cnt[k] = d.seq[k].n;
+    double *t0, *per;
+} sim_bounds;
+
+static void sim_bounds_make(const bem_sim_data *d, sim_bounds *sb)
+{
+    memset(sb, 0, sizeof *sb);
+    CHECK(d->n_sequences <= 64, "%d sequences", d->n_sequences);
+    sb->b.n_seq = (size_t)d->n_sequences;
+    sb->b.n_wb = d->n;
+    sb->t0 = malloc(d->n * sizeof *sb->t0);
+    sb->per = malloc(d->n * sizeof *sb->per);
+    for (int k = 0; k < d->n_sequences && k < 64; k++) {
+        bem_sim_sequence_id(d, k, sb->ids[k], sizeof sb->ids[k]);
+        sb->idp[k] = sb->ids[k];
+        sb->first[k] = d->seq[k].first;
+        sb->cnt[k] = d->seq[k].n;
         double t = 0.0;
-        for (size_t i = d.seq[k].first; i < d.seq[k].first + d.seq[k].n; i++) {
-            t0[i] = t;
-            per[i] = d.wb[i].period_ms;
-            t += per[i];
+        for (size_t i = d->seq[k].first; i < d->seq[k].first + d->seq[k].n; i++) {
+            sb->t0[i] = t;
+            sb->per[i] = d->wb[i].period_ms;
+            t += sb->per[i];
         }
     }
-    b.sequence = idp;
-    b.first = first;
-    b.n = cnt;
-    b.t_start_ms = t0;
-    b.period_ms = per;
-    bem_harmonics_options o;
-    bem_harmonics_options_default(&o);
-    bem_harmonics_result h;
-    CHECK(bem_harmonics(&f, &b, &o, NULL, NULL, &h, &err) == BEM_OK, "%s", err.msg);
-    CHECK(h.n == d.n, "%zu of %zu wingbeats", h.n, d.n);
-    double worst = 0.0, worst_pres = 1.0;
-    for (size_t i = 0; i < h.n && h.n == d.n; i++) {
+    sb->b.sequence = sb->idp;
+    sb->b.first = sb->first;
+    sb->b.n = sb->cnt;
+    sb->b.t_start_ms = sb->t0;
+    sb->b.period_ms = sb->per;
+}
+
+static void sim_bounds_free(sim_bounds *sb)
+{
+    free(sb->t0);
+    free(sb->per);
+}
+
+/* The frames of d at BEM_SIM_FPS with noise_deg of tracking noise. */
+static void sim_frames(const bem_sim_data *d, double noise_deg, bem_frames *f)
+{
+    bem_error err = {0};
+    membuf m = {0};
+    CHECK(bem_sim_write_frames(d, BEM_SIM_FPS, noise_deg, mem_write, &m, &err) == BEM_OK, "%s",
+          err.msg);
+    CHECK(bem_frames_load_mem("sim", m.p, m.len, 0.0, NULL, NULL, f, &err) == BEM_OK, "%s",
+          err.msg);
+    free(m.p);
+}
+
+/* Largest coefficient difference of h from d, relative to each variable's
+ * scale (metres for x, y, z; degrees for the angles). */
+static double coef_error(const bem_harmonics_result *h, const bem_sim_data *d)
+{
+    double worst = 0.0;
+    for (size_t i = 0; i < h->n && h->n == d->n; i++)
         for (int v = 0; v < BEM_NVAR; v++) {
-            const bem_series *a = &h.wb[i].wb.q[v], *e = &d.wb[i].wb.q[v];
+            const bem_series *a = &h->wb[i].wb.q[v], *e = &d->wb[i].wb.q[v];
             CHECK(a->order == e->order, "order");
-            /* Relative to the variable's scale: metres for x, y, z. */
             const double scale = v <= BEM_VAR_Z ? 1e-3 : 1.0;
             for (int j = 0; j < bem_series_ncoef(a->order); j++)
                 worst = fmax(worst, fabs(a->coef[j] - e->coef[j]) / scale);
         }
-        worst_pres = fmin(worst_pres, h.wb[i].preserved);
-        CHECK(h.wb[i].period_ms == d.wb[i].period_ms, "period");
+    return worst;
+}
+
+/* The small simulated set of these tests: 2 insects, 4 sequences, 60
+ * wingbeats, on the default wing. */
+static void sim_small(bem_wing_shape *shape, bem_sim_data *d)
+{
+    bem_sim_params p;
+    sim_params_sized(&p, BEM_SIM_SEED, 2, 4, 60);
+    bem_error err = {0};
+    CHECK(bem_wing_shape_default(shape, &err) == BEM_OK, "%s", err.msg);
+    CHECK(bem_simulate(&p, shape, NULL, NULL, d, &err) == BEM_OK, "%s", err.msg);
+}
+
+/* simulate -> frames -> harmonics at the simulator's boundaries gives back
+ * the simulator's coefficients (to the conditioning of the cubic). */
+static void test_round_trip(void)
+{
+    bem_wing_shape shape;
+    bem_error err = {0};
+    bem_sim_data d;
+    sim_small(&shape, &d);
+    bem_frames f;
+    sim_frames(&d, 0.0, &f);
+    sim_bounds sb;
+    sim_bounds_make(&d, &sb);
+    bem_harmonics_options o;
+    bem_harmonics_options_default(&o);
+    double worst_all = 0.0;
+    /* Every wing basis: the simulator's wing angles have no cubic, so the
+     * test keeps it (almost) nowhere and the Fourier-only fit is exact. */
+    for (int mode = BEM_CUBIC_OFF; mode <= BEM_CUBIC_TEST; mode++) {
+        o.cubic[BEM_GROUP_TIP] = o.cubic[BEM_GROUP_TWIST] = (bem_cubic_mode)mode;
+        bem_harmonics_result h;
+        CHECK(bem_harmonics(&f, &sb.b, &o, NULL, NULL, &h, &err) == BEM_OK, "%s", err.msg);
+        CHECK(h.n == d.n, "%zu of %zu wingbeats", h.n, d.n);
+        const double worst = coef_error(&h, &d);
+        worst_all = fmax(worst_all, worst);
+        CHECK(worst < 1e-7, "round trip (wing cubic %d): coefficients off by %g (deg, mm)", mode,
+              worst);
+        double worst_pres = 1.0;
+        for (size_t i = 0; i < h.n; i++) {
+            worst_pres = fmin(worst_pres, h.wb[i].preserved);
+            CHECK(h.wb[i].period_ms == d.wb[i].period_ms, "period");
+        }
+        CHECK(worst_pres > 1.0 - 1e-12, "variation preserved %.17g", worst_pres);
+        CHECK(mode == BEM_CUBIC_TEST ? h.n_cubic_tested == h.n * 8 : h.n_cubic_tested == 0,
+              "%zu series tested", h.n_cubic_tested);
+        bem_harmonics_free(&h);
     }
-    CHECK(worst < 1e-7, "round trip: coefficients off by %g (deg, mm)", worst);
-    CHECK(worst_pres > 1.0 - 1e-12, "variation preserved %.17g", worst_pres);
     /* Segmentation on the same frames: the reversals of a simulated wingbeat
      * are where its tip speed is least, close to but not at s = 0, so the
      * periods agree to a few per cent, not to rounding. */
+    bem_harmonics_options_default(&o);
     bem_harmonics_result hs;
     CHECK(bem_harmonics(&f, NULL, &o, NULL, NULL, &hs, &err) == BEM_OK, "%s", err.msg);
     CHECK(hs.n + 2 * (size_t)d.n_sequences >= d.n && hs.n_left_out == 0,
@@ -286,11 +345,57 @@ static void test_round_trip(void)
     for (size_t i = 0; i < d.n; i++) want += d.wb[i].period_ms / (double)d.n;
     CHECK_CLOSE(mean, want, 0.02, 0.0, "mean segmented period");
     bem_harmonics_free(&hs);
-    bem_harmonics_free(&h);
-    free(t0);
-    free(per);
-    free(m.p);
+    sim_bounds_free(&sb);
     bem_frames_free(&f);
+    bem_sim_data_free(&d);
+    bem_wing_shape_free(&shape);
+}
+
+/* The cubic test (harmonics.h, BEM_CUBIC_TEST) finds a real drift of the
+ * right stroke angle within a wingbeat, planted in every third wingbeat
+ * (20, -10, 5 deg in s, s^2, s^3), and keeps the cubic of the other series
+ * at about its level: without tracking noise the planted cubic comes back
+ * exactly, with 0.25 deg every planted one is kept and at most 1 % of the
+ * others. */
+static void test_cubic_test(void)
+{
+    bem_wing_shape shape;
+    bem_error err = {0};
+    bem_sim_data d;
+    sim_small(&shape, &d);
+    size_t planted = 0;
+    for (size_t i = 0; i < d.n; i += 3, planted++) {
+        const bem_series *q = &d.wb[i].wb.q[BEM_VAR_PHI_R];
+        double *c = d.coef + (q->coef - d.coef) + 2 * q->order + 1;
+        c[0] = 20.0;
+        c[1] = -10.0;
+        c[2] = 5.0;
+    }
+    sim_bounds sb;
+    sim_bounds_make(&d, &sb);
+    bem_harmonics_options o;
+    bem_harmonics_options_default(&o);
+    for (int noisy = 0; noisy <= 1; noisy++) {
+        bem_frames f;
+        sim_frames(&d, noisy ? 0.25 : 0.0, &f);
+        bem_harmonics_result h;
+        CHECK(bem_harmonics(&f, &sb.b, &o, NULL, NULL, &h, &err) == BEM_OK, "%s", err.msg);
+        CHECK(h.n == d.n, "%zu of %zu wingbeats", h.n, d.n);
+        size_t found = 0;
+        for (size_t i = 0; i < h.n && h.n == d.n; i += 3) found += h.wb[i].n_cubic_kept >= 1;
+        CHECK(found == planted, "noise %d: the drift found in %zu of %zu wingbeats", noisy, found,
+              planted);
+        const size_t others = h.n_cubic_tested - planted, false_kept = h.n_cubic_kept - found;
+        CHECK(false_kept <= others / 100, "noise %d: cubic kept in %zu of %zu series without one",
+              noisy, false_kept, others);
+        if (!noisy) {
+            const double worst = coef_error(&h, &d);
+            CHECK(worst < 1e-7, "planted cubic: coefficients off by %g (deg, mm)", worst);
+        }
+        bem_harmonics_free(&h);
+        bem_frames_free(&f);
+    }
+    sim_bounds_free(&sb);
     bem_sim_data_free(&d);
     bem_wing_shape_free(&shape);
 }
@@ -302,5 +407,6 @@ int main(void)
     test_segment();
     test_reader();
     test_round_trip();
+    test_cubic_test();
     return check_summary("test_frames");
 }

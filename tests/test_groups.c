@@ -1,29 +1,13 @@
-/* Grouped fits (analysis/groups.h): the chi-square tail against closed
- * forms and tabled quantiles, and the Wald test and DerSimonian-Laird s.d.
- * against a hand computation on a design with known group coefficients. */
+/* Grouped fits (analysis/groups.h): the Wald test and DerSimonian-Laird
+ * s.d. against a hand computation on a design with known group
+ * coefficients. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "bemfit/analysis/groups.h"
-#include "bemfit/core/constants.h"
+#include "bemfit/core/distributions.h"
 #include "check.h"
-
-static void test_chi2(void)
-{
-    for (double x = 0.1; x < 40.0; x *= 1.7) {
-        CHECK_CLOSE(bem_chi2_sf(x, 2), exp(-0.5 * x), 1e-13, 1e-300, "df 2: exp(-x/2)");
-        /* df 1: erfc(sqrt(x/2)); df 3: erfc(sqrt(x/2)) + sqrt(2x/pi) exp(-x/2) */
-        CHECK_CLOSE(bem_chi2_sf(x, 1), erfc(sqrt(0.5 * x)), 1e-12, 1e-300, "df 1: erfc");
-        CHECK_CLOSE(bem_chi2_sf(x, 3), erfc(sqrt(0.5 * x)) + sqrt(2.0 * x / BEM_PI) * exp(-0.5 * x),
-                    1e-12, 1e-300, "df 3");
-    }
-    /* 95 % quantiles (Abramowitz & Stegun table 26.8) */
-    CHECK_CLOSE(bem_chi2_sf(3.841458820694124, 1), 0.05, 1e-10, 0, "q95 df 1");
-    CHECK_CLOSE(bem_chi2_sf(18.307038053275146, 10), 0.05, 1e-10, 0, "q95 df 10");
-    CHECK_CLOSE(bem_chi2_sf(124.34211340400407, 100), 0.05, 1e-9, 0, "q95 df 100");
-    CHECK(bem_chi2_sf(0.0, 4) == 1.0, "x = 0");
-}
 
 /* W = sum_g (b_g - b)' V_g^-1 (b_g - b) for p = 2 by explicit 2 x 2
  * inverses, V_g naive (cluster 0) or clustered, of the unconstrained fits. */
@@ -149,7 +133,6 @@ static void test_wald(void)
 
 int main(void)
 {
-    test_chi2();
     test_wald();
     return check_summary("test_groups");
 }

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "bemfit/analysis/groups.h"
+#include "bemfit/core/distributions.h"
 #include "bemfit/core/parallel.h"
 #include "bemfit/core/quote.h"
 #include "bemfit/core/rng.h"
@@ -99,40 +100,6 @@ static int spd_inverse(int p, const double *a, double *inv)
     return 1;
 }
 
-/* Q(a, x), the regularised upper incomplete gamma function: the series of
- * P for x < a + 1, else the continued fraction of Q by the modified Lentz
- * method (Press et al., Numerical Recipes, 3rd ed., §6.2). */
-static double gamma_q(double a, double x)
-{
-    if (!(x > 0.0)) return 1.0;
-    const double lg = a * log(x) - x - lgamma(a);
-    if (x < a + 1.0) {
-        double sum = 1.0 / a, term = sum;
-        for (int n = 1; n < 1000; n++) {
-            term *= x / (a + n);
-            sum += term;
-            if (fabs(term) < fabs(sum) * 1e-16) break;
-        }
-        return 1.0 - sum * exp(lg);
-    }
-    const double tiny = 1e-300;
-    double b = x + 1.0 - a, c = 1.0 / tiny, d = 1.0 / b, h = d;
-    for (int i = 1; i < 1000; i++) {
-        const double an = -i * (i - a);
-        b += 2.0;
-        d = an * d + b;
-        if (fabs(d) < tiny) d = tiny;
-        c = b + an / c;
-        if (fabs(c) < tiny) c = tiny;
-        d = 1.0 / d;
-        const double del = d * c;
-        h *= del;
-        if (fabs(del - 1.0) < 1e-16) break;
-    }
-    return exp(lg) * h;
-}
-
-double bem_chi2_sf(double x, int df) { return gamma_q(0.5 * df, 0.5 * x); }
 
 void bem_groups_free(bem_groups_result *r)
 {

@@ -9,6 +9,7 @@
 
 #include "bemfit/analysis/harmonics.h"
 #include "bemfit/core/array.h"
+#include "bemfit/core/distributions.h"
 #include "bemfit/core/parallel.h"
 #include "bemfit/core/quote.h"
 #include "bemfit/kin/harmonic.h"
@@ -29,8 +30,9 @@ void bem_harmonics_options_default(bem_harmonics_options *o)
 {
     for (int g = 0; g < BEM_NGROUPS; g++) {
         o->order[g] = bem_var_default_order((bem_var)group_first[g]);
-        o->cubic[g] = 1;
+        o->cubic[g] = g == BEM_GROUP_BODY ? BEM_CUBIC_ON : BEM_CUBIC_TEST;
     }
+    o->cubic_alpha = 1e-3;
     o->threads = 1;
 }
 
@@ -68,7 +70,7 @@ typedef struct {
     size_t stride;
     char (*why)[WHY_MAX]; /* per slot; "" when projected */
     bem_projector **proj; /* per worker */
-    double **buf;         /* per worker: s, then y */
+    double **buf;         /* per worker: s, then y, then the Fourier-only coefficients */
     size_t max_frames;
 } run;
 
@@ -174,6 +176,37 @@ static void plan_seq(void *ctx, int worker, size_t k)
     p->outside = s->n - inside;
 }
 
+/* BEM_CUBIC_TEST on the nq series y, already fitted with the cubic into
+ * coef and fit: the Fourier-only fit replaces a series' where the partial F
+ * statistic ((SS0 - SS1) / 3) / (SS1 / (n - m1)) of its three cubic
+ * coefficients does not reach level alpha. With no residual degree of
+ * freedom the cubic cannot be tested and is dropped. */
+static bem_status test_cubic(const run *r, int worker, int K, int n, const double *sv, int nq,
+                             const double *y, double *coef, bem_projection_fit *fit,
+                             bem_harmonic_wb *h, bem_error *err)
+{
+    const int ncoef = bem_series_ncoef(K), df = n - ncoef;
+    double *coef0 = r->buf[worker] + 7 * r->max_frames;
+    bem_projection_fit fit0[6];
+    bem_status st = bem_project(r->proj[worker], K, 0, n, sv, nq, y, coef0, fit0, err);
+    if (st != BEM_OK) return st;
+    for (int q = 0; q < nq; q++) {
+        const double ss1 = fit[q].ss_res, ss0 = fit0[q].ss_res;
+        int keep = 0;
+        if (df >= 1 && ss0 > ss1) {
+            const double F = ss1 > 0.0 ? (ss0 - ss1) / 3.0 / (ss1 / df) : (double)INFINITY;
+            keep = bem_f_sf(F, 3.0, df) < r->o->cubic_alpha;
+        }
+        h->n_cubic_tested++;
+        h->n_cubic_kept += keep;
+        if (keep) continue;
+        memcpy(coef + (size_t)q * (size_t)ncoef, coef0 + (size_t)q * (size_t)ncoef,
+               (size_t)ncoef * sizeof *coef);
+        fit[q] = fit0[q];
+    }
+    return BEM_OK;
+}
+
 /* Project wingbeat slot i (MODEL.md §3 basis, least squares). */
 static void project_one(void *ctx, int worker, size_t i)
 {
@@ -212,7 +245,8 @@ static void project_one(void *ctx, int worker, size_t i)
     double ss_res = 0.0, ss_tot = 0.0;
     for (int g = 0; g < BEM_NGROUPS; g++) {
         const int v0 = group_first[g], nq = group_first[g + 1] - v0, K = r->o->order[g];
-        const int cubic = r->o->cubic[g], m = bem_series_ncoef(K) - (cubic ? 0 : 3);
+        const bem_cubic_mode mode = r->o->cubic[g];
+        const int cubic = mode != BEM_CUBIC_OFF, m = bem_series_ncoef(K) - (cubic ? 0 : 3);
         int n = 0;
         for (size_t j = v->j0; j < v->j1; j++) {
             const double *fq = &f->q[j * BEM_NVAR];
@@ -228,7 +262,10 @@ static void project_one(void *ctx, int worker, size_t i)
             memmove(y + (size_t)q * (size_t)n, y + (size_t)q * r->max_frames, (size_t)n * sizeof *y);
         bem_projection_fit fit[6];
         bem_error e = {0};
-        if (bem_project(r->proj[worker], K, cubic, n, sv, nq, y, coef, fit, &e) != BEM_OK) {
+        bem_status st = bem_project(r->proj[worker], K, cubic, n, sv, nq, y, coef, fit, &e);
+        if (st == BEM_OK && mode == BEM_CUBIC_TEST)
+            st = test_cubic(r, worker, K, n, sv, nq, y, coef, fit, h, &e);
+        if (st != BEM_OK) {
             if (e.code == BEM_ERR_RANK && n < m)
                 snprintf(why, WHY_MAX,
                          "%d frames with the %s, fewer than the %d coefficients of order %d",
@@ -284,6 +321,13 @@ bem_status bem_harmonics(const bem_frames *f, const bem_bounds *bounds,
         if (o->order[g] < 0 || o->order[g] > BEM_MAX_ORDER)
             return bem_error_set(err, BEM_ERR_RANGE, "harmonic order %d out of 0..%d",
                                  o->order[g], BEM_MAX_ORDER);
+    for (int g = 0; g < BEM_NGROUPS; g++)
+        if (o->cubic[g] < BEM_CUBIC_OFF || o->cubic[g] > BEM_CUBIC_TEST)
+            return bem_error_set(err, BEM_ERR_RANGE, "cubic mode %d of group %d unknown",
+                                 (int)o->cubic[g], g);
+    if (!(o->cubic_alpha > 0.0 && o->cubic_alpha < 1.0))
+        return bem_error_set(err, BEM_ERR_RANGE, "cubic test level %g outside (0, 1)",
+                             o->cubic_alpha);
     bem_workers *pool = bem_workers_new(o->threads, err);
     if (!pool) return err ? err->code : BEM_ERR_NOMEM;
     run r = {f, bounds, o, calloc(f->n_seq, sizeof *r.plan), 0, NULL, NULL, 0, NULL, NULL, NULL, 0};
@@ -314,7 +358,8 @@ bem_status bem_harmonics(const bem_frames *f, const bem_bounds *bounds,
         int ok = r.wb && r.coef && r.why && r.proj && r.buf;
         for (int w = 0; ok && w < o->threads; w++) {
             r.proj[w] = bem_projector_new((int)r.max_frames, 6, max_order);
-            r.buf[w] = malloc(7 * r.max_frames * sizeof *r.buf[w]);
+            r.buf[w] = malloc((7 * r.max_frames + 6 * (size_t)bem_series_ncoef(max_order)) *
+                              sizeof *r.buf[w]);
             ok = r.proj[w] && r.buf[w];
         }
         if (!ok) st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
@@ -349,6 +394,8 @@ bem_status bem_harmonics(const bem_frames *f, const bem_bounds *bounds,
                        id, r.wb[i].wingbeat, r.wb[i].t_start_ms, r.why[i]);
                 continue;
             }
+            out->n_cubic_tested += (size_t)r.wb[i].n_cubic_tested;
+            out->n_cubic_kept += (size_t)r.wb[i].n_cubic_kept;
             r.wb[kept++] = r.wb[i];
             seq_kept++;
         }

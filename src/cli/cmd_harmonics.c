@@ -31,7 +31,9 @@ static const char usage[] =
 
 typedef struct {
     double fps;
-    int order[BEM_NGROUPS], cubic[BEM_NGROUPS];
+    int order[BEM_NGROUPS];
+    bem_cubic_mode cubic[BEM_NGROUPS];
+    double cubic_alpha;
     const char *wingbeats;
 } harmonics_own;
 
@@ -43,6 +45,7 @@ static void own_init(void *grp)
     memset(h, 0, sizeof *h);
     memcpy(h->order, o.order, sizeof h->order);
     memcpy(h->cubic, o.cubic, sizeof h->cubic);
+    h->cubic_alpha = o.cubic_alpha;
 }
 
 /* Three integers "A,B,C" in lo..hi; 0 after the usage error. */
@@ -69,16 +72,32 @@ static int set_orders(const char *cmd, const char *opt, const char *v, void *grp
     return parse_three(cmd, opt, v, 100, "three orders BODY,TIP,TWIST in 0..100", h->order);
 }
 
+static const char *const cubic_word[] = {"0", "1", "test"}; /* by bem_cubic_mode */
+
 static int set_cubic(const char *cmd, const char *opt, const char *v, void *grp)
 {
     harmonics_own *h = grp;
-    return parse_three(cmd, opt, v, 1, "three flags BODY,TIP,TWIST, each 0 or 1", h->cubic);
+    const char *p = v;
+    for (int g = 0; g < BEM_NGROUPS; g++) {
+        const size_t len = strcspn(p, ",");
+        int k = 0;
+        while (k < 3 && !(strlen(cubic_word[k]) == len && !strncmp(p, cubic_word[k], len))) k++;
+        if (k == 3 || p[len] != (g + 1 < BEM_NGROUPS ? ',' : '\0')) {
+            cli_usage_error(cmd, "%s: expected three of 0, 1 or test as BODY,TIP,TWIST, got '%s'",
+                            opt, v);
+            return 0;
+        }
+        h->cubic[g] = (bem_cubic_mode)k;
+        p += len + 1;
+    }
+    return 1;
 }
 
 static void show_cubic(const void *grp, char *buf, size_t size)
 {
     const harmonics_own *h = grp;
-    snprintf(buf, size, "%d,%d,%d", h->cubic[0], h->cubic[1], h->cubic[2]);
+    snprintf(buf, size, "%s,%s,%s", cubic_word[h->cubic[0]], cubic_word[h->cubic[1]],
+             cubic_word[h->cubic[2]]);
 }
 
 static void show_orders(const void *grp, char *buf, size_t size)
@@ -94,9 +113,13 @@ static const cli_option harmonics_table[] = {
     {"--orders", 0, "B,T,W", "harmonic orders of the body variables, the wing-tip angles and\n"
      "the twist angles", CLI_CALL, .call = set_orders, .show = show_orders},
     {"--cubic", 0, "B,T,W", "1: the basis has the cubic in s (MODEL.md section 3), 0: Fourier\n"
-     "only, p1..p3 written as 0. The cubic is nearly a combination of the harmonics\n"
-     "over one period, so it amplifies tracking noise (docs/FORMAT.md); 1,0,0 keeps it\n"
-     "for the body only", CLI_CALL, .call = set_cubic, .show = show_cubic},
+     "only, p1..p3 written as 0; test: kept per variable and wingbeat only where a\n"
+     "partial F test (--cubic-alpha) finds it. The cubic is nearly a combination of the\n"
+     "harmonics over one period, so it amplifies tracking noise (docs/FORMAT.md)",
+     CLI_CALL, .call = set_cubic, .show = show_cubic},
+    {"--cubic-alpha", 0, "A", "level of the cubic's partial F test", CLI_REAL,
+     .off = offsetof(harmonics_own, cubic_alpha), .lo = 0, .hi = 1, .open = CLI_OPEN_LO | CLI_OPEN_HI,
+     .expect = "a level in (0, 1)"},
     {"--wingbeats", 0, "FILE", "known wingbeat boundaries instead of segmenting: columns\n"
      "sequence, period_ms and t_start_ms (without it, each sequence's wingbeats follow\n"
      "each other from t = 0, as in a table of 'bemfit simulate')",
@@ -183,6 +206,9 @@ static void summary(const char *cmd, const bem_frames *f, const bem_harmonics_re
     if (!tmp) return;
     for (size_t i = 0; i < h->n; i++) tmp[i] = h->wb[i].preserved;
     qsort(tmp, h->n, sizeof *tmp, bem_cmp_double);
+    if (h->n_cubic_tested)
+        cli_msg(cmd, "cubic in s kept in %zu of %zu tested series (partial F test)",
+                h->n_cubic_kept, h->n_cubic_tested);
     cli_msg(cmd, "variation of the angles preserved: median %.6f %%, lowest %.6f %%",
             100.0 * tmp[h->n / 2], 100.0 * tmp[0]);
     char line[512];
@@ -221,6 +247,7 @@ int cmd_harmonics(char *cmd, cli_opts *o, void *arg)
     bem_harmonics_options_default(&ho);
     memcpy(ho.order, own->order, sizeof ho.order);
     memcpy(ho.cubic, own->cubic, sizeof ho.cubic);
+    ho.cubic_alpha = own->cubic_alpha;
     ho.threads = o->mo.opt.threads;
     if (bem_harmonics(&f, own->wingbeats ? &b : NULL, &ho, cli_warn, cmd, &h, &err) != BEM_OK) {
         cli_fail(cmd, &err);

@@ -97,9 +97,6 @@ bem_status bem_groups_fit(const bem_design *d, const bem_model *m, const int *gr
                           bem_groups_result *out, bem_error *err);
 void bem_groups_free(bem_groups_result *r);
 
-/* P(X > x) for X chi-square with df degrees of freedom (the regularised
- * upper incomplete gamma function Q(df/2, x/2)). */
-double bem_chi2_sf(double x, int df);
 
 #ifdef __cplusplus
 }

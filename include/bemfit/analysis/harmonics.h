@@ -30,10 +30,18 @@ enum { BEM_GROUP_BODY, BEM_GROUP_TIP, BEM_GROUP_TWIST, BEM_NGROUPS };
 /* The group of variable v. */
 int bem_var_group(bem_var v);
 
+/* The cubic in s of a group's basis (MODEL.md §3). Over one period it is
+ * nearly a combination of the harmonics, so at the 20 or so frames of a
+ * tracked wingbeat its coefficients take up tracking noise, amplified many
+ * times (docs/FORMAT.md, frame table); TEST keeps it, per variable and
+ * wingbeat, only where the partial F test of the three cubic coefficients
+ * against the Fourier-only fit rejects at level cubic_alpha. */
+typedef enum { BEM_CUBIC_OFF, BEM_CUBIC_ON, BEM_CUBIC_TEST } bem_cubic_mode;
+
 typedef struct {
     int order[BEM_NGROUPS]; /* default 1, 4, 6 (the default orders of FORMAT.md) */
-    int cubic[BEM_NGROUPS]; /* 1 (default): the basis has the cubic in s; 0: Fourier only
-                             * (kin/project.h: far less sensitive to tracking noise) */
+    bem_cubic_mode cubic[BEM_NGROUPS]; /* default ON for the body, TEST for the wings */
+    double cubic_alpha;     /* default 0.001 */
     int threads;            /* 1..BEM_MAX_THREADS; the result does not depend on it */
 } bem_harmonics_options;
 
@@ -47,6 +55,7 @@ typedef struct {
     int n_missing;          /* of which with a missing value */
     double rms[BEM_NVAR];   /* RMS residual of each variable: m for x, y, z; deg */
     double preserved;       /* 1 - sum SS_res / sum SS_tot over the eleven angles */
+    int n_cubic_tested, n_cubic_kept; /* its series under BEM_CUBIC_TEST */
     bem_wingbeat wb;        /* SI parameters and the coefficients (views coef) */
 } bem_harmonic_wb;
 
@@ -57,6 +66,8 @@ typedef struct {
     size_t n_left_out;      /* reported and left out */
     size_t n_outside;       /* frames before the first or after the last wingbeat of a sequence */
     size_t n_seq_none;      /* sequences that gave no wingbeat */
+    size_t n_cubic_tested;  /* series (variable x kept wingbeat) under BEM_CUBIC_TEST */
+    size_t n_cubic_kept;    /* of which kept their cubic */
 } bem_harmonics_result;
 
 /* bounds NULL: segment every sequence. BEM_ERR_FORMAT when not one wingbeat

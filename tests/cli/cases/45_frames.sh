@@ -78,7 +78,11 @@ frames: no boundaries for the sequence | ^bemfit harmonics: no wingbeat could be
 EOF
 check_table 2 --stdout-empty <<'EOF'
 harmonics: bad --orders | ^bemfit harmonics: --orders: expected three orders BODY,TIP,TWIST in 0\.\.100, got '1,4'$ | harmonics fr_good.csv --orders 1,4
-harmonics: bad --cubic | ^bemfit harmonics: --cubic: expected three flags BODY,TIP,TWIST, each 0 or 1, got '1,2,0'$ | harmonics fr_good.csv --cubic 1,2,0
+harmonics: bad --cubic | ^bemfit harmonics: --cubic: expected three of 0, 1 or test as BODY,TIP,TWIST, got '1,2,0'$ | harmonics fr_good.csv --cubic 1,2,0
+harmonics: --cubic too short | ^bemfit harmonics: --cubic: expected three of 0, 1 or test as BODY,TIP,TWIST, got '1,test'$ | harmonics fr_good.csv --cubic 1,test
+harmonics: --cubic too long | ^bemfit harmonics: --cubic: expected three of 0, 1 or test as BODY,TIP,TWIST, got '1,1,1,1'$ | harmonics fr_good.csv --cubic 1,1,1,1
+harmonics: --cubic prefix of test | ^bemfit harmonics: --cubic: expected three of 0, 1 or test as BODY,TIP,TWIST, got '1,te,1'$ | harmonics fr_good.csv --cubic 1,te,1
+harmonics: --cubic-alpha 1 | ^bemfit harmonics: --cubic-alpha: expected a level in \(0, 1\), got '1' | harmonics fr_good.csv --cubic-alpha 1
 harmonics: no FRAMES | ^bemfit harmonics: missing | harmonics
 simulate: --fps 0 | ^bemfit simulate: --fps | simulate --frames x.csv --fps 0
 simulate: frames and table both to stdout | ^bemfit simulate: --frames -: standard output already carries the results; give --frames a file$ | simulate --frames -
