@@ -5,7 +5,9 @@
 # wingbeat table by `bemfit harmonics` at the known boundaries under each
 # wing basis, and fitted; each fit against the table's own, in units of the
 # table fit's clustered s.e.
-# Usage: scripts/frames_roundtrip.sh [BEMFIT] [SD...]   (default SD: 0 0.25 0.5 1)
+# With SEGMENT=1 the wingbeats are found by segmentation instead (each then
+# straddles two simulated ones a little).
+# Usage: [SEGMENT=1] scripts/frames_roundtrip.sh [BEMFIT] [SD...]   (default SD: 0 0.25 0.5 1)
 set -euo pipefail
 bemfit=${1:-./build/bemfit}
 shift || true
@@ -34,7 +36,9 @@ for sd in $noises; do
     "$bemfit" simulate --seed 5 --wingbeats 2000 --sequences 64 --insects 3 -q \
         -o "$tmp/t.csv" --frames "$tmp/frames.csv" --frame-noise "$sd"
     for basis in 1,1,1 1,0,0 1,test,test; do
-        "$bemfit" harmonics "$tmp/frames.csv" --wingbeats "$tmp/table.csv" --cubic "$basis" \
+        bounds=(--wingbeats "$tmp/table.csv")
+        [ "${SEGMENT:-0}" = 1 ] && bounds=()
+        "$bemfit" harmonics "$tmp/frames.csv" "${bounds[@]}" --cubic "$basis" \
             -o "$tmp/h.csv" 2>"$tmp/log"
         kept=$(sed -n 's/.*cubic in s kept in \([0-9]* of [0-9]*\).*/\1/p' "$tmp/log")
         read -r pa d0 _ _ < <(coef "$tmp/h.csv")

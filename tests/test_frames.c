@@ -375,6 +375,7 @@ static void test_cubic_test(void)
     sim_bounds_make(&d, &sb);
     bem_harmonics_options o;
     bem_harmonics_options_default(&o);
+    o.cubic[BEM_GROUP_TIP] = o.cubic[BEM_GROUP_TWIST] = BEM_CUBIC_TEST;
     for (int noisy = 0; noisy <= 1; noisy++) {
         bem_frames f;
         sim_frames(&d, noisy ? 0.25 : 0.0, &f);

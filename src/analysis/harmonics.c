@@ -30,7 +30,7 @@ void bem_harmonics_options_default(bem_harmonics_options *o)
 {
     for (int g = 0; g < BEM_NGROUPS; g++) {
         o->order[g] = bem_var_default_order((bem_var)group_first[g]);
-        o->cubic[g] = g == BEM_GROUP_BODY ? BEM_CUBIC_ON : BEM_CUBIC_TEST;
+        o->cubic[g] = g == BEM_GROUP_BODY ? BEM_CUBIC_ON : BEM_CUBIC_OFF;
     }
     o->cubic_alpha = 1e-3;
     o->threads = 1;

@@ -40,7 +40,8 @@ typedef enum { BEM_CUBIC_OFF, BEM_CUBIC_ON, BEM_CUBIC_TEST } bem_cubic_mode;
 
 typedef struct {
     int order[BEM_NGROUPS]; /* default 1, 4, 6 (the default orders of FORMAT.md) */
-    bem_cubic_mode cubic[BEM_NGROUPS]; /* default ON for the body, TEST for the wings */
+    bem_cubic_mode cubic[BEM_NGROUPS]; /* default ON for the body, OFF for the wings
+                                        * (docs/analyses.md, "Tracked frames") */
     double cubic_alpha;     /* default 0.001 */
     int threads;            /* 1..BEM_MAX_THREADS; the result does not depend on it */
 } bem_harmonics_options;
