@@ -329,8 +329,10 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
                     f->ols.beta_u, f->ols.se_u, f->ols.clamped, NULL);
         cli_json_close(&j);
     }
-    cli_json_int(&j, "N_wingbeats", (long)ds->n);
-    cli_json_int(&j, "N_sequences", (long)ds->n_seq);
+    /* A time-resolved fit's rows are steps and its clusters wingbeats: the
+     * counts are of the data, as the text output gives them. */
+    cli_json_int(&j, "N_wingbeats", (long)(steps ? tr->n_wingbeats : ds->n));
+    cli_json_int(&j, "N_sequences", (long)(steps ? tr->n_sequences : ds->n_seq));
     cli_json_int(&j, "N_insects", (long)ds->n_insect);
     cli_json_num(&j, "condition_number", f->cond);
     cli_json_num(&j, "AIC", f->aic);

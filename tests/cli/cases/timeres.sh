@@ -118,6 +118,9 @@ import json, sys
 f = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
 c = s["coefficients"]["C_Pa"]
 assert s["N_wingbeats"] == 100 and s["wingbeats_per_draw"] == 50, s
+# the fit counts wingbeats and sequences, not the steps it fits
+assert (f["N_wingbeats"], f["N_sequences"]) == (100, 10), (f["N_wingbeats"], f["N_sequences"])
+assert f["time_resolved"]["N_steps"] == 2000, f["time_resolved"]
 assert abs(c["all_data"] - f["C_Pa"]) < 1e-12, (c["all_data"], f["C_Pa"])
 r = c["sd"] / f["se_cluster"]["C_Pa"]
 naive = f["se_naive"]["C_Pa"] / f["se_cluster"]["C_Pa"]
