@@ -513,6 +513,8 @@ static void summarise(const rep_ctx *c, long reps, double *scratch, bem_calibrat
         r->q95[k] = nt > 0 ? scratch[(size_t)ceil(0.95 * (double)nt) - 1] : (double)NAN;
         r->biased[k] = fabs(r->bias_se[k]) > BEM_CALIBRATE_BIAS_SE + 2.0 * r->bias_mc[k];
         r->under[k] = r->cover_hi[k] < BEM_CALIBRATE_COVER_MIN;
+        r->se_data[k] = r->fit.se_u[k];
+        r->wider[k] = r->se_data[k] > BEM_CALIBRATE_SPREAD_RATIO * r->se_mean[k];
         if (r->biased[k] || r->under[k]) r->trustworthy = 0;
     }
 }

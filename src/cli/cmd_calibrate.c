@@ -65,6 +65,15 @@ static double now(void)
 /* The verdict in words: what is wrong and what to do, or that all is well. */
 static void verdict(FILE *fp, const bem_calibrate_result *r)
 {
+    /* Not a flag: the data's intervals are then wider than the replicas',
+     * but the replicas speak only for the noise they were given. */
+    for (int k = 0; k < r->p; k++)
+        if (r->wider[k])
+            fprintf(fp, "note: the data's s.e. of %s, %.5g, is %.1f times the replicas': its "
+                        "sequences differ by more than\n  the noise model carries (coefficients "
+                        "that vary between sequences?); the replicas check\n  the intervals "
+                        "against that noise alone (docs/calibrate.md)\n",
+                    r->names[k], r->se_data[k], r->se_data[k] / r->se_mean[k]);
     if (r->trustworthy) {
         fprintf(fp, "verdict: intervals trustworthy on this design\n");
         return;
@@ -170,6 +179,8 @@ static void print_json(const bem_calibrate_result *r, const bem_calibrate_opts *
         cli_json_num(&j, "q95_abs_t", r->q95[k]);
         cli_json_bool(&j, "biased", r->biased[k]);
         cli_json_bool(&j, "under_covered", r->under[k]);
+        cli_json_num(&j, "data_se", r->se_data[k]);
+        cli_json_bool(&j, "data_wider", r->wider[k]);
         cli_json_close(&j);
     }
     cli_json_close(&j);

@@ -57,6 +57,10 @@ extern "C" {
  * the Wilson interval of its coverage lies wholly below 93 %. */
 #define BEM_CALIBRATE_BIAS_SE 0.3
 #define BEM_CALIBRATE_COVER_MIN 0.93
+/* The data's own clustered s.e. beyond this multiple of the replicas' mean
+ * s.e.: the sequences differ by more than the noise model carries (say,
+ * coefficients that vary between sequences), which the verdict says. */
+#define BEM_CALIBRATE_SPREAD_RATIO 1.5
 
 typedef struct {
     long reps;       /* R >= 1 */
@@ -118,6 +122,8 @@ typedef struct {
     double q95[BEM_MAX_REG];       /* 95 % quantile of |estimate - truth| / s.e. over the
                                     * replicas with an s.e.; NAN: none */
     int biased[BEM_MAX_REG], under[BEM_MAX_REG]; /* the verdict's flags */
+    double se_data[BEM_MAX_REG];   /* the data fit's s.e. of the unconstrained estimate */
+    int wider[BEM_MAX_REG];        /* se_data > BEM_CALIBRATE_SPREAD_RATIO x se_mean */
     int trustworthy;               /* no flag raised */
     double max_dv;                 /* largest start-velocity change of any replica, m/s */
     double *beta;                  /* reps x p estimates */

@@ -21,6 +21,22 @@ if custom "calibrate: the same seed, the same replicas on 1 and 2 threads" --acc
     else pass; fi
 fi
 
+# Sequences that differ by more than the noise (the preset gives each its
+# own factor on both coefficients): a note names the coefficient; data
+# whose sequences share the coefficients get none.
+if custom "calibrate: preset data" --accepted; then
+    run_bemfit simulate --preset paper --wingbeats 2400 --sequences 80 --insects 12 --seed 1 -q \
+        -o cal_preset.csv && pass || fail "simulate --preset paper for calibrate did not run"
+fi
+check "calibrate: sequences that differ more than the noise" 0 "" \
+    --stdout-regex "^note: the data's s\.e\. of C_Pa, [0-9.]+, is [0-9.]+ times the replicas'" \
+    -- calibrate --reps 20 -q cal_preset.csv
+if custom "calibrate: no note when the sequences share the coefficients" --accepted; then
+    run_bemfit calibrate --reps 20 -q cal.csv >cal_nonote.txt
+    if grep -q '^note:' cal_nonote.txt; then fail "a note on data without spread between sequences"
+    else pass; fi
+fi
+
 # What cannot be calibrated.
 check "calibrate --reps 0" 2 "--reps" -- calibrate --reps 0 cal.csv
 if custom "calibrate: too few wingbeats"; then
