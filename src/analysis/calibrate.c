@@ -413,13 +413,13 @@ typedef struct {
     const bem_calib_lin *L;
     const bem_model *m;
     uint64_t seed;
+    size_t first;  /* the global index of replica 0 of this run */
+    int p;         /* coefficients */
     double chol_u[9], chol_e[9], phi[3]; /* stationary and innovation factors */
     /* per worker */
     bem_sums **sums, **iv;
     double **noise, **z, **dv;
-    /* per replica */
-    double *beta, *se, *lo, *hi, *max_dv;
-    bem_status *status;
+    double *rec; /* per replica: BEM_CALIBRATE_NREC(p) */
     bem_progress_fn progress;
     void *progress_ctx;
 } rep_ctx;
@@ -451,7 +451,7 @@ static void one_replica(void *vctx, int worker, size_t r)
     const bem_calib_lin *L = c->L;
     bem_rng g;
     uint64_t x = c->seed;
-    x = bem_splitmix64(&x) ^ (uint64_t)r;
+    x = bem_splitmix64(&x) ^ (uint64_t)(c->first + r);
     bem_rng_seed(&g, bem_splitmix64(&x));
     draw_noise(c, &g, c->z[worker], c->noise[worker]);
     bem_calib_lin_replica(L, c->noise[worker], c->sums[worker], c->iv[worker], c->dv[worker]);
@@ -460,21 +460,21 @@ static void one_replica(void *vctx, int worker, size_t r)
         const double *v = c->dv[worker] + 3 * i;
         mx = fmax(mx, sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]));
     }
-    c->max_dv[r] = mx;
+    double *rec = c->rec + r * (size_t)BEM_CALIBRATE_NREC(c->p);
     bem_dataset view = *c->ds;
     view.sums = c->sums[worker];
     view.iv = c->iv[worker];
     bem_fit f;
     bem_error err = {0};
-    c->status[r] = bem_fit_dataset(&view, c->m, &f, &err);
-    if (c->status[r] == BEM_OK)
-        for (int k = 0; k < f.p; k++) {
-            const size_t j = r * BEM_MAX_REG + (size_t)k;
-            c->beta[j] = f.beta[k];
-            c->se[j] = f.se_u[k];
-            c->lo[j] = f.lo[k];
-            c->hi[j] = f.hi[k];
-        }
+    rec[0] = bem_fit_dataset(&view, c->m, &f, &err) == BEM_OK && f.p == c->p;
+    rec[1] = mx;
+    for (int k = 0; k < c->p; k++) {
+        double *q = rec + 2 + 4 * k;
+        q[0] = rec[0] != 0.0 ? f.beta[k] : 0.0;
+        q[1] = rec[0] != 0.0 ? f.se_u[k] : 0.0;
+        q[2] = rec[0] != 0.0 ? f.lo[k] : 0.0;
+        q[3] = rec[0] != 0.0 ? f.hi[k] : 0.0;
+    }
     if (c->progress && worker == 0) c->progress(c->progress_ctx, r + 1);
 }
 
@@ -484,21 +484,22 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* The statistics of the replicas and the verdict. */
-static void summarise(const rep_ctx *c, long reps, double *scratch, bem_calibrate_result *r)
+/* The statistics of the replicas and the verdict, in replica order. */
+static void summarise(const double *rec, long reps, double *scratch, bem_calibrate_result *r)
 {
+    const size_t nrec = (size_t)BEM_CALIBRATE_NREC(r->p);
     for (int k = 0; k < r->p; k++) {
         long n = 0, nt = 0; /* replicas; those with an s.e. */
         double s = 0.0, ss = 0.0, se = 0.0;
         for (long q = 0; q < reps; q++) {
-            if (c->status[q] != BEM_OK) continue;
-            const size_t j = (size_t)q * BEM_MAX_REG + (size_t)k;
-            const double b = c->beta[j];
+            const double *x = rec + (size_t)q * nrec;
+            if (x[0] == 0.0) continue;
+            const double b = x[2 + 4 * k], e = x[3 + 4 * k], lo = x[4 + 4 * k], hi = x[5 + 4 * k];
             s += b;
             ss += b * b;
-            se += c->se[j];
-            if (c->lo[j] <= r->truth[k] && r->truth[k] <= c->hi[j]) r->covered[k]++;
-            if (c->se[j] > 0.0) scratch[nt++] = fabs(b - r->truth[k]) / c->se[j];
+            se += e;
+            if (lo <= r->truth[k] && r->truth[k] <= hi) r->covered[k]++;
+            if (e > 0.0) scratch[nt++] = fabs(b - r->truth[k]) / e;
             n++;
             r->beta[(size_t)q * (size_t)r->p + (size_t)k] = b;
         }
@@ -519,23 +520,21 @@ static void summarise(const rep_ctx *c, long reps, double *scratch, bem_calibrat
     }
 }
 
-bem_status bem_calibrate_run(const bem_dataset *ds, const bem_calib_lin *L, const bem_model *m,
-                             const bem_noise_model *nm, const bem_calibrate_opts *o,
-                             bem_progress_fn progress, void *progress_ctx,
-                             bem_calibrate_result *r, bem_error *err)
+static void free_buffers(rep_ctx *c, int nw)
 {
-    memset(r, 0, sizeof *r);
-    if (o->reps < 1)
-        return bem_error_set(err, BEM_ERR_RANGE, "reps: expected at least 1, got %ld", o->reps);
-    bem_status st = bem_fit_dataset(ds, m, &r->fit, err);
-    if (st != BEM_OK) return st;
-    r->p = r->fit.p;
-    for (int k = 0; k < r->p; k++) {
-        r->names[k] = r->fit.names[k];
-        r->truth[k] = r->fit.beta[k];
-    }
-    r->noise = *nm;
-    r->trustworthy = 1;
+    for (int w = 0; c->sums && w < nw; w++)
+        BEM_FREE(c->sums[w], c->iv[w], c->noise[w], c->z[w], c->dv[w]);
+    BEM_FREE(c->sums, c->iv, c->noise, c->z, c->dv);
+}
+
+bem_status bem_calibrate_replicas(const bem_dataset *ds, const bem_calib_lin *L,
+                                  const bem_model *m, const bem_noise_model *nm,
+                                  const bem_calibrate_opts *o, int p, size_t lo, size_t hi,
+                                  bem_progress_fn progress, void *progress_ctx, double *rec,
+                                  bem_error *err)
+{
+    if (hi > (size_t)o->reps || lo > hi)
+        return bem_error_set(err, BEM_ERR_RANGE, "replicas %zu..%zu of %ld", lo, hi, o->reps);
     const int nw = o->threads;
     rep_ctx c;
     memset(&c, 0, sizeof c);
@@ -543,6 +542,9 @@ bem_status bem_calibrate_run(const bem_dataset *ds, const bem_calib_lin *L, cons
     c.L = L;
     c.m = m;
     c.seed = o->seed;
+    c.first = lo;
+    c.p = p;
+    c.rec = rec;
     c.progress = progress;
     c.progress_ctx = progress_ctx;
     cholesky3(nm->cov, c.chol_u);
@@ -552,22 +554,13 @@ bem_status bem_calibrate_run(const bem_dataset *ds, const bem_calib_lin *L, cons
             ce[3 * a + b] = nm->cov[3 * a + b] * (1.0 - nm->phi[a] * nm->phi[b]);
     cholesky3(ce, c.chol_e);
     memcpy(c.phi, nm->phi, sizeof c.phi);
-    const size_t R = (size_t)o->reps, n = ds->n;
+    const size_t n = ds->n;
     c.sums = calloc((size_t)nw, sizeof *c.sums);
     c.iv = calloc((size_t)nw, sizeof *c.iv);
     c.noise = calloc((size_t)nw, sizeof *c.noise);
     c.z = calloc((size_t)nw, sizeof *c.z);
     c.dv = calloc((size_t)nw, sizeof *c.dv);
-    c.beta = calloc(R * BEM_MAX_REG, sizeof *c.beta);
-    c.se = calloc(R * BEM_MAX_REG, sizeof *c.se);
-    c.lo = calloc(R * BEM_MAX_REG, sizeof *c.lo);
-    c.hi = calloc(R * BEM_MAX_REG, sizeof *c.hi);
-    c.max_dv = calloc(R, sizeof *c.max_dv);
-    c.status = calloc(R, sizeof *c.status);
-    double *scratch = malloc(R * sizeof *scratch);
-    r->beta = calloc(R * (size_t)r->p, sizeof *r->beta);
-    int ok = c.sums && c.iv && c.noise && c.z && c.dv && c.beta && c.se && c.lo && c.hi && c.max_dv &&
-             c.status && scratch && r->beta;
+    int ok = c.sums && c.iv && c.noise && c.z && c.dv;
     for (int w = 0; ok && w < nw; w++) {
         c.sums[w] = malloc(n * sizeof **c.sums);
         c.noise[w] = malloc(n * 3 * sizeof **c.noise);
@@ -578,41 +571,67 @@ bem_status bem_calibrate_run(const bem_dataset *ds, const bem_calib_lin *L, cons
         if (ok) memcpy(c.sums[w], ds->sums, n * sizeof **c.sums);
         if (ok && ds->iv) memcpy(c.iv[w], ds->iv, n * sizeof **c.iv);
     }
+    bem_status st = BEM_OK;
     bem_workers *pool = NULL;
     if (!ok) st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %d replica buffers", nw);
     else if (!(pool = bem_workers_new(nw, err))) st = BEM_ERR_NOMEM;
-    if (st == BEM_OK) {
-        bem_workers_run(pool, R, one_replica, &c);
-        for (size_t q = 0; q < R; q++) {
-            if (c.status[q] != BEM_OK) r->failed++;
-            else r->max_dv = fmax(r->max_dv, c.max_dv[q]);
-        }
-        r->reps = (long)R - r->failed;
-        if (r->reps < 1)
-            st = bem_error_set(err, BEM_ERR_RANK, "no replica could be fitted (%ld failed)",
-                               r->failed);
-        else summarise(&c, (long)R, scratch, r);
-    }
+    if (st == BEM_OK) bem_workers_run(pool, hi - lo, one_replica, &c);
     bem_workers_free(pool);
-    for (int w = 0; c.sums && w < nw; w++) {
-        free(c.sums[w]);
-        free(c.iv[w]);
-        free(c.noise[w]);
-        free(c.z[w]);
-        free(c.dv[w]);
+    free_buffers(&c, nw);
+    return st;
+}
+
+bem_status bem_calibrate_summarise(const bem_dataset *ds, const bem_model *m,
+                                   const bem_noise_model *nm, const bem_calibrate_opts *o,
+                                   const double *rec, bem_calibrate_result *r, bem_error *err)
+{
+    memset(r, 0, sizeof *r);
+    bem_status st = bem_fit_dataset(ds, m, &r->fit, err);
+    if (st != BEM_OK) return st;
+    r->p = r->fit.p;
+    for (int k = 0; k < r->p; k++) {
+        r->names[k] = r->fit.names[k];
+        r->truth[k] = r->fit.beta[k];
     }
-    free(c.sums);
-    free(c.iv);
-    free(c.noise);
-    free(c.z);
-    free(c.dv);
-    free(c.beta);
-    free(c.se);
-    free(c.lo);
-    free(c.hi);
-    free(c.max_dv);
-    free(c.status);
+    r->noise = *nm;
+    r->trustworthy = 1;
+    const size_t R = (size_t)o->reps, nrec = (size_t)BEM_CALIBRATE_NREC(r->p);
+    for (size_t q = 0; q < R; q++) {
+        if (rec[q * nrec] == 0.0) r->failed++;
+        else r->max_dv = fmax(r->max_dv, rec[q * nrec + 1]);
+    }
+    r->reps = (long)R - r->failed;
+    if (r->reps < 1)
+        return bem_error_set(err, BEM_ERR_RANK, "no replica could be fitted (%ld failed)",
+                             r->failed);
+    double *scratch = malloc(R * sizeof *scratch);
+    r->beta = calloc(R * (size_t)r->p, sizeof *r->beta);
+    if (!scratch || !r->beta) {
+        free(scratch);
+        return bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %zu replicas", R);
+    }
+    summarise(rec, (long)R, scratch, r);
     free(scratch);
+    return BEM_OK;
+}
+
+bem_status bem_calibrate_run(const bem_dataset *ds, const bem_calib_lin *L, const bem_model *m,
+                             const bem_noise_model *nm, const bem_calibrate_opts *o,
+                             bem_progress_fn progress, void *progress_ctx,
+                             bem_calibrate_result *r, bem_error *err)
+{
+    memset(r, 0, sizeof *r);
+    if (o->reps < 1)
+        return bem_error_set(err, BEM_ERR_RANGE, "reps: expected at least 1, got %ld", o->reps);
+    bem_fit fit;
+    bem_status st = bem_fit_dataset(ds, m, &fit, err);
+    if (st != BEM_OK) return st;
+    const size_t R = (size_t)o->reps;
+    double *rec = malloc(R * (size_t)BEM_CALIBRATE_NREC(fit.p) * sizeof *rec);
+    if (!rec) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %zu replicas", R);
+    st = bem_calibrate_replicas(ds, L, m, nm, o, fit.p, 0, R, progress, progress_ctx, rec, err);
+    if (st == BEM_OK) st = bem_calibrate_summarise(ds, m, nm, o, rec, r, err);
+    free(rec);
     return st;
 }
 

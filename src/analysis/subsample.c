@@ -36,10 +36,8 @@ static double percentile(const double *v, size_t n, double q)
     return v[lo] + (h - (double)lo) * (v[hi] - v[lo]);
 }
 
-bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
-                             bem_subsample_result *r, bem_error *err)
+static bem_status check_opts(const bem_subsample_opts *o, size_t g, bem_error *err)
 {
-    memset(r, 0, sizeof *r);
     if (o->draws < 1)
         return bem_error_set(err, BEM_ERR_RANGE, "subsample: %ld draws, expected at least 1",
                              o->draws);
@@ -47,52 +45,95 @@ bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
         return bem_error_set(err, BEM_ERR_RANGE,
                              "subsample: fraction %g of the sequences, expected (0, 1]",
                              o->fraction);
-    const size_t g = ne->n_groups, p = (size_t)ne->p;
     if (g > UINT32_MAX)
         return bem_error_set(err, BEM_ERR_RANGE, "subsample: %zu sequences is too many", g);
-    size_t k = (size_t)floor(o->fraction * (double)g + 0.5);
+    return BEM_OK;
+}
+
+size_t bem_subsample_k(size_t n_groups, double fraction)
+{
+    size_t k = (size_t)floor(fraction * (double)n_groups + 0.5);
     if (k < 1) k = 1;
-    if (k > g) k = g;
-    const size_t R = (size_t)o->draws;
-    size_t *idx = malloc(g * sizeof *idx);
-    double *col = malloc(R * sizeof *col);
-    r->draw = malloc(R * p * sizeof *r->draw);
-    if (!idx || !col || !r->draw) {
-        free(idx);
-        free(col);
-        bem_subsample_free(r);
-        return bem_error_set(err, BEM_ERR_NOMEM, "subsample: out of memory for %ld draws",
+    if (k > n_groups) k = n_groups;
+    return k;
+}
+
+bem_status bem_subsample_draws(const bem_normeq *ne, const bem_subsample_opts *o, size_t lo,
+                               size_t hi, double *rec, bem_error *err)
+{
+    const size_t g = ne->n_groups, p = (size_t)ne->p;
+    bem_status st = check_opts(o, g, err);
+    if (st != BEM_OK) return st;
+    if (hi > (size_t)o->draws || lo > hi)
+        return bem_error_set(err, BEM_ERR_RANGE, "subsample: draws %zu..%zu of %ld", lo, hi,
                              o->draws);
-    }
+    const size_t k = bem_subsample_k(g, o->fraction), nrec = BEM_SUBSAMPLE_NREC(p);
+    size_t *idx = malloc(g * sizeof *idx);
+    if (!idx) return bem_error_set(err, BEM_ERR_NOMEM, "subsample: out of memory");
     for (size_t i = 0; i < g; i++) idx[i] = i;
-    r->p = ne->p;
-    r->k = k;
-    r->n_groups = g;
     bem_rng gen;
     bem_rng_seed(&gen, o->seed);
-    long clamped[BEM_MAX_REG] = {0};
-    double mse_sum = 0.0;
-    size_t got = 0;
-    for (size_t d = 0; d < R; d++) {
+    for (size_t d = 0; d < hi; d++) {
         /* A partial Fisher-Yates shuffle: idx[0..k) becomes a uniform
-         * k-subset whatever order the previous draw left idx in. */
+         * k-subset whatever order the previous draw left idx in. Draw d is
+         * a function of the seed and d alone: the draws before lo are
+         * shuffled, not solved, so that a shard draws as the whole run. */
         for (size_t i = 0; i < k; i++) {
             const size_t j = i + bem_rng_below(&gen, (uint32_t)(g - i));
             const size_t t = idx[i];
             idx[i] = idx[j];
             idx[j] = t;
         }
+        if (d < lo) continue;
+        double *r = rec + (d - lo) * nrec;
         bem_normeq_fit f;
-        if (bem_normeq_solve(ne, idx, k, &f, NULL) != BEM_OK) {
+        memset(r, 0, nrec * sizeof *r);
+        if (bem_normeq_solve(ne, idx, k, &f, NULL) != BEM_OK) continue;
+        r[0] = 1.0;
+        r[1] = f.mse;
+        for (size_t j = 0; j < p; j++) {
+            r[2 + j] = f.beta[j];
+            r[2 + p + j] = f.clamped[j];
+        }
+    }
+    free(idx);
+    return BEM_OK;
+}
+
+bem_status bem_subsample_summarise(int n_coef, size_t n_groups, const bem_subsample_opts *o,
+                                   const double *rec, bem_subsample_result *r, bem_error *err)
+{
+    memset(r, 0, sizeof *r);
+    const size_t g = n_groups, p = (size_t)n_coef;
+    bem_status st = check_opts(o, g, err);
+    if (st != BEM_OK) return st;
+    const size_t k = bem_subsample_k(g, o->fraction);
+    const size_t R = (size_t)o->draws, nrec = BEM_SUBSAMPLE_NREC(p);
+    double *col = malloc(R * sizeof *col);
+    r->draw = malloc(R * p * sizeof *r->draw);
+    if (!col || !r->draw) {
+        free(col);
+        bem_subsample_free(r);
+        return bem_error_set(err, BEM_ERR_NOMEM, "subsample: out of memory for %ld draws",
+                             o->draws);
+    }
+    r->p = n_coef;
+    r->k = k;
+    r->n_groups = g;
+    long clamped[BEM_MAX_REG] = {0};
+    double mse_sum = 0.0;
+    size_t got = 0;
+    for (size_t d = 0; d < R; d++) {
+        const double *x = rec + d * nrec;
+        if (x[0] == 0.0) {
             r->singular++;
             continue;
         }
-        memcpy(r->draw + got * p, f.beta, p * sizeof *f.beta);
-        for (size_t j = 0; j < p; j++) clamped[j] += f.clamped[j];
-        mse_sum += f.mse;
+        memcpy(r->draw + got * p, x + 2, p * sizeof *x);
+        for (size_t j = 0; j < p; j++) clamped[j] += x[2 + p + j] != 0.0;
+        mse_sum += x[1];
         got++;
     }
-    free(idx);
     r->draws = (long)got;
     if (got == 0) {
         free(col);
@@ -126,6 +167,23 @@ bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
     r->mse_mean = mse_sum / (double)got;
     free(col);
     return BEM_OK;
+}
+
+bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
+                             bem_subsample_result *r, bem_error *err)
+{
+    memset(r, 0, sizeof *r);
+    bem_status st = check_opts(o, ne->n_groups, err);
+    if (st != BEM_OK) return st;
+    const size_t R = (size_t)o->draws;
+    double *rec = malloc(R * BEM_SUBSAMPLE_NREC((size_t)ne->p) * sizeof *rec);
+    if (!rec)
+        return bem_error_set(err, BEM_ERR_NOMEM, "subsample: out of memory for %ld draws",
+                             o->draws);
+    st = bem_subsample_draws(ne, o, 0, R, rec, err);
+    if (st == BEM_OK) st = bem_subsample_summarise(ne->p, ne->n_groups, o, rec, r, err);
+    free(rec);
+    return st;
 }
 
 bem_status bem_subsample_model(const bem_dataset *ds, const bem_model *m,

@@ -137,6 +137,24 @@ bem_status bem_calibrate_run(const bem_dataset *ds, const bem_calib_lin *L, cons
                              bem_calibrate_result *r, bem_error *err);
 void bem_calibrate_free(bem_calibrate_result *r);
 
+/* bem_calibrate_run in two steps, for a run split into shards
+ * (core/shard.h): the records of replicas lo..hi-1 of the run o (p: the
+ * coefficients of m's fit of ds), and the result of all o->reps records.
+ * Replica q's noise is a function of o->seed and q alone, so the records
+ * of any split are those of the whole run. A record holds
+ * BEM_CALIBRATE_NREC(p) numbers: 1 when its fit succeeded (0: failed, the
+ * rest 0 but the next), the largest start-velocity change (m/s), then per
+ * coefficient the estimate, its s.e. and its 95 % interval. */
+#define BEM_CALIBRATE_NREC(p) (2 + 4 * (p))
+bem_status bem_calibrate_replicas(const bem_dataset *ds, const bem_calib_lin *L,
+                                  const bem_model *m, const bem_noise_model *nm,
+                                  const bem_calibrate_opts *o, int p, size_t lo, size_t hi,
+                                  bem_progress_fn progress, void *progress_ctx, double *rec,
+                                  bem_error *err);
+bem_status bem_calibrate_summarise(const bem_dataset *ds, const bem_model *m,
+                                   const bem_noise_model *nm, const bem_calibrate_opts *o,
+                                   const double *rec, bem_calibrate_result *r, bem_error *err);
+
 /* Wilson score interval (95 %) of k successes in n trials. */
 void bem_wilson95(long k, long n, double *lo, double *hi);
 

@@ -56,6 +56,22 @@ bem_status bem_subsample_run(const bem_normeq *ne, const bem_subsample_opts *o,
                              bem_subsample_result *r, bem_error *err);
 void bem_subsample_free(bem_subsample_result *r);
 
+/* Sequences per draw: round(fraction * n_groups), at least 1, at most all. */
+size_t bem_subsample_k(size_t n_groups, double fraction);
+
+/* bem_subsample_run in two steps, for a run split into shards (core/shard.h):
+ * the records of draws lo..hi-1 of the run o on ne, and the result of all
+ * o->draws records. Draw d is a function of o->seed and d alone (the draws
+ * before lo are drawn, not solved), so the records of any split are those
+ * of the whole run. A record holds BEM_SUBSAMPLE_NREC(p) numbers: 1 when
+ * solved (0: singular, the rest 0), the in-subsample MSE, the p
+ * coefficients and, per coefficient, 1 when it was held at 0. */
+#define BEM_SUBSAMPLE_NREC(p) (2 + 2 * (p))
+bem_status bem_subsample_draws(const bem_normeq *ne, const bem_subsample_opts *o, size_t lo,
+                               size_t hi, double *rec, bem_error *err);
+bem_status bem_subsample_summarise(int n_coef, size_t n_groups, const bem_subsample_opts *o,
+                                   const double *rec, bem_subsample_result *r, bem_error *err);
+
 /* The subsampling of the base model m on ds: its per-sequence normal
  * equations (normeq.h) through bem_subsample_run. *r is to be freed with
  * bem_subsample_free, also after an error. */
