@@ -74,7 +74,8 @@ add_executable(bemfit
   src/cli/study.c src/cli/figures.c src/cli/cmd_subsample.c src/cli/cmd_calibrate.c src/cli/cmd_ablate.c
   src/cli/cmd_chordscan.c src/cli/cmd_converge.c src/cli/cmd_hover.c src/cli/cmd_polar.c
   src/cli/cmd_plot.c src/cli/cmd_report.c
-  src/cli/cmd_simulate.c src/cli/cmd_power.c src/cli/cmd_harmonics.c src/cli/sim_opts.c)
+  src/cli/cmd_simulate.c src/cli/cmd_power.c src/cli/cmd_harmonics.c src/cli/sim_opts.c
+  src/cli/shard.c src/cli/cmd_merge.c)
 target_link_libraries(bemfit PRIVATE bem bemfit_options)
 
 # The statistical study behind docs/statistics.md (scripts/study), built with

@@ -60,6 +60,11 @@ bemfit_unit_test(test_simulate)
 set_tests_properties(test_simulate PROPERTIES LABELS slow)
 add_test(NAME cli_simulate COMMAND ${BEMFIT_CLI_CASES} "" simulate.sh)
 add_test(NAME cli_calibrate COMMAND ${BEMFIT_CLI_CASES} "" calibrate.sh)
+# Issue 18: --shard K/N and bemfit merge give the whole run's output bitwise;
+# the GNU parallel pipeline is skipped (77) where parallel is not installed.
+add_test(NAME cli_shard COMMAND ${BEMFIT_CLI_CASES} "" shard.sh)
+add_test(NAME cli_shard_parallel COMMAND ${BEMFIT_CLI_CASES} "" shard_parallel.sh)
+set_tests_properties(cli_shard_parallel PROPERTIES SKIP_RETURN_CODE 77)
 
 # Issue 5: the analyses (subsampling, ablations, chord scan, hover, polars,
 # convergence), their figures and `bemfit report`, on synthetic data with a

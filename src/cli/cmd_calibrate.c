@@ -8,6 +8,7 @@
 #include "bemfit/analysis/calibrate.h"
 #include "commands.h"
 #include "groups.h"
+#include "shard.h"
 #include "study.h"
 
 static const char usage[] =
@@ -48,6 +49,7 @@ static const cli_group calibrate_group =
 static const cli_use uses[] = {{&calibrate_group, NULL},
                                {&cli_output_group, "--output --svg"},
                                {&cli_model_flags_group, "--term"},
+                               {&cli_shard_group, NULL},
                                {&cli_estimator_group, NULL},
                                {&cli_model_group, NULL}};
 const cli_command cmd_calibrate_command = {
@@ -188,6 +190,43 @@ static void print_json(const bem_calibrate_result *r, const bem_calibrate_opts *
     cli_json_end(&j);
 }
 
+/* The record columns of the coefficients of fit (BEM_CALIBRATE_NREC). */
+static void columns(const bem_fit *fit, char *buf, size_t size)
+{
+    size_t n = (size_t)snprintf(buf, size, "fitted,max_velocity_change_ms");
+    for (int k = 0; k < fit->p && n < size; k++)
+        n += (size_t)snprintf(buf + n, size - n, ",%s,%s_se,%s_lo,%s_hi", fit->names[k],
+                              fit->names[k], fit->names[k], fit->names[k]);
+}
+
+/* The replicas of this run: the linearisation and the replicas of a shard
+ * or of the whole run, or (merged) none. */
+static int replicas(const char *cmd, const cli_opts *o, const cli_study *s,
+                    const bem_model *spec, const bem_fit *fit, const bem_noise_model *nm,
+                    const bem_calibrate_opts *co, cli_items *it)
+{
+    if (it->lo == it->hi) return CLI_OK;
+    bem_error err = {0};
+    bem_calib_lin *lin = NULL;
+    /* The study's own shape: cli_engine would load it again over it. */
+    bem_engine *eng = bem_engine_new(&o->mo.opt, &s->shape, &err);
+    if (!eng) return cli_fail(cmd, &err);
+    cli_progress pr = {cmd, NULL, 0, isatty(2), o->p.quiet, 0};
+    cli_progress_stage(&pr, "linearising the body's response", s->ds.n);
+    bem_status st = bem_calib_lin_build(&s->ds, &s->set, eng, spec, fit, cli_progress_cb, &pr,
+                                        &lin, &err);
+    cli_progress_done(&pr);
+    if (st == BEM_OK) {
+        cli_progress_stage(&pr, "fitting the replicas", it->hi - it->lo);
+        st = bem_calibrate_replicas(&s->ds, lin, spec, nm, co, fit->p, it->lo, it->hi,
+                                    cli_progress_cb, &pr, cli_item(it, it->lo), &err);
+        cli_progress_done(&pr);
+    }
+    bem_calib_lin_free(lin);
+    bem_engine_free(eng);
+    return st == BEM_OK ? CLI_OK : cli_fail(cmd, &err);
+}
+
 int cmd_calibrate(char *cmd, cli_opts *o, void *arg)
 {
     calibrate_own *own = arg;
@@ -200,10 +239,9 @@ int cmd_calibrate(char *cmd, cli_opts *o, void *arg)
     if (cli_study_load(cmd, o->p.data, &o->mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
     int rc = CLI_DATA;
     bem_error err = {0};
-    bem_calib_lin *lin = NULL;
     bem_calibrate_result r;
     memset(&r, 0, sizeof r);
-    bem_engine *eng = NULL;
+    cli_items it = {0};
     if (!cli_study_has_kinematics(&s)) {
         cli_msg(cmd, "%s: a sums table has no kinematics; calibration needs a wingbeat table",
                 o->p.data);
@@ -216,41 +254,34 @@ int cmd_calibrate(char *cmd, cli_opts *o, void *arg)
         cli_fail(cmd, &err);
         goto done;
     }
-    /* The study's own shape: cli_engine would load it again over it. */
-    if (!(eng = bem_engine_new(&o->mo.opt, &s.shape, &err))) {
-        cli_fail(cmd, &err);
-        goto done;
-    }
-    cli_progress pr = {cmd, NULL, 0, isatty(2), quiet, 0};
-    cli_progress_stage(&pr, "linearising the body's response", s.ds.n);
-    bem_status st = bem_calib_lin_build(&s.ds, &s.set, eng, &spec, &fit, cli_progress_cb, &pr,
-                                        &lin, &err);
-    cli_progress_done(&pr);
-    if (st != BEM_OK) {
-        cli_fail(cmd, &err);
-        goto done;
-    }
     bem_calibrate_opts co;
     bem_calibrate_opts_default(&co);
     co.reps = own->reps;
     co.seed = own->seed;
     co.threads = o->mo.opt.threads;
-    cli_progress_stage(&pr, "fitting the replicas", (size_t)co.reps);
-    st = bem_calibrate_run(&s.ds, lin, &spec, &nm, &co, cli_progress_cb, &pr, &r, &err);
-    cli_progress_done(&pr);
-    if (st != BEM_OK) {
+    char cols[BEM_MAX_REG * 80 + 64];
+    columns(&fit, cols, sizeof cols);
+    if ((rc = cli_items_begin(cmd, &o->shard, o->merged, o->p.argc, o->p.argv, (size_t)co.reps,
+                              BEM_CALIBRATE_NREC(fit.p), cols, &it)) != CLI_OK ||
+        (rc = replicas(cmd, o, &s, &spec, &fit, &nm, &co, &it)) != CLI_OK)
+        goto done;
+    if (it.partial) {
+        rc = cli_items_write_part(&it);
+        goto done;
+    }
+    rc = CLI_DATA;
+    if (bem_calibrate_summarise(&s.ds, &spec, &nm, &co, it.rec, &r, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
     const double secs = now() - t0;
-    if (!quiet) cli_msg(cmd, "%ld replicas in %.1f s", r.reps, secs);
+    if (!quiet && !o->merged) cli_msg(cmd, "%ld replicas in %.1f s", r.reps, secs);
     if (o->out.json) print_json(&r, &co);
     else print_text(o->p.data, &s.ds, &r, &co);
     rc = CLI_OK;
 done:
+    cli_items_free(&it);
     bem_calibrate_free(&r);
-    bem_calib_lin_free(lin);
-    bem_engine_free(eng);
     cli_study_free(&s);
     return rc;
 }

@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "groups.h"
+#include "shard.h"
 #include "sim_opts.h"
 
 #define DEFAULT_REPS 20
@@ -56,6 +57,7 @@ static const cli_option power_table[] = {
 static const cli_group power_group = CLI_OWN_GROUP(power_table, power_own, own_init);
 static const cli_use uses[] = {{&power_group, NULL},
                                {&cli_output_group, "--output --svg"},
+                               {&cli_shard_group, NULL},
                                SIM_USES};
 const cli_command cmd_power_command = {
     "power", cmd_power, "power analysis: chance of detecting an effect of a given size", usage,
@@ -73,10 +75,27 @@ static double z_two_sided(double alpha)
     return 0.5 * (lo + hi);
 }
 
-static void progress(void *ctx, size_t done)
+static void progress(const cli_items *it, size_t done)
 {
-    const int *reps = ctx;
-    fprintf(stderr, "\rbemfit power: %zu of %d data sets...", done, *reps);
+    fprintf(stderr, "\rbemfit power: %zu of %zu data sets...", done, it->hi - it->lo);
+}
+
+/* The replicates of this run (all, a shard's, or none when merged). */
+static int replicates(const char *cmd, const bem_sim_params *p, const bem_power_spec *spec,
+                      const cli_model_opts *mo, int show, cli_items *it)
+{
+    if (it->lo == it->hi) return CLI_OK;
+    bem_wing_shape shape;
+    if (!cli_wing_shape(cmd, mo, &shape)) return CLI_DATA;
+    bem_error err = {0};
+    bem_status st = BEM_OK;
+    for (size_t rep = it->lo; rep < it->hi && st == BEM_OK; rep++) {
+        st = bem_sim_power_rep(p, &shape, spec, rep, cli_item(it, rep), &err);
+        if (show) progress(it, rep + 1 - it->lo);
+    }
+    if (show) fputs("\r\033[K", stderr);
+    bem_wing_shape_free(&shape);
+    return st == BEM_OK ? CLI_OK : cli_fail(cmd, &err);
 }
 
 int cmd_power(char *cmd, cli_opts *o, void *arg)
@@ -90,18 +109,20 @@ int cmd_power(char *cmd, cli_opts *o, void *arg)
                                o->sim.p.n_effects);
     bem_sim_params p;
     if (!sim_opts_params(cmd, &o->sim, &o->mo, &p)) return CLI_USAGE;
-    bem_wing_shape shape;
-    if (!cli_wing_shape(cmd, &o->mo, &shape)) return CLI_DATA;
-    bem_error err = {0};
     const bem_power_spec spec = {p.effect[0], p.strength[0], (int)reps, z_two_sided(alpha)};
     const bem_effect_info *info = bem_effect_info_of(spec.effect);
-    const int show = !quiet && isatty(2);
-    int nreps = (int)reps;
+    cli_items it;
+    int rc = cli_items_begin(cmd, &o->shard, o->merged, o->p.argc, o->p.argv, (size_t)reps,
+                             BEM_POWER_NREC, BEM_POWER_COLUMNS, &it);
+    if (rc == CLI_OK) rc = replicates(cmd, &p, &spec, &o->mo, !quiet && isatty(2), &it);
+    if (rc == CLI_OK && it.partial) rc = cli_items_write_part(&it);
+    if (rc != CLI_OK || it.partial) {
+        cli_items_free(&it);
+        return rc;
+    }
     bem_power_result r;
-    bem_status st = bem_sim_power(&p, &shape, &spec, show ? progress : NULL, &nreps, &r, &err);
-    if (show) fputs("\r\033[K", stderr);
-    bem_wing_shape_free(&shape);
-    if (st != BEM_OK) return cli_fail(cmd, &err);
+    bem_sim_power_summarise(&spec, it.rec, (size_t)reps, &r);
+    cli_items_free(&it);
     double lo, hi;
     bem_wilson95(r.detected, r.reps, &lo, &hi);
     if (json) {

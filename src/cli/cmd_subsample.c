@@ -7,6 +7,7 @@
 #include "commands.h"
 #include "figures.h"
 #include "groups.h"
+#include "shard.h"
 #include "study.h"
 
 static const char usage[] =
@@ -38,6 +39,7 @@ static const cli_use uses[] = {{&subsample_group, NULL},
                                {&cli_model_flags_group, "--term"},
                                {&cli_subsample_group, NULL},
                                {&cli_tr_group, NULL},
+                               {&cli_shard_group, NULL},
                                CLI_FIT_USES};
 const cli_command cmd_subsample_command = {
     "subsample", cmd_subsample, "robustness: refit on random subsamples of the flight sequences",
@@ -135,6 +137,44 @@ static void print_json(const bem_subsample_opts *so, const bem_fit *m,
     cli_json_end(&j);
 }
 
+/* The record columns of p coefficients (BEM_SUBSAMPLE_NREC). */
+static void columns(int p, char *buf, size_t size)
+{
+    snprintf(buf, size, "solved,MSE_mN2,%s%s%s,%s_at_0%s%s%s", coef_name[0], p > 1 ? "," : "",
+             p > 1 ? coef_name[1] : "", coef_name[0], p > 1 ? "," : "", p > 1 ? coef_name[1] : "",
+             p > 1 ? "_at_0" : "");
+}
+
+/* The fit, and the draws of this run (all, a shard's, or none when merged)
+ * and their result. CLI_OK with *done when a part was written. */
+static int draws(const char *cmd, int argc, char **argv, const cli_opts *o, const cli_merged *mg,
+                 const bem_dataset *ds, const bem_model *spec, bem_fit *m,
+                 bem_subsample_result *r, int *done)
+{
+    bem_error err = {0};
+    bem_normeq ne;
+    if (bem_normeq_model(ds, spec, &ne, &err) != BEM_OK) return cli_fail(cmd, &err);
+    char cols[128];
+    columns(ne.p, cols, sizeof cols);
+    cli_items it;
+    int rc = cli_items_begin(cmd, &o->shard, mg, argc, argv, (size_t)o->sub.draws,
+                             BEM_SUBSAMPLE_NREC(ne.p), cols, &it);
+    if (rc == CLI_OK && it.hi > it.lo &&
+        bem_subsample_draws(&ne, &o->sub, it.lo, it.hi, cli_item(&it, it.lo), &err) != BEM_OK)
+        rc = cli_fail(cmd, &err);
+    if (rc == CLI_OK && it.partial) {
+        *done = 1;
+        rc = cli_items_write_part(&it);
+    } else if (rc == CLI_OK &&
+               (bem_fit_dataset(ds, spec, m, &err) != BEM_OK ||
+                bem_subsample_summarise(ne.p, ne.n_groups, &o->sub, it.rec, r, &err) != BEM_OK)) {
+        rc = cli_fail(cmd, &err);
+    }
+    cli_items_free(&it);
+    bem_normeq_free(&ne);
+    return rc;
+}
+
 int cmd_subsample(char *cmd, cli_opts *o, void *arg)
 {
     subsample_own *own = arg;
@@ -152,17 +192,15 @@ int cmd_subsample(char *cmd, cli_opts *o, void *arg)
     if ((steps ? cli_study_load_steps(cmd, data, steps, &o->mo, quiet, &s, &tr)
                : cli_study_load(cmd, data, &o->mo, 0, quiet, &s)) != CLI_OK)
         return CLI_DATA;
-    bem_error err = {0};
-    int rc = CLI_DATA;
+    int rc = CLI_DATA, done = 0;
     bem_fit m;
-    bem_subsample_result r;
+    bem_subsample_result r = {0};
     const double t0 = now();
-    if (bem_subsample_fit(&s.ds, &spec, &o->sub, &m, &r, &err) != BEM_OK) {
-        cli_fail(cmd, &err);
-        goto done;
-    }
+    rc = draws(cmd, o->p.argc, o->p.argv, o, o->merged, &s.ds, &spec, &m, &r, &done);
+    if (rc != CLI_OK || done) goto done;
+    rc = CLI_DATA;
     if (m.fallback && !quiet) cli_warn((void *)cmd, m.fallback);
-    if (!quiet) cli_msg(cmd, "%ld draws in %.3f s", o->sub.draws, now() - t0);
+    if (!quiet && !o->merged) cli_msg(cmd, "%ld draws in %.3f s", o->sub.draws, now() - t0);
     if (draws_out) {
         cli_out f;
         if (!cli_out_open(cmd, draws_out, &f)) goto done;

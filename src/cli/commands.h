@@ -6,6 +6,7 @@
 #define BEMFIT_COMMANDS_H
 
 #include "options.h"
+#include "shard.h"
 
 int cmd_fit(char *cmd, struct cli_opts *o, void *own);
 int cmd_sums(char *cmd, struct cli_opts *o, void *own);
@@ -25,6 +26,12 @@ int cmd_simulate(char *cmd, struct cli_opts *o, void *own);
 int cmd_power(char *cmd, struct cli_opts *o, void *own);
 int cmd_harmonics(char *cmd, struct cli_opts *o, void *own);
 int cmd_calibrate(char *cmd, struct cli_opts *o, void *own);
+int cmd_merge(char *cmd, struct cli_opts *o, void *own);
+
+/* Parse c's options from its groups (argv[0] is the command), run it on
+ * them with merged (NULL, or the records of a sharded run that merge
+ * re-runs it on, shard.h), then free what parsing allocated. main.c. */
+int cli_run(const cli_command *c, int argc, char **argv, const cli_merged *merged);
 
 extern const cli_command cmd_fit_command;
 extern const cli_command cmd_harmonics_command;
@@ -44,5 +51,6 @@ extern const cli_command cmd_report_command;
 extern const cli_command cmd_simulate_command;
 extern const cli_command cmd_power_command;
 extern const cli_command cmd_calibrate_command;
+extern const cli_command cmd_merge_command;
 
 #endif

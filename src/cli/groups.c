@@ -217,3 +217,28 @@ int cli_moments_check(const char *cmd, const cli_moments *m)
     }
     return 1;
 }
+
+/* "K/N" with 1 <= K <= N: the one parser of --shard. */
+static int set_shard(const char *cmd, const char *opt, const char *v, void *grp)
+{
+    bem_shard *s = grp;
+    const char *slash = strchr(v, '/');
+    char k[32];
+    if (!slash || (size_t)(slash - v) >= sizeof k) {
+        cli_usage_error(cmd, "%s: expected K/N (the K-th of N parts, e.g. 3/10), got '%s'", opt, v);
+        return 0;
+    }
+    snprintf(k, sizeof k, "%.*s", (int)(slash - v), v);
+    if (!cli_parse_int(cmd, opt, slash + 1, 1, BEM_SHARD_MAX, &s->n) ||
+        !cli_parse_int(cmd, opt, k, 1, s->n, &s->k))
+        return 0;
+    return 1;
+}
+
+static const cli_option shard_table[] = {
+    {"--shard", 0, "K/N", "compute only the K-th of N parts of the run (1 <= K <= N) and write\n"
+     "it to standard output as a part file; 'bemfit merge' joins the N parts into what\n"
+     "the whole run prints (README.md, 'Running on a cluster')", CLI_CALL, .call = set_shard, .def = ""},
+};
+const cli_group cli_shard_group =
+    CLI_GROUP("Cluster", shard_table, bem_shard, NULL, offsetof(cli_opts, shard));

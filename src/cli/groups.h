@@ -11,10 +11,12 @@
 #include <stdint.h>
 
 #include "bemfit/analysis/subsample.h"
+#include "bemfit/core/shard.h"
 #include "bemfit/engine/steps.h"
 #include "bemfit/fit/model.h"
 #include "cli.h"
 #include "options.h"
+#include "shard.h"
 #include "sim_opts.h"
 
 /* The model as flags give it (--no-drag-offset, --no-added-mass, --term
@@ -119,6 +121,10 @@ extern const cli_group cli_moments_group;
 /* The usage error of --moment-about without --moments: 1 when fine. */
 int cli_moments_check(const char *cmd, const cli_moments *m);
 
+/* --shard K/N (core/shard.h): compute the K-th of N parts of the run and
+ * write it as a part file for 'bemfit merge' (shard.h); n = 0 without it. */
+extern const cli_group cli_shard_group;
+
 /* Every shared group's struct, each at the slot its group names. */
 typedef struct cli_opts {
     cli_parsed p; /* DATA and -q; first, as cli_parse wants */
@@ -133,6 +139,8 @@ typedef struct cli_opts {
     cli_tr tr;
     cli_moments mom;
     bem_estimator est;
+    bem_shard shard;
+    const cli_merged *merged; /* set by merge only: the records it re-runs the command on */
 } cli_opts;
 
 #endif

@@ -29,6 +29,7 @@ static const cli_command *const commands[] = {
     &cmd_report_command,
     &cmd_simulate_command,
     &cmd_power_command,
+    &cmd_merge_command,
 };
 #define N_COMMANDS (sizeof commands / sizeof commands[0])
 
@@ -70,9 +71,7 @@ static void print_version(void)
            patch);
 }
 
-/* Parse c's options from its groups (argv[0] is the command), run it on
- * them, then free what parsing allocated (the --term definitions). */
-static int run(const cli_command *c, int argc, char **argv)
+int cli_run(const cli_command *c, int argc, char **argv, const cli_merged *merged)
 {
     cli_opts o = {0};
     char cmd[32];
@@ -83,7 +82,11 @@ static int run(const cli_command *c, int argc, char **argv)
         cli_msg(c->name, "out of memory");
         return CLI_DATA;
     }
-    int rc = cli_parse(c, argc, argv, own, &o) == CLI_OK ? c->run(cmd, &o, own) : CLI_USAGE;
+    int rc = CLI_USAGE;
+    if (cli_parse(c, argc, argv, own, &o) == CLI_OK) {
+        o.merged = merged;
+        rc = c->run(cmd, &o, own);
+    }
     cli_model_free(&o.model);
     free(own);
     return rc;
@@ -138,5 +141,5 @@ int main(int argc, char **argv)
             return cli_finish_stdout(c->name, CLI_OK);
         }
     }
-    return cli_finish_stdout(c->name, run(c, argc - 1, argv + 1));
+    return cli_finish_stdout(c->name, cli_run(c, argc - 1, argv + 1, NULL));
 }

@@ -143,8 +143,16 @@ static void init_group(const cli_group *g, void *grp)
     if (g->init) g->init(grp);
 }
 
-static int operand(const cli_command *c, const char *arg, cli_parsed *out)
+static int operand(const cli_command *c, char **argv, int i, cli_parsed *out)
 {
+    const char *arg = argv[i];
+    if (c->operands == CLI_OPERANDS_MANY) {
+        /* Gathered at the front of argv, over slots already read. */
+        argv[1 + out->n_operands++] = argv[i];
+        out->operands = argv + 1;
+        if (!out->data) out->data = arg;
+        return CLI_OK;
+    }
     if (c->operands == 0)
         return cli_usage_error(c->name, "unexpected argument '%s'%s", arg, c->stray ? c->stray : "");
     if (out->data)
@@ -194,7 +202,7 @@ int cli_parse(const cli_command *c, int argc, char **argv, void *own, void *opts
         const char *arg = argv[i];
         if (strcmp(arg, "--") == 0) break;
         if (arg[0] != '-' || arg[1] == '\0') { /* DATA, or "-" for standard input */
-            if (operand(c, arg, out) != CLI_OK) return CLI_USAGE;
+            if (operand(c, argv, i, out) != CLI_OK) return CLI_USAGE;
             continue;
         }
         const char *eq = arg[1] == '-' ? strchr(arg, '=') : (arg[2] == '=' ? arg + 2 : NULL);
@@ -216,7 +224,7 @@ int cli_parse(const cli_command *c, int argc, char **argv, void *own, void *opts
             return CLI_USAGE;
     }
     for (i++; i < argc; i++)
-        if (operand(c, argv[i], out) != CLI_OK) return CLI_USAGE;
+        if (operand(c, argv, i, out) != CLI_OK) return CLI_USAGE;
     out->quiet = common.quiet;
     if (c->needs && !out->data) return cli_usage_error(c->name, "missing DATA (%s)", c->needs);
     return check_files(c, own, opts);

@@ -106,20 +106,23 @@ typedef struct {
     const char *usage;
     const cli_use *uses;
     int n_uses;
-    int operands;         /* how many DATA operands it takes: 0 or 1 */
+    int operands;         /* how many DATA operands it takes: 0, 1 or CLI_OPERANDS_MANY */
     const char *stray;    /* operands == 0: what to say of one, e.g. " (the wingbeat is ...)" */
     const char *needs;    /* DATA is required: what it is, for "missing DATA (...)"; or NULL */
 } cli_command;
 
+#define CLI_OPERANDS_MANY (-1) /* any number: cli_parsed's operands */
 #define CLI_USES(uses) uses, (int)(sizeof uses / sizeof uses[0])
 
 /* What cli_parse finds besides the groups' fields; the opts struct of
  * cli_parse begins with one. */
 typedef struct {
-    const char *data; /* the DATA operand, or NULL */
+    const char *data; /* the DATA operand, or NULL (the first of many) */
     int quiet;        /* -q, --quiet */
     int argc;         /* the command line cli_parse read, argv[0] the command */
     char **argv;
+    char **operands;  /* CLI_OPERANDS_MANY: all of them, in order (within argv) */
+    int n_operands;
 } cli_parsed;
 
 /* Initialise every group of c to its defaults (the command's own in *own,

@@ -145,10 +145,19 @@ static int is_input(const char *path, const char **which)
     return 0;
 }
 
+int cli_input_files(const char *const **paths)
+{
+    int n = 0;
+    while (n < MAX_INPUTS && inputs[n]) n++;
+    *paths = inputs;
+    return n;
+}
+
 int cli_check_files(const char *cmd, const cli_file *f, int n, int main_stdout)
 {
     const cli_file *in_stdin = NULL, *out_stdout = NULL;
     int n_in = 0;
+    memset(inputs, 0, sizeof inputs); /* merge parses a second command line */
     for (int i = 0; i < n; i++) {
         const cli_file *a = &f[i];
         const int in = a->role == CLI_FILE_IN, dash = strcmp(a->path, "-") == 0;

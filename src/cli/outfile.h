@@ -50,6 +50,10 @@ typedef struct {
  * under any name (a file a command writes into a directory). */
 int cli_check_files(const char *cmd, const cli_file *f, int n, int main_stdout);
 
+/* The inputs cli_check_files remembered, in command-line order (DATA
+ * first): their number, and *paths. */
+int cli_input_files(const char *const **paths);
+
 /* 1 when path is a regular file that can be read twice (not "-", a FIFO,
  * a process substitution or a device). */
 int cli_regular_file(const char *path);

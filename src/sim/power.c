@@ -34,52 +34,65 @@ static bem_status fit_rep(const bem_sim_data *d, const bem_options *fo, bem_effe
     return st;
 }
 
-bem_status bem_sim_power(const bem_sim_params *p, const bem_wing_shape *shape,
-                         const bem_power_spec *spec, bem_progress_fn progress, void *progress_ctx,
-                         bem_power_result *out, bem_error *err)
+static bem_status check_spec(const bem_power_spec *spec, bem_error *err)
 {
-    memset(out, 0, sizeof *out);
     if (spec->reps < 1 || spec->reps > 100000)
         return bem_error_set(err, BEM_ERR_RANGE, "reps: expected 1..100000, got %d", spec->reps);
     if (!bem_effect_info_of(spec->effect))
         return bem_error_set(err, BEM_ERR_RANGE, "effect: unknown effect id %d", (int)spec->effect);
     if (!(spec->z_crit > 0.0))
         return bem_error_set(err, BEM_ERR_RANGE, "the detection threshold must be positive");
+    return BEM_OK;
+}
+
+bem_status bem_sim_power_rep(const bem_sim_params *p, const bem_wing_shape *shape,
+                             const bem_power_spec *spec, size_t rep, double rec[BEM_POWER_NREC],
+                             bem_error *err)
+{
+    bem_status st = check_spec(spec, err);
+    if (st != BEM_OK) return st;
     bem_sim_params q = *p;
     q.n_effects = 1;
     q.effect[0] = spec->effect;
     q.strength[0] = spec->strength;
+    q.seed = p->seed + (uint64_t)rep;
     bem_options fo;
     bem_options_default(&fo);
-    const char *const name = bem_effect_info_of(spec->effect)->name;
-    double sum[2] = {0, 0}, sum2 = 0.0;
-    bem_status st = BEM_OK;
-    for (int rep = 0; rep < spec->reps && st == BEM_OK; rep++) {
-        q.seed = p->seed + (uint64_t)rep;
-        bem_sim_data d;
-        st = bem_simulate(&q, shape, NULL, NULL, &d, err);
-        if (st != BEM_OK) break;
-        bem_fit base, full;
-        st = fit_rep(&d, &fo, spec->effect, shape, name, &base, &full, err);
-        if (st == BEM_OK) {
-            const double est = full.beta[2], se = full.se_cluster[2];
-            out->reps++;
-            if (fabs(est / se) > spec->z_crit) out->detected++;
-            sum[0] += est;
-            sum2 += est * est;
-            sum[1] += se;
-            out->z_mean += est / se;
-            out->c_pa_base_mean += base.c_pa;
-            out->c_d0_base_mean += base.c_d0;
-            out->c_pa_full_mean += full.c_pa;
-            out->c_d0_full_mean += full.c_d0;
-            out->mse_base_mean += base.mse;
-            out->mse_full_mean += full.mse;
-        }
-        bem_sim_data_free(&d);
-        if (st == BEM_OK && progress) progress(progress_ctx, (size_t)rep + 1);
-    }
+    bem_sim_data d;
+    st = bem_simulate(&q, shape, NULL, NULL, &d, err);
     if (st != BEM_OK) return st;
+    bem_fit base, full;
+    st = fit_rep(&d, &fo, spec->effect, shape, bem_effect_info_of(spec->effect)->name, &base,
+                 &full, err);
+    bem_sim_data_free(&d);
+    if (st != BEM_OK) return st;
+    const double r[BEM_POWER_NREC] = {full.beta[2], full.se_cluster[2], base.c_pa, base.c_d0,
+                                      base.mse,     full.c_pa,          full.c_d0, full.mse};
+    memcpy(rec, r, sizeof r);
+    return BEM_OK;
+}
+
+void bem_sim_power_summarise(const bem_power_spec *spec, const double *rec, size_t reps,
+                             bem_power_result *out)
+{
+    memset(out, 0, sizeof *out);
+    double sum[2] = {0, 0}, sum2 = 0.0;
+    for (size_t rep = 0; rep < reps; rep++) {
+        const double *r = rec + rep * BEM_POWER_NREC;
+        const double est = r[0], se = r[1];
+        out->reps++;
+        if (fabs(est / se) > spec->z_crit) out->detected++;
+        sum[0] += est;
+        sum2 += est * est;
+        sum[1] += se;
+        out->z_mean += est / se;
+        out->c_pa_base_mean += r[2];
+        out->c_d0_base_mean += r[3];
+        out->mse_base_mean += r[4];
+        out->c_pa_full_mean += r[5];
+        out->c_d0_full_mean += r[6];
+        out->mse_full_mean += r[7];
+    }
     const double R = out->reps;
     out->power = out->detected / R;
     out->est_mean = sum[0] / R;
@@ -94,5 +107,4 @@ bem_status bem_sim_power(const bem_sim_params *p, const bem_wing_shape *shape,
     out->mse_full_mean /= R;
     /* 80 % power at a two-sided threshold z: the strength is (z + z_0.8) s.e. */
     out->detectable = (spec->z_crit + 0.8416212335729143) * out->se_mean;
-    return BEM_OK;
 }

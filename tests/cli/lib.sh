@@ -153,10 +153,19 @@ check_inputs_unchanged() {
     fi
 }
 
+# The whole run cannot test what it is for (a tool is missing): summary
+# then exits 77, which ctest reports as skipped (SKIP_RETURN_CODE), not passed.
+SKIP_RUN=""
+skip_run() { SKIP_RUN=$1; }
+
 summary() {
     local total=$((N_PASS + N_FAIL))
     echo "cli tests: $total checks, $N_PASS passed, $N_FAIL failed, $N_SKIP skipped; $N_BAD bad-input cases"
-    [ "$N_FAIL" -eq 0 ]
+    [ "$N_FAIL" -eq 0 ] || return 1
+    if [ -n "$SKIP_RUN" ]; then
+        echo "cli tests: skipped: $SKIP_RUN"
+        return 77
+    fi
 }
 
 # check_table EXIT [OPTION...] <<'EOF' ... EOF

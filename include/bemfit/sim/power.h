@@ -33,14 +33,26 @@ typedef struct {
     double detectable;               /* (z_crit + 0.8416) se_mean: 80 % power */
 } bem_power_result;
 
-/* Simulate spec->reps data sets from p with the effect hidden at the given
- * strength (seeds p->seed, p->seed + 1, ...; p's own effects are replaced),
- * and fit each with C_Pa, C_D0 and the effect's regressor as a third column
- * (C_D0 >= 0; for amscale the column is Sigma_A itself). progress counts
- * finished data sets. */
-bem_status bem_sim_power(const bem_sim_params *p, const bem_wing_shape *shape,
-                         const bem_power_spec *spec, bem_progress_fn progress, void *progress_ctx,
-                         bem_power_result *out, bem_error *err);
+/* Replicate rep (0-based) of a power analysis: a data set simulated from p
+ * with seed p->seed + rep and the effect hidden at the given strength (p's
+ * own effects are replaced), fitted with C_Pa, C_D0 and the effect's
+ * regressor as a third column (C_D0 >= 0; for amscale the column is
+ * Sigma_A itself) and without it. Its record: the numbers the summary is
+ * made of, in the order of BEM_POWER_COLUMNS. The
+ * replicates are independent: any subset of them (a shard, core/shard.h)
+ * gives the same records as the whole run. */
+#define BEM_POWER_NREC 8
+#define BEM_POWER_COLUMNS                                                                    \
+    "estimate,se_cluster,C_Pa_base,C_D0_base,MSE_base_mN2,C_Pa_with_effect,C_D0_with_effect," \
+    "MSE_with_effect_mN2"
+bem_status bem_sim_power_rep(const bem_sim_params *p, const bem_wing_shape *shape,
+                             const bem_power_spec *spec, size_t rep, double rec[BEM_POWER_NREC],
+                             bem_error *err);
+/* The result of reps records (reps x BEM_POWER_NREC, replicate 0 first),
+ * accumulated in replicate order so that it does not depend on how they
+ * were computed. */
+void bem_sim_power_summarise(const bem_power_spec *spec, const double *rec, size_t reps,
+                             bem_power_result *out);
 
 #ifdef __cplusplus
 }
