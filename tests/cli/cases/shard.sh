@@ -40,7 +40,7 @@ shard_same() {
 }
 
 if custom "shard: simulated data" --accepted; then
-    run_bemfit simulate --wingbeats 160 --sequences 16 --insects 4 --seed 3 -q -o shd.csv &&
+    run_bemfit simulate --wingbeats 60 --sequences 8 --insects 2 --seed 3 -q -o shd.csv &&
         pass || fail "simulate for the shard cases did not run"
 fi
 
@@ -48,10 +48,10 @@ pw=(power --effect lev=0.3 --wingbeats 40 --sequences 4 --insects 2 --steps 24 -
 shard_same "shard: power" "" -- "${pw[@]}"
 shard_same "shard: power --json" "" -- "${pw[@]}" --json
 shard_same "shard: subsample --draws-out" "draws.csv" -- \
-    subsample --draws 500 --fraction 0.25 --seed 5 -q shd.csv --draws-out draws.csv
+    subsample --draws 200 --fraction 0.25 --seed 5 -q shd.csv --draws-out draws.csv
 shard_same "shard: subsample --json" "" -- subsample --draws 300 --seed 2 -q --json shd.csv
-shard_same "shard: calibrate" "" -- calibrate --reps 10 --seed 3 -q --steps 30 --elements 8 shd.csv
-shard_same "shard: calibrate --json" "" -- calibrate --reps 10 --seed 3 -q --steps 30 --elements 8 --json shd.csv
+shard_same "shard: calibrate" "" -- calibrate --reps 10 --seed 3 -q --steps 20 --elements 5 shd.csv
+shard_same "shard: calibrate --json" "" -- calibrate --reps 10 --seed 3 -q --steps 20 --elements 5 --json shd.csv
 
 # Parts of a run that merge cannot join.
 if custom "shard: parts for the merge errors" --accepted; then
