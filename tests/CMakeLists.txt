@@ -40,7 +40,7 @@ add_test(NAME cli_core COMMAND ${BEMFIT_CLI_CASES} "" core.sh)
 # every input the fuzzers once crashed on, with the seed corpus, replayed
 # through the harnesses by the normal compiler (tests/fuzz; run.sh fuzzes).
 add_test(NAME cli_bad_input COMMAND ${BEMFIT_CLI_CASES} "" "[0-9]*.sh")
-foreach(harness fuzz_table fuzz_wing fuzz_expr fuzz_frames fuzz_mat fuzz_steps fuzz_part)
+foreach(harness fuzz_table fuzz_wing fuzz_expr fuzz_profile fuzz_frames fuzz_mat fuzz_steps fuzz_part)
   add_executable(${harness}_replay fuzz/${harness}.c fuzz/replay.c)
   target_link_libraries(${harness}_replay PRIVATE bem bemfit_options)
   add_test(NAME ${harness}_regressions COMMAND ${harness}_replay

@@ -10,6 +10,7 @@
 #include "bemfit/analysis/profile.h"
 #include "bemfit/core/constants.h"
 #include "bemfit/core/error.h"
+#include "bemfit/core/quote.h"
 #include "bemfit/engine/effects.h"
 
 /* The grids of docs/diagnose.md "Shapes". */
@@ -114,17 +115,23 @@ bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int 
     while (nlen && spec[nlen - 1] == ' ') nlen--;
     const char *nm = spec;
     while (nlen && *nm == ' ') nm++, nlen--;
+    /* User text goes into messages quoted, so that a control byte in the
+     * argument cannot break the one-line message. */
+    char shown[BEM_QUOTE_MAX];
+    bem_quote(nm, nlen, shown);
     if (!eq || !nlen || nlen >= BEM_TERM_NAME_MAX)
         return bem_error_set(err, BEM_ERR_FORMAT, "term with ${...}: expected 'NAME = EXPR @ DIRECTION'");
     /* The parameters: the first ${name=a:b:step} of each name defines it. */
     for (const char *p = strstr(spec, "${"); p; p = strstr(p + 2, "${")) {
         const char *close = strchr(p, '}');
+        const size_t col = (size_t)(p - spec) + 1;
         if (!close)
-            return bem_error_set(err, BEM_ERR_FORMAT, "term '%.*s': column %zu: '${' without '}'",
-                                 (int)nlen, nm, (size_t)(p - spec) + 1);
+            return bem_error_set(err, BEM_ERR_FORMAT, "term '%s': column %zu: '${' without '}'", shown, col);
         char body[96];
-        size_t blen = (size_t)(close - p - 2);
-        if (blen >= sizeof body) blen = sizeof body - 1;
+        const size_t blen = (size_t)(close - p - 2);
+        if (blen >= sizeof body)
+            return bem_error_set(err, BEM_ERR_FORMAT, "term '%s': column %zu: a ${...} of over %zu characters",
+                                 shown, col, sizeof body - 1);
         memcpy(body, p + 2, blen);
         body[blen] = '\0';
         char name[16];
@@ -135,31 +142,32 @@ bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int 
             for (int k = 0; k < np; k++)
                 if (!strcmp(gp[k].name, name))
                     return bem_error_set(err, BEM_ERR_FORMAT,
-                                         "term '%.*s': column %zu: parameter '%s' defined twice",
-                                         (int)nlen, nm, (size_t)(p - spec) + 1, name);
-            if (!(step > 0) || !(hi >= lo) || (hi - lo) / step > BEM_FAMILY_MAX)
+                                         "term '%s': column %zu: parameter '%s' defined twice", shown, col,
+                                         name);
+            /* Finite bounds, so that the count of points is a number (inf - inf is not). */
+            if (!isfinite(lo) || !isfinite(hi) || !(step > 0) || !(hi >= lo) ||
+                !((hi - lo) / step <= BEM_FAMILY_MAX))
                 return bem_error_set(err, BEM_ERR_FORMAT,
-                                     "term '%.*s': column %zu: expected ${name=a:b:step} with a <= b, "
+                                     "term '%s': column %zu: expected ${name=a:b:step} with finite a <= b, "
                                      "step > 0 and at most %d points",
-                                     (int)nlen, nm, (size_t)(p - spec) + 1, BEM_FAMILY_MAX);
+                                     shown, col, BEM_FAMILY_MAX);
             if (np == BEM_FAMILY_PARAMS)
-                return bem_error_set(err, BEM_ERR_FORMAT, "term '%.*s': at most %d parameters",
-                                     (int)nlen, nm, BEM_FAMILY_PARAMS);
+                return bem_error_set(err, BEM_ERR_FORMAT, "term '%s': at most %d parameters", shown,
+                                     BEM_FAMILY_PARAMS);
             snprintf(gp[np].name, sizeof gp[np].name, "%s", name);
             gp[np].lo = lo, gp[np].hi = hi, gp[np].step = step;
             gp[np].n = (int)floor((hi - lo) / step + 1e-9) + 1;
             np++;
         } else if (sscanf(body, "%15[A-Za-z0-9_]%n", name, &used) != 1 || used != (int)blen) {
             return bem_error_set(err, BEM_ERR_FORMAT,
-                                 "term '%.*s': column %zu: expected ${name=a:b:step} or ${name}",
-                                 (int)nlen, nm, (size_t)(p - spec) + 1);
+                                 "term '%s': column %zu: expected ${name=a:b:step} or ${name}", shown, col);
         }
     }
     int total = 1;
     for (int k = 0; k < np; k++) total *= gp[k].n;
     if (!np || total > BEM_FAMILY_MAX || total > max)
-        return bem_error_set(err, BEM_ERR_RANGE, "term '%.*s': %d grid points, at most %d",
-                             (int)nlen, nm, total, max < BEM_FAMILY_MAX ? max : BEM_FAMILY_MAX);
+        return bem_error_set(err, BEM_ERR_RANGE, "term '%s': %d grid points, at most %d", shown, total,
+                             max < BEM_FAMILY_MAX ? max : BEM_FAMILY_MAX);
     snprintf(fam->name, sizeof fam->name, "%.*s", (int)nlen, nm);
     fam->first = first_term;
     fam->n_params = np;
@@ -171,11 +179,17 @@ bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int 
             r /= gp[k].n;
             fam->param[g][k] = v[k];
         }
-        /* The member's text: each ${...} replaced by its value in parentheses. */
+        /* The member's text: each ${...} replaced by its value in parentheses;
+         * one that does not fit is an error, never a cut expression. */
         char text[4096];
+        size_t from[4096]; /* the argument's column of each character of text */
         size_t len = 0;
-        for (const char *p = spec; *p && len + 40 < sizeof text;) {
-            if (p[0] == '$' && p[1] == '{') {
+        bem_status st = BEM_OK;
+        for (const char *p = spec; *p && st == BEM_OK;) {
+            if (len + 32 >= sizeof text) {
+                st = bem_error_set(err, BEM_ERR_RANGE, "term '%s': over %zu characters with the values in",
+                                   shown, sizeof text - 32);
+            } else if (p[0] == '$' && p[1] == '{') {
                 const char *close = strchr(p, '}');
                 int k = 0;
                 for (; k < np; k++) {
@@ -183,18 +197,37 @@ bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int 
                     if (!strncmp(p + 2, gp[k].name, l) && (p[2 + l] == '=' || p[2 + l] == '}')) break;
                 }
                 if (k == np)
-                    return bem_error_set(err, BEM_ERR_FORMAT, "term '%s': column %zu: unknown parameter",
-                                         fam->name, (size_t)(p - spec) + 1);
-                len += (size_t)snprintf(text + len, sizeof text - len, "(%.17g)", v[k]);
+                    st = bem_error_set(err, BEM_ERR_FORMAT, "term '%s': column %zu: unknown parameter", shown,
+                                       (size_t)(p - spec) + 1);
+                else {
+                    const size_t w = (size_t)snprintf(text + len, sizeof text - len, "(%.17g)", v[k]);
+                    for (size_t q = 0; q < w; q++) from[len + q] = (size_t)(p - spec) + 1;
+                    len += w;
+                }
                 p = close + 1;
             } else {
+                from[len] = (size_t)(p - spec) + 1;
                 text[len++] = *p++;
             }
         }
         text[len] = '\0';
-        bem_status st = bem_term_parse(text, &members[g], err);
+        if (st == BEM_OK) st = bem_term_parse(text, &members[g], err);
+        if (st != BEM_OK && err) {
+            /* The member's message names a column of its text: say it in the
+             * argument's columns (a value stands at its ${...}). */
+            const char *c = strstr(err->msg, ": column ");
+            size_t col;
+            if (c && sscanf(c, ": column %zu", &col) == 1 && col >= 1 && col <= len + 1) {
+                char rest[BEM_ERROR_MSG_MAX];
+                const char *r = strchr(c + 2, ':');
+                snprintf(rest, sizeof rest, "%s", r ? r + 2 : "");
+                bem_error_set(err, st, "term '%s': column %zu: %s", shown,
+                              col <= len ? from[col - 1] : strlen(spec) + 1, rest);
+            }
+        }
         if (st != BEM_OK) {
             for (int q = 0; q < g; q++) bem_term_clear(&members[q]);
+            fam->n = 0;
             return st;
         }
         size_t at = (size_t)snprintf(members[g].name, BEM_TERM_NAME_MAX, "%s~", fam->name);

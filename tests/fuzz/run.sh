@@ -4,7 +4,8 @@
 #
 # Usage: tests/fuzz/run.sh [SECONDS] [HARNESS...]
 #   SECONDS  fuzzing time per harness [default: 60]
-#   HARNESS  fuzz_table, fuzz_wing, fuzz_expr, fuzz_frames, fuzz_mat, fuzz_steps, fuzz_part [default: all]
+#   HARNESS  fuzz_table, fuzz_wing, fuzz_expr, fuzz_profile, fuzz_frames, fuzz_mat,
+#            fuzz_steps, fuzz_part [default: all]
 # Environment: CC (default clang), BEMFIT_FUZZ_BUILD (default build-fuzz).
 #
 # The committed seed corpus tests/fuzz/corpus/HARNESS is only read; inputs
@@ -19,7 +20,7 @@ root=$(cd "$here/../.." && pwd)
 secs=${1:-60}
 shift $(($# > 0 ? 1 : 0))
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_table fuzz_wing fuzz_expr fuzz_frames fuzz_mat fuzz_steps fuzz_part)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_table fuzz_wing fuzz_expr fuzz_profile fuzz_frames fuzz_mat fuzz_steps fuzz_part)
 cc=${CC:-clang}
 build=${BEMFIT_FUZZ_BUILD:-$root/build-fuzz}
 mkdir -p "$build" || exit 2
@@ -49,7 +50,10 @@ for h in "${harnesses[@]}"; do
         exit 2
     fi
     echo "== $h: build"
-    if ! "$cc" "${flags[@]}" -o "$build/$h" "$here/$h.c" "${lib[@]}" "${lapack[@]}" -lz -lm -lpthread; then
+    # The ${...} expansion lives in analysis/profile, above fit (the chord sums).
+    extra=()
+    [ "$h" = fuzz_profile ] && extra=("$root"/src/fit/*.c "$root"/src/analysis/{profile,chordscan}.c)
+    if ! "$cc" "${flags[@]}" -o "$build/$h" "$here/$h.c" "${lib[@]}" "${extra[@]}" "${lapack[@]}" -lz -lm -lpthread; then
         echo "run.sh: cannot build $h (clang and libclang-rt-14-dev installed?)" >&2
         exit 2
     fi
