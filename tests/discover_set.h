@@ -1,7 +1,9 @@
 /*
  * A simulated data set with the design diagnose screens: the base sums, every
  * catalogue regressor, the built-in shape families' members and the chord
- * family's sums, and optionally a user term hidden in the measured force
+ * family's sums, with the instruments of the default estimator (ivqd: the
+ * same of each wingbeat's frozen-translation copy, and its predecessor in
+ * its sequence), and optionally a user term hidden in the measured force
  * (its force added to F_meas at a strength). Shared by tests/test_discover.c
  * and the study program scripts/discover/discover.c.
  */
@@ -19,13 +21,15 @@
 #include "bemfit/engine/terms.h"
 #include "bemfit/fit/design.h"
 #include "bemfit/sim/simulate.h"
+#include "ivqd_rows.h"
 
 #define MAX_MEMBERS 64
 typedef struct {
     bem_sim_data sim;
-    bem_sums *sums;
-    double *terms, *chord;
+    bem_sums *sums, *iv;
+    double *terms, *chord; /* each: the regressors, then their instruments */
     int *cluster;
+    long *prev;
     const char *names[BEM_EFFECT_COUNT + MAX_MEMBERS];
     bem_term members[MAX_MEMBERS];
     bem_profile_spec prof;
@@ -76,26 +80,33 @@ static int make_set(set *s, const bem_sim_params *p, const bem_wing_shape *shape
             return 0;
         }
     }
-    const size_t ncol = (size_t)(BEM_EFFECT_COUNT + nm);
-    s->sums = calloc(n, sizeof *s->sums);
-    s->terms = malloc(n * ncol * 3 * sizeof *s->terms);
-    s->chord = chord ? malloc(n * (size_t)chord->n * 6 * sizeof *s->chord) : NULL;
+    const size_t ncol = (size_t)(BEM_EFFECT_COUNT + nm), nc = chord ? (size_t)chord->n * 6 : 0;
+    s->sums = calloc(2 * n, sizeof *s->sums);
+    s->iv = s->sums ? s->sums + n : NULL;
+    s->terms = malloc(2 * n * ncol * 3 * sizeof *s->terms);
+    s->chord = chord ? malloc(2 * n * nc * sizeof *s->chord) : NULL;
     s->cluster = malloc(n * sizeof *s->cluster);
-    int ok = s->sums && s->terms && s->cluster && (!chord || s->chord);
+    s->prev = malloc(n * sizeof *s->prev);
+    int ok = s->sums && s->terms && s->cluster && s->prev && (!chord || s->chord) &&
+             ivqd_rows(e, &s->sim, s->sums, s->iv, s->prev, &err);
     for (size_t i = 0; i < n && ok; i++) {
-        ok = bem_engine_sums(e, &s->sim.wb[i].wb, &s->sums[i], &err) == BEM_OK;
         s->cluster[i] = s->sim.wb[i].sequence;
-        for (int k = 0; k < nt && ok; k++)
-            for (int ax = 0; ax < 3; ax++) {
-                const double v = s->sums[i].extra[k][0][ax] + s->sums[i].extra[k][1][ax];
-                if (k == hidden) s->sums[i].fmeas[ax] += hide_strength * v;
-                else s->terms[(i * ncol + (size_t)k) * 3 + (size_t)ax] = v;
-            }
-        if (ok && pe)
-            ok = bem_profile_eval_wingbeat(pe, &s->sim.wb[i].wb, s->terms + (i * ncol + BEM_EFFECT_COUNT) * 3,
-                                           chord ? s->chord + i * (size_t)chord->n * 6 : NULL, &err) == BEM_OK;
+        for (int w = 0; w < 2 && ok; w++) { /* the wingbeat's columns, then their instruments */
+            bem_sums *sm = w ? &s->iv[i] : &s->sums[i];
+            double *tc = s->terms + ((size_t)w * n + i) * ncol * 3;
+            for (int k = 0; k < nt; k++)
+                for (int ax = 0; ax < 3; ax++) {
+                    if (k != hidden) tc[(size_t)k * 3 + (size_t)ax] = ivqd_term(sm, k, ax);
+                    else if (!w) sm->fmeas[ax] += hide_strength * ivqd_term(sm, k, ax);
+                }
+            if (pe)
+                ok = (w ? bem_profile_eval_frozen : bem_profile_eval_wingbeat)(
+                         pe, &s->sim.wb[i].wb, tc + BEM_EFFECT_COUNT * 3,
+                         chord ? s->chord + ((size_t)w * n + i) * nc : NULL, &err) == BEM_OK;
+        }
     }
     s->prof.chord_sums = s->chord;
+    s->prof.chord_iv_sums = s->chord ? s->chord + n * nc : NULL;
     bem_profile_eval_free(pe);
     bem_engine_free(e);
     if (!ok) {
@@ -104,7 +115,8 @@ static int make_set(set *s, const bem_sim_params *p, const bem_wing_shape *shape
     }
     s->d = (bem_design){.n = n, .sums = s->sums, .n_terms = (int)ncol, .term_names = s->names,
                         .terms = s->terms, .cluster = s->cluster,
-                        .n_clusters = (size_t)s->sim.n_sequences};
+                        .n_clusters = (size_t)s->sim.n_sequences, .iv = s->iv,
+                        .iv_terms = s->terms + n * ncol * 3, .prev = s->prev};
     return 1;
 }
 
@@ -115,6 +127,7 @@ static void free_set(set *s)
     free(s->terms);
     free(s->chord);
     free(s->cluster);
+    free(s->prev);
 }
 
 static const char *row_name(const set *s, const bem_screen_row *r)

@@ -32,14 +32,16 @@
 #include "bemfit/sim/simulate.h"
 #include "check.h"
 #include "sim_size.h"
+#include "ivqd_rows.h"
 
 #define N_CAT BEM_EFFECT_COUNT
 
 typedef struct {
     bem_sim_data sim;
-    bem_sums *sums;
-    double *terms, *cov;
+    bem_sums *sums, *iv; /* the instruments of ivqd, the default estimator */
+    double *terms, *cov; /* terms: the regressors, then their instruments */
     int *cluster;
+    long *prev;
     const char *names[N_CAT + 1], *cov_names[BEM_NCOV];
     bem_term user;
     bem_design d;
@@ -84,24 +86,28 @@ static int study_make(study *s, uint64_t seed, const char *effect, double streng
     bem_engine *e = bem_engine_new(&o, shape, &err);
     CHECK(e && bem_engine_set_terms(e, terms, nt, &err) == BEM_OK, "engine: %s", err.msg);
     bem_covariates *cv = bem_covariates_new(e, bem_wing_shape_mean_chord(shape), &err);
-    s->sums = calloc(n, sizeof *s->sums);
-    s->terms = malloc(n * (size_t)nt * 3 * sizeof *s->terms);
+    s->sums = calloc(2 * n, sizeof *s->sums);
+    s->iv = s->sums + n;
+    s->terms = malloc(2 * n * (size_t)nt * 3 * sizeof *s->terms);
     s->cov = malloc(n * BEM_NCOV * sizeof *s->cov);
     s->cluster = malloc(n * sizeof *s->cluster);
+    s->prev = malloc(n * sizeof *s->prev);
+    CHECK(ivqd_rows(e, &s->sim, s->sums, s->iv, s->prev, &err), "sums: %s", err.msg);
     for (size_t i = 0; i < n; i++) {
-        CHECK(bem_engine_sums(e, &s->sim.wb[i].wb, &s->sums[i], &err) == BEM_OK, "sums: %s", err.msg);
         CHECK(bem_covariates_eval(cv, &s->sim.wb[i].wb, 2.7, 0.15, s->cov + i * BEM_NCOV, &err) == BEM_OK,
               "covariates: %s", err.msg);
         s->cluster[i] = s->sim.wb[i].sequence;
-        for (int k = 0; k < nt; k++)
-            for (int ax = 0; ax < 3; ax++)
-                s->terms[(i * (size_t)nt + (size_t)k) * 3 + (size_t)ax] =
-                    s->sums[i].extra[k][0][ax] + s->sums[i].extra[k][1][ax];
+        for (int w = 0; w < 2; w++)
+            for (int k = 0; k < nt; k++)
+                for (int ax = 0; ax < 3; ax++)
+                    s->terms[((size_t)w * n * (size_t)nt + i * (size_t)nt + (size_t)k) * 3 + (size_t)ax] =
+                        ivqd_term(w ? &s->iv[i] : &s->sums[i], k, ax);
     }
     for (int k = 0; k < BEM_NCOV; k++) s->cov_names[k] = bem_covariate_name((bem_covariate)k);
     s->d = (bem_design){.n = n, .sums = s->sums, .n_terms = nt, .term_names = s->names,
                         .terms = s->terms, .n_cov = BEM_NCOV, .cov_names = s->cov_names,
-                        .cov = s->cov, .cluster = s->cluster, .n_clusters = (size_t)s->sim.n_sequences};
+                        .cov = s->cov, .cluster = s->cluster, .n_clusters = (size_t)s->sim.n_sequences,
+                        .iv = s->iv, .iv_terms = s->terms + n * (size_t)nt * 3, .prev = s->prev};
     bem_covariates_free(cv);
     bem_engine_free(e);
     return 1;
@@ -115,6 +121,7 @@ static void study_free(study *s)
     free(s->terms);
     free(s->cov);
     free(s->cluster);
+    free(s->prev);
 }
 
 static int term_index(const study *s, const char *name)

@@ -13,6 +13,7 @@
  *
  * Usage: bemfit_discover [--sets K] [--seed0 A] [--wingbeats N] [--sequences S]
  *          [--ar PHI] [--effect NAME=S]... [--chord F] [--hide 'TERM'=S]
+ *          [--noise-scale A] [--insects I]
  */
 #include <math.h>
 #include <stdio.h>
@@ -50,7 +51,7 @@ int main(int argc, char **argv)
     int sets = 10, seed0 = 1;
     bem_term hide = {0};
     double hide_strength = 0.0;
-    int have_hide = 0, shapes = 1;
+    int have_hide = 0, shapes = 1, insects = 0;
     for (int a = 1; a + 1 < argc; a += 2) {
         const char *o = argv[a], *v = argv[a + 1];
         if (!strcmp(o, "--sets")) sets = atoi(v);
@@ -59,6 +60,9 @@ int main(int argc, char **argv)
         else if (!strcmp(o, "--sequences")) p.n_sequences = atoi(v);
         else if (!strcmp(o, "--ar")) p.noise_ar = atof(v);
         else if (!strcmp(o, "--chord")) p.opt.f_q = atof(v);
+        else if (!strcmp(o, "--noise-scale"))
+            for (int ax = 0; ax < 3; ax++) p.noise_sd[ax] *= atof(v);
+        else if (!strcmp(o, "--insects")) insects = atoi(v);
         else if (!strcmp(o, "--shapes")) shapes = atoi(v);
         else if (!strcmp(o, "--effect")) {
             char name[64];
@@ -87,7 +91,7 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    p.n_insects = p.n_sequences < 36 ? p.n_sequences : 36 * p.n_sequences / 854 + 1;
+    p.n_insects = insects > 0 ? insects : p.n_sequences < 36 ? p.n_sequences : 36 * p.n_sequences / 854 + 1;
     bem_error err = {0};
     bem_wing_shape shape;
     if (bem_wing_shape_default(&shape, &err) != BEM_OK) return 1;

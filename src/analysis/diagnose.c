@@ -65,15 +65,19 @@ static int model_has(const bem_model *m, int t)
     return 0;
 }
 
-/* The evidence rule of docs/diagnose.md. Strong: the held-out error falls
- * clearly (3 fold s.e.) and the strength is 5 clustered s.e. from zero.
- * Weak: the held-out error falls at all, with some support. An in-sample t
- * alone is never evidence: with few sequences the clustered s.e. is itself
- * noise. */
+/* The evidence rule of docs/diagnose.md. Strong: the strength is 5
+ * clustered s.e. from zero (the 5-sigma detection the catalogue's
+ * detectable strengths are quoted at) and the held-out error falls (for a
+ * family, with the shape chosen inside each training fold), so that neither
+ * an in-sample fluke nor the freedom of a shape passes. The fold z is not
+ * required: an effect confined to some sequences (clap-and-fling at small
+ * tip separations) gains unevenly across folds, and a z of 10 folds then
+ * misses it at 10 s.e. (docs/diagnose.md; the null rate is measured there).
+ * Weak: the held-out error falls at all, with some support. */
 static int evidence_of(const bem_screen_row *row)
 {
     const double t_stat = fabs(row->t);
-    if (row->cv_z >= 3.0 && t_stat >= 5.0) return 2;
+    if (row->cv_gain_pct > 0.0 && t_stat >= 5.0) return 2;
     if (row->cv_gain_pct > 0.0 && (row->cv_z >= 2.0 || t_stat >= 3.0)) return 1;
     return 0;
 }
@@ -175,18 +179,39 @@ bem_status bem_design_screen(const bem_design *d, const bem_model *base, int fol
 }
 
 /* The sums of d with the base columns of chord member g (profile.h) into
- * out: Sigma_Pa^LR and Sigma_D0^LR on the right wing's entry, the rest as d's. */
+ * out: Sigma_Pa^LR and Sigma_D0^LR on the right wing's entry, the rest as
+ * d's; with instruments, theirs likewise into out_iv. */
+typedef struct {
+    bem_sums *sums, *iv; /* n each; iv NULL when the design has none */
+} chord_view;
+
 static void chord_sums_of(const bem_design *d, const bem_profile_spec *prof, const bem_family *fa,
-                          int g, bem_sums *out)
+                          int g, const chord_view *out)
 {
-    for (size_t i = 0; i < d->n; i++) {
-        out[i] = d->sums[i];
-        const double *v = prof->chord_sums + (i * (size_t)fa->n + (size_t)g) * 6;
-        for (int ax = 0; ax < 3; ax++) {
-            out[i].pa[0][ax] = v[ax], out[i].pa[1][ax] = 0.0;
-            out[i].d0[0][ax] = v[3 + ax], out[i].d0[1][ax] = 0.0;
+    for (int w = 0; w < (d->iv ? 2 : 1); w++) {
+        const bem_sums *src = w ? d->iv : d->sums;
+        const double *cs = w ? prof->chord_iv_sums : prof->chord_sums;
+        bem_sums *dst = w ? out->iv : out->sums;
+        for (size_t i = 0; i < d->n; i++) {
+            dst[i] = src[i];
+            const double *v = cs + (i * (size_t)fa->n + (size_t)g) * 6;
+            for (int ax = 0; ax < 3; ax++) {
+                dst[i].pa[0][ax] = v[ax], dst[i].pa[1][ax] = 0.0;
+                dst[i].d0[0][ax] = v[3 + ax], dst[i].d0[1][ax] = 0.0;
+            }
         }
     }
+}
+
+/* The design d viewed with chord member g's sums (out's storage). */
+static bem_design chord_design(const bem_design *d, const bem_profile_spec *prof, const bem_family *fa,
+                               int g, const chord_view *out)
+{
+    chord_sums_of(d, prof, fa, g, out);
+    bem_design v = *d;
+    v.sums = out->sums;
+    v.iv = d->iv ? out->iv : NULL;
+    return v;
 }
 
 /* Held-out SSE of fit f over the wingbeats of fold k. */
@@ -213,42 +238,90 @@ typedef struct {
     bem_fit full[BEM_FAMILY_MAX];
 } family_work;
 
+/* The clustered s.e. of the chord point at member b of family fa: the
+ * Gauss-Newton column of the move, c_Pa dSigma_Pa/df + c_D0 dSigma_D0/df
+ * (MODEL.md §7 with f_q free; the derivative by the differences of the
+ * neighbouring grid points, both sides where there are two), fitted beside
+ * model m on member b's sums; its coefficient is a step in f_q and its
+ * clustered s.e. (CR1 by sequence, the estimator of m) that of f_q, the
+ * linearised s.e. of a nonlinear parameter. NAN when it cannot be had. */
+static bem_status chord_se(const bem_design *cur, const bem_model *m, const bem_profile_spec *prof,
+                           const bem_family *fa, const bem_fit *fb, int b, const chord_view *cv,
+                           double *se, bem_error *err)
+{
+    *se = (double)NAN;
+    if (fa->n < 2 || m->n_terms + 1 > BEM_MAX_REG) return BEM_OK;
+    const int lo = b > 0 ? b - 1 : b, hi = b + 1 < fa->n ? b + 1 : b;
+    const double df = fa->param[hi][0] - fa->param[lo][0];
+    /* A design of m's own terms, in model order, and the move's column last. */
+    const size_t nt = (size_t)m->n_terms + 1, n = cur->n;
+    double *t = malloc((cur->iv ? 2 : 1) * n * nt * 3 * sizeof *t);
+    if (!t) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+    const char *names[BEM_MAX_REG];
+    bem_model ma = *m;
+    for (int k = 0; k < m->n_terms; k++) names[k] = cur->term_names[m->term[k]], ma.term[k] = k;
+    names[nt - 1] = "chord_step";
+    for (int w = 0; w < (cur->iv ? 2 : 1); w++) {
+        const double *src = w ? cur->iv_terms : cur->terms;
+        const double *cs = w ? prof->chord_iv_sums : prof->chord_sums;
+        double *dst = t + (size_t)w * n * nt * 3;
+        for (size_t i = 0; i < n; i++) {
+            for (int k = 0; k < m->n_terms; k++)
+                memcpy(dst + (i * nt + (size_t)k) * 3, src + (i * (size_t)cur->n_terms + (size_t)m->term[k]) * 3,
+                       3 * sizeof *dst);
+            const double *vl = cs + (i * (size_t)fa->n + (size_t)lo) * 6;
+            const double *vh = cs + (i * (size_t)fa->n + (size_t)hi) * 6;
+            for (int ax = 0; ax < 3; ax++)
+                dst[(i * nt + nt - 1) * 3 + (size_t)ax] =
+                    (fb->c_pa * (vh[ax] - vl[ax]) + fb->c_d0 * (vh[3 + ax] - vl[3 + ax])) / df;
+        }
+    }
+    bem_design da = chord_design(cur, prof, fa, b, cv);
+    da.n_terms = (int)nt;
+    da.term_names = names;
+    da.terms = t;
+    da.iv_terms = cur->iv ? t + n * nt * 3 : NULL;
+    bem_fit fit;
+    bem_status st = bem_model_add(&ma, (int)nt - 1, 0, 0.0, err);
+    if (st == BEM_OK) st = bem_fit_model(&da, &ma, NULL, &fit, err);
+    if (st == BEM_OK) *se = fit.se_term[ma.n_terms - 1];
+    free(t);
+    return st;
+}
+
 /* The screen row of the chord family fa, whose member b fits best (full fits
- * in w): f_q is the vertex of the parabola through the least MSE and its
- * neighbours; its s.e. from the curvature of the RSS profile,
- * s.e.^2 = 2 sigma^2 / RSS'' (the profile likelihood; naive, not clustered,
- * so the CV z carries the evidence). The identifiability is that of the
- * force the move changes, at the fitted coefficients, over model base. */
-static bem_status chord_row(const bem_design *cur, const bem_model *base,
+ * in w) on model m: f_q is the vertex of the parabola through the least MSE
+ * and its neighbours, its s.e. the clustered one of chord_se. The
+ * identifiability is that of the force the move changes, at the fitted
+ * coefficients, over model base. */
+static bem_status chord_row(const bem_design *cur, const bem_model *m, const bem_model *base,
                             const bem_profile_spec *prof, const bem_family *fa,
-                            const family_work *w, int b, bem_sums *scratch, bem_screen_row *row,
+                            const family_work *w, int b, const chord_view *cv, bem_screen_row *row,
                             bem_error *err)
 {
     const bem_fit *fb = &w->full[b];
     row->term = -1;
     double f = fa->param[b][0], se = (double)NAN;
     if (b > 0 && b + 1 < fa->n) {
-        const double h = fa->param[b + 1][0] - fa->param[b][0];
         const double ym = w->full[b - 1].rss, y0 = fb->rss, yp = w->full[b + 1].rss;
-        const double curv = (ym - 2.0 * y0 + yp) / (h * h);
-        if (curv > 0.0) {
+        if (ym - 2.0 * y0 + yp > 0.0) {
+            const double h = fa->param[b + 1][0] - fa->param[b][0];
             f += 0.5 * h * (ym - yp) / (ym - 2.0 * y0 + yp);
-            const double s2 = fb->rss / (double)(fb->n_obs - (size_t)fb->p_free - 1);
-            se = sqrt(2.0 * s2 / curv);
+            bem_status st = chord_se(cur, m, prof, fa, fb, b, cv, &se, err);
+            if (st != BEM_OK) return st;
         }
     }
     row->coef = f;
     row->se = se;
     row->t = isfinite(se) && se > 0.0 ? (f - prof->f_q) / se : 0.0;
-    chord_sums_of(cur, prof, fa, b, scratch);
+    bem_design moved = chord_design(cur, prof, fa, b, cv);
     double *y = malloc(3 * cur->n * sizeof *y);
     if (!y) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
-    const bem_sums *moved = scratch;
     for (size_t i = 0; i < cur->n; i++)
         for (int ax = 0; ax < 3; ax++)
             y[3 * i + (size_t)ax] =
-                fb->c_pa * (bem_lr_sum(moved[i].pa, ax) - bem_lr_sum(cur->sums[i].pa, ax)) +
-                fb->c_d0 * (bem_lr_sum(moved[i].d0, ax) - bem_lr_sum(cur->sums[i].d0, ax));
+                fb->c_pa * (bem_lr_sum(moved.sums[i].pa, ax) - bem_lr_sum(cur->sums[i].pa, ax)) +
+                fb->c_d0 * (bem_lr_sum(moved.sums[i].d0, ax) - bem_lr_sum(cur->sums[i].d0, ax));
     const bem_status st = identifiability_col(cur, base, y, row, err);
     free(y);
     return st;
@@ -262,7 +335,7 @@ static bem_status chord_row(const bem_design *cur, const bem_model *base,
  * CV gain (docs/diagnose.md "Shapes"). */
 static bem_status screen_family(const bem_design *cur, const bem_model *m, const bem_fit *f0,
                                 const int *fold, const bem_profile_spec *prof, int fi,
-                                bem_sums *scratch, family_work *w, bem_screen_row *row,
+                                const chord_view *scratch, family_work *w, bem_screen_row *row,
                                 bem_profile_curve *pc, bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
@@ -277,8 +350,7 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
     for (int g = 0; g < fa->n && st == BEM_OK; g++) {
         mg = *m;
         if (fa->chord) {
-            chord_sums_of(cur, prof, fa, g, scratch);
-            dg.sums = scratch;
+            dg = chord_design(cur, prof, fa, g, scratch);
         } else {
             st = bem_model_add(&mg, fa->first + g, 0, 0.0, err);
         }
@@ -335,7 +407,7 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
     bem_model base = *m;
     base.n_terms = 0;
     if (fa->chord) {
-        st = chord_row(cur, &base, prof, fa, w, b, scratch, row, err);
+        st = chord_row(cur, m, &base, prof, fa, w, b, scratch, row, err);
     } else {
         row->term = fa->first + b;
         row->coef = pc->coef[b];
@@ -346,11 +418,6 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
     }
     row->detectable = 5.0 * row->se;
     row->evidence = evidence_of(row);
-    /* The chord point's s.e. is the naive one of the RSS profile, not
-     * clustered by sequence, so its "5 s.e." overstates the evidence under
-     * correlated noise (a null set at AR 0.8 selected it): the family is
-     * profiled and reported, at most as weak, never selected. */
-    if (fa->chord && row->evidence > 1) row->evidence = 1;
     return st;
 }
 
@@ -383,12 +450,19 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     if (st == BEM_OK) st = bem_fit_cross_validate(&cur, &m, folds, seed, &f, err);
     if (st != BEM_OK) return st;
     out->c_pa0 = f.c_pa, out->c_d00 = f.c_d0, out->mse0 = f.mse, out->cv_mse0 = f.cv_mse;
+    int has_chord = 0;
+    for (int fi = 0; fi < n_fam; fi++) has_chord |= prof->fam[fi].chord;
+    if (has_chord && d->iv && !prof->chord_iv_sums)
+        return bem_error_set(err, BEM_ERR_RANGE, "stepwise: the chord family needs the instruments' sums");
     int *fold = n_fam ? bem_cv_assign_folds(d->n_clusters, f.cv_folds, seed) : NULL;
-    bem_sums *scratch = n_fam ? malloc(d->n * sizeof *scratch) : NULL;
-    bem_sums *chosen = n_fam ? malloc(d->n * sizeof *chosen) : NULL;
+    /* Per chord member the sums and instruments; chosen: those of the selected point. */
+    const size_t nv = d->iv ? 2 : 1;
+    bem_sums *views = has_chord ? malloc(2 * nv * d->n * sizeof *views) : NULL;
+    const chord_view scratch = {views, views && d->iv ? views + d->n : NULL};
+    const chord_view chosen = {views ? views + nv * d->n : NULL, views && d->iv ? views + 3 * d->n : NULL};
     family_work *w = n_fam ? malloc(sizeof *w) : NULL;
     int used[BEM_MAX_FAMILIES] = {0};
-    if (n_fam && (!fold || !scratch || !chosen || !w)) {
+    if (n_fam && (!fold || (has_chord && !views) || !w)) {
         st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
         goto done;
     }
@@ -398,7 +472,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
         st = screen_against(&cur, &m, &f, folds, seed, prof, rows, &n, err);
         for (int fi = 0; fi < n_fam && st == BEM_OK; fi++) {
             if (used[fi]) continue;
-            st = screen_family(&cur, &m, &f, fold, prof, fi, scratch, w, &rows[n],
+            st = screen_family(&cur, &m, &f, fold, prof, fi, &scratch, w, &rows[n],
                                &out->profile[k][fi], err);
             n++;
         }
@@ -413,8 +487,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
         if (!best || k == max_steps) break;
         if (best->family >= 0) used[best->family] = 1;
         if (best->family >= 0 && prof->fam[best->family].chord) {
-            chord_sums_of(&cur, prof, &prof->fam[best->family], best->member, chosen);
-            cur.sums = chosen;
+            cur = chord_design(&cur, prof, &prof->fam[best->family], best->member, &chosen);
             out->f_q = prof->fam[best->family].param[best->member][0];
         } else {
             st = bem_model_add(&m, best->term, 0, 0.0, err);
@@ -430,7 +503,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     }
     out->selected = m;
 done:
-    BEM_FREE(fold, scratch, chosen, w);
+    BEM_FREE(fold, views, w);
     return st;
 }
 

@@ -12,6 +12,7 @@
 #include "bemfit/core/error.h"
 #include "bemfit/core/quote.h"
 #include "bemfit/engine/effects.h"
+#include "bemfit/kin/wingbeat.h"
 
 /* The grids of docs/diagnose.md "Shapes". */
 static const double fling_x[] = {0.1, 0.2, 0.3, 0.5};     /* share of the downstroke */
@@ -22,7 +23,7 @@ static const double wagner_k[] = {0.25, 0.5, 1.0, 2.0, 4.0};
 #define STALL_STEP 5.0
 #define CHORD_LO 0.50
 #define CHORD_HI 1.00
-#define CHORD_STEP 0.02
+#define CHORD_STEP 0.01
 #define N_OF(a) ((int)(sizeof a / sizeof a[0]))
 
 static bem_family *family_new(bem_profile_spec *spec, const char *name, int first, int sign)
@@ -247,6 +248,9 @@ struct bem_profile_eval {
     size_t n_chord;
     double chord_f[BEM_FAMILY_MAX];
     double *scratch;
+    bem_wingbeat frozen;    /* bem_profile_eval_frozen's copy, its series in coef */
+    double *coef;
+    size_t coef_cap;
 };
 
 void bem_profile_eval_free(bem_profile_eval *pe)
@@ -256,6 +260,7 @@ void bem_profile_eval_free(bem_profile_eval *pe)
     free(pe->eng);
     bem_engine_free(pe->chord_eng);
     free(pe->scratch);
+    free(pe->coef);
     free(pe);
 }
 
@@ -307,4 +312,18 @@ bem_status bem_profile_eval_wingbeat(bem_profile_eval *pe, const bem_wingbeat *w
     if (pe->chord_eng)
         return bem_chord_sums(pe->chord_eng, wb, pe->n_chord, pe->chord_f, pe->scratch, chord_sums, err);
     return BEM_OK;
+}
+
+bem_status bem_profile_eval_frozen(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
+                                   double *chord_sums, bem_error *err)
+{
+    /* The copy's storage grows to the longest wingbeat seen, then is reused. */
+    const size_t nc = bem_wingbeat_ncoef(wb);
+    if (nc > pe->coef_cap) {
+        double *c = realloc(pe->coef, nc * sizeof *c);
+        if (!c) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+        pe->coef = c, pe->coef_cap = nc;
+    }
+    bem_wingbeat_frozen(&pe->frozen, pe->coef, wb);
+    return bem_profile_eval_wingbeat(pe, &pe->frozen, cols, chord_sums, err);
 }

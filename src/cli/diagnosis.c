@@ -40,33 +40,34 @@ static int make_families(const char *cmd, cli_diagnosis *dg, double f_q)
     return CLI_OK;
 }
 
-/* The design widened by the member columns: the plain terms' columns
- * copied, the members' left for the second pass. */
+/* The design widened by the member columns: the plain terms' columns (and
+ * their instruments) copied, the members' left for the second pass. */
 static int widen_design(const char *cmd, cli_diagnosis *dg)
 {
     const size_t n = dg->d.n, t0 = (size_t)dg->d.n_terms, nt = t0 + (size_t)dg->n_members;
-    dg->all_terms = malloc(n * nt * 3 * sizeof *dg->all_terms);
+    const int nw = dg->d.iv ? 2 : 1; /* the columns, then their instruments */
+    dg->all_terms = malloc((size_t)nw * n * nt * 3 * sizeof *dg->all_terms);
     const bem_family *chord = NULL;
     for (int f = 0; f < dg->prof.n_families; f++)
         if (dg->prof.fam[f].chord) chord = &dg->prof.fam[f];
-    if (chord) dg->chord_sums = malloc(n * (size_t)chord->n * 6 * sizeof *dg->chord_sums);
+    if (chord) dg->chord_sums = malloc((size_t)nw * n * (size_t)chord->n * 6 * sizeof *dg->chord_sums);
     if (!dg->all_terms || (chord && !dg->chord_sums)) {
         cli_msg(cmd, "out of memory");
         return CLI_DATA;
     }
-    for (size_t i = 0; i < n; i++)
-        memcpy(dg->all_terms + i * nt * 3, dg->d.terms + i * t0 * 3, t0 * 3 * sizeof *dg->all_terms);
+    for (int w = 0; w < nw; w++) {
+        const double *src = w ? dg->d.iv_terms : dg->d.terms;
+        double *dst = dg->all_terms + (size_t)w * n * nt * 3;
+        for (size_t i = 0; i < n && t0; i++) memcpy(dst + i * nt * 3, src + i * t0 * 3, t0 * 3 * sizeof *dst);
+    }
     for (size_t k = 0; k < t0; k++) dg->all_names[k] = dg->d.term_names[k];
     for (int k = 0; k < dg->n_members; k++) dg->all_names[t0 + (size_t)k] = dg->members[k].name;
     dg->prof.chord_sums = dg->chord_sums;
+    dg->prof.chord_iv_sums = chord && dg->d.iv ? dg->chord_sums + n * (size_t)chord->n * 6 : NULL;
     dg->d.terms = dg->all_terms;
+    dg->d.iv_terms = dg->d.iv ? dg->all_terms + n * nt * 3 : NULL;
     dg->d.term_names = dg->all_names;
     dg->d.n_terms = (int)nt;
-    /* The members' columns have no frozen-translation instruments, and the
-     * instrument block was sized for the plain terms only: the widened
-     * design is fitted without instruments (OLS, with the fit's warning). */
-    dg->d.iv = NULL;
-    dg->d.iv_terms = NULL;
     return CLI_OK;
 }
 
@@ -111,10 +112,13 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
             else rc = CLI_OK;
             break;
         }
+        const size_t nc = chord ? (size_t)chord->n * 6 : 0;
         if (bem_covariates_eval(cv, &row.wb, c_pa, c_d0, cov + i * BEM_NCOV, &err) != BEM_OK ||
             (fam && bem_profile_eval_wingbeat(pe, &row.wb, dg->all_terms + (i * nt + t0) * 3,
-                                      chord ? dg->chord_sums + i * (size_t)chord->n * 6 : NULL,
-                                      &err) != BEM_OK)) {
+                                              chord ? dg->chord_sums + i * nc : NULL, &err) != BEM_OK) ||
+            (fam && dg->d.iv &&
+             bem_profile_eval_frozen(pe, &row.wb, dg->all_terms + (n * nt + i * nt + t0) * 3,
+                                     chord ? dg->chord_sums + (n + i) * nc : NULL, &err) != BEM_OK)) {
             cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), row.line, err.msg);
             goto done;
         }

@@ -41,6 +41,9 @@ typedef struct {
     /* The chord family's sums, n wingbeats x its members x 6: Sigma_Pa^LR
      * then Sigma_D0^LR, lab, mN (bem_chord_sums); NULL without it. */
     const double *chord_sums;
+    /* The same of the frozen-translation copies: the chord members'
+     * instruments; required when the design has instruments. */
+    const double *chord_iv_sums;
     double f_q;                           /* the reference point of the data's own sums */
 } bem_profile_spec;
 
@@ -70,6 +73,11 @@ bem_profile_eval *bem_profile_eval_new(const bem_options *o, const bem_wing_shap
                                        bem_error *err);
 bem_status bem_profile_eval_wingbeat(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
                                      double *chord_sums, bem_error *err);
+/* The same of wb's frozen-translation copy (bem_wingbeat_frozen): the
+ * instruments of the members' columns and of the chord sums in the ivqd fit
+ * (docs/statistics.md §2). */
+bem_status bem_profile_eval_frozen(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
+                                   double *chord_sums, bem_error *err);
 void bem_profile_eval_free(bem_profile_eval *pe);
 
 #ifdef __cplusplus
