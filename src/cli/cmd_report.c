@@ -8,6 +8,7 @@
 #include "commands.h"
 #include "figures.h"
 #include "diagnosis.h"
+#include "fig_profile.h"
 #include "groups.h"
 #include "study.h"
 #include "bemfit/analysis/ablate.h"
@@ -923,6 +924,14 @@ static void write_diagnosis(page *pg, const results *r)
            "because the measured force carries the noise (regression to the mean, slope about "
            "1 \xe2\x88\x92 R\xc2\xb2); by the model force it stays flat unless the model "
            "errs systematically. Bottom: by the covariate that explains most of the residual.");
+    if (dg->prof.n_families)
+        figure(pg, fig_profiles(dg),
+               "The shape families of the screen over their grids on the base model "
+               "(docs/diagnose.md \"Shapes\"): the in-sample MSE drop per grid point, and for "
+               "one-parameter families the member's own cross-validated gain (dashed; optimistic "
+               "at the optimum, which is why the screen's gain for a family is nested). The "
+               "dotted line marks the best point. A chord point is the model's own parameter: "
+               "its curve is the base model refitted with the reference point there.");
     fprintf(fp, "</section>\n");
 }
 

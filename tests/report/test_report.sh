@@ -32,8 +32,8 @@ finish() {
 # Figure ids and their series (plot.c marks each with class="series").
 figures="fit:6 sequence:9 subsample:2 ablation:1 ablation-draws:10 chordscan:8 hover:44 span:16 span-arrows:20
 span-animation:253 polar:7 alpha:4 direction:3 forces:6 individuals:6 kinematics:8 tip-separation:10
-convergence:4 diagnose-residuals:9"
-nfig=19
+convergence:4 diagnose-residuals:9 diagnose-profiles:12"
+nfig=20
 here=$(cd "$(dirname "$0")" && pwd)
 
 case $step in
