@@ -140,14 +140,16 @@ static bem_status eof(const reader *r, const char *expected, bem_error *err)
                          r->name, r->line + 1, expected);
 }
 
-/* The line is "KEY VALUE": 1 with *value, *vlen. */
+/* The line is "KEY VALUE": 1 with *value, *vlen. A value holds neither a
+ * NUL nor a carriage return, which no command line or file name the writer
+ * takes can hold (it would not write the same value back). */
 static int keyed(const reader *r, const char *key, const char **value, size_t *vlen)
 {
     const size_t k = strlen(key);
     if (r->len <= k || memcmp(r->text, key, k) != 0 || r->text[k] != ' ') return 0;
     *value = r->text + k + 1;
     *vlen = r->len - k - 1;
-    return 1;
+    return !memchr(*value, '\0', *vlen) && !memchr(*value, '\r', *vlen);
 }
 
 static char *dup_n(const char *s, size_t n)
@@ -202,7 +204,12 @@ static int number(const char *s, size_t n, double *out)
             *out = special[i].v;
             return 1;
         }
-    return bem_parse_double(s, n, out) == BEM_OK;
+    /* bem_parse_double may look at s[n]: a field at the buffer's end has none. */
+    char field[BEM_NUMBER_MAX * 2];
+    if (n >= sizeof field) return 0;
+    memcpy(field, s, n);
+    field[n] = '\0';
+    return bem_parse_double(field, n, out) == BEM_OK;
 }
 
 static bem_status need(reader *r, const char *key, const char *expected, const char **v,
