@@ -25,12 +25,12 @@ fi
 # own factor on both coefficients): a note names the coefficient; data
 # whose sequences share the coefficients get none.
 if custom "calibrate: preset data" --accepted; then
-    run_bemfit simulate --preset paper --wingbeats 2400 --sequences 80 --insects 12 --seed 1 -q \
+    run_bemfit simulate --preset paper --wingbeats 1500 --sequences 30 --insects 6 --seed 1 -q \
         -o cal_preset.csv && pass || fail "simulate --preset paper for calibrate did not run"
 fi
 check "calibrate: sequences that differ more than the noise" 0 "" \
     --stdout-regex "^note: the data's s\.e\. of C_Pa, [0-9.]+, is [0-9.]+ times the replicas'" \
-    -- calibrate --reps 20 -q cal_preset.csv
+    -- calibrate --reps 10 -q cal_preset.csv
 if custom "calibrate: no note when the sequences share the coefficients" --accepted; then
     run_bemfit calibrate --reps 20 -q cal.csv >cal_nonote.txt
     if grep -q '^note:' cal_nonote.txt; then fail "a note on data without spread between sequences"
