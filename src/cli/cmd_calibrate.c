@@ -26,32 +26,21 @@ static const char usage[] =
     "perturbed start velocity and acceleration), so a replica costs a fit, not an\n"
     "evaluation of the engine. Needs a wingbeat table. docs/statistics.md.\n";
 
-typedef struct {
-    long reps;
-    uint64_t seed;
-} calibrate_own;
-
-static void own_init(void *grp)
-{
-    calibrate_own *c = grp;
-    c->reps = BEM_CALIBRATE_REPS;
-    c->seed = BEM_CALIBRATE_SEED;
-}
+static void own_init(void *grp) { bem_calibrate_opts_default(grp); }
 
 static const cli_option calibrate_table[] = {
-    {"--reps", 0, "R", "replicas", CLI_LONG, .off = offsetof(calibrate_own, reps), .lo = 1,
+    {"--reps", 0, "R", "replicas", CLI_LONG, .off = offsetof(bem_calibrate_opts, reps), .lo = 1,
      .hi = 1000000},
     {"--seed", 0, "S", "seed of the replicas' noise; the same seed gives the same replicas",
-     CLI_U64, .off = offsetof(calibrate_own, seed), .lo = 0, .hi = 0x1p63},
+     CLI_U64, .off = offsetof(bem_calibrate_opts, seed), .lo = 0, .hi = 0x1p63},
 };
 static const cli_group calibrate_group =
-    CLI_OWN_GROUP(calibrate_table, calibrate_own, own_init);
+    CLI_OWN_GROUP(calibrate_table, bem_calibrate_opts, own_init);
 static const cli_use uses[] = {{&calibrate_group, NULL},
                                {&cli_output_group, "--output --svg"},
                                {&cli_model_flags_group, "--term"},
                                {&cli_shard_group, NULL},
-                               {&cli_estimator_group, NULL},
-                               {&cli_model_group, NULL}};
+                               CLI_FIT_USES};
 const cli_command cmd_calibrate_command = {
     "calibrate", cmd_calibrate,
     "check the intervals on the data's own design by parametric replicas", usage,
@@ -229,7 +218,7 @@ static int replicas(const char *cmd, const cli_opts *o, const cli_study *s,
 
 int cmd_calibrate(char *cmd, cli_opts *o, void *arg)
 {
-    calibrate_own *own = arg;
+    bem_calibrate_opts *co = arg;
     const int quiet = o->p.quiet;
     bem_model spec;
     if (!cli_model_of_flags(cmd, &o->model, 0, &spec)) return CLI_DATA;
@@ -254,30 +243,26 @@ int cmd_calibrate(char *cmd, cli_opts *o, void *arg)
         cli_fail(cmd, &err);
         goto done;
     }
-    bem_calibrate_opts co;
-    bem_calibrate_opts_default(&co);
-    co.reps = own->reps;
-    co.seed = own->seed;
-    co.threads = o->mo.opt.threads;
+    co->threads = o->mo.opt.threads;
     char cols[BEM_MAX_REG * 80 + 64];
     columns(&fit, cols, sizeof cols);
-    if ((rc = cli_items_begin(cmd, &o->shard, o->merged, o->p.argc, o->p.argv, (size_t)co.reps,
+    if ((rc = cli_items_begin(cmd, &o->shard, o->merged, o->p.argc, o->p.argv, (size_t)co->reps,
                               BEM_CALIBRATE_NREC(fit.p), cols, &it)) != CLI_OK ||
-        (rc = replicas(cmd, o, &s, &spec, &fit, &nm, &co, &it)) != CLI_OK)
+        (rc = replicas(cmd, o, &s, &spec, &fit, &nm, co, &it)) != CLI_OK)
         goto done;
     if (it.partial) {
         rc = cli_items_write_part(&it);
         goto done;
     }
     rc = CLI_DATA;
-    if (bem_calibrate_summarise(&s.ds, &spec, &nm, &co, it.rec, &r, &err) != BEM_OK) {
+    if (bem_calibrate_summarise(&s.ds, &spec, &nm, co, it.rec, &r, &err) != BEM_OK) {
         cli_fail(cmd, &err);
         goto done;
     }
     const double secs = now() - t0;
     if (!quiet && !o->merged) cli_msg(cmd, "%ld replicas in %.1f s", r.reps, secs);
-    if (o->out.json) print_json(&r, &co);
-    else print_text(o->p.data, &s.ds, &r, &co);
+    if (o->out.json) print_json(&r, co);
+    else print_text(o->p.data, &s.ds, &r, co);
     rc = CLI_OK;
 done:
     cli_items_free(&it);

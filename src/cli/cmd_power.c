@@ -16,9 +16,6 @@
 #include "shard.h"
 #include "sim_opts.h"
 
-#define DEFAULT_REPS 20
-#define DEFAULT_ALPHA 0.05
-
 static const char usage[] =
     "Usage: bemfit power --effect NAME=STRENGTH [OPTIONS]\n"
     "\n"
@@ -36,25 +33,16 @@ static const char usage[] =
     "Exactly one --effect. The blade-element options set the truth engine (the fit\n"
     "always uses the defaults).\n";
 
-typedef struct {
-    long reps;
-    double alpha;
-} power_own;
-
-static void own_init(void *grp)
-{
-    power_own *p = grp;
-    p->reps = DEFAULT_REPS;
-    p->alpha = DEFAULT_ALPHA;
-}
+static void own_init(void *grp) { bem_power_spec_default(grp); }
 
 static const cli_option power_table[] = {
-    {"--reps", 0, "R", "simulated data sets", CLI_LONG, .off = offsetof(power_own, reps), .lo = 1,
-     .hi = 100000},
-    {"--alpha", 0, "A", "two-sided significance level", CLI_REAL, .off = offsetof(power_own, alpha),
-     .lo = 0.0, .hi = 1.0, .open = CLI_OPEN_LO | CLI_OPEN_HI, .expect = "0 < A < 1"},
+    {"--reps", 0, "R", "simulated data sets", CLI_INT, .off = offsetof(bem_power_spec, reps),
+     .lo = 1, .hi = 100000},
+    {"--alpha", 0, "A", "two-sided significance level", CLI_REAL,
+     .off = offsetof(bem_power_spec, alpha), .lo = 0.0, .hi = 1.0,
+     .open = CLI_OPEN_LO | CLI_OPEN_HI, .expect = "0 < A < 1"},
 };
-static const cli_group power_group = CLI_OWN_GROUP(power_table, power_own, own_init);
+static const cli_group power_group = CLI_OWN_GROUP(power_table, bem_power_spec, own_init);
 static const cli_use uses[] = {{&power_group, NULL},
                                {&cli_output_group, "--output --svg"},
                                {&cli_shard_group, NULL},
@@ -62,18 +50,6 @@ static const cli_use uses[] = {{&power_group, NULL},
 const cli_command cmd_power_command = {
     "power", cmd_power, "power analysis: chance of detecting an effect of a given size", usage,
     CLI_USES(uses), 0, NULL, NULL};
-
-/* z with P(|N(0,1)| > z) = alpha, by bisection on erfc. */
-static double z_two_sided(double alpha)
-{
-    double lo = 0.0, hi = 40.0;
-    for (int i = 0; i < 200; i++) {
-        const double mid = 0.5 * (lo + hi);
-        if (erfc(mid / sqrt(2.0)) > alpha) lo = mid;
-        else hi = mid;
-    }
-    return 0.5 * (lo + hi);
-}
 
 static void progress(const cli_items *it, size_t done)
 {
@@ -100,28 +76,28 @@ static int replicates(const char *cmd, const bem_sim_params *p, const bem_power_
 
 int cmd_power(char *cmd, cli_opts *o, void *arg)
 {
-    power_own *own = arg;
-    const long reps = own->reps;
-    const double alpha = own->alpha;
+    bem_power_spec *spec = arg; /* the effect and strength from --effect, below */
+    const size_t reps = (size_t)spec->reps;
     const int json = o->out.json, quiet = o->p.quiet;
     if (o->sim.p.n_effects != 1)
         return cli_usage_error(cmd, "expected exactly one --effect NAME=STRENGTH, got %d",
                                o->sim.p.n_effects);
     bem_sim_params p;
     if (!sim_opts_params(cmd, &o->sim, &o->mo, &p)) return CLI_USAGE;
-    const bem_power_spec spec = {p.effect[0], p.strength[0], (int)reps, z_two_sided(alpha)};
-    const bem_effect_info *info = bem_effect_info_of(spec.effect);
+    spec->effect = p.effect[0];
+    spec->strength = p.strength[0];
+    const bem_effect_info *info = bem_effect_info_of(spec->effect);
     cli_items it;
-    int rc = cli_items_begin(cmd, &o->shard, o->merged, o->p.argc, o->p.argv, (size_t)reps,
+    int rc = cli_items_begin(cmd, &o->shard, o->merged, o->p.argc, o->p.argv, reps,
                              BEM_POWER_NREC, BEM_POWER_COLUMNS, &it);
-    if (rc == CLI_OK) rc = replicates(cmd, &p, &spec, &o->mo, !quiet && isatty(2), &it);
+    if (rc == CLI_OK) rc = replicates(cmd, &p, spec, &o->mo, !quiet && isatty(2), &it);
     if (rc == CLI_OK && it.partial) rc = cli_items_write_part(&it);
     if (rc != CLI_OK || it.partial) {
         cli_items_free(&it);
         return rc;
     }
     bem_power_result r;
-    bem_sim_power_summarise(&spec, it.rec, (size_t)reps, &r);
+    bem_sim_power_summarise(spec, it.rec, reps, &r);
     cli_items_free(&it);
     double lo, hi;
     bem_wilson95(r.detected, r.reps, &lo, &hi);
@@ -129,15 +105,15 @@ int cmd_power(char *cmd, cli_opts *o, void *arg)
         cli_json j;
         cli_json_begin(&j, stdout);
         cli_json_str(&j, "effect", info->name);
-        cli_json_num(&j, "strength", spec.strength);
+        cli_json_num(&j, "strength", spec->strength);
         cli_json_str(&j, "unit", info->strength_unit);
         cli_json_int(&j, "wingbeats", p.n_wingbeats);
         cli_json_int(&j, "sequences", p.n_sequences);
         cli_json_int(&j, "insects", p.n_insects);
         cli_json_int(&j, "reps", r.reps);
         cli_json_int(&j, "seed", (long)p.seed);
-        cli_json_num(&j, "alpha", alpha);
-        cli_json_num(&j, "z_crit", spec.z_crit);
+        cli_json_num(&j, "alpha", spec->alpha);
+        cli_json_num(&j, "z_crit", r.z_crit);
         cli_json_int(&j, "detected", r.detected);
         cli_json_num(&j, "power", r.power);
         cli_json_num(&j, "power_ci_low", lo);
@@ -158,17 +134,17 @@ int cmd_power(char *cmd, cli_opts *o, void *arg)
     }
     printf("bemfit power: %s = %g %s hidden in %d data sets of %ld wingbeats (%d sequences, %d "
            "insects; seeds %llu..%llu)\n",
-           info->name, spec.strength, strcmp(info->strength_unit, "1") ? info->strength_unit : "",
+           info->name, spec->strength, strcmp(info->strength_unit, "1") ? info->strength_unit : "",
            r.reps, p.n_wingbeats, p.n_sequences, p.n_insects, (unsigned long long)p.seed,
            (unsigned long long)(p.seed + (uint64_t)r.reps - 1));
     printf("  detected when |estimate / clustered s.e.| > %.3f (two-sided alpha %g)\n",
-           spec.z_crit, alpha);
+           r.z_crit, spec->alpha);
     printf("  %-26s %.3f  (%d of %d; 95 %% interval %.2f..%.2f)\n", "power", r.power, r.detected,
            r.reps, lo, hi);
     printf("  %-26s %.4g +/- %.3g (sd over data sets); mean s.e. %.3g; mean z %.2f\n",
            "fitted strength", r.est_mean, r.est_sd, r.se_mean, r.z_mean);
     printf("  %-26s %.4g  (= (%.3f + 0.842) x mean s.e.)\n", "detectable at 80 % power",
-           r.detectable, spec.z_crit);
+           r.detectable, r.z_crit);
     printf("  %-26s C_Pa %.4f, C_D0 %.4f, MSE %.6f mN^2   (truth %.4g, %.4g)\n",
            "two-coefficient fit", r.c_pa_base_mean, r.c_d0_base_mean, r.mse_base_mean, p.c_pa,
            p.c_d0);

@@ -34,14 +34,33 @@ static bem_status fit_rep(const bem_sim_data *d, const bem_options *fo, bem_effe
     return st;
 }
 
+void bem_power_spec_default(bem_power_spec *s)
+{
+    memset(s, 0, sizeof *s);
+    s->reps = 20;
+    s->alpha = 0.05;
+}
+
+/* z with P(|N(0,1)| > z) = alpha, by bisection on erfc. */
+static double z_two_sided(double alpha)
+{
+    double lo = 0.0, hi = 40.0;
+    for (int i = 0; i < 200; i++) {
+        const double mid = 0.5 * (lo + hi);
+        if (erfc(mid / sqrt(2.0)) > alpha) lo = mid;
+        else hi = mid;
+    }
+    return 0.5 * (lo + hi);
+}
+
 static bem_status check_spec(const bem_power_spec *spec, bem_error *err)
 {
     if (spec->reps < 1 || spec->reps > 100000)
         return bem_error_set(err, BEM_ERR_RANGE, "reps: expected 1..100000, got %d", spec->reps);
     if (!bem_effect_info_of(spec->effect))
         return bem_error_set(err, BEM_ERR_RANGE, "effect: unknown effect id %d", (int)spec->effect);
-    if (!(spec->z_crit > 0.0))
-        return bem_error_set(err, BEM_ERR_RANGE, "the detection threshold must be positive");
+    if (!(spec->alpha > 0.0 && spec->alpha < 1.0))
+        return bem_error_set(err, BEM_ERR_RANGE, "alpha: expected 0 < A < 1, got %g", spec->alpha);
     return BEM_OK;
 }
 
@@ -76,12 +95,13 @@ void bem_sim_power_summarise(const bem_power_spec *spec, const double *rec, size
                              bem_power_result *out)
 {
     memset(out, 0, sizeof *out);
+    out->z_crit = z_two_sided(spec->alpha);
     double sum[2] = {0, 0}, sum2 = 0.0;
     for (size_t rep = 0; rep < reps; rep++) {
         const double *r = rec + rep * BEM_POWER_NREC;
         const double est = r[0], se = r[1];
         out->reps++;
-        if (fabs(est / se) > spec->z_crit) out->detected++;
+        if (fabs(est / se) > out->z_crit) out->detected++;
         sum[0] += est;
         sum2 += est * est;
         sum[1] += se;
@@ -106,5 +126,5 @@ void bem_sim_power_summarise(const bem_power_spec *spec, const double *rec, size
     out->mse_base_mean /= R;
     out->mse_full_mean /= R;
     /* 80 % power at a two-sided threshold z: the strength is (z + z_0.8) s.e. */
-    out->detectable = (spec->z_crit + 0.8416212335729143) * out->se_mean;
+    out->detectable = (out->z_crit + 0.8416212335729143) * out->se_mean;
 }

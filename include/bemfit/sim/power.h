@@ -17,11 +17,17 @@ extern "C" {
 typedef struct {
     bem_effect_id effect;
     double strength;          /* hidden in the truth */
-    int reps;                 /* simulated data sets, >= 1 */
-    double z_crit;            /* |estimate / clustered s.e.| above this counts as detected */
+    int reps;                 /* simulated data sets, 1..100000 */
+    double alpha;             /* two-sided significance level, 0 < alpha < 1 */
 } bem_power_spec;
 
+/* The defaults of `bemfit power`: 20 data sets, alpha 0.05 (effect 0,
+ * strength 0: set both). */
+void bem_power_spec_default(bem_power_spec *s);
+
 typedef struct {
+    double z_crit;                   /* detected: |estimate / clustered s.e.| above it, the
+                                      * two-sided normal threshold of alpha */
     int reps, detected;
     double power;                    /* detected / reps */
     double est_mean, est_sd;         /* fitted strength */
