@@ -61,16 +61,17 @@ void bem_hover_build_free(bem_hover_build_result *r)
     memset(r, 0, sizeof *r);
 }
 
-/* Count the distinct values of id[i] over the used rows. */
-static size_t distinct(const int *id, const unsigned char *used, size_t n, size_t n_ids)
+/* *k: the number of distinct values of id[i] over the used rows. */
+static bem_status distinct(const int *id, const unsigned char *used, size_t n, size_t n_ids,
+                           size_t *k, bem_error *err)
 {
     unsigned char *seen = calloc(n_ids ? n_ids : 1, 1);
-    size_t k = 0;
-    if (!seen) return 0;
+    *k = 0;
+    if (!seen) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %zu ids", n_ids);
     for (size_t i = 0; i < n; i++)
-        if (used[i] && !seen[id[i]]) seen[id[i]] = 1, k++;
+        if (used[i] && !seen[id[i]]) seen[id[i]] = 1, ++*k;
     free(seen);
-    return k;
+    return BEM_OK;
 }
 
 bem_status bem_hover_build(const bem_dataset *ds, const bem_wingbeat_set *set,
@@ -122,8 +123,11 @@ bem_status bem_hover_build(const bem_dataset *ds, const bem_wingbeat_set *set,
     r->speed_max = eq[keep - 1].speed;
     for (size_t k = 0; k < keep; k++) r->used[eq[k].i] = 1;
     free(eq);
-    r->n_sequences = distinct(ds->seq_id, r->used, n, ds->n_seq);
-    r->n_insects = distinct(ds->insect_id, r->used, n, ds->n_insect);
+    if ((st = distinct(ds->seq_id, r->used, n, ds->n_seq, &r->n_sequences, err)) != BEM_OK ||
+        (st = distinct(ds->insect_id, r->used, n, ds->n_insect, &r->n_insects, err)) != BEM_OK) {
+        bem_hover_build_free(r);
+        return st;
+    }
 
     /* The average, in row order so that the sum is reproducible. */
     bem_wingbeat *h = &r->wb;
