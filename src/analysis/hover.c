@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "bemfit/analysis/hover.h"
+#include "bemfit/core/array.h"
 #include "bemfit/fit/model.h"
 #include "bemfit/core/constants.h"
 
@@ -185,4 +186,36 @@ bem_status bem_span_run(bem_engine *e, const bem_wingbeat *wb, double s, bem_sid
     }
     free(el);
     return st;
+}
+
+bem_status bem_hover_detail_run(bem_engine *e, const bem_wingbeat *wb, double c_pa, double c_d0,
+                                const double cov[4], int what, bem_hover_detail *out,
+                                bem_error *err)
+{
+    memset(out, 0, sizeof *out);
+    const size_t n_t = (size_t)bem_engine_options(e)->n_t, n_e = (size_t)bem_engine_options(e)->n_e;
+    out->n_t = (int)n_t;
+    out->n_e = (int)n_e;
+    out->steps = malloc(n_t * sizeof *out->steps);
+    if (what & BEM_HOVER_SPAN) out->span = malloc(4 * n_e * sizeof *out->span);
+    if (what & BEM_HOVER_ANIMATION) out->anim = malloc(BEM_HOVER_FRAMES * n_e * sizeof *out->anim);
+    if (!out->steps || (what & BEM_HOVER_SPAN && !out->span) ||
+        (what & BEM_HOVER_ANIMATION && !out->anim))
+        return bem_error_set(err, BEM_ERR_NOMEM, "hover: out of memory");
+    bem_stroke_phases(wb, out->phase);
+    bem_status st = bem_hover_run(e, wb, c_pa, c_d0, cov, out->steps, &out->sum, err);
+    for (size_t k = 0; out->span && k < 4 && st == BEM_OK; k++)
+        st = bem_span_run(e, wb, out->phase[k], BEM_WING_R, c_pa, c_d0, out->span + k * n_e, err);
+    for (size_t f = 0; out->anim && f < BEM_HOVER_FRAMES && st == BEM_OK; f++) {
+        out->anim_phase[f] = (double)f / BEM_HOVER_FRAMES;
+        st = bem_span_run(e, wb, out->anim_phase[f], BEM_WING_R, c_pa, c_d0, out->anim + f * n_e,
+                          err);
+    }
+    return st;
+}
+
+void bem_hover_detail_free(bem_hover_detail *d)
+{
+    BEM_FREE(d->steps, d->span, d->anim);
+    memset(d, 0, sizeof *d);
 }

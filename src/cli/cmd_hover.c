@@ -133,7 +133,7 @@ static void write_span(FILE *fp, const bem_span_point *const sp[4], int n_e, con
 static void print_summary(const cli_single *h, int n_t, int n_e, double upstroke)
 {
     const cli_coef co = h->co;
-    const bem_hover_summary sum = h->sum;
+    const bem_hover_summary sum = h->d.sum;
     fprintf(stderr, "# C_Pa %.4f \xc2\xb1 %.4f, C_D0 %.4f \xc2\xb1 %.4f (%s); %d steps, %d elements\n",
             co.c_pa, co.sd_pa, co.c_d0, co.sd_d0,
             co.fitted ? "fitted, s.d. over subsamples" : "given", n_t, n_e);
@@ -193,35 +193,19 @@ int cmd_hover(char *cmd, cli_opts *o, void *arg)
     const char *svg = o->out.svg, *span = own->span;
     const int n_t = o->mo.opt.n_t, n_e = o->mo.opt.n_e;
     cli_single h;
-    bem_span_point *spm = NULL, *anim = NULL;
-    double ph[4], aph[FIG_ANIMATION_FRAMES];
-    bem_error err = {0};
-    int rc = cli_single_run(cmd, o, &h);
+    int rc = cli_single_run(cmd, o, BEM_HOVER_SPAN | (svg ? BEM_HOVER_ANIMATION : 0), &h);
     if (rc != CLI_OK) goto done;
     rc = CLI_DATA;
-    if (!(spm = malloc(4 * (size_t)n_e * sizeof *spm))) {
-        cli_msg(cmd, "out of memory");
-        goto done;
-    }
-    const bem_wingbeat *wb = &h.one.wb[0];
-    const bem_span_point *sp[4] = {spm, spm + n_e, spm + 2 * n_e, spm + 3 * n_e};
-    bem_stroke_phases(wb, ph);
-    for (int k = 0; k < 4; k++)
-        if (bem_span_run(h.eng, wb, ph[k], BEM_WING_R, h.co.c_pa, h.co.c_d0, spm + k * n_e, &err) !=
-            BEM_OK) {
-            cli_fail(cmd, &err);
-            goto done;
-        }
-    if (svg && fig_animation_span(h.eng, wb, h.co.c_pa, h.co.c_d0, &anim, aph, &err) != BEM_OK) {
-        cli_fail(cmd, &err);
-        goto done;
-    }
+    const bem_hover_detail *d = &h.d;
+    const double period = h.one.wb[0].period, *ph = d->phase;
+    const bem_span_point *sp[4] = {d->span, d->span + n_e, d->span + 2 * n_e, d->span + 3 * n_e};
     if (svg && (!cli_mkdir(cmd, svg) ||
-                !cli_write_figure(cmd, svg, fig_hover(h.st, n_t, wb->period, ph[2])) ||
+                !cli_write_figure(cmd, svg, fig_hover(d->steps, n_t, period, ph[2])) ||
                 !cli_write_figure(cmd, svg, fig_span(sp, n_e, ph)) ||
                 !cli_write_figure(cmd, svg, fig_span_arrows(sp, n_e, ph)) ||
-                !cli_write_figure(cmd, svg, fig_span_animation(anim, FIG_ANIMATION_FRAMES, n_e, aph,
-                                                               h.st, n_t, wb->period))))
+                !cli_write_figure(cmd, svg, fig_span_animation(d->anim, BEM_HOVER_FRAMES, n_e,
+                                                               d->anim_phase, d->steps, n_t,
+                                                               period))))
         goto done;
     if (span) {
         cli_out so;
@@ -231,13 +215,11 @@ int cmd_hover(char *cmd, cli_opts *o, void *arg)
     }
     cli_out out;
     if (!cli_out_open(cmd, o->out.output, &out)) goto done;
-    write_history(out.fp, h.st, n_t);
+    write_history(out.fp, d->steps, n_t);
     if (!cli_out_close(cmd, &out, 1)) goto done;
     if (!o->p.quiet) print_summary(&h, n_t, n_e, ph[2]);
     rc = CLI_OK;
 done:
-    free(spm);
-    free(anim);
     cli_single_free(&h);
     return rc;
 }

@@ -36,11 +36,11 @@ int cmd_polar(char *cmd, cli_opts *o, void *arg)
     cli_single_own *own = arg;
     const char *svg = o->out.svg, *dist = own->file;
     cli_single h;
-    int rc = cli_single_run(cmd, o, &h);
+    int rc = cli_single_run(cmd, o, 0, &h);
     if (rc != CLI_OK) goto done;
     rc = CLI_DATA;
     const cli_coef co = h.co;
-    const bem_hover_summary sum = h.sum;
+    const bem_hover_summary sum = h.d.sum;
     bem_polar_point pt[BEM_POLAR_POINTS];
     bem_polar(co.c_pa, co.c_d0, co.cov, BEM_POLAR_POINTS, pt);
     /* Figs 6b and 12b pool every wingbeat of DATA when it has kinematics. */

@@ -201,18 +201,13 @@ typedef struct {
     bem_chordscan_result scan;
     bem_ablation_row abl[BEM_ABL_COUNT];
     bem_wingbeat_set hover;
-    bem_hover_step *hist;
-    bem_hover_summary hsum;
+    bem_hover_detail hd;     /* the hovering wingbeat: history, span, animation */
     int have_density;        /* fig. 5 (needs kinematics) */
     bem_kin_density density;
     int have_alpha_all;      /* the alpha distribution over all wingbeats (needs kinematics) */
     bem_alpha_hist alpha_all;
     double below45_all;
     int mode_all;
-    double phase[4];
-    bem_span_point *span;
-    bem_span_point *anim;    /* the animation: FIG_ANIMATION_FRAMES x n_e */
-    double anim_phase[FIG_ANIMATION_FRAMES];
     double *cov_own;         /* covariates per wingbeat when the screen did not run */
     const double *cov;       /* = cov_own or the screen's; NULL without kinematics */
     bem_polar_point polar[BEM_POLAR_POINTS];
@@ -228,9 +223,7 @@ static void results_free(results *r)
     bem_chordscan_free(&r->scan);
     bem_wingbeat_set_free(&r->hover);
     bem_kin_density_free(&r->density);
-    free(r->hist);
-    free(r->span);
-    free(r->anim);
+    bem_hover_detail_free(&r->hd);
     free(r->cov_own);
     if (r->dg) cli_diagnosis_free(r->dg);
     free(r->dg);
@@ -298,22 +291,11 @@ static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
     if (cli_load_wingbeat(cmd, sel, &r->hover) != CLI_OK) return 0;
     const bem_options *o = &r->s.mo.opt;
     bem_engine *eng = bem_engine_new(o, &r->s.shape, &err);
-    r->hist = malloc((size_t)o->n_t * sizeof *r->hist);
-    r->span = malloc(4 * (size_t)o->n_e * sizeof *r->span);
-    if (!eng || !r->hist || !r->span) {
-        bem_engine_free(eng);
-        if (eng) bem_error_set(&err, BEM_ERR_NOMEM, "out of memory");
-        goto fail;
-    }
+    if (!eng) goto fail;
     const bem_wingbeat *wb = &r->hover.wb[0];
-    bem_stroke_phases(wb, r->phase);
-    bem_status st = bem_hover_run(eng, wb, r->fit.c_pa, r->fit.c_d0, r->sub.p == 2 ? r->sub.cov : NULL,
-                                  r->hist, &r->hsum, &err);
-    for (int k = 0; k < 4 && st == BEM_OK; k++)
-        st = bem_span_run(eng, wb, r->phase[k], BEM_WING_R, r->fit.c_pa, r->fit.c_d0,
-                          r->span + (size_t)k * (size_t)o->n_e, &err);
-    if (st == BEM_OK)
-        st = fig_animation_span(eng, wb, r->fit.c_pa, r->fit.c_d0, &r->anim, r->anim_phase, &err);
+    bem_status st = bem_hover_detail_run(eng, wb, r->fit.c_pa, r->fit.c_d0,
+                                         r->sub.p == 2 ? r->sub.cov : NULL,
+                                         BEM_HOVER_SPAN | BEM_HOVER_ANIMATION, &r->hd, &err);
     if (st == BEM_OK && kin) {
         st = bem_alpha_hist_set(eng, r->s.ds.n, r->s.set.wb, r->fit.c_pa, r->fit.c_d0,
                                 &r->alpha_all, &err);
@@ -628,7 +610,7 @@ static void write_chord(page *pg, const results *r)
 static void write_hover(page *pg, const results *r)
 {
     FILE *fp = pg->fp;
-    const bem_hover_summary *h = &r->hsum;
+    const bem_hover_summary *h = &r->hd.sum;
     section(pg, "sec-hover", 5, "The standard hovering wingbeat",
             "Time-resolved forces predicted with the fitted coefficients; the bands are \xc2\xb1 1 "
             "s.d. from the covariance of the coefficients over the subsamples (forces are linear "
@@ -646,7 +628,7 @@ static void write_hover(page *pg, const results *r)
      * sideways force of one wing, which cancels in the sum of both. */
     double band = 0.0, side = 0.0, both = 0.0;
     for (int t = 0; t < r->s.mo.opt.n_t; t++) {
-        const bem_hover_step *st = &r->hist[t];
+        const bem_hover_step *st = &r->hd.steps[t];
         for (int ax = 0; ax < 3; ax++) band = fmax(band, st->wing_sd[0][BEM_PART_TOTAL][ax]);
         side = fmax(side, fabs(st->wing[0][BEM_PART_TOTAL][1]));
         both = fmax(both, fabs(st->f[BEM_PART_TOTAL][BEM_COMP_YB]));
@@ -662,10 +644,11 @@ static void write_hover(page *pg, const results *r)
              "coefficient uncertainty barely moves the prediction. Paper: lift 77.2 %%, drag "
              "8.5 %%, added mass 14.3 %% of the vertical force.",
              side, both, band);
-    figure(pg, fig_hover(r->hist, r->s.mo.opt.n_t, wb->period, r->phase[2]), cap);
+    figure(pg, fig_hover(r->hd.steps, r->s.mo.opt.n_t, wb->period, r->hd.phase[2]), cap);
     const int n_e = r->s.mo.opt.n_e;
-    const bem_span_point *sp[4] = {r->span, r->span + n_e, r->span + 2 * n_e, r->span + 3 * n_e};
-    figure(pg, fig_span(sp, n_e, r->phase),
+    const bem_span_point *span = r->hd.span;
+    const bem_span_point *sp[4] = {span, span + n_e, span + 2 * n_e, span + 3 * n_e};
+    figure(pg, fig_span(sp, n_e, r->hd.phase),
            "Force per unit span along the right wing at the start and middle of each half-stroke, "
            "as components along the direction of the wing's resultant at that instant: unlike "
            "magnitudes these add up (lift + drag + added mass = total at every element), and a "
@@ -673,7 +656,7 @@ static void write_hover(page *pg, const results *r)
            "towards the tip with the local speed, while at the reversals added mass and the "
            "slow wing make the picture very different (paper fig. 11, which draws the force "
            "vectors as arrows along the span).");
-    figure(pg, fig_span_arrows(sp, n_e, r->phase),
+    figure(pg, fig_span_arrows(sp, n_e, r->hd.phase),
            "The same forces as arrows at every other element, seen from behind the insect: the "
            "horizontal component is the sideways force y<sub>b</sub>, the vertical one the "
            "upward force \xe2\x88\x92z<sub>b</sub>, both at the scale of the y axis, so that "
@@ -688,8 +671,8 @@ static void write_hover(page *pg, const results *r)
              "show the spanwise forces through the wingbeat; right, the right wing's total force "
              "with the instant shown marked. A viewer without SVG animation, and print, show "
              "s = 0. The numbers of every frame are in the CSV (column frame).",
-             FIG_ANIMATION_FRAMES, 100.0 / FIG_ANIMATION_FRAMES, 0.1 * FIG_ANIMATION_FRAMES);
-    figure(pg, fig_span_animation(r->anim, FIG_ANIMATION_FRAMES, n_e, r->anim_phase, r->hist,
+             BEM_HOVER_FRAMES, 100.0 / BEM_HOVER_FRAMES, 0.1 * BEM_HOVER_FRAMES);
+    figure(pg, fig_span_animation(r->hd.anim, BEM_HOVER_FRAMES, n_e, r->hd.anim_phase, r->hd.steps,
                                   r->s.mo.opt.n_t, wb->period),
            acap);
     fprintf(fp, "</section>\n");
@@ -722,7 +705,7 @@ static void write_polar(page *pg, const results *r)
     figure(pg, fig_polar(r->polar, a0->available ? pt0 : NULL, BEM_POLAR_POINTS), pcap);
     {
         double med_h, below_h, med_a = (double)NAN, below_a = (double)NAN;
-        fig_alpha_steps_summary(&r->hsum.hist, &med_h, &below_h);
+        fig_alpha_steps_summary(&r->hd.sum.hist, &med_h, &below_h);
         if (r->have_alpha_all) fig_alpha_steps_summary(&r->alpha_all, &med_a, &below_a);
         char acap[768], alls[256] = "";
         if (r->have_alpha_all)
@@ -737,7 +720,7 @@ static void write_polar(page *pg, const results *r)
                  "fig. 6b (the distribution of \xce\xb1 under its coefficient curves); its numbers "
                  "are not quoted here.",
                  alls, r->have_alpha_all ? "(line)" : "(bars)", med_h, 100.0 * below_h);
-        figure(pg, fig_alpha(r->have_alpha_all ? &r->alpha_all : NULL, &r->hsum.hist), acap);
+        figure(pg, fig_alpha(r->have_alpha_all ? &r->alpha_all : NULL, &r->hd.sum.hist), acap);
     }
     char cap[768], all[256] = "";
     if (r->have_alpha_all)
@@ -749,9 +732,9 @@ static void write_polar(page *pg, const results *r)
              "hallmark of a pressure-dominated wing. Right: which angles of attack carry the "
              "quasi-steady force |L + D| \xe2\x80\x94 here %sfor the hovering wingbeat %s %.0f %% "
              "below 45\xc2\xb0, mode %d\xc2\xb0 (paper fig. 12b: 47 %%, 36\xc2\xb0).",
-             all, r->have_alpha_all ? "(line)" : "(bars)", 100.0 * r->hsum.below45,
-             r->hsum.mode_alpha);
-    figure(pg, fig_direction(r->polar, BEM_POLAR_POINTS, &r->hsum,
+             all, r->have_alpha_all ? "(line)" : "(bars)", 100.0 * r->hd.sum.below45,
+             r->hd.sum.mode_alpha);
+    figure(pg, fig_direction(r->polar, BEM_POLAR_POINTS, &r->hd.sum,
                              r->have_alpha_all ? &r->alpha_all : NULL),
            cap);
     fprintf(fp, "</section>\n");

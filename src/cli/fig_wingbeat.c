@@ -414,18 +414,3 @@ bem_plot *fig_span_animation(const bem_span_point *sp, int frames, int n_e, cons
     free(v);
     return p;
 }
-
-bem_status fig_animation_span(bem_engine *e, const bem_wingbeat *wb, double c_pa, double c_d0,
-                              bem_span_point **sp, double phase[FIG_ANIMATION_FRAMES],
-                              bem_error *err)
-{
-    const size_t n_e = (size_t)bem_engine_options(e)->n_e;
-    *sp = malloc(FIG_ANIMATION_FRAMES * n_e * sizeof **sp);
-    if (!*sp) return bem_error_set(err, BEM_ERR_NOMEM, "animation: out of memory");
-    bem_status st = BEM_OK;
-    for (int f = 0; f < FIG_ANIMATION_FRAMES && st == BEM_OK; f++) {
-        phase[f] = (double)f / FIG_ANIMATION_FRAMES;
-        st = bem_span_run(e, wb, phase[f], BEM_WING_R, c_pa, c_d0, *sp + (size_t)f * n_e, err);
-    }
-    return st;
-}

@@ -35,9 +35,6 @@
 #define FIG_ABLATION_DRAWS "ablation-draws" /* fig. S3 */
 #define FIG_SPAN_ANIMATION "span-animation" /* fig. 11 animated, videos S2-S3 */
 
-/* Frames of the animation: every 2 % of the wingbeat, 0.1 s each. */
-#define FIG_ANIMATION_FRAMES 50
-
 /* Measured force (and, with kinematics, body acceleration) per body axis. */
 bem_plot *fig_forces(const cli_study *s);
 /* Wingbeat frequency and stroke amplitude, all wingbeats and per
@@ -88,7 +85,7 @@ bem_plot *fig_ablation_draws(const bem_ablation_row rows[BEM_ABL_COUNT]);
  * of BEM_NCOV covariates (analysis/covariates.h). */
 bem_plot *fig_tip_separation(const bem_dataset *ds, const bem_fit *m, const double *cov);
 /* The arrows of fig_span_arrows at `frames` phases (sp: frames x n_e,
- * phase[frames]) as an SVG animation, beside the right wing's total force
+ * phase[frames]) as an SVG animation of 0.1 s a frame, beside the right wing's total force
  * of the history st (n_t steps, period s) with the instant marked. */
 bem_plot *fig_span_animation(const bem_span_point *sp, int frames, int n_e, const double *phase,
                              const bem_hover_step *st, int n_t, double period);
@@ -96,12 +93,6 @@ bem_plot *fig_span_animation(const bem_span_point *sp, int frames, int n_e, cons
 /* The covariates of every wingbeat of s (ds.n rows of BEM_NCOV, malloc'd)
  * at c_pa, c_d0; NULL with err set on failure. */
 double *fig_covariates(const cli_study *s, double c_pa, double c_d0, bem_error *err);
-/* The right wing's spanwise forces at FIG_ANIMATION_FRAMES equal phases
- * from s = 0: *sp (malloc'd, frames x the engine's n_e; the caller frees
- * it whatever the result) and phase. */
-bem_status fig_animation_span(bem_engine *e, const bem_wingbeat *wb, double c_pa, double c_d0,
-                              bem_span_point **sp, double phase[FIG_ANIMATION_FRAMES],
-                              bem_error *err);
 
 /* Index of the longest flight sequence of ds (first of equals). */
 size_t fig_longest_sequence(const bem_dataset *ds);

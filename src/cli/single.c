@@ -7,7 +7,7 @@
 #include "single.h"
 #include "study.h"
 
-int cli_single_run(const char *cmd, const cli_opts *o, cli_single *s)
+int cli_single_run(const char *cmd, const cli_opts *o, int what, cli_single *s)
 {
     memset(s, 0, sizeof *s);
     s->co = o->coef;
@@ -15,20 +15,16 @@ int cli_single_run(const char *cmd, const cli_opts *o, cli_single *s)
         return CLI_DATA;
     if (cli_load_wingbeat(cmd, &o->wb, &s->one) != CLI_OK) return CLI_DATA;
     if (!(s->eng = cli_engine(cmd, &o->mo, &s->shape))) return CLI_DATA;
-    if (!(s->st = malloc((size_t)o->mo.opt.n_t * sizeof *s->st))) {
-        cli_msg(cmd, "out of memory");
-        return CLI_DATA;
-    }
     bem_error err = {0};
-    if (bem_hover_run(s->eng, &s->one.wb[0], s->co.c_pa, s->co.c_d0, s->co.cov, s->st, &s->sum,
-                      &err) != BEM_OK)
+    if (bem_hover_detail_run(s->eng, &s->one.wb[0], s->co.c_pa, s->co.c_d0, s->co.cov, what, &s->d,
+                             &err) != BEM_OK)
         return cli_fail(cmd, &err);
     return CLI_OK;
 }
 
 void cli_single_free(cli_single *s)
 {
-    free(s->st);
+    bem_hover_detail_free(&s->d);
     bem_engine_free(s->eng);
     bem_wing_shape_free(&s->shape);
     bem_wingbeat_set_free(&s->one);

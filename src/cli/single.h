@@ -36,14 +36,13 @@ typedef struct {
     bem_wingbeat_set one; /* the wingbeat */
     bem_wing_shape shape;
     bem_engine *eng;
-    bem_hover_step *st;   /* o->mo.opt.n_t steps */
-    bem_hover_summary sum;
+    bem_hover_detail d;   /* the wingbeat in detail */
 } cli_single;
 
 /* Resolve the coefficients, load the wingbeat, build the engine and run
- * bem_hover_run. Prints its errors; CLI_OK or CLI_DATA. Free s with
- * cli_single_free whatever the result. */
-int cli_single_run(const char *cmd, const cli_opts *o, cli_single *s);
+ * bem_hover_detail_run with what (BEM_HOVER_SPAN, ...). Prints its errors;
+ * CLI_OK or CLI_DATA. Free s with cli_single_free whatever the result. */
+int cli_single_run(const char *cmd, const cli_opts *o, int what, cli_single *s);
 void cli_single_free(cli_single *s);
 
 #endif

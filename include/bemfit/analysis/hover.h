@@ -67,6 +67,34 @@ typedef struct {
 bem_status bem_span_run(bem_engine *e, const bem_wingbeat *wb, double s, bem_side side,
                         double c_pa, double c_d0, bem_span_point *out, bem_error *err);
 
+/* Frames of the spanwise animation (videos S2-S3): every 2 % of the wingbeat. */
+#define BEM_HOVER_FRAMES 50
+
+/* What bem_hover_detail_run computes beyond the history. */
+enum { BEM_HOVER_SPAN = 1, BEM_HOVER_ANIMATION = 2 };
+
+/* One wingbeat in detail, as hover, polar and the report show it. */
+typedef struct {
+    int n_t, n_e;                  /* the engine's steps and elements */
+    bem_hover_step *steps;         /* n_t: the history with its band (bem_hover_run) */
+    bem_hover_summary sum;
+    double phase[4];               /* bem_stroke_phases */
+    bem_span_point *span;          /* BEM_HOVER_SPAN: the right wing at phase[k] from
+                                    * span + k n_e, 4 x n_e; else NULL */
+    bem_span_point *anim;          /* BEM_HOVER_ANIMATION: the right wing at anim_phase[f]
+                                    * from anim + f n_e, BEM_HOVER_FRAMES x n_e; else NULL */
+    double anim_phase[BEM_HOVER_FRAMES]; /* f / BEM_HOVER_FRAMES */
+} bem_hover_detail;
+
+/* The history of wb on e for c_pa, c_d0 with covariance cov (as
+ * bem_hover_run) and, as what asks (BEM_HOVER_SPAN | BEM_HOVER_ANIMATION),
+ * the spanwise forces of the right wing (fig. 11). Free out with
+ * bem_hover_detail_free whatever the result. */
+bem_status bem_hover_detail_run(bem_engine *e, const bem_wingbeat *wb, double c_pa, double c_d0,
+                                const double cov[4], int what, bem_hover_detail *out,
+                                bem_error *err);
+void bem_hover_detail_free(bem_hover_detail *d);
+
 #ifdef __cplusplus
 }
 #endif
