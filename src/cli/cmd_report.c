@@ -6,17 +6,8 @@
 #include <unistd.h>
 
 #include "commands.h"
-#include "figures.h"
-#include "diagnosis.h"
 #include "fig_profile.h"
-#include "groups.h"
-#include "study.h"
-#include "bemfit/analysis/ablate.h"
-#include "bemfit/analysis/chordscan.h"
-#include "bemfit/analysis/convergence.h"
-#include "bemfit/analysis/covariates.h"
-#include "bemfit/analysis/hover.h"
-#include "bemfit/analysis/polar.h"
+#include "report.h"
 #include "bemfit/core/constants.h"
 
 static const char usage[] =
@@ -62,296 +53,7 @@ const cli_command cmd_report_command = {"report", cmd_report,
                                         "every analysis on one self-contained HTML page", usage,
                                         CLI_USES(uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
-/* ---- the page ---- */
-
-static const char css[] =
-    ":root{--ink:#1c2430;--muted:#5a6577;--line:#e2e6ed;--accent:#0072B2;--bg:#f3f5f8}\n"
-    "*{box-sizing:border-box}\n"
-    "body{margin:0;background:var(--bg);color:var(--ink);font:15px/1.55 -apple-system,"
-    "'Segoe UI',Helvetica,Arial,'Liberation Sans',sans-serif}\n"
-    "header{background:linear-gradient(115deg,#09324d 0%,#0b5f8f 60%,#0a7bb5 100%);color:#fff;"
-    "padding:30px 0 64px}\n"
-    ".wrap{max-width:1240px;margin:0 auto;padding:0 28px}\n"
-    "header h1{margin:0 0 4px;font-size:27px;font-weight:650;letter-spacing:-.01em}\n"
-    "header p{margin:0;opacity:.88;font-size:14.5px}\n"
-    "header code{background:rgba(255,255,255,.14);padding:1px 6px;border-radius:4px}\n"
-    ".cards{display:grid;grid-template-columns:repeat(4,1fr);gap:14px;margin:-44px 0 22px}\n"
-    ".card{background:#fff;border-radius:10px;padding:13px 16px 12px;"
-    "box-shadow:0 1px 2px rgba(16,24,40,.06),0 2px 8px rgba(16,24,40,.06)}\n"
-    ".card .k{font-size:12.5px;color:var(--muted);font-weight:600}\n"
-    ".card .v{font-size:23px;font-weight:650;font-variant-numeric:tabular-nums;margin:2px 0 1px;"
-    "white-space:nowrap}\n"
-    ".card .v small{font-size:15px;font-weight:500;color:var(--muted)}\n"
-    ".card .r{font-size:12.5px;color:var(--muted)}\n"
-    ".card.wide{grid-column:span 2}\n"
-    ".axes{display:flex;gap:18px}\n"
-    ".axes div{flex:1}\n"
-    ".bar{height:6px;background:var(--line);border-radius:3px;margin-top:5px;overflow:hidden}\n"
-    ".bar i{display:block;height:100%;background:var(--accent)}\n"
-    "nav{font-size:13.5px;margin:0 0 18px;color:var(--muted)}\n"
-    "nav a{color:var(--accent);text-decoration:none;margin-right:14px;white-space:nowrap}\n"
-    "section{background:#fff;border-radius:10px;padding:20px 26px 14px;margin:0 0 20px;"
-    "box-shadow:0 1px 2px rgba(16,24,40,.06),0 2px 8px rgba(16,24,40,.05)}\n"
-    "h2{font-size:19px;margin:0 0 2px;letter-spacing:-.005em}\n"
-    "h2 .n{color:var(--accent);margin-right:6px}\n"
-    "p.lead{color:var(--muted);margin:0 0 12px;max-width:980px}\n"
-    "figure{margin:14px 0 18px}\n"
-    "figure svg{max-width:100%;height:auto;display:block}\n"
-    "figcaption{font-size:13.5px;color:var(--muted);margin-top:4px;max-width:1060px}\n"
-    "figcaption b{color:var(--ink)}\n"
-    "table{border-collapse:collapse;font-variant-numeric:tabular-nums;font-size:13.5px;"
-    "margin:6px 0 14px}\n"
-    "th,td{padding:5px 11px;text-align:right;border-bottom:1px solid var(--line);"
-    "white-space:nowrap}\n"
-    "thead th{white-space:normal;vertical-align:bottom}\n"
-    ".tw{overflow-x:auto;max-width:100%}\n"
-    "@media (max-width:1000px){.cards{grid-template-columns:repeat(2,1fr)}"
-    ".card .v{white-space:normal}th,td{padding:5px 7px}}\n"
-    "th:first-child,td:first-child{text-align:left}\n"
-    "thead th{color:var(--muted);font-weight:600;border-bottom:2px solid var(--line)}\n"
-    "tr.best td{background:#eef6fb}\n"
-    "td.na{color:#9aa3b2;text-align:left}\n"
-    ".note{font-size:13.5px;background:#fff8e6;border-left:3px solid #E69F00;padding:8px 12px;"
-    "margin:10px 0;border-radius:0 6px 6px 0}\n"
-    ".eq{font-family:'DejaVu Serif',Georgia,serif;font-size:15.5px;margin:6px 0 10px}\n"
-    "footer{color:var(--muted);font-size:12.5px;padding:6px 0 40px}\n"
-    "footer code{font-size:12px}\n";
-
-typedef struct {
-    const char *cmd;
-    const char *dir;
-    FILE *fp;
-    int fig; /* figures so far */
-    int ok;
-} page;
-
-static void esc(FILE *fp, const char *s)
-{
-    for (; s && *s; s++) {
-        switch (*s) {
-        case '&': fputs("&amp;", fp); break;
-        case '<': fputs("&lt;", fp); break;
-        case '>': fputs("&gt;", fp); break;
-        case '"': fputs("&quot;", fp); break;
-        default: fputc(*s, fp);
-        }
-    }
-}
-
-/* Inline p as a numbered figure with its caption (trusted HTML), and write
- * its SVG and CSV beside the page. Takes ownership of p. */
-static void figure(page *pg, bem_plot *p, const char *caption)
-{
-    char *svg = NULL;
-    bem_error err = {0};
-    if (!p) {
-        cli_msg(pg->cmd, "out of memory for a figure");
-        pg->ok = 0;
-        return;
-    }
-    if (bem_plot_svg(p, 0, &svg, NULL, &err) != BEM_OK) {
-        cli_fail(pg->cmd, &err);
-        pg->ok = 0;
-        bem_plot_free(p);
-        return;
-    }
-    pg->fig++;
-    fprintf(pg->fp, "<figure id=\"fig-%s\">\n%s<figcaption><b>Figure %d.</b> %s "
-                    "<a href=\"%s.svg\">SVG</a> \xc2\xb7 <a href=\"%s.csv\">data</a></figcaption>\n"
-                    "</figure>\n",
-            bem_plot_id(p), svg, pg->fig, caption, bem_plot_id(p), bem_plot_id(p));
-    free(svg);
-    if (!cli_write_figure(pg->cmd, pg->dir, p)) pg->ok = 0;
-}
-
-/* A number for the page; undefined values (the clustered s.e. of a single
- * sequence, R^2 of an axis without variation) show as a dash. */
-static const char *fx(char buf[48], double v, int prec, const char *unit)
-{
-    if (!isfinite(v)) snprintf(buf, 48, "\xe2\x80\x93");
-    else snprintf(buf, 48, "%.*f%s", prec, v, unit);
-    return buf;
-}
-
-static void section(page *pg, const char *id, int n, const char *title, const char *lead)
-{
-    fprintf(pg->fp, "<section id=\"%s\">\n<h2><span class=\"n\">%d</span>%s</h2>\n", id, n, title);
-    if (lead) fprintf(pg->fp, "<p class=\"lead\">%s</p>\n", lead);
-}
-
-static void unavailable(page *pg, const char *what)
-{
-    fprintf(pg->fp, "<p class=\"note\">%s</p>\n", what);
-}
-
-/* ---- the analyses ---- */
-
-typedef struct {
-    cli_study s;
-    /* --time-resolved: the step rows (steps != NULL), which the fit, the
-     * subsampling and the model ablations use in place of s.ds; s keeps the
-     * wingbeat table's stroke averages and kinematics for the rest. */
-    const char *steps;
-    cli_study trs;
-    bem_tr_info tr;
-    bem_fit fit;
-    bem_subsample_result sub;
-    bem_subsample_opts so;
-    int have_scan;
-    bem_chordscan_result scan;
-    bem_ablation_row abl[BEM_ABL_COUNT];
-    bem_wingbeat_set hover;
-    bem_hover_detail hd;     /* the hovering wingbeat: history, span, animation */
-    int have_density;        /* fig. 5 (needs kinematics) */
-    bem_kin_density density;
-    int have_alpha_all;      /* the alpha distribution over all wingbeats (needs kinematics) */
-    bem_alpha_hist alpha_all;
-    double below45_all;
-    int mode_all;
-    double *cov_own;         /* covariates per wingbeat when the screen did not run */
-    const double *cov;       /* = cov_own or the screen's; NULL without kinematics */
-    bem_polar_point polar[BEM_POLAR_POINTS];
-    bem_conv_point conv_el[BEM_CONV_GRID], conv_st[BEM_CONV_GRID];
-    cli_diagnosis *dg; /* the missing-effect screen; NULL without kinematics */
-} results;
-
-
-static void results_free(results *r)
-{
-    bem_subsample_free(&r->sub);
-    bem_ablation_free(r->abl);
-    bem_chordscan_free(&r->scan);
-    bem_wingbeat_set_free(&r->hover);
-    bem_kin_density_free(&r->density);
-    bem_hover_detail_free(&r->hd);
-    free(r->cov_own);
-    if (r->dg) cli_diagnosis_free(r->dg);
-    free(r->dg);
-    cli_study_free(&r->s);
-    cli_study_free(&r->trs);
-    bem_tr_info_free(&r->tr);
-}
-
-/* The rows of the fit: the steps with --time-resolved, else the wingbeats. */
-static const bem_dataset *fit_rows(const results *r) { return r->steps ? &r->trs.ds : &r->s.ds; }
-
-static void stage(cli_progress *pr, int k, int n, const char *what, size_t total)
-{
-    char buf[160];
-    snprintf(buf, sizeof buf, "[%d/%d] %s", k, n, what);
-    cli_progress_stage(pr, buf, total);
-}
-
-static int run_all(const char *cmd, const char *data, const cli_model_opts *mo,
-                   const cli_wingbeat_sel *sel, double chord_step, bem_estimator est, int quiet,
-                   results *r)
-{
-    bem_error err = {0};
-    /* Time-resolved rows by plain least squares, as fit does (docs/time-resolved.md). */
-    if (r->steps) est = BEM_EST_OLS;
-    const bem_model full = {.estimator = est};
-    cli_progress pr = {cmd, "", 0, isatty(2), quiet, 0};
-    const int N = 8;
-    stage(&pr, 1, N, "reading the data", 0);
-    if (cli_study_load(cmd, data, mo, 0, quiet, &r->s) != CLI_OK) return 0;
-    if (r->steps &&
-        cli_study_load_steps(cmd, data, r->steps, mo, quiet, &r->trs, &r->tr) != CLI_OK)
-        return 0;
-    const int kin = cli_study_has_kinematics(&r->s);
-    const bem_dataset *rows = fit_rows(r);
-    stage(&pr, 2, N, "fitting the model", 0);
-    if (bem_fit_dataset(rows, &full, &r->fit, &err) != BEM_OK) goto fail;
-    char what[128];
-    snprintf(what, sizeof what, "subsampling (%ld draws)", r->so.draws);
-    stage(&pr, 3, N, what, 0);
-    if (bem_subsample_model(rows, &full, &r->so, &r->sub, &err) != BEM_OK) goto fail;
-    bem_ablation_opts ao = {r->s.mo.opt, &r->s.shape, r->so, (double)NAN, est};
-    if (r->steps) {
-        stage(&pr, 4, N, "chord scan skipped: it refits stroke averages, not time-resolved rows", 0);
-    } else if (kin) {
-        stage(&pr, 4, N, "chord scan (two passes)", 2 * r->s.ds.n);
-        if (bem_chordscan_run(r->s.ds.n, r->s.set.wb, &r->s.mo.opt, &r->s.shape, chord_step, 1,
-                              cli_progress_cb, &pr, &r->scan, &err) != BEM_OK)
-            goto fail;
-        cli_progress_done(&pr);
-        r->have_scan = 1;
-        ao.chord_opt = r->scan.opt.f;
-    } else {
-        stage(&pr, 4, N, "chord scan skipped: a sums table has no kinematics", 0);
-    }
-    /* On step rows only the model ablations: the kinematic ones recompute sums. */
-    const int kin_abl = kin && !r->steps;
-    stage(&pr, 5, N, "ablations", kin_abl ? 3 * r->s.ds.n : 0);
-    if (bem_ablation_run(rows, kin_abl ? r->s.set.wb : NULL, &ao, cli_progress_cb, &pr, r->abl,
-                         &err) != BEM_OK)
-        goto fail;
-    cli_progress_done(&pr);
-
-    stage(&pr, 6, N, "hovering wingbeat: histories, span, polars, convergence", 0);
-    if (cli_load_wingbeat(cmd, sel, &r->hover) != CLI_OK) return 0;
-    const bem_options *o = &r->s.mo.opt;
-    bem_engine *eng = bem_engine_new(o, &r->s.shape, &err);
-    if (!eng) goto fail;
-    const bem_wingbeat *wb = &r->hover.wb[0];
-    bem_status st = bem_hover_detail_run(eng, wb, r->fit.c_pa, r->fit.c_d0,
-                                         r->sub.p == 2 ? r->sub.cov : NULL,
-                                         BEM_HOVER_SPAN | BEM_HOVER_ANIMATION, &r->hd, &err);
-    if (st == BEM_OK && kin) {
-        st = bem_alpha_hist_set(eng, r->s.ds.n, r->s.set.wb, r->fit.c_pa, r->fit.c_d0,
-                                &r->alpha_all, &err);
-        bem_alpha_hist_summary(&r->alpha_all, &r->below45_all, &r->mode_all);
-        r->have_alpha_all = st == BEM_OK;
-        if (st == BEM_OK) st = bem_kin_density_run(eng, r->s.ds.n, r->s.set.wb, wb, &r->density, &err);
-        r->have_density = st == BEM_OK;
-    }
-    bem_engine_free(eng);
-    if (st != BEM_OK) goto fail;
-    bem_polar(r->fit.c_pa, r->fit.c_d0, r->sub.cov, BEM_POLAR_POINTS, r->polar);
-    if (bem_convergence_run(wb, &r->s.shape, o, r->fit.c_pa, r->fit.c_d0, bem_conv_elements,
-                            BEM_CONV_GRID, bem_conv_steps, BEM_CONV_GRID, r->conv_el, r->conv_st, &err) != BEM_OK)
-        goto fail;
-    /* The screen reads the table a second time for the covariates, so it
-     * needs a regular file; standard input, pipes and sums tables skip it,
-     * and say so. */
-    if (rows->n_seq < 2) {
-        /* A single robotic-wing cycle: one cluster, no cross-validation. */
-        stage(&pr, 7, N, "screen skipped: its cross-validation needs at least 2 clusters", 0);
-    } else if (kin && cli_regular_file(data)) {
-        stage(&pr, 7, N, "screening candidate terms (diagnose)", 0);
-        cli_terms none = {0};
-        const bem_model base = {.estimator = est};
-        r->dg = calloc(1, sizeof *r->dg);
-        if (!r->dg || cli_diagnosis_run(cmd, data, mo, &base, &none, r->steps, CLI_CV_FOLDS, CLI_CV_SEED,
-                                        BEM_STEPWISE_MAX, 1, r->dg) != CLI_OK) {
-            cli_progress_done(&pr);
-            return 0;
-        }
-    } else {
-        stage(&pr, 7, N, "screen skipped: it needs the kinematics of a wingbeat table in a file", 0);
-    }
-    /* Fig. 13 reads the tip separations and amplitudes the screen computed,
-     * or computes them when it did not run. */
-    if (r->dg) r->cov = r->dg->cov;
-    else if (kin && !(r->cov = r->cov_own = fig_covariates(&r->s, r->fit.c_pa, r->fit.c_d0, &err)))
-        goto fail;
-    stage(&pr, 8, N, "writing the page", 0);
-    return 1;
-fail:
-    cli_progress_done(&pr);
-    cli_fail(cmd, &err);
-    return 0;
-}
-
-/* ---- writing ---- */
-
-static void card(FILE *fp, const char *key, const char *value, const char *ref, int wide)
-{
-    fprintf(fp, "<div class=\"card%s\"><div class=\"k\">%s</div><div class=\"v\">%s</div>"
-                "<div class=\"r\">%s</div></div>\n",
-            wide ? " wide" : "", key, value, ref ? ref : "");
-}
-
-static void write_summary(page *pg, const results *r)
+static void write_summary(report_page *pg, const report_results *r)
 {
     FILE *fp = pg->fp;
     const bem_dataset *ds = &r->s.ds;
@@ -415,14 +117,14 @@ static void write_summary(page *pg, const results *r)
         card(fp, "Selected model (missing effects)", v, line, 0);
     } else {
         card(fp, "Most likely missing effect", "<small>not screened here</small>",
-             fit_rows(r)->n_seq < 2 ? "the screen's cross-validation needs at least 2 clusters"
+             report_fit_rows(r)->n_seq < 2 ? "the screen's cross-validation needs at least 2 clusters"
                                     : "the screen needs the kinematics of a wingbeat table in a file",
              0);
     }
     fprintf(fp, "</div>\n");
 }
 
-static void write_fit_section(page *pg, results *r, const char *seq)
+static void write_fit_section(report_page *pg, report_results *r, const char *seq)
 {
     FILE *fp = pg->fp;
     const bem_fit *f = &r->fit;
@@ -484,7 +186,7 @@ static void write_fit_section(page *pg, results *r, const char *seq)
     fprintf(fp, "</section>\n");
 }
 
-static void write_robustness(page *pg, const results *r)
+static void write_robustness(report_page *pg, const report_results *r)
 {
     char lead[512];
     snprintf(lead, sizeof lead,
@@ -508,7 +210,7 @@ static void write_robustness(page *pg, const results *r)
     fprintf(pg->fp, "</section>\n");
 }
 
-static void write_ablations(page *pg, const results *r)
+static void write_ablations(report_page *pg, const report_results *r)
 {
     FILE *fp = pg->fp;
     section(pg, "sec-ablation", 3, "Ablations (the paper's table 1)",
@@ -573,7 +275,7 @@ static void write_ablations(page *pg, const results *r)
     fprintf(fp, "</section>\n");
 }
 
-static void write_chord(page *pg, const results *r)
+static void write_chord(report_page *pg, const report_results *r)
 {
     section(pg, "sec-chord", 4, "Where on the chord do the quasi-steady forces act?",
             "The reference point of \xce\xa3<sub>Pa</sub> and \xce\xa3<sub>D0</sub> scanned from the "
@@ -607,7 +309,7 @@ static void write_chord(page *pg, const results *r)
     fprintf(pg->fp, "</section>\n");
 }
 
-static void write_hover(page *pg, const results *r)
+static void write_hover(report_page *pg, const report_results *r)
 {
     FILE *fp = pg->fp;
     const bem_hover_summary *h = &r->hd.sum;
@@ -678,7 +380,7 @@ static void write_hover(page *pg, const results *r)
     fprintf(fp, "</section>\n");
 }
 
-static void write_polar(page *pg, const results *r)
+static void write_polar(report_page *pg, const report_results *r)
 {
     FILE *fp = pg->fp;
     const double a = r->fit.c_pa, d = r->fit.c_d0;
@@ -740,7 +442,7 @@ static void write_polar(page *pg, const results *r)
     fprintf(fp, "</section>\n");
 }
 
-static void write_data(page *pg, const results *r)
+static void write_data(report_page *pg, const report_results *r)
 {
     section(pg, "sec-data", 7, "The data",
             "Forces in body axes at the mean attitude of each wingbeat; the measured force is "
@@ -803,7 +505,7 @@ static void write_data(page *pg, const results *r)
     fprintf(pg->fp, "</section>\n");
 }
 
-static void write_numerics(page *pg, const results *r)
+static void write_numerics(report_page *pg, const report_results *r)
 {
     char lead[512];
     snprintf(lead, sizeof lead,
@@ -857,7 +559,7 @@ static bem_plot *fig_residuals(const cli_diagnosis *dg)
     return p;
 }
 
-static void write_diagnosis(page *pg, const results *r)
+static void write_diagnosis(report_page *pg, const report_results *r)
 {
     FILE *fp = pg->fp;
     section(pg, "sec-diagnose", 9, "What the model misses",
@@ -918,7 +620,7 @@ static void write_diagnosis(page *pg, const results *r)
     fprintf(fp, "</section>\n");
 }
 
-static int write_page(const char *cmd, const char *dir, const char *data, results *r,
+static int write_page(const char *cmd, const char *dir, const char *data, report_results *r,
                       const char *seq, int argc, char **argv)
 {
     size_t n = strlen(dir) + 16;
@@ -929,7 +631,7 @@ static int write_page(const char *cmd, const char *dir, const char *data, result
     int ok = cli_out_open(cmd, path, &o);
     free(path);
     if (!ok) return 0;
-    page pg = {cmd, dir, o.fp, 0, 1};
+    report_page pg = {cmd, dir, o.fp, 0, 1};
     FILE *fp = o.fp;
     const char *name = strcmp(data, "-") ? data : "<stdin>";
     fprintf(fp, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
@@ -937,7 +639,7 @@ static int write_page(const char *cmd, const char *dir, const char *data, result
                 "<meta name=\"generator\" content=\"bemfit %s\">\n<title>bemfit report: ",
             BEMFIT_VERSION);
     esc(fp, name);
-    fprintf(fp, "</title>\n<style>\n%s</style>\n</head>\n<body>\n", css);
+    fprintf(fp, "</title>\n<style>\n%s</style>\n</head>\n<body>\n", report_css);
     fprintf(fp, "<header><div class=\"wrap\"><h1>Blade-element model of ");
     esc(fp, name);
     fprintf(fp, "</h1><p>The semi-empirical model of Walker &amp; Taylor (2021, J. R. Soc. "
@@ -982,7 +684,7 @@ static int write_page(const char *cmd, const char *dir, const char *data, result
 int cmd_report(char *cmd, cli_opts *o, void *arg)
 {
     report_own *own = arg;
-    results r;
+    report_results r;
     memset(&r, 0, sizeof r);
     r.so = o->sub;
     r.steps = o->tr.steps;
@@ -991,7 +693,7 @@ int cmd_report(char *cmd, cli_opts *o, void *arg)
     if (!dir) return cli_usage_error(cmd, "missing -o DIR (where the report goes)");
     if (!cli_mkdir(cmd, dir)) return CLI_DATA;
     int rc = CLI_DATA;
-    if (!run_all(cmd, data, &o->mo, &o->wb, own->chord_step, o->est, quiet, &r)) goto done;
+    if (!report_run(cmd, data, &o->mo, &o->wb, own->chord_step, o->est, quiet, &r)) goto done;
     if (seq) {
         size_t i = 0;
         while (i < r.s.ds.n && strcmp(r.s.ds.sequence[i], seq) != 0) i++;
@@ -1004,6 +706,6 @@ int cmd_report(char *cmd, cli_opts *o, void *arg)
     if (!quiet) cli_msg(cmd, "wrote %s/index.html", dir);
     rc = CLI_OK;
 done:
-    results_free(&r);
+    report_results_free(&r);
     return rc;
 }
