@@ -52,10 +52,9 @@ while [ "$seed" -lt $((seed0 + sets)) ]; do
 import json, sys
 j = json.load(open(sys.argv[3]))
 def row(o):
-    c = o["C_D0_constrained"]
-    i = o["interval_95"]
-    return [o["C_Pa"], o["se_cluster"]["C_Pa"], *i["C_Pa"], o["C_D0"],
-            o["unconstrained"]["se_C_D0"], *i["C_D0"], int(c)]
+    p, d = o["coefficients"]["C_Pa"], o["coefficients"]["C_D0"]
+    return [p["value"], p["se"], p["ci_low"], p["ci_high"], d["value"],
+            d["se_unconstrained"], d["ci_low"], d["ci_high"], int(d["at_bound"])]
 print(sys.argv[1], sys.argv[2], *row(j), *row(j["ols"]), sep="\t")
 PY
     seed=$((seed + 1))

@@ -60,10 +60,8 @@ if [ ! -s coverage.txt ]; then
         py <<'PY' >>coverage.txt
 import json
 f = json.load(open('cov.json'))
-t = f['terms'][0]
-print(f['C_Pa'], f['se_cluster']['C_Pa'], f['se_naive']['C_Pa'],
-      f['C_D0'], f['se_cluster']['C_D0'], f['se_naive']['C_D0'],
-      t['strength'], t['se_cluster'], t['se_naive'])
+c = f['coefficients']
+print(*(c[k][q] for k in ('C_Pa', 'C_D0', 'lev') for q in ('value', 'se', 'se_naive')))
 PY
     done
 fi
@@ -92,14 +90,14 @@ for line in open('strengths.txt'):
     e, s = line.split()
     try:
         a = {x['term']: x for x in json.load(open('ffe_%s.json' % e))['screen']}[e]
-        sa = '%.4f +/- %.4f, %s' % (a['strength'], a['se_cluster'], a['evidence'])
+        sa = '%.4f +/- %.4f, %s' % (a['coefficients'][e]['value'], a['coefficients'][e]['se'], a['evidence'])
     except OSError:
         sa = 'below 5 sigma = %.3g (not run)' % ff[e]['detectable_5sigma']
     scr = json.load(open('tre_%s.json' % e))['screen']
     b = {x['term']: x for x in scr}[e]
     rank = [x['term'] for x in scr].index(e) + 1
-    print('| %s | %s | %s | %.4f +/- %.4f, %s, %d of %d |' % (e, s, sa, b['strength'],
-          b['se_cluster'], b['evidence'], rank, len(scr)))
+    print('| %s | %s | %s | %.4f +/- %.4f, %s, %d of %d |' % (e, s, sa, b['coefficients'][e]['value'],
+          b['coefficients'][e]['se'], b['evidence'], rank, len(scr)))
 print()
 rows = [list(map(float, l.split())) for l in open('coverage.txt')]
 truth = [2.7, 0.15, 0.1]

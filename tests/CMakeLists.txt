@@ -40,7 +40,7 @@ add_test(NAME cli_core COMMAND ${BEMFIT_CLI_CASES} "" core.sh)
 # every input the fuzzers once crashed on, with the seed corpus, replayed
 # through the harnesses by the normal compiler (tests/fuzz; run.sh fuzzes).
 add_test(NAME cli_bad_input COMMAND ${BEMFIT_CLI_CASES} "" "[0-9]*.sh")
-foreach(harness fuzz_table fuzz_wing fuzz_expr fuzz_profile fuzz_frames fuzz_mat fuzz_steps fuzz_part)
+foreach(harness fuzz_table fuzz_wing fuzz_expr fuzz_profile fuzz_frames fuzz_mat fuzz_steps fuzz_part fuzz_json)
   add_executable(${harness}_replay fuzz/${harness}.c fuzz/replay.c)
   target_link_libraries(${harness}_replay PRIVATE bem bemfit_options)
   add_test(NAME ${harness}_regressions COMMAND ${harness}_replay
@@ -107,6 +107,13 @@ add_test(NAME cli_threads COMMAND ${BEMFIT_CLI_CASES} "" threads.sh)
 # (tests/cli/cases/45_frames.sh, part of cli_bad_input).
 bemfit_unit_test(test_frames)
 # Issue 14 item 6: MAT-files wherever a table is read (tests/cli/cases/47_mat.sh);
+# Issue 16: one JSON vocabulary across commands (docs/json.md): every
+# command's --json on the shipped data validated against docs/json-schema.json
+# by json_check, which needs no JSON Schema package.
+add_executable(json_check json_check.c json_value.c)
+target_link_libraries(json_check PRIVATE bemfit_options)
+add_test(NAME cli_json COMMAND ${BEMFIT_CLI_CASES} "" json.sh)
+
 # csv2mat writes the fixtures through libmatio.
 add_executable(csv2mat mat/csv2mat.c)
 target_link_libraries(csv2mat PRIVATE bem)

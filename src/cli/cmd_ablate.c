@@ -84,16 +84,20 @@ static void print_json(const bem_ablation_row *rows)
         cli_json_bool(&j, "available", r->available);
         cli_json_num(&j, "reference_point", r->f_q);
         cli_json_int(&j, "parameters", r->n_param);
-        cli_json_num(&j, "C_Pa", r->c_pa);
-        cli_json_num(&j, "C_Pa_sd", r->sd_pa);
-        cli_json_num(&j, "C_D0", r->c_d0);
-        cli_json_num(&j, "C_D0_sd", r->sd_d0);
-        cli_json_bool(&j, "C_D0_constrained", r->c_d0_constrained);
+        cli_json_object(&j, "coefficients");
+        for (int c = 0; c < 2; c++) {
+            cli_estimate e = {0};
+            cli_est_set(&e, CLI_E_VALUE, c ? r->c_d0 : r->c_pa);
+            cli_est_set(&e, CLI_E_SD, c ? r->sd_d0 : r->sd_pa);
+            if (c) cli_est_set(&e, CLI_E_AT_BOUND, r->c_d0_constrained);
+            cli_json_estimate(&j, cli_coef_name[c], &e);
+        }
+        cli_json_close(&j);
         cli_json_num(&j, "MSE_mN2", r->mse);
         cli_json_num(&j, "MSE_change_pct", r->mse_change_pct);
-        cli_json_array(&j, "R2_body");
-        for (int ax = 0; ax < 3; ax++) cli_json_num(&j, NULL, r->r2[ax]);
-        cli_json_close(&j);
+        cli_axes ax = {0};
+        for (int q = 0; q < 3; q++) cli_axes_set(&ax, q, CLI_A_R2, r->r2[q]);
+        cli_json_body_axes(&j, &ax);
         cli_json_close(&j);
     }
     cli_json_close(&j);
@@ -116,7 +120,8 @@ int cmd_ablate(char *cmd, cli_opts *o, void *arg)
     int rc = CLI_DATA;
     bem_ablation_row rows[BEM_ABL_COUNT] = {{0}};
     bem_status st;
-    cli_progress pr = {cmd, "", 0, isatty(2), quiet, 0};
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, quiet);
     if (cli_study_has_kinematics(&s) && isnan(ao->chord_opt)) {
         bem_chordscan_result cs;
         cli_progress_stage(&pr, "chord scan (two passes)", 2 * s.ds.n);

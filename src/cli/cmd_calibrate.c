@@ -139,9 +139,12 @@ static void print_json(const bem_calibrate_result *r, const bem_calibrate_opts *
     cli_json_int(&j, "failed", r->failed);
     cli_json_int(&j, "seed", (long)o->seed);
     cli_json_object(&j, "noise_model");
-    cli_json_array(&j, "sd_body_mN");
-    for (int a = 0; a < 3; a++) cli_json_num(&j, NULL, sqrt(nm->cov[4 * a]));
-    cli_json_close(&j);
+    cli_axes ax = {0};
+    for (int a = 0; a < 3; a++) {
+        cli_axes_set(&ax, a, CLI_A_SD_MN, sqrt(nm->cov[4 * a]));
+        cli_axes_set(&ax, a, CLI_A_AR1, nm->phi[a]);
+    }
+    cli_json_body_axes(&j, &ax);
     cli_json_array(&j, "covariance_body_mN2");
     for (int a = 0; a < 3; a++) {
         cli_json_array(&j, NULL);
@@ -149,30 +152,24 @@ static void print_json(const bem_calibrate_result *r, const bem_calibrate_opts *
         cli_json_close(&j);
     }
     cli_json_close(&j);
-    cli_json_array(&j, "ar1");
-    for (int a = 0; a < 3; a++) cli_json_num(&j, NULL, nm->phi[a]);
-    cli_json_close(&j);
     cli_json_int(&j, "pairs", (long)nm->pairs);
     cli_json_close(&j);
     cli_json_num(&j, "max_velocity_change_ms", r->max_dv);
     cli_json_object(&j, "coefficients");
     for (int k = 0; k < r->p; k++) {
-        cli_json_object(&j, r->names[k]);
-        cli_json_num(&j, "truth", r->truth[k]);
-        cli_json_num(&j, "mean", r->mean[k]);
-        cli_json_num(&j, "sd", r->sd[k]);
-        cli_json_num(&j, "mean_se", r->se_mean[k]);
-        cli_json_num(&j, "bias_se", r->bias_se[k]);
-        cli_json_num(&j, "bias_se_mc", r->bias_mc[k]);
-        cli_json_num(&j, "coverage", r->coverage[k]);
-        cli_json_num(&j, "coverage_lo", r->cover_lo[k]);
-        cli_json_num(&j, "coverage_hi", r->cover_hi[k]);
-        cli_json_num(&j, "q95_abs_t", r->q95[k]);
-        cli_json_bool(&j, "biased", r->biased[k]);
-        cli_json_bool(&j, "under_covered", r->under[k]);
-        cli_json_num(&j, "data_se", r->se_data[k]);
-        cli_json_bool(&j, "data_wider", r->wider[k]);
-        cli_json_close(&j);
+        const struct {
+            cli_estimate_key key;
+            double v;
+        } f[] = {{CLI_E_TRUTH, r->truth[k]},           {CLI_E_MEAN, r->mean[k]},
+                 {CLI_E_SD, r->sd[k]},                 {CLI_E_MEAN_SE, r->se_mean[k]},
+                 {CLI_E_BIAS_SE, r->bias_se[k]},       {CLI_E_BIAS_SE_MC, r->bias_mc[k]},
+                 {CLI_E_COVERAGE, r->coverage[k]},     {CLI_E_COVERAGE_CI_LOW, r->cover_lo[k]},
+                 {CLI_E_COVERAGE_CI_HIGH, r->cover_hi[k]}, {CLI_E_Q95_ABS_T, r->q95[k]},
+                 {CLI_E_DATA_SE, r->se_data[k]},       {CLI_E_BIASED, r->biased[k]},
+                 {CLI_E_UNDER_COVERED, r->under[k]},   {CLI_E_DATA_WIDER, r->wider[k]}};
+        cli_estimate e = {0};
+        for (size_t q = 0; q < sizeof f / sizeof f[0]; q++) cli_est_set(&e, f[q].key, f[q].v);
+        cli_json_estimate(&j, r->names[k], &e);
     }
     cli_json_close(&j);
     cli_json_bool(&j, "trustworthy", r->trustworthy);

@@ -85,10 +85,15 @@ static void json_point(cli_json *j, const char *key, const bem_chord_point *p, i
 {
     cli_json_object(j, key);
     cli_json_num(j, "chord", p->f);
-    cli_json_num(j, "C_Pa", which == 0 ? p->c_pa_c : which == 1 ? p->c_pa : p->c_pa_1);
-    cli_json_num(j, "C_D0", which == 0 ? p->c_d0_c : which == 1 ? p->c_d0 : 0.0);
+    cli_estimate e[2] = {{0}, {0}};
+    cli_est_set(&e[0], CLI_E_VALUE, which == 0 ? p->c_pa_c : which == 1 ? p->c_pa : p->c_pa_1);
+    cli_est_set(&e[1], CLI_E_VALUE, which == 0 ? p->c_d0_c : which == 1 ? p->c_d0 : 0.0);
+    if (which == 0) cli_est_set(&e[1], CLI_E_AT_BOUND, p->constrained);
+    if (which == 2) cli_est_set(&e[1], CLI_E_FIXED, 1);
+    cli_json_object(j, "coefficients");
+    for (int c = 0; c < 2; c++) cli_json_estimate(j, cli_coef_name[c], &e[c]);
+    cli_json_close(j);
     cli_json_num(j, "MSE_mN2", which == 0 ? p->mse_c : which == 1 ? p->mse : p->mse_1);
-    if (which == 0) cli_json_bool(j, "C_D0_constrained", p->constrained);
     cli_json_close(j);
 }
 
@@ -130,7 +135,6 @@ int cmd_chordscan(char *cmd, cli_opts *o, void *arg)
         json_point(&j, "optimum_constrained", &r.opt, 0);
         json_point(&j, "optimum_free", &r.opt_free, 1);
         json_point(&j, "optimum_no_drag_offset", &r.opt_1, 2);
-        cli_json_num(&j, "seconds", secs);
         cli_json_end(&j);
     } else if (summary) {
         print_summary(stdout, &r, secs);

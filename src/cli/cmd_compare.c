@@ -106,28 +106,29 @@ static void print_json(const bem_design *d, const model_row *rows, int n)
         cli_json_object(&j, NULL);
         cli_json_str(&j, "model", rows[r].spec);
         cli_json_int(&j, "parameters", f->p_free);
-        cli_json_num(&j, "C_Pa", f->c_pa);
-        cli_json_num(&j, "se_C_Pa", f->se_cluster[0]);
-        cli_json_num(&j, "C_D0", f->c_d0);
-        cli_json_num(&j, "se_C_D0", rows[r].m.no_drag_offset || f->clamped[1]
-                                        ? (double)NAN : f->se_cluster[1]);
-        cli_json_array(&j, "terms");
-        for (int k = 0; k < rows[r].m.n_terms; k++) {
-            cli_json_object(&j, NULL);
-            cli_json_str(&j, "name", d->term_names[rows[r].m.term[k]]);
-            cli_json_num(&j, "strength", f->coef_term[k]);
-            cli_json_num(&j, "se_cluster", rows[r].m.fixed[k] ? (double)NAN : f->se_term[k]);
-            cli_json_bool(&j, "fixed", rows[r].m.fixed[k]);
-            cli_json_close(&j);
+        cli_json_object(&j, "coefficients");
+        for (int k = -2; k < rows[r].m.n_terms; k++) { /* -2: C_Pa, -1: C_D0, then terms */
+            cli_estimate e = {0};
+            const int fixed = k == -1 ? rows[r].m.no_drag_offset : k >= 0 && rows[r].m.fixed[k];
+            cli_est_set(&e, CLI_E_VALUE, k == -2 ? f->c_pa : k == -1 ? f->c_d0 : f->coef_term[k]);
+            if (fixed) {
+                cli_est_set(&e, CLI_E_FIXED, 1);
+            } else {
+                const int bound = k == -1 && f->clamped[BEM_COEF_D0];
+                cli_est_set(&e, CLI_E_SE, bound ? (double)NAN
+                                                : k < 0 ? f->se_cluster[k + 2] : f->se_term[k]);
+                if (k == -1) cli_est_set(&e, CLI_E_AT_BOUND, bound);
+            }
+            cli_json_estimate(&j, k < 0 ? cli_coef_name[k + 2] : d->term_names[rows[r].m.term[k]], &e);
         }
         cli_json_close(&j);
         cli_json_num(&j, "MSE_mN2", f->mse);
         cli_json_num(&j, "CV_MSE_mN2", f->cv_mse);
         cli_json_num(&j, "AIC", f->aic);
         cli_json_num(&j, "BIC", f->bic);
-        cli_json_num(&j, "R2_x_b", f->axis[0].r2);
-        cli_json_num(&j, "R2_y_b", f->axis[1].r2);
-        cli_json_num(&j, "R2_z_b", f->axis[2].r2);
+        cli_axes ax = {0};
+        for (int q = 0; q < 3; q++) cli_axes_set(&ax, q, CLI_A_R2, f->axis[q].r2);
+        cli_json_body_axes(&j, &ax);
         cli_json_close(&j);
     }
     cli_json_close(&j);

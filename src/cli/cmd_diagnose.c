@@ -56,7 +56,6 @@ const cli_command cmd_diagnose_command = {
     "diagnose", cmd_diagnose, "where the model fails, against what, and which missing effect",
     usage, CLI_USES(uses), 1, NULL, "a wingbeat table"};
 
-static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
 #define evidence_names cli_evidence_names
 
 /* The strength's sign against the catalogue's prediction. */
@@ -271,7 +270,7 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
         const bem_residual_bins *bins = key == 0 ? r->bins : r->model_bins;
         printf("  binned by the %s force:\n", key == 0 ? "measured" : "model");
         for (int ax = 0; ax < 3; ax++) {
-            printf("  %s     force:", axis_names[ax]);
+            printf("  %s     force:", cli_body_axis_name[ax]);
             for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %7.3f", bins[ax].measured[k]);
             printf("\n       residual:");
             for (int k = 0; k < BEM_RESIDUAL_BINS; k++) printf(" %+7.3f", bins[ax].residual[k]);
@@ -303,7 +302,8 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
     for (int k = 0; k < d->n_cov; k++) {
         const bem_covariate_row *c = &r->cov_rank[k];
         printf("  %-26s %6s %7.2f%% %12.4g %12.4g %12.4g\n", d->cov_names[c->cov],
-               axis_names[c->best_axis], 100 * c->best_r2, c->slope[0], c->slope[1], c->slope[2]);
+               cli_body_axis_name[c->best_axis], 100 * c->best_r2, c->slope[0], c->slope[1],
+               c->slope[2]);
     }
 
     printf("\nWhich effect: each term added to the base model in turn, best first\n");
@@ -328,23 +328,49 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
     print_path(data, r);
 }
 
+/* A screen row's coefficients: the term's strength, and the change and the
+ * bias per unit strength of the base coefficients (docs/json.md). */
+static void json_term_coefficients(cli_json *j, const char *term, const bem_screen_row *s)
+{
+    cli_json_object(j, "coefficients");
+    cli_estimate e = {0};
+    cli_est_set(&e, CLI_E_VALUE, s->coef);
+    cli_est_set(&e, CLI_E_SE, s->se);
+    cli_json_estimate(j, term, &e);
+    for (int c = 0; c < 2; c++) {
+        cli_estimate b = {0};
+        cli_est_set(&b, CLI_E_CHANGE, c ? s->d_c_d0 : s->d_c_pa);
+        cli_est_set(&b, CLI_E_BIAS_PER_UNIT, c ? s->bias_d0 : s->bias_pa);
+        cli_json_estimate(j, cli_coef_name[c], &b);
+    }
+    cli_json_close(j);
+}
+
+/* The value of C_Pa and C_D0 of a fit, and the clustered s.e. of C_Pa when
+ * se_pa is not NULL. */
+static void json_base_coefficients(cli_json *j, double c_pa, double c_d0, const double *se_pa)
+{
+    cli_json_object(j, "coefficients");
+    cli_estimate e[2] = {{0}, {0}};
+    cli_est_set(&e[0], CLI_E_VALUE, c_pa);
+    if (se_pa) cli_est_set(&e[0], CLI_E_SE, *se_pa);
+    cli_est_set(&e[1], CLI_E_VALUE, c_d0);
+    for (int c = 0; c < 2; c++) cli_json_estimate(j, cli_coef_name[c], &e[c]);
+    cli_json_close(j);
+}
+
 /* One screen row as a JSON object. */
 static void json_row(cli_json *j, const char *key, const cli_diagnosis *r, const bem_screen_row *s)
 {
     cli_json_object(j, key);
     cli_json_str(j, "term", cli_row_name(r, s));
-    cli_json_num(j, "strength", s->coef);
-    cli_json_num(j, "se_cluster", s->se);
+    json_term_coefficients(j, cli_row_name(r, s), s);
     cli_json_num(j, "mse_drop_pct", s->mse_drop_pct);
     cli_json_num(j, "cv_gain_pct", s->cv_gain_pct);
     cli_json_num(j, "cv_z", s->cv_z);
     cli_json_num(j, "d_AIC", s->d_aic);
     cli_json_num(j, "d_BIC", s->d_bic);
     cli_json_num(j, "orthogonal_share", s->orthogonal);
-    cli_json_num(j, "bias_C_Pa_per_unit", s->bias_pa);
-    cli_json_num(j, "bias_C_D0_per_unit", s->bias_d0);
-    cli_json_num(j, "d_C_Pa", s->d_c_pa);
-    cli_json_num(j, "d_C_D0", s->d_c_d0);
     cli_json_num(j, "detectable_5sigma", s->detectable);
     cli_json_int(j, "sign_expected", s->sign_expected);
     cli_json_bool(j, "sign_opposite", s->sign_opposite);
@@ -361,9 +387,7 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
     cli_json_int(&j, "N_sequences", (long)ds->n_seq);
     cli_json_int(&j, "folds", r->folds);
     cli_json_object(&j, "base");
-    cli_json_num(&j, "C_Pa", f->c_pa);
-    cli_json_num(&j, "C_D0", f->c_d0);
-    cli_json_num(&j, "se_cluster_C_Pa", f->se_cluster[0]);
+    json_base_coefficients(&j, f->c_pa, f->c_d0, &f->se_cluster[0]);
     cli_json_num(&j, "MSE_mN2", f->mse);
     cli_json_num(&j, "CV_MSE_mN2", f->cv_mse);
     cli_json_close(&j);
@@ -375,13 +399,14 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
         const bem_covariate_row *c = &r->cov_rank[k];
         cli_json_object(&j, NULL);
         cli_json_str(&j, "covariate", d->cov_names[c->cov]);
-        cli_json_str(&j, "best_axis", axis_names[c->best_axis]);
+        cli_json_str(&j, "best_axis", cli_body_axis_name[c->best_axis]);
         cli_json_num(&j, "best_R2", c->best_r2);
-        for (int ax = 0; ax < 3; ax++) {
-            char key[32];
-            snprintf(key, sizeof key, "slope_%s", axis_names[ax]);
-            cli_json_num(&j, key, c->slope[ax]);
+        cli_axes ax = {0};
+        for (int q = 0; q < 3; q++) {
+            cli_axes_set(&ax, q, CLI_A_SLOPE, c->slope[q]);
+            cli_axes_set(&ax, q, CLI_A_R2, c->r2[q]);
         }
+        cli_json_body_axes(&j, &ax);
         cli_json_close(&j);
     }
     cli_json_close(&j);
@@ -411,8 +436,14 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
             for (int k = 0; k < fa->n_params; k++) cli_json_num(&j, fa->param_name[k], fa->param[g][k]);
             cli_json_num(&j, "mse_drop_pct", pc->mse_drop_pct[g]);
             cli_json_num(&j, "cv_gain_pct", pc->cv_gain_pct[g]);
-            if (!fa->chord) cli_json_num(&j, "strength", pc->coef[g]);
-            if (!fa->chord) cli_json_num(&j, "se_cluster", pc->se[g]);
+            if (!fa->chord) {
+                cli_estimate e = {0};
+                cli_est_set(&e, CLI_E_VALUE, pc->coef[g]);
+                cli_est_set(&e, CLI_E_SE, pc->se[g]);
+                cli_json_object(&j, "coefficients");
+                cli_json_estimate(&j, fa->name, &e);
+                cli_json_close(&j);
+            }
             cli_json_close(&j);
         }
         cli_json_close(&j);
@@ -426,8 +457,7 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
         cli_diagnosis_model_text(r, &st->model, step_f_q(&r->sw, k), m, sizeof m);
         cli_json_object(&j, NULL);
         cli_json_str(&j, "model", m);
-        cli_json_num(&j, "C_Pa", st->c_pa);
-        cli_json_num(&j, "C_D0", st->c_d0);
+        json_base_coefficients(&j, st->c_pa, st->c_d0, NULL);
         cli_json_num(&j, "MSE_mN2", st->mse);
         cli_json_num(&j, "CV_MSE_mN2", st->cv_mse);
         json_row(&j, "added", r, &st->row);
@@ -463,7 +493,7 @@ static int write_csv(const char *cmd, const char *dir, const bem_design *d, cons
     fputs("covariate,n,best_axis,best_r2,r2_x_b,r2_y_b,r2_z_b,slope_x_b,slope_y_b,slope_z_b\n", o.fp);
     for (int k = 0; k < d->n_cov; k++) {
         const bem_covariate_row *c = &r->cov_rank[k];
-        fprintf(o.fp, "%s,%zu,%s,", d->cov_names[c->cov], c->n, axis_names[c->best_axis]);
+        fprintf(o.fp, "%s,%zu,%s,", d->cov_names[c->cov], c->n, cli_body_axis_name[c->best_axis]);
         cli_csv_num(o.fp, c->best_r2);
         for (int ax = 0; ax < 3; ax++) fputc(',', o.fp), cli_csv_num(o.fp, c->r2[ax]);
         for (int ax = 0; ax < 3; ax++) fputc(',', o.fp), cli_csv_num(o.fp, c->slope[ax]);
@@ -477,8 +507,8 @@ static int write_csv(const char *cmd, const char *dir, const bem_design *d, cons
         const bem_residual_bins *bins = key == 0 ? r->bins : r->model_bins;
         for (int ax = 0; ax < 3; ax++)
             for (int k = 0; k < BEM_RESIDUAL_BINS; k++) {
-                fprintf(o.fp, "%s,%s,%d,%zu,", key == 0 ? "measured" : "model", axis_names[ax], k + 1,
-                        bins[ax].count[k]);
+                fprintf(o.fp, "%s,%s,%d,%zu,", key == 0 ? "measured" : "model",
+                        cli_body_axis_name[ax], k + 1, bins[ax].count[k]);
                 cli_csv_num(o.fp, bins[ax].measured[k]);
                 fputc(',', o.fp), cli_csv_num(o.fp, bins[ax].residual[k]);
                 fputc(',', o.fp), cli_csv_num(o.fp, bins[ax].se[k]);

@@ -91,8 +91,6 @@ const cli_command cmd_fit_command = {"fit", cmd_fit,
                                      "fit C_Pa and C_D0 to a data set (MODEL.md section 7)",
                                      usage, CLI_USES(fit_uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
-static const char *const axis_names[3] = {"x_b", "y_b", "z_b"};
-
 /* A number of the summary, or "-" where it is undefined (clustered errors
  * of a single flight sequence, the line fit of an axis whose measured force
  * does not vary), so that the text never shows "nan". */
@@ -236,7 +234,7 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
     for (int ax = 0; ax < 3; ax++) {
         const bem_line_fit *l = &f->axis[ax];
         undefined |= !isfinite(l->r2);
-        printf("  %-5s %8s %14s %8s %9.4f %8.4f %9.4f %8.4f\n", axis_names[ax],
+        printf("  %-5s %8s %14s %8s %9.4f %8.4f %9.4f %8.4f\n", cli_body_axis_name[ax],
                num(b[0], 4, l->slope, ""), num(b[1], 4, l->intercept, ""),
                num(b[2], 1, 100.0 * l->r2, "%"), l->x_mean, l->x_sd, l->y_mean, l->y_sd);
     }
@@ -249,53 +247,40 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
                ds->n_seq, steps ? "wingbeats (the clusters)" : "flight sequences");
 }
 
-/* The errors, 95 % intervals and terms of one estimator (coef_term: the
- * fixed strengths, NULL for the OLS record, whose terms are all fitted). */
-static void json_errors(cli_json *j, const bem_design *d, const bem_model *m, const double *beta,
-                        const double *se_naive, const double *se_cl, const double *lo,
-                        const double *hi, const double *beta_u, const double *se_u,
-                        const int *clamped, const double *coef_term)
+/* The coefficients of one estimator as estimate objects (docs/json.md):
+ * C_Pa, C_D0 and every term, fitted or fixed (coef_term: the fixed
+ * strengths, NULL for the OLS record, whose terms are all fitted). */
+static void json_coefficients(cli_json *j, const bem_design *d, const bem_model *m,
+                              const double *beta, const double *se_naive, const double *se_cl,
+                              const double *lo, const double *hi, const double *beta_u,
+                              const double *se_u, const int *clamped, const double *coef_term)
 {
     const int constrained = !m->no_drag_offset && clamped[BEM_COEF_D0];
-    const char *const se_kind[2] = {"se_naive", "se_cluster"};
-    for (int k = 0; k < 2; k++) {
-        const double *se = k == 0 ? se_naive : se_cl;
-        cli_json_object(j, se_kind[k]);
-        cli_json_num(j, "C_Pa", se[0]);
-        cli_json_num(j, "C_D0", m->no_drag_offset || constrained ? (double)NAN : se[1]);
-        cli_json_close(j);
-    }
-    cli_json_object(j, "interval_95");
-    for (int c = 0; c < (m->no_drag_offset ? 1 : 2); c++) {
-        cli_json_array(j, c ? "C_D0" : "C_Pa");
-        cli_json_num(j, NULL, lo[c]);
-        cli_json_num(j, NULL, hi[c]);
-        cli_json_close(j);
-    }
-    cli_json_close(j);
-    if (!m->no_drag_offset) { /* what the interval of C_D0 comes from, at the bound too */
-        cli_json_object(j, "unconstrained");
-        cli_json_num(j, "C_D0", beta_u[BEM_COEF_D0]);
-        cli_json_num(j, "se_C_D0", se_u[BEM_COEF_D0]);
-        cli_json_close(j);
-    }
-    if (!m->n_terms) return;
-    cli_json_array(j, "terms");
-    for (int k = 0; k < m->n_terms; k++) {
-        const int c = term_column(m, k);
-        cli_json_object(j, NULL);
-        cli_json_str(j, "name", d->term_names[m->term[k]]);
-        cli_json_num(j, "strength", c < 0 ? (coef_term ? coef_term[k] : m->strength[k]) : beta[c]);
-        cli_json_bool(j, "fixed", c < 0);
-        cli_json_num(j, "se_cluster", c < 0 ? (double)NAN : se_cl[c]);
-        cli_json_num(j, "se_naive", c < 0 ? (double)NAN : se_naive[c]);
-        if (c >= 0) {
-            cli_json_array(j, "interval_95");
-            cli_json_num(j, NULL, lo[c]);
-            cli_json_num(j, NULL, hi[c]);
-            cli_json_close(j);
+    cli_json_object(j, "coefficients");
+    for (int k = -2; k < m->n_terms; k++) {
+        /* k = -2: C_Pa, -1: C_D0, then the terms */
+        const int c = k == -2 ? BEM_COEF_PA : k == -1 ? BEM_COEF_D0 : term_column(m, k);
+        cli_estimate e = {0};
+        if (k == -1 && m->no_drag_offset) { /* the model without it: held at 0 */
+            cli_est_set(&e, CLI_E_VALUE, 0.0);
+            cli_est_set(&e, CLI_E_FIXED, 1);
+        } else if (c < 0) {
+            cli_est_set(&e, CLI_E_VALUE, coef_term ? coef_term[k] : m->strength[k]);
+            cli_est_set(&e, CLI_E_FIXED, 1);
+        } else {
+            const int bound = k == -1 && constrained;
+            cli_est_set(&e, CLI_E_VALUE, beta[c]);
+            cli_est_set(&e, CLI_E_SE, bound ? (double)NAN : se_cl[c]);
+            cli_est_set(&e, CLI_E_SE_NAIVE, bound ? (double)NAN : se_naive[c]);
+            cli_est_set(&e, CLI_E_CI_LOW, lo[c]);
+            cli_est_set(&e, CLI_E_CI_HIGH, hi[c]);
+            if (k == -1) { /* what the interval of C_D0 comes from, at the bound too */
+                cli_est_set(&e, CLI_E_AT_BOUND, bound);
+                cli_est_set(&e, CLI_E_UNCONSTRAINED, beta_u[BEM_COEF_D0]);
+                cli_est_set(&e, CLI_E_SE_UNCONSTRAINED, se_u[BEM_COEF_D0]);
+            }
         }
-        cli_json_close(j);
+        cli_json_estimate(j, k < 0 ? cli_coef_name[c] : d->term_names[m->term[k]], &e);
     }
     cli_json_close(j);
 }
@@ -304,29 +289,31 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
                        const bem_model *m, const bem_fit *f, const char *steps,
                        const bem_tr_info *tr, bem_moment_about mo_about)
 {
-    const int constrained = f->c_d0_constrained;
     cli_json j;
     cli_json_begin(&j, stdout);
-    cli_json_num(&j, "C_Pa", f->c_pa);
-    cli_json_num(&j, "C_D0", f->c_d0);
-    cli_json_bool(&j, "C_D0_constrained", constrained);
+    json_coefficients(&j, d, m, f->beta, f->se, f->se_cluster, f->lo, f->hi, f->beta_u, f->se_u,
+                      f->clamped, f->coef_term);
     cli_json_num(&j, "MSE_mN2", f->mse);
-    json_errors(&j, d, m, f->beta, f->se, f->se_cluster, f->lo, f->hi, f->beta_u, f->se_u,
-                f->clamped, f->coef_term);
     cli_json_str(&j, "estimator", bem_estimator_name(f->estimator));
     if (f->fallback) cli_json_str(&j, "estimator_fallback", f->fallback);
+    cli_axes ax = {0};
+    for (int a = 0; a < 3; a++) {
+        const bem_line_fit *l = &f->axis[a];
+        cli_axes_set(&ax, a, CLI_A_SLOPE, l->slope);
+        cli_axes_set(&ax, a, CLI_A_INTERCEPT_MN, l->intercept);
+        cli_axes_set(&ax, a, CLI_A_R2, l->r2);
+        cli_axes_set(&ax, a, CLI_A_MEASURED_MEAN_MN, l->x_mean);
+        cli_axes_set(&ax, a, CLI_A_MEASURED_SD_MN, l->x_sd);
+        cli_axes_set(&ax, a, CLI_A_FITTED_MEAN_MN, l->y_mean);
+        cli_axes_set(&ax, a, CLI_A_FITTED_SD_MN, l->y_sd);
+        if (f->estimator == BEM_EST_IVQD) cli_axes_set(&ax, a, CLI_A_PHI, f->phi[a]);
+    }
     if (f->estimator == BEM_EST_IVQD) {
-        cli_json_object(&j, "phi");
-        for (int ax = 0; ax < 3; ax++) cli_json_num(&j, axis_names[ax], f->phi[ax]);
-        cli_json_close(&j);
         cli_json_num(&j, "ols_shift_se", f->ols_shift);
         cli_json_object(&j, "ols");
-        cli_json_num(&j, "C_Pa", f->ols.beta[BEM_COEF_PA]);
-        cli_json_num(&j, "C_D0", m->no_drag_offset ? 0.0 : f->ols.beta[BEM_COEF_D0]);
-        cli_json_bool(&j, "C_D0_constrained", !m->no_drag_offset && f->ols.clamped[BEM_COEF_D0]);
+        json_coefficients(&j, d, m, f->ols.beta, f->ols.se, f->ols.se_cluster, f->ols.lo,
+                          f->ols.hi, f->ols.beta_u, f->ols.se_u, f->ols.clamped, NULL);
         cli_json_num(&j, "MSE_mN2", f->ols.mse);
-        json_errors(&j, d, m, f->ols.beta, f->ols.se, f->ols.se_cluster, f->ols.lo, f->ols.hi,
-                    f->ols.beta_u, f->ols.se_u, f->ols.clamped, NULL);
         cli_json_close(&j);
     }
     /* A time-resolved fit's rows are steps and its clusters wingbeats: the
@@ -337,20 +324,7 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
     cli_json_num(&j, "condition_number", f->cond);
     cli_json_num(&j, "AIC", f->aic);
     cli_json_num(&j, "BIC", f->bic);
-    cli_json_object(&j, "body_axes");
-    for (int ax = 0; ax < 3; ax++) {
-        const bem_line_fit *l = &f->axis[ax];
-        cli_json_object(&j, axis_names[ax]);
-        cli_json_num(&j, "slope", l->slope);
-        cli_json_num(&j, "intercept_mN", l->intercept);
-        cli_json_num(&j, "R2", l->r2);
-        cli_json_num(&j, "measured_mean_mN", l->x_mean);
-        cli_json_num(&j, "measured_sd_mN", l->x_sd);
-        cli_json_num(&j, "fitted_mean_mN", l->y_mean);
-        cli_json_num(&j, "fitted_sd_mN", l->y_sd);
-        cli_json_close(&j);
-    }
-    cli_json_close(&j);
+    cli_json_body_axes(&j, &ax);
     cli_json_str(&j, "source", ds->kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table");
     if (steps) {
         cli_json_object(&j, "time_resolved");
@@ -427,13 +401,14 @@ static void print_groups_json(const char *by, const bem_groups_result *r)
         if (g->fit_failed) {
             cli_json_str(&j, "error", g->why);
         } else {
-            cli_json_object(&j, "coef");
-            for (int c = 0; c < r->p; c++) cli_json_num(&j, r->names[c], g->fit.beta[c]);
-            cli_json_close(&j);
-            cli_json_object(&j, "se_cluster");
-            for (int c = 0; c < r->p; c++)
-                cli_json_num(&j, r->names[c], g->has_se && !g->fit.clamped[c]
-                                                  ? g->fit.se_cluster[c] : (double)NAN);
+            cli_json_object(&j, "coefficients");
+            for (int c = 0; c < r->p; c++) {
+                cli_estimate e = {0};
+                cli_est_set(&e, CLI_E_VALUE, g->fit.beta[c]);
+                cli_est_set(&e, CLI_E_SE, g->has_se && !g->fit.clamped[c] ? g->fit.se_cluster[c]
+                                                                           : (double)NAN);
+                cli_json_estimate(&j, r->names[c], &e);
+            }
             cli_json_close(&j);
             cli_json_num(&j, "MSE_mN2", g->fit.mse);
         }
@@ -458,11 +433,13 @@ static void print_groups_json(const char *by, const bem_groups_result *r)
     }
     cli_json_close(&j);
     if (r->tested) {
-        cli_json_object(&j, "between_group_sd");
-        for (int c = 0; c < r->p; c++) cli_json_num(&j, r->names[c], r->tau[c]);
-        cli_json_close(&j);
-        cli_json_object(&j, "Q");
-        for (int c = 0; c < r->p; c++) cli_json_num(&j, r->names[c], r->q[c]);
+        cli_json_object(&j, "coefficients");
+        for (int c = 0; c < r->p; c++) {
+            cli_estimate e = {0};
+            cli_est_set(&e, CLI_E_BETWEEN_GROUP_SD, r->tau[c]);
+            cli_est_set(&e, CLI_E_Q, r->q[c]);
+            cli_json_estimate(&j, r->names[c], &e);
+        }
         cli_json_close(&j);
     }
     cli_json_end(&j);

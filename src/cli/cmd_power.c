@@ -105,12 +105,11 @@ int cmd_power(char *cmd, cli_opts *o, void *arg)
         cli_json j;
         cli_json_begin(&j, stdout);
         cli_json_str(&j, "effect", info->name);
-        cli_json_num(&j, "strength", spec->strength);
         cli_json_str(&j, "unit", info->strength_unit);
-        cli_json_int(&j, "wingbeats", p.n_wingbeats);
-        cli_json_int(&j, "sequences", p.n_sequences);
-        cli_json_int(&j, "insects", p.n_insects);
-        cli_json_int(&j, "reps", r.reps);
+        cli_json_int(&j, "N_wingbeats", p.n_wingbeats);
+        cli_json_int(&j, "N_sequences", p.n_sequences);
+        cli_json_int(&j, "N_insects", p.n_insects);
+        cli_json_int(&j, "replicas", r.reps);
         cli_json_int(&j, "seed", (long)p.seed);
         cli_json_num(&j, "alpha", spec->alpha);
         cli_json_num(&j, "z_crit", r.z_crit);
@@ -118,17 +117,30 @@ int cmd_power(char *cmd, cli_opts *o, void *arg)
         cli_json_num(&j, "power", r.power);
         cli_json_num(&j, "power_ci_low", lo);
         cli_json_num(&j, "power_ci_high", hi);
-        cli_json_num(&j, "estimate_mean", r.est_mean);
-        cli_json_num(&j, "estimate_sd", r.est_sd);
-        cli_json_num(&j, "se_cluster_mean", r.se_mean);
         cli_json_num(&j, "z_mean", r.z_mean);
         cli_json_num(&j, "detectable_80", r.detectable);
-        cli_json_num(&j, "C_Pa_base", r.c_pa_base_mean);
-        cli_json_num(&j, "C_D0_base", r.c_d0_base_mean);
-        cli_json_num(&j, "MSE_base_mN2", r.mse_base_mean);
-        cli_json_num(&j, "C_Pa_with_effect", r.c_pa_full_mean);
-        cli_json_num(&j, "C_D0_with_effect", r.c_d0_full_mean);
-        cli_json_num(&j, "MSE_with_effect_mN2", r.mse_full_mean);
+        cli_estimate e = {0};
+        cli_est_set(&e, CLI_E_TRUTH, spec->strength);
+        cli_est_set(&e, CLI_E_MEAN, r.est_mean);
+        cli_est_set(&e, CLI_E_SD, r.est_sd);
+        cli_est_set(&e, CLI_E_MEAN_SE, r.se_mean);
+        cli_json_object(&j, "coefficients");
+        cli_json_estimate(&j, info->name, &e);
+        cli_json_close(&j);
+        const double fits[2][3] = {{r.c_pa_base_mean, r.c_d0_base_mean, r.mse_base_mean},
+                                   {r.c_pa_full_mean, r.c_d0_full_mean, r.mse_full_mean}};
+        for (int k = 0; k < 2; k++) { /* the means over the replicas */
+            cli_json_object(&j, k ? "with_effect" : "base");
+            cli_json_object(&j, "coefficients");
+            for (int c = 0; c < 2; c++) {
+                cli_estimate m = {0};
+                cli_est_set(&m, CLI_E_MEAN, fits[k][c]);
+                cli_json_estimate(&j, cli_coef_name[c], &m);
+            }
+            cli_json_close(&j);
+            cli_json_num(&j, "mean_MSE_mN2", fits[k][2]);
+            cli_json_close(&j);
+        }
         cli_json_end(&j);
         return CLI_OK;
     }

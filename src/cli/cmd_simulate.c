@@ -134,6 +134,18 @@ static void json_vec(cli_json *j, const char *key, const double v[3])
     cli_json_close(j);
 }
 
+/* The true C_Pa and C_D0 as estimate objects (docs/json.md). */
+static void json_truths(cli_json *j, double c_pa, double c_d0)
+{
+    cli_json_object(j, "coefficients");
+    for (int c = 0; c < 2; c++) {
+        cli_estimate e = {0};
+        cli_est_set(&e, CLI_E_TRUTH, c ? c_d0 : c_pa);
+        cli_json_estimate(j, cli_coef_name[c], &e);
+    }
+    cli_json_close(j);
+}
+
 static void write_truth(FILE *fp, const bem_sim_data *d, const char *wing)
 {
     const bem_sim_params *p = &d->params;
@@ -141,11 +153,10 @@ static void write_truth(FILE *fp, const bem_sim_data *d, const char *wing)
     cli_json_begin(&j, fp);
     cli_json_str(&j, "generator", "bemfit simulate " BEMFIT_VERSION);
     cli_json_int(&j, "seed", (long)p->seed);
-    cli_json_int(&j, "insects", p->n_insects);
-    cli_json_int(&j, "sequences", p->n_sequences);
-    cli_json_int(&j, "wingbeats", p->n_wingbeats);
-    cli_json_num(&j, "C_Pa", p->c_pa);
-    cli_json_num(&j, "C_D0", p->c_d0);
+    cli_json_int(&j, "N_insects", p->n_insects);
+    cli_json_int(&j, "N_sequences", p->n_sequences);
+    cli_json_int(&j, "N_wingbeats", p->n_wingbeats);
+    json_truths(&j, p->c_pa, p->c_d0);
     cli_json_object(&j, "truth_engine");
     cli_json_int(&j, "n_t", p->opt.n_t);
     cli_json_int(&j, "n_e", p->opt.n_e);
@@ -165,7 +176,9 @@ static void write_truth(FILE *fp, const bem_sim_data *d, const char *wing)
         cli_json_close(&j);
     }
     cli_json_close(&j);
-    json_vec(&j, "noise_sd_body_mN", p->noise_sd);
+    cli_axes ax = {0};
+    for (int a = 0; a < 3; a++) cli_axes_set(&ax, a, CLI_A_SD_MN, p->noise_sd[a]);
+    cli_json_body_axes(&j, &ax);
     cli_json_num(&j, "noise_ar", p->noise_ar);
     cli_json_num(&j, "noise_seq_sd", p->noise_seq_sd);
     cli_json_num(&j, "coef_seq_sd", p->coef_seq_sd);
@@ -185,11 +198,11 @@ static void write_truth(FILE *fp, const bem_sim_data *d, const char *wing)
         cli_json_num(&j, "mass_mg", in->mass_mg);
         cli_json_num(&j, "wing_length_mm", in->length_mm);
         cli_json_num(&j, "frequency_hz", in->freq);
-        cli_json_num(&j, "hover_amplitude_deg", in->amp_hover);
+        /* peak-to-peak, as amplitude_deg (phi is mean - A cos 2 pi s) */
+        cli_json_num(&j, "hover_amplitude_deg", 2.0 * in->amp_hover);
         cli_json_num(&j, "hover_pitch_deg", in->pitch_hover);
-        cli_json_num(&j, "C_Pa", in->c_pa);
-        cli_json_num(&j, "C_D0", in->c_d0);
-        cli_json_int(&j, "sequences", in->n_sequences);
+        json_truths(&j, in->c_pa, in->c_d0);
+        cli_json_int(&j, "N_sequences", in->n_sequences);
         cli_json_close(&j);
     }
     cli_json_close(&j);

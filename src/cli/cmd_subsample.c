@@ -45,7 +45,6 @@ const cli_command cmd_subsample_command = {
     "subsample", cmd_subsample, "robustness: refit on random subsamples of the flight sequences",
     usage, CLI_USES(uses), 1, NULL, "a wingbeat or sums table, '-' for stdin"};
 
-static const char *const coef_name[2] = {"C_Pa", "C_D0"};
 
 static double now(void)
 {
@@ -79,7 +78,7 @@ static void print_text(const char *data, const cli_study *s, const bem_subsample
     printf(" %8s\n", "at 0");
     const double full[2] = {m->c_pa, m->c_d0};
     for (int j = 0; j < r->p; j++) {
-        printf("  %-5s %10.5f %10.5f %9.5f", coef_name[j], full[j], r->mean[j], r->sd[j]);
+        printf("  %-5s %10.5f %10.5f %9.5f", cli_coef_name[j], full[j], r->mean[j], r->sd[j]);
         for (int q = 0; q < BEM_SUBSAMPLE_NPCT; q++) printf(" %9.5f", r->pct[j][q]);
         if (j == BEM_COEF_D0) printf(" %7.1f%%", 100.0 * r->clamped_share[j]);
         printf("\n");
@@ -108,14 +107,17 @@ static void print_json(const bem_subsample_opts *so, const bem_fit *m,
     if (steps) cli_json_int(&j, "N_steps", (long)tr->n_steps);
     cli_json_int(&j, "seed", (long)so->seed);
     cli_json_num(&j, "MSE_mN2", m->mse);
-    cli_json_num(&j, "mean_subsample_MSE_mN2", r->mse_mean);
+    cli_json_num(&j, "mean_MSE_mN2", r->mse_mean);
     const double full[2] = {m->c_pa, m->c_d0};
     cli_json_object(&j, "coefficients");
     for (int k = 0; k < r->p; k++) {
-        cli_json_object(&j, coef_name[k]);
-        cli_json_num(&j, "all_data", full[k]);
-        cli_json_num(&j, "mean", r->mean[k]);
-        cli_json_num(&j, "sd", r->sd[k]);
+        cli_estimate e = {0};
+        cli_est_set(&e, CLI_E_VALUE, full[k]);
+        cli_est_set(&e, CLI_E_MEAN, r->mean[k]);
+        cli_est_set(&e, CLI_E_SD, r->sd[k]);
+        if (k == BEM_COEF_D0) cli_est_set(&e, CLI_E_SHARE_AT_BOUND, r->clamped_share[k]);
+        cli_json_object(&j, cli_coef_name[k]);
+        cli_json_estimate_fields(&j, &e);
         cli_json_object(&j, "percentiles");
         for (int q = 0; q < BEM_SUBSAMPLE_NPCT; q++) {
             char key[16];
@@ -123,7 +125,6 @@ static void print_json(const bem_subsample_opts *so, const bem_fit *m,
             cli_json_num(&j, key, r->pct[k][q]);
         }
         cli_json_close(&j);
-        cli_json_num(&j, "share_at_zero", r->clamped_share[k]);
         cli_json_close(&j);
     }
     cli_json_close(&j);

@@ -127,6 +127,13 @@ check() {
     fi
 }
 
+# json_num FILE KEY: the first number after "KEY": in a bemfit JSON object,
+# or, for an estimate object ("KEY": {"value": ...}, docs/json.md), its value.
+json_num() {
+    awk -v k="\"$2\":" '$1 == k { if ($2 != "{") { v = $2; sub(/,$/, "", v); print v; exit } want = 1; next }
+        want && $1 == "\"value\":" { v = $2; sub(/,$/, "", v); print v; exit }' "$1"
+}
+
 # A case with its own procedure: `custom NAME [--accepted]` returns false when
 # the case is not selected and counts it as bad input unless --accepted (a
 # valid input); the body then calls pass or fail.

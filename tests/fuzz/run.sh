@@ -5,7 +5,7 @@
 # Usage: tests/fuzz/run.sh [SECONDS] [HARNESS...]
 #   SECONDS  fuzzing time per harness [default: 60]
 #   HARNESS  fuzz_table, fuzz_wing, fuzz_expr, fuzz_profile, fuzz_frames, fuzz_mat,
-#            fuzz_steps, fuzz_part [default: all]
+#            fuzz_steps, fuzz_part, fuzz_json [default: all]
 # Environment: CC (default clang), BEMFIT_FUZZ_BUILD (default build-fuzz).
 #
 # The committed seed corpus tests/fuzz/corpus/HARNESS is only read; inputs
@@ -20,7 +20,7 @@ root=$(cd "$here/../.." && pwd)
 secs=${1:-60}
 shift $(($# > 0 ? 1 : 0))
 harnesses=("$@")
-[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_table fuzz_wing fuzz_expr fuzz_profile fuzz_frames fuzz_mat fuzz_steps fuzz_part)
+[ ${#harnesses[@]} -gt 0 ] || harnesses=(fuzz_table fuzz_wing fuzz_expr fuzz_profile fuzz_frames fuzz_mat fuzz_steps fuzz_part fuzz_json)
 cc=${CC:-clang}
 build=${BEMFIT_FUZZ_BUILD:-$root/build-fuzz}
 mkdir -p "$build" || exit 2

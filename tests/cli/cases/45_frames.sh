@@ -3,8 +3,6 @@
 # simulated table through its frames back to the same fit, and bad frames:
 # each a located error or a one-line warning, nothing half-written.
 
-# json_num FILE KEY: the number after "KEY": in a bemfit JSON object.
-fr_json_num() { sed -n "s/^ *\"$2\": \([-0-9.eE+]*\),*$/\1/p" "$1" | head -n 1; }
 # rel_within A B TOL: |A - B| <= TOL |B|
 rel_within() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; m = b < 0 ? -b : b; exit !(d <= t * m) }'; }
 
@@ -14,7 +12,7 @@ if custom "frames: simulate -> frames -> harmonics -> fit reproduces the table's
         run_bemfit fit -q --json fr_sim.csv >fr_a.json && run_bemfit fit -q --json fr_h.csv >fr_b.json; then
         ok=1
         for k in C_Pa C_D0 MSE_mN2; do
-            a=$(fr_json_num fr_a.json "$k") b=$(fr_json_num fr_b.json "$k")
+            a=$(json_num fr_a.json "$k") b=$(json_num fr_b.json "$k")
             rel_within "$b" "$a" 1e-6 || { ok=0; msg="$k: table $a, from frames $b"; }
         done
         [ "$ok" -eq 1 ] && pass || fail "frames round trip: $msg"

@@ -14,7 +14,7 @@ EOF
 check "one flight sequence: no nan" 0 "" --accepted \
     --stdout-regex '^  C_Pa +[0-9.]+ +- +[0-9.]+   \[[0-9.]+, [0-9.]+\]$' \
     -- fit one_sequence.csv
-check "one flight sequence: json null" 0 "" --accepted --stdout-regex '"C_Pa": null' \
+check "one flight sequence: json null" 0 "" --accepted --stdout-regex '"se": null' \
     -- fit --json one_sequence.csv
 check "still wing: no nan in the history summary" 0 "" --accepted \
     --stdout-regex '^# shares of the vertical force: lift -, drag -, added mass -$' \

@@ -6,11 +6,11 @@ if custom "groups: each group's row is the fit of its own rows" --accepted; then
     run_bemfit fit --json wb.csv --by insect --by-table g_table.csv >g_by.json 2>err &&
         run_bemfit fit --json g_e02.csv >g_e02.json 2>>err
     rc=$?
-    want=$(grep -m1 '"C_Pa"' g_e02.json | tr -d ' ,')
-    got=$(python3 -c 'import json,sys; g=json.load(open(sys.argv[1]))["groups"][1]; print("\"C_Pa\":%r" % g["coef"]["C_Pa"])' g_by.json 2>/dev/null)
+    want=$(json_num g_e02.json C_Pa)
+    got=$(python3 -c 'import json,sys; g=json.load(open(sys.argv[1]))["groups"][1]; print("%r" % g["coefficients"]["C_Pa"]["value"])' g_by.json 2>/dev/null)
     if [ $rc -ne 0 ]; then
         fail "groups: own rows" "exit $rc" "$(head -c 300 err)"
-    elif [ "$(python3 -c 'import sys; print(float(sys.argv[1].split(":")[1]) == float(sys.argv[2].split(":")[1]))' "$want" "$got")" != True ]; then
+    elif [ "$(python3 -c 'import sys; print(float(sys.argv[1]) == float(sys.argv[2]))' "$want" "$got")" != True ]; then
         fail "groups: own rows" "group E02 gave $got, its own fit $want"
     elif ! grep -q '^E02,15,2,' g_table.csv; then
         fail "groups: own rows" "the CSV lacks E02's row: $(cat g_table.csv)"

@@ -4,8 +4,6 @@
 # works, the true reference point gives the lowest MSE, and bad options are
 # usage errors that leave no output.
 
-# json_num FILE KEY: the number after "KEY": in a bemfit JSON object.
-json_num() { sed -n "s/^ *\"$2\": \([-0-9.eE+]*\),*$/\1/p" "$1" | head -n 1; }
 # within A B TOL: |A - B| <= TOL
 within() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
 

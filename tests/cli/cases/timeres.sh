@@ -116,14 +116,14 @@ if custom "subsample --time-resolved: spread = clustered s.e. of the time-resolv
     if msg=$(python3 - trsub_fit.json trsub_sub.json <<'PY' 2>&1
 import json, sys
 f = json.load(open(sys.argv[1])); s = json.load(open(sys.argv[2]))
-c = s["coefficients"]["C_Pa"]
+c, fc = s["coefficients"]["C_Pa"], f["coefficients"]["C_Pa"]
 assert s["N_wingbeats"] == 100 and s["wingbeats_per_draw"] == 50, s
 # the fit counts wingbeats and sequences, not the steps it fits
 assert (f["N_wingbeats"], f["N_sequences"]) == (100, 10), (f["N_wingbeats"], f["N_sequences"])
 assert f["time_resolved"]["N_steps"] == 2000, f["time_resolved"]
-assert abs(c["all_data"] - f["C_Pa"]) < 1e-12, (c["all_data"], f["C_Pa"])
-r = c["sd"] / f["se_cluster"]["C_Pa"]
-naive = f["se_naive"]["C_Pa"] / f["se_cluster"]["C_Pa"]
+assert abs(c["value"] - fc["value"]) < 1e-12, (c["value"], fc["value"])
+r = c["sd"] / fc["se"]
+naive = fc["se_naive"] / fc["se"]
 assert 0.85 < r < 1.15 and naive < 0.7, (r, naive)
 PY
     ); then pass; else fail "subsample --time-resolved: $msg"; fi
@@ -133,7 +133,7 @@ fi
 check "report --time-resolved" 0 "" -- report trsub.csv --steps 20 --time-resolved trsub_steps.csv \
     --draws 200 -o trsub_rep -q
 if custom "report --time-resolved: steps, C_Pa of fit --time-resolved, clustered by wingbeat"; then
-    cpa=$(python3 -c 'import json,sys; print("%.3f" % json.load(open(sys.argv[1]))["C_Pa"])' trsub_fit.json)
+    cpa=$(python3 -c 'import json,sys; print("%.3f" % json.load(open(sys.argv[1]))["coefficients"]["C_Pa"]["value"])' trsub_fit.json)
     h=trsub_rep/index.html
     grep -q '2000 <small>steps</small>' "$h" && grep -q "class=\"v\">$cpa &plusmn;\|class=\"v\">$cpa ±" "$h" &&
         grep -q 's.e. (clustered by wingbeat)' "$h" && grep -q 'of the 100 wingbeats' "$h" &&
@@ -220,18 +220,17 @@ if custom "fit --moments: recovery of C_Pa, C_D0, lev; errors below a quarter of
     if msg=$(python3 - trm_f.json trm_m.json trm_0.json <<'PY' 2>&1
 import json, sys
 f, m, z = (json.load(open(p)) for p in sys.argv[1:4])
-lev = lambda d: d["terms"][0]
-for name, truth, est, se, se_f in (
-        ("C_Pa", 2.7, m["C_Pa"], m["se_cluster"]["C_Pa"], f["se_cluster"]["C_Pa"]),
-        ("C_D0", 0.15, m["C_D0"], m["se_cluster"]["C_D0"], f["se_cluster"]["C_D0"]),
-        ("lev", 0.3, lev(m)["strength"], lev(m)["se_cluster"], lev(f)["se_cluster"])):
+for name, truth in (("C_Pa", 2.7), ("C_D0", 0.15), ("lev", 0.3)):
+    est, se = m["coefficients"][name]["value"], m["coefficients"][name]["se"]
+    se_f = f["coefficients"][name]["se"]
     assert abs(est - truth) < 4 * se, (name, est, truth, se)
     assert se < 0.25 * se_f, (name, se, se_f)
 mo = m["time_resolved"]["moments"]
 assert mo["N_steps"] == 1200 and mo["body_origin"] and 0.2 < mo["RMS_moment_uNm"] < 0.4, mo
 # noise-free: the coefficients exactly, moments included
-assert abs(z["C_Pa"] - 2.7) < 1e-9 and abs(z["C_D0"] - 0.15) < 1e-9, (z["C_Pa"], z["C_D0"])
-assert abs(lev(z)["strength"] - 0.3) < 1e-9 and z["time_resolved"]["moments"]["scale_mm"] == 10
+zc = {k: v["value"] for k, v in z["coefficients"].items()}
+assert abs(zc["C_Pa"] - 2.7) < 1e-9 and abs(zc["C_D0"] - 0.15) < 1e-9, zc
+assert abs(zc["lev"] - 0.3) < 1e-9 and z["time_resolved"]["moments"]["scale_mm"] == 10
 PY
     ); then pass; else fail "fit --moments: $msg"; fi
 fi
