@@ -15,7 +15,7 @@
 static const struct {
     const char *name, *label;
 } cov_info[BEM_NCOV] = {
-    /* peak-to-peak stroke angle phi over the N_t samples, mean of both wings */
+    /* peak-to-peak stroke angle phi (bem_stroke_amplitude), mean of both wings */
     [BEM_COV_STROKE_AMP] = {"stroke_amplitude_deg", "Stroke amplitude (deg)"},
     /* stroke amplitude of the right wing minus the left */
     [BEM_COV_STROKE_ASYM] = {"stroke_asymmetry_deg", "Stroke amplitude, right \xe2\x88\x92 left (deg)"},
@@ -114,27 +114,22 @@ bem_status bem_covariates_eval(bem_covariates *cv, const bem_wingbeat *wb, doubl
     const int n_t = cv->n_t;
     bem_element_state est;
     bem_element_state_wingbeat(&est, wb, cv->mean_chord_hat, n_t);
-    double phi_min[2] = {INFINITY, INFINITY}, phi_max[2] = {-INFINITY, -INFINITY};
     double body_rate = 0, yaw_rate = 0, att[3] = {0};
     for (int tau = 0; tau < n_t; tau++) {
         bem_kin k;
         bem_body_state b;
         bem_kin_eval(wb, (double)tau / n_t, &k);
         bem_body_state_from(&k, 0, &b);
-        for (int side = 0; side < 2; side++) {
-            double phi = k.q[side ? BEM_VAR_PHI_L : BEM_VAR_PHI_R][0];
-            phi_min[side] = fmin(phi_min[side], phi);
-            phi_max[side] = fmax(phi_max[side], phi);
-        }
         body_rate += angular_speed(&b.rb) / n_t;
         yaw_rate += k.q[BEM_VAR_YAW][1] / n_t;
         for (int i = 0; i < 3; i++) att[i] += k.q[BEM_VAR_YAW + i][0] / n_t;
     }
-    const double amp_r = phi_max[0] - phi_min[0], amp_l = phi_max[1] - phi_min[1];
-    const double amp = 0.5 * (amp_r + amp_l), f = 1.0 / wb->period;
+    /* deg, as every other covariate angle; J below wants radians */
+    const double amp_r = bem_stroke_amplitude(wb, 0), amp_l = bem_stroke_amplitude(wb, 1);
+    const double amp = 0.5 * (amp_r + amp_l) * BEM_DEG, f = 1.0 / wb->period;
     const double *v = est.v_body, speed = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     out[BEM_COV_STROKE_AMP] = amp / BEM_DEG;
-    out[BEM_COV_STROKE_ASYM] = (amp_r - amp_l) / BEM_DEG;
+    out[BEM_COV_STROKE_ASYM] = amp_r - amp_l;
     out[BEM_COV_TIP_SEP_DOWN] = est.tip_sep[0];
     out[BEM_COV_TIP_SEP_UP] = est.tip_sep[1];
     out[BEM_COV_FREQ] = f;

@@ -30,19 +30,7 @@ void bem_wingbeat_describe(const bem_wingbeat *wb, int n_t, bem_wingbeat_stats *
     bem_lab_to_body(att, acc, out->acc_body);
     out->speed = speed;
     out->freq = 1.0 / T;
-    /* Stroke amplitude: the range of phi over the wingbeat on a grid fine
-     * enough (1/720 of the period) for the few harmonics of the stroke. */
-    for (int w = 0; w < 2; w++) {
-        const bem_series *phi = &wb->q[w ? BEM_VAR_PHI_L : BEM_VAR_PHI_R];
-        double lo = INFINITY, hi = -INFINITY;
-        for (int i = 0; i < 720; i++) {
-            double v;
-            bem_series_eval(phi, i / 720.0, &v, NULL, NULL);
-            lo = fmin(lo, v);
-            hi = fmax(hi, v);
-        }
-        out->amplitude[w] = hi - lo;
-    }
+    for (int w = 0; w < 2; w++) out->amplitude[w] = bem_stroke_amplitude(wb, w);
 }
 
 /* The four quantities of wingbeat wb at its N_t steps into v[q * n_t + t]:

@@ -109,8 +109,9 @@ static bem_status step_moments(bem_engine *eng, const bem_wingbeat *wb, const pr
     return st;
 }
 
+/* where: "FILE:LINE" of the row, for the messages, or NULL (--hover). */
 static int run_history(const char *cmd, bem_engine *eng, const bem_wingbeat *wb,
-                       const predict_opts *po, FILE *fp)
+                       const predict_opts *po, FILE *fp, const char *where)
 {
     const int n_t = bem_engine_options(eng)->n_t;
     bem_history_step *st = malloc((size_t)n_t * sizeof *st);
@@ -126,7 +127,8 @@ static int run_history(const char *cmd, bem_engine *eng, const bem_wingbeat *wb,
     if (bem_engine_history(eng, wb, po->c_pa, po->c_d0, !po->lab, st, NULL, &err) != BEM_OK ||
         bem_engine_history(eng, wb, po->c_pa, po->c_d0, 0, lab, &hist, &err) != BEM_OK ||
         (mom && step_moments(eng, wb, po, n_t, mom, &err) != BEM_OK)) {
-        cli_fail(cmd, &err);
+        if (where) cli_msg(cmd, "%s: %s", where, err.msg);
+        else cli_fail(cmd, &err);
         goto done;
     }
     if (mom && po->mom.about == BEM_MOMENT_COM && !wb->has_com)
@@ -233,8 +235,9 @@ static int history_of(const char *cmd, bem_input *in, const cli_wingbeat_sel *se
 {
     bem_error err = {0};
     if (bem_input_kind_of(in) != BEM_INPUT_WINGBEATS) {
-        cli_msg(cmd, "%s: a time history needs a wingbeat table, not a sums table",
-                bem_input_name(in));
+        cli_msg(cmd, "%s:%ld: a time history needs a wingbeat table, not a sums table (its "
+                     "header names the sums columns)",
+                bem_input_name(in), bem_input_line(in));
         return CLI_DATA;
     }
     bem_row row;
@@ -242,12 +245,18 @@ static int history_of(const char *cmd, bem_input *in, const cli_wingbeat_sel *se
     for (long k = 0; k < sel->row; k++) {
         if (bem_input_next(in, &row, &got, &err) != BEM_OK) return cli_fail(cmd, &err);
         if (!got) {
-            cli_msg(cmd, "%s: %s %ld: the table has only %ld rows", bem_input_name(in),
-                    sel->row_opt, sel->row, k);
+            if (k == 0)
+                cli_msg(cmd, "%s:%ld: %s %ld: no data rows after the header", bem_input_name(in),
+                        bem_input_line(in), sel->row_opt, sel->row);
+            else
+                cli_msg(cmd, "%s:%ld: %s %ld: the table ends after %ld row%s", bem_input_name(in),
+                        bem_input_line(in), sel->row_opt, sel->row, k, k == 1 ? "" : "s");
             return CLI_DATA;
         }
     }
-    return run_history(cmd, eng, &row.wb, po, fp);
+    char where[4096 + 32];
+    snprintf(where, sizeof where, "%s:%ld", bem_input_name(in), row.line);
+    return run_history(cmd, eng, &row.wb, po, fp, where);
 }
 
 int cmd_predict(char *cmd, cli_opts *o, void *arg)

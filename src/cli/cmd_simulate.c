@@ -259,7 +259,7 @@ static void print_stats(FILE *out, const bem_sim_data *d, const bem_sim_stats *s
     print_summary_line(out, "frequency", &s->freq_hz, "Hz", "paper 188 +/- 14");
     fprintf(out, "  %-18s %5.1f %% of the frequency variance between insects (target: most)\n",
             "", 100.0 * s->freq_between_share);
-    print_summary_line(out, "stroke amplitude", &s->amplitude_deg, "deg", "half peak-to-peak");
+    print_summary_line(out, "stroke amplitude", &s->amplitude_deg, "deg", "peak-to-peak");
     fprintf(out, "  %-18s %5.1f %% of the amplitude variance between insects\n", "",
             100.0 * s->amplitude_between_share);
     print_summary_line(out, "body pitch", &s->pitch_deg, "deg", "target ~30-60");

@@ -47,6 +47,13 @@ int cli_parse_double(const char *cmd, const char *opt, const char *s, double *ou
 }
 
 /* "A,B" into two doubles. */
+static int in_range(const cli_option *o, double v)
+{
+    const int lo_ok = o->open & CLI_OPEN_LO ? v > o->lo : v >= o->lo;
+    const int hi_ok = o->open & CLI_OPEN_HI ? v < o->hi : v <= o->hi;
+    return lo_ok && hi_ok; /* false for NaN */
+}
+
 static int parse_pair(const char *cmd, const cli_option *o, const char *opt, const char *s,
                       double *a, double *b)
 {
@@ -58,14 +65,14 @@ static int parse_pair(const char *cmd, const cli_option *o, const char *opt, con
     }
     memcpy(first, s, (size_t)(comma - s));
     first[comma - s] = '\0';
-    return cli_parse_double(cmd, opt, first, a) && cli_parse_double(cmd, opt, comma + 1, b);
-}
-
-static int in_range(const cli_option *o, double v)
-{
-    const int lo_ok = o->open & CLI_OPEN_LO ? v > o->lo : v >= o->lo;
-    const int hi_ok = o->open & CLI_OPEN_HI ? v < o->hi : v <= o->hi;
-    return lo_ok && hi_ok; /* false for NaN */
+    if (!cli_parse_double(cmd, opt, first, a) || !cli_parse_double(cmd, opt, comma + 1, b))
+        return 0;
+    /* A pair with a range (lo < hi) has it for both numbers. */
+    if (o->lo < o->hi && (!in_range(o, *a) || !in_range(o, *b))) {
+        cli_usage_error(cmd, "%s: expected %s, got '%s'", opt, o->expect, s);
+        return 0;
+    }
+    return 1;
 }
 
 /* Store the value of option o (given as opt) in its group. */

@@ -86,8 +86,9 @@ static int set_noise(const char *cmd, const char *opt, const char *v, void *grp)
     double *sd = ((sim_opts *)grp)->p.noise_sd;
     if (!parse_list(cmd, opt, v, 3, sd)) return 0;
     for (int i = 0; i < 3; i++)
-        if (!(sd[i] >= 0.0)) {
-            cli_usage_error(cmd, "%s: standard deviations must be >= 0, got '%s'", opt, v);
+        if (!(sd[i] >= 0.0 && sd[i] < BEM_SIM_SD_MAX)) {
+            cli_usage_error(cmd, "%s: expected standard deviations in [0, 1000) mN, got '%s'",
+                            opt, v);
             return 0;
         }
     return 1;
@@ -133,8 +134,8 @@ static const cli_option table[] = {
      .expect = "CPA,CD0 (e.g. 2.7,0.15)"},
     {"--insect-coef-sd", 0, "SPA,SD0", "s.d. of each insect's own true C_Pa, C_D0 about --coef\n"
      "(one normal draw per insect; the truth JSON lists them)", CLI_PAIR,
-     .off = P(insect_sd[0]), P(insect_sd[1]),
-     .expect = "SPA,SD0, each >= 0 (e.g. 0.1,0)"},
+     .off = P(insect_sd[0]), P(insect_sd[1]), .lo = 0.0, .hi = BEM_SIM_SD_MAX,
+     .open = CLI_OPEN_HI, .expect = "SPA,SD0, each in [0, 1000) (e.g. 0.1,0)"},
     {"--effect", 0, "NAME[=S]", "hide a catalogue effect at strength S (repeatable; S defaults\n"
      "to its realistic strength, 'bemfit terms'): {effects}\n(docs/effects.md)", CLI_CALL,
      .call = set_effect},
@@ -222,7 +223,8 @@ int sim_opts_params(const char *cmd, const sim_opts *so, const cli_model_opts *m
     }
     bem_error err = {0};
     if (bem_sim_params_check(p, &err) != BEM_OK) {
-        cli_msg(cmd, "%s", err.msg);
+        /* Every parameter comes from an option: a usage error. */
+        cli_usage_error(cmd, "%s", err.msg);
         return 0;
     }
     return 1;

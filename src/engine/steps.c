@@ -167,14 +167,27 @@ static void instant(bem_engine *e, const bem_wingbeat *wb, bem_element_state *es
     }
 }
 
-static bem_status check_instant(const bem_sums *o, const bem_moments *m, double s, bem_error *err)
+static bem_status check_instant(const bem_engine *e, const bem_sums *o, const bem_moments *m,
+                                double s, bem_error *err)
 {
     if (all_finite(&o->pa[0][0], 18) && all_finite(o->fmeas, 3) &&
         all_finite(&o->extra[0][0][0], 6 * (size_t)BEM_MAX_EXTRA) &&
         (!m || (all_finite(&m->pa[0][0], 18) &&
                 all_finite(&m->extra[0][0][0], 6 * (size_t)BEM_MAX_EXTRA))))
         return BEM_OK;
-    return bem_error_set(err, BEM_ERR_NUMERIC, "the terms at phase s = %.17g are not finite", s);
+    /* A term that is not finite is named, not the data row that fed it. */
+    for (int q = 0; q < e->n_effects; q++)
+        if (!all_finite(&o->extra[q][0][0], 6) || (m && !all_finite(&m->extra[q][0][0], 6))) {
+            const bem_term *t = &e->terms[q];
+            if (t->text)
+                return bem_error_set(err, BEM_ERR_NUMERIC,
+                                     "--term %s = %.*s: not finite at phase s = %.17g (a "
+                                     "division by zero, or sqrt or log of a number <= 0?)",
+                                     t->name, bem_term_text_len(t), t->text, s);
+            return bem_error_set(err, BEM_ERR_NUMERIC, "effect %s: not finite at phase s = %.17g",
+                                 t->name, s);
+        }
+    return bem_error_set(err, BEM_ERR_NUMERIC, "the forces at phase s = %.17g are not finite", s);
 }
 
 bem_status bem_engine_instants(bem_engine *e, const bem_wingbeat *wb, size_t n, const double *s,
@@ -190,7 +203,7 @@ bem_status bem_engine_instants(bem_engine *e, const bem_wingbeat *wb, size_t n, 
         bem_kin k;
         bem_kin_eval(wb, s[i], &k);
         instant(e, wb, &est, &k, s[i], about, &out[i], mom ? &mom[i] : NULL);
-        if ((st = check_instant(&out[i], mom ? &mom[i] : NULL, s[i], err)) != BEM_OK) return st;
+        if ((st = check_instant(e, &out[i], mom ? &mom[i] : NULL, s[i], err)) != BEM_OK) return st;
     }
     return BEM_OK;
 }
@@ -213,7 +226,7 @@ bem_status bem_engine_moments(bem_engine *e, const bem_wingbeat *wb, bem_moment_
         const double s = (double)tau / n_t;
         bem_kin_sample(wb, e->sampler, tau, &k);
         instant(e, wb, &est, &k, s, about, &f, &m);
-        if ((st = check_instant(&f, &m, s, err)) != BEM_OK) return st;
+        if ((st = check_instant(e, &f, &m, s, err)) != BEM_OK) return st;
         for (int side = 0; side < 2; side++)
             for (int i = 0; i < 3; i++) {
                 out->pa[side][i] += m.pa[side][i] / n_t;

@@ -2,6 +2,7 @@
  * §6-§7) over both wings and every step, with the hidden-effect regressors
  * (blade.h). */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "engine_internal.h"
@@ -121,9 +122,18 @@ static void sum_added_mass(const bem_engine *e, const wing_flow *fl, size_t j0, 
 /* Regressors of elements j0..j0+m-1, added to acc[effect][axis] in lab axes
  * (N): the element layer of the state is formed from what the kernel
  * computed, so the effects cost no second pass over the kinematics. */
+/* Where a term first gave a force that is not finite: a --term that divides
+ * by zero or takes sqrt or log of a negative number is then named with its
+ * step and element, rather than the data row blamed for it. */
+typedef struct {
+    int q;        /* the term, or -1 while all are finite */
+    int tau, side;
+    long j;       /* element, or -1: the wingbeat-level part */
+} term_fault;
+
 static void effect_elements(const bem_engine *e, const wing_step *ws, const wing_flow *fl,
                             size_t j0, size_t m, double dr, bem_element_state *st,
-                            double acc[][3])
+                            double acc[][3], term_fault *bad, int tau, int side)
 {
     for (size_t k = 0; k < m; k++) {
         const size_t j = j0 + k;
@@ -138,6 +148,8 @@ static void effect_elements(const bem_engine *e, const wing_step *ws, const wing
             double f[3];
             bem_term_element(&e->terms[q], st, f);
             for (int i = 0; i < 3; i++) acc[q][i] += f[i];
+            if (bad->q < 0 && !(isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2])))
+                *bad = (term_fault){q, tau, side, (long)j};
         }
     }
 }
@@ -145,13 +157,15 @@ static void effect_elements(const bem_engine *e, const wing_step *ws, const wing
 /* Stroke averages of the regressors into out (mN); wingbeat-level effects
  * add their force once, half to each wing. */
 static void effect_finish(const bem_engine *e, const bem_element_state *st, const bem_wingbeat *wb,
-                          double acc[][2][3], double scale, bem_sums *out)
+                          double acc[][2][3], double scale, bem_sums *out, term_fault *bad)
 {
     out->n_extra = e->n_effects;
     for (int q = 0; q < BEM_MAX_EXTRA; q++) {
         const int on = q < e->n_effects;
         double f[3] = {0.0, 0.0, 0.0};
         if (on) bem_term_wingbeat(&e->terms[q], st, wb, f);
+        if (on && bad->q < 0 && !(isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2])))
+            *bad = (term_fault){q, 0, 0, -1};
         out->extra_id[q] = on && e->terms[q].catalogue ? e->terms[q].effect : (bem_effect_id)0;
         for (int side = 0; side < 2; side++)
             for (int i = 0; i < 3; i++)
@@ -161,9 +175,27 @@ static void effect_finish(const bem_engine *e, const bem_element_state *st, cons
 
 /* Non-finite sums, or sums beyond BEM_SUMS_LIMIT, named by what they are
  * and what feeds them, so that the fit never sees a number it cannot square. */
-static bem_status check_sums(const bem_sums *out, const bem_wingbeat *wb, bem_error *err)
+static bem_status check_sums(const bem_engine *e, const bem_sums *out, const bem_wingbeat *wb,
+                             const term_fault *bad, bem_error *err)
 {
     static const char axis[] = "XYZ";
+    if (bad->q >= 0) {
+        const bem_term *t = &e->terms[bad->q];
+        char where[160];
+        if (bad->j < 0)
+            snprintf(where, sizeof where, "for the wingbeat");
+        else
+            snprintf(where, sizeof where,
+                     "at step %d of %d (s = %.4g), element %ld of %d of the %s wing",
+                     bad->tau + 1, e->opt.n_t, (double)bad->tau / e->opt.n_t, bad->j + 1,
+                     e->opt.n_e, bad->side ? "left" : "right");
+        if (t->text)
+            return bem_error_set(err, BEM_ERR_NUMERIC,
+                                 "--term %s = %.*s: not finite %s (a division by zero, or sqrt or "
+                                 "log of a number <= 0?)",
+                                 t->name, bem_term_text_len(t), t->text, where);
+        return bem_error_set(err, BEM_ERR_NUMERIC, "effect %s: not finite %s", t->name, where);
+    }
     if (!all_finite(&out->pa[0][0], 18) || !all_finite(out->fmeas, 3) ||
         !all_finite(&out->extra[0][0][0], 6 * (size_t)BEM_MAX_EXTRA))
         return bem_error_set(err, BEM_ERR_NUMERIC, "blade-element sums are not finite");
@@ -202,6 +234,7 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
     double extra[BEM_MAX_EXTRA][2][3] = {{{0}}};
     const double dr = wb->length / e->opt.n_e;
     bem_element_state est;
+    term_fault bad = {-1, 0, 0, -1};
     double mean_chord;
     bem_status st = bem_eng_begin(e, wb, &mean_chord, err);
     if (st != BEM_OK) return st;
@@ -232,7 +265,7 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
                 bem_eng_flow_eval(e, wb, &b, &ws, xq, j0, m, &fl);
                 if (visit) sum_added_mass(e, &fl, j0, m, x);
                 else sum_elements(e, &fl, j0, m, x);
-                if (e->element_effects) effect_elements(e, &ws, &fl, j0, m, dr, &est, xe);
+                if (e->element_effects) effect_elements(e, &ws, &fl, j0, m, dr, &est, xe, &bad, tau, side);
                 if (!visit) continue;
                 if (j0 == 0) { /* the basis: the frame's x and z axes, or the first element's axes */
                     if (fl.planar) {
@@ -272,8 +305,8 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
         out->fmeas[i] = f * MN;
         out->att_mean[i] = att[i] / n_t / BEM_DEG;
     }
-    effect_finish(e, &est, wb, extra, scale, out);
-    return check_sums(out, wb, err);
+    effect_finish(e, &est, wb, extra, scale, out, &bad);
+    return check_sums(e, out, wb, &bad, err);
 }
 
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err)

@@ -340,3 +340,10 @@ void bem_term_wingbeat(const bem_term *t, const bem_element_state *st, const bem
     v[W_SEPD] = st->tip_sep[0], v[W_SEPU] = st->tip_sep[1], v[W_PI] = BEM_PI;
     bem_expr_eval(t->expr, v, f);
 }
+
+int bem_term_text_len(const bem_term *t)
+{
+    size_t n = t->text ? strlen(t->text) : 0;
+    while (n > 0 && (t->text[n - 1] == ' ' || t->text[n - 1] == '\t')) n--;
+    return (int)n;
+}

@@ -2,6 +2,7 @@
  * time with located fields. */
 #include <errno.h>
 #include <fcntl.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -65,6 +66,36 @@ const char *bem_csv_field(const bem_csv *c, size_t i, size_t *len)
 {
     if (len) *len = c->fields[i].len;
     return c->fbuf + c->fields[i].start;
+}
+
+typedef struct {
+    const char *s;
+    size_t i;
+} field_ref;
+
+static int by_text_then_index(const void *a, const void *b)
+{
+    const field_ref *x = a, *y = b;
+    int d = strcmp(x->s, y->s);
+    return d ? d : (x->i > y->i) - (x->i < y->i);
+}
+
+size_t bem_csv_first_repeat(const bem_csv *c)
+{
+    const size_t n = c->nfields;
+    if (n < 2) return n;
+    field_ref *r = malloc(n * sizeof *r);
+    if (!r) return SIZE_MAX;
+    for (size_t i = 0; i < n; i++) r[i] = (field_ref){bem_csv_field(c, i, NULL), i};
+    qsort(r, n, sizeof *r, by_text_then_index);
+    size_t first = n;
+    /* In a run of equal texts the second is the earliest repeat of that text. */
+    for (size_t k = 1; k < n; k++)
+        if (r[k].i < first && strcmp(r[k - 1].s, r[k].s) == 0 &&
+            (k < 2 || strcmp(r[k - 2].s, r[k].s) != 0))
+            first = r[k].i;
+    free(r);
+    return first;
 }
 
 void bem_csv_close(bem_csv *c)

@@ -2,6 +2,7 @@
  * read, checked with located messages, angles unwrapped per sequence. */
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -96,13 +97,13 @@ static bem_status read_header(reader *r, bem_error *err)
     r->col = calloc(r->ncol, sizeof *r->col);
     if (!r->col) return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", name);
     int seen[F_HINGE + 3] = {0}, seen_var[BEM_NVAR] = {0};
+    const size_t repeat = bem_csv_first_repeat(r->csv);
+    if (repeat == SIZE_MAX) return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", name);
     for (size_t i = 0; i < r->ncol; i++) {
         const char *s = bem_csv_field(r->csv, i, NULL);
         char q[BEM_QUOTE_MAX];
         bem_quote(s, strlen(s), q);
-        for (size_t j = 0; j < i; j++)
-            if (strcmp(bem_csv_field(r->csv, j, NULL), s) == 0)
-                return located(r, i, err, "column '%s': duplicated column name", q);
+        if (i == repeat) return located(r, i, err, "column '%s': duplicated column name", q);
         r->col[i] = classify(s);
         const fcol *c = &r->col[i];
         if (c->kind == F_INSECT) r->i_ins = i;

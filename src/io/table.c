@@ -226,12 +226,12 @@ static bem_status read_names(bem_input *in, bem_error *err)
         in->cols[i].name = strdup(bem_csv_field(in->csv, i, NULL));
         if (!in->cols[i].name) return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", name);
     }
+    const size_t repeat = bem_csv_first_repeat(in->csv);
+    if (repeat == SIZE_MAX) return bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", name);
     for (size_t i = 0; i < in->ncol; i++) {
         const char *s = in->cols[i].name;
         if (*s == '\0') return header_error(in, i, err, "empty column name in the header");
-        for (size_t j = 0; j < i; j++)
-            if (strcmp(in->cols[j].name, s) == 0)
-                return header_error(in, i, err, "duplicated column name");
+        if (i == repeat) return header_error(in, i, err, "duplicated column name");
         if (strcmp(s, "SPa_R_X") == 0) has_sums = 1;
         const char *us = strchr(s, '_');
         /* yaw_mean_deg and friends of a sums table start like a variable. */

@@ -2,6 +2,7 @@
  * shape per insect and side, from one table or a directory (wing_table.h). */
 #include <dirent.h>
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -63,6 +64,11 @@ static bem_status shape_finish(bem_csv *c, const bem_wing_shape *shape, long las
                              "%s:%ld: column 'r_hat': the last station must be the wing tip, "
                              "r_hat = 1, got %g",
                              bem_csv_name(c), last_line, shape->r_hat[shape->n - 1]);
+    if (!(bem_wing_shape_mean_chord(shape) > 0.0))
+        return bem_error_set(err, BEM_ERR_FORMAT,
+                             "%s:%ld: column 'c_hat': every chord of the shape ending here is 0: "
+                             "a wing without area has no blade-element forces",
+                             bem_csv_name(c), last_line);
     return bem_wing_shape_check(shape, bem_csv_name(c), err);
 }
 
@@ -101,7 +107,11 @@ static bem_status add_station(bem_csv *c, const size_t idx[3], bem_wing_shape *s
         return station_error(c, idx[0], 0, what, err);
     }
     if (shape->r_hat[n] > 1.0) return station_error(c, idx[0], 0, "a span station in [0, 1]", err);
-    if (!(shape->c_hat[n] >= 0.0)) return station_error(c, idx[1], 1, "a chord >= 0", err);
+    if (!(shape->c_hat[n] >= 0.0 && shape->c_hat[n] <= BEM_WING_HAT_MAX))
+        return station_error(c, idx[1], 1, "a chord c/R in [0, 10] (a fraction of the wing length)",
+                             err);
+    if (!(fabs(shape->xle_hat[n]) <= BEM_WING_HAT_MAX))
+        return station_error(c, idx[2], 2, "a leading-edge offset x_LE/R in [-10, 10]", err);
     shape->n++;
     return BEM_OK;
 }

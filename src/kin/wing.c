@@ -1,4 +1,5 @@
 /* Wing geometry (wing.h): the checked shape table and its interpolation. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -28,11 +29,18 @@ bem_status bem_wing_shape_check(const bem_wing_shape *s, const char *where, bem_
                                  "%s: station %zu: r_hat must be strictly ascending, got %g "
                                  "after %g",
                                  where, i + 1, s->r_hat[i], s->r_hat[i - 1]);
-        if (!(s->c_hat[i] >= 0.0))
+        if (!(s->c_hat[i] >= 0.0 && s->c_hat[i] <= BEM_WING_HAT_MAX))
             return bem_error_set(err, BEM_ERR_FORMAT,
-                                 "%s: station %zu: c_hat must be >= 0, got %g", where, i + 1,
-                                 s->c_hat[i]);
+                                 "%s: station %zu: c_hat must be in [0, %g], got %g", where, i + 1,
+                                 BEM_WING_HAT_MAX, s->c_hat[i]);
+        if (!(fabs(s->xle_hat[i]) <= BEM_WING_HAT_MAX))
+            return bem_error_set(err, BEM_ERR_FORMAT,
+                                 "%s: station %zu: xle_hat must be in [-%g, %g], got %g", where,
+                                 i + 1, BEM_WING_HAT_MAX, BEM_WING_HAT_MAX, s->xle_hat[i]);
     }
+    if (!(bem_wing_shape_mean_chord(s) > 0.0))
+        return bem_error_set(err, BEM_ERR_FORMAT, "%s: every chord is 0: the wing has no area",
+                             where);
     return BEM_OK;
 }
 

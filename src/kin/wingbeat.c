@@ -1,5 +1,6 @@
 /* The kinematic variables (names, default orders, lookup) and wingbeats as
  * values: coefficient counts, deep copies and growing batches (wingbeat.h). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -105,4 +106,17 @@ void bem_wingbeat_batch_free(bem_wingbeat_batch *b)
     b->wb = NULL;
     b->coef = NULL;
     b->n = b->stride = 0;
+}
+
+double bem_stroke_amplitude(const bem_wingbeat *wb, int side)
+{
+    const bem_series *phi = &wb->q[side ? BEM_VAR_PHI_L : BEM_VAR_PHI_R];
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < BEM_AMPLITUDE_PHASES; i++) {
+        double v;
+        bem_series_eval(phi, (double)i / BEM_AMPLITUDE_PHASES, &v, NULL, NULL);
+        lo = fmin(lo, v);
+        hi = fmax(hi, v);
+    }
+    return hi - lo;
 }

@@ -424,7 +424,8 @@ bem_status bem_sim_gen_sequence(const bem_sim_params *p_all, bem_sim_data *d,
         w->wingbeat = (int)n + 1;
         w->mode = fl.sg.mode;
         w->period_ms = period_ms;
-        w->amplitude = 0.5 * (k.amp[0] + k.amp[1]);
+        /* as the figures and the covariates measure it: peak-to-peak phi */
+        w->amplitude = 0.5 * (bem_stroke_amplitude(wb, 0) + bem_stroke_amplitude(wb, 1));
         w->evaluations = evals;
         w->mismatch = mismatch;
         memcpy(w->f_true, f, sizeof f);

@@ -60,8 +60,8 @@ bem_status bem_sim_params_check(const bem_sim_params *p, bem_error *err)
                              2L * p->n_sequences, MAX_WINGBEATS, p->n_wingbeats);
     if (!isfinite(p->c_pa) || !isfinite(p->c_d0))
         return bem_error_set(err, BEM_ERR_RANGE, "coef: C_Pa and C_D0 must be finite");
-    if (!(p->insect_sd[0] >= 0.0 && p->insect_sd[0] < 1e3 && p->insect_sd[1] >= 0.0 &&
-          p->insect_sd[1] < 1e3))
+    if (!(p->insect_sd[0] >= 0.0 && p->insect_sd[0] < BEM_SIM_SD_MAX && p->insect_sd[1] >= 0.0 &&
+          p->insect_sd[1] < BEM_SIM_SD_MAX))
         return bem_error_set(err, BEM_ERR_RANGE,
                              "insect-coef-sd: expected two s.d. >= 0 (and < 1000), got %g,%g",
                              p->insect_sd[0], p->insect_sd[1]);
@@ -83,7 +83,7 @@ bem_status bem_sim_params_check(const bem_sim_params *p, bem_error *err)
                                      bem_effect_info_of(p->effect[q])->name);
     }
     for (int i = 0; i < 3; i++)
-        if (!(p->noise_sd[i] >= 0.0 && p->noise_sd[i] < 1e3))
+        if (!(p->noise_sd[i] >= 0.0 && p->noise_sd[i] < BEM_SIM_SD_MAX))
             return bem_error_set(err, BEM_ERR_RANGE,
                                  "noise: expected standard deviations in [0, 1000) mN, got %g",
                                  p->noise_sd[i]);

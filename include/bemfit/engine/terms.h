@@ -62,6 +62,10 @@ typedef struct {
 bem_status bem_term_parse(const char *spec, bem_term *out, bem_error *err);
 void bem_term_clear(bem_term *t);
 
+/* The length of a user term's expression without trailing blanks, for
+ * messages ("%.*s"). */
+int bem_term_text_len(const bem_term *t);
+
 /* 1 when the term is evaluated once per wingbeat rather than per element. */
 int bem_term_is_wingbeat(const bem_term *t);
 

@@ -36,6 +36,10 @@ const char *bem_csv_field(const bem_csv *c, size_t i, size_t *len);
 /* 1-based line of the current record and 1-based byte column of field i. */
 long bem_csv_line(const bem_csv *c);
 long bem_csv_column(const bem_csv *c, size_t i);
+/* The first field of the current record, in order, whose text an earlier
+ * field has: its index; nfields when all differ; SIZE_MAX when out of memory.
+ * By a sorted index, so a header of 10^5 columns costs n log n, not n^2. */
+size_t bem_csv_first_repeat(const bem_csv *c);
 /* The name given at open ("-" is reported as "<stdin>"). */
 const char *bem_csv_name(const bem_csv *c);
 /* Records how the current line was made ("bemfit VERSION WHAT", from a

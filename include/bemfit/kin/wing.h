@@ -14,12 +14,16 @@
 extern "C" {
 #endif
 
+/* Bound of |c_hat| and |xle_hat|: a chord ten wing lengths long is a units
+ * mistake, not a wing (1e200 would make every sum overflow). */
+#define BEM_WING_HAT_MAX 10.0
+
 /* Stations of the shape table, all normalised by the wing length R. */
 typedef struct {
     size_t n;        /* number of stations, >= 2 */
     double *r_hat;   /* strictly ascending, r_hat[0] = 0, r_hat[n-1] = 1 */
-    double *c_hat;   /* chord / R, >= 0 */
-    double *xle_hat; /* leading-edge offset ahead of the hinge-tip axis / R */
+    double *c_hat;   /* chord / R, in [0, BEM_WING_HAT_MAX], not all 0 */
+    double *xle_hat; /* leading-edge offset ahead of the hinge-tip axis / R, |.| <= the same */
 } bem_wing_shape;
 
 /* Check the invariants listed above; `where` names the source in messages. */

@@ -52,6 +52,13 @@ typedef struct {
 
 /* Coefficients of all the series of wb together. */
 size_t bem_wingbeat_ncoef(const bem_wingbeat *wb);
+
+/* Stroke amplitude of one wing (side 0: right, 1: left), deg: the peak-to-
+ * peak range of phi over the wingbeat, sampled at BEM_AMPLITUDE_PHASES
+ * phases (fine enough for the few harmonics of a stroke). The one definition
+ * of simulate --stats, the figures, the report and the covariates. */
+#define BEM_AMPLITUDE_PHASES 720
+double bem_stroke_amplitude(const bem_wingbeat *wb, int side);
 /* Deep copy, for keeping a wingbeat beyond the life of its source (a table
  * row): *dst = *src with series that view coef, which must have room for
  * bem_wingbeat_ncoef(src) values. */

@@ -56,6 +56,7 @@ extern "C" {
 #define BEM_SIM_WINGBEATS 26541
 #define BEM_SIM_CPA BEM_PAPER_C_PA
 #define BEM_SIM_CD0 BEM_PAPER_C_D0
+#define BEM_SIM_SD_MAX 1e3  /* noise and coefficient s.d. are below it (mN, or as the coefficient) */
 #define BEM_SIM_DELAY_MAX 4 /* longest controller delay, wingbeats */
 #define BEM_SIM_NOISE_X 0.185 /* mN, body axes */
 #define BEM_SIM_NOISE_Y 0.105
@@ -142,7 +143,7 @@ typedef struct {
     bem_sim_mode mode;
     double period_ms;
     bem_wingbeat wb;       /* as written: wing angles with the kinematic noise */
-    double amplitude;      /* true stroke amplitude (mean of both wings), deg */
+    double amplitude;      /* true stroke amplitude, bem_stroke_amplitude (mean of both wings), deg */
     double f_true[3];      /* noise-free aerodynamic force, lab, mN */
     double f_meas[3];      /* m (mean acceleration - g), lab, mN */
     double noise[3];       /* f_meas - f_true, lab, mN */

@@ -28,7 +28,7 @@ sums with --flat-plate | ^bemfit fit: sums_mixed_flat\.csv:[0-9]+: made with oth
 EOF
 check "sums of a sums table" 1 "^bemfit sums: sums\.csv: this is already a sums table" \
     --stdout-empty -- sums sums.csv
-check "history of a sums table" 1 "^bemfit predict: sums\.csv: a time history needs a wingbeat table" \
+check "history of a sums table" 1 "^bemfit predict: sums\.csv:1: a time history needs a wingbeat table" \
     --stdout-empty -- predict --history 1 sums.csv
 
 # The sums output is a plain CSV (issue 16): no comment line, a rectangular

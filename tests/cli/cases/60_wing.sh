@@ -9,7 +9,7 @@ wing: repeated station | ^bemfit sums: wing_dup_station\.csv:5:1: column 'r_hat'
 wing: does not start at 0 | ^bemfit sums: wing_not_from_0\.csv:2:1: column 'r_hat': expected 0 at the first station \(the hinge\), got "0\.025"$ | "${W[@]}" wing_not_from_0.csv
 wing: does not end at 1 | ^bemfit sums: wing_not_to_1\.csv:41: column 'r_hat': the last station must be the wing tip, r_hat = 1, got 0\.975$ | "${W[@]}" wing_not_to_1.csv
 wing: beyond the tip | ^bemfit sums: wing_above_1\.csv:42:1: column 'r_hat': expected a span station in \[0, 1\], got "1\.5"$ | "${W[@]}" wing_above_1.csv
-wing: negative chord | ^bemfit sums: wing_neg_chord\.csv:7:[0-9]+: column 'c_hat': expected a chord >= 0, got "-0\.1"$ | "${W[@]}" wing_neg_chord.csv
+wing: negative chord | ^bemfit sums: wing_neg_chord\.csv:7:[0-9]+: column 'c_hat': expected a chord c/R in \[0, 10\] \(a fraction of the wing length\), got "-0\.1"$ | "${W[@]}" wing_neg_chord.csv
 wing: non-numeric | ^bemfit fit: wing_nonnum\.csv:7:[0-9]+: column 'c_hat': expected a finite number, got "n/a"$ | fit wb.csv --wing wing_nonnum.csv
 wing: missing column | ^bemfit sums: wing_missing_column\.csv:1: missing required column 'xle_hat'$ | "${W[@]}" wing_missing_column.csv
 wing: duplicated column | ^bemfit sums: wing_dup_column\.csv:1:[0-9]+: column 'c_hat': duplicated column name$ | "${W[@]}" wing_dup_column.csv

@@ -30,7 +30,7 @@ check "--coef not a number" 2 "^bemfit predict: --coef: expected a number, got '
     -- predict --hover --coef 2.7,x
 check "--history 0" 2 "^bemfit predict: --history: expected an integer in 1\.\.[0-9]+, got '0'$" \
     --stdout-empty -- predict --history 0 wb.csv
-check "--history beyond the table" 1 "^bemfit predict: wb\.csv: --history 99: the table has only 24 rows$" \
+check "--history beyond the table" 1 "^bemfit predict: wb\.csv:25: --history 99: the table ends after 24 rows$" \
     --stdout-empty -- predict --history 99 wb.csv
 check "predict: both --hover and DATA" 2 "^bemfit predict: give either --hover or a DATA file$" \
     --stdout-empty -- predict --hover wb.csv
