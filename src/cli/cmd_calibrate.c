@@ -197,13 +197,15 @@ static int replicas(const char *cmd, const cli_opts *o, const cli_study *s,
     /* The study's own shape: cli_engine would load it again over it. */
     bem_engine *eng = bem_engine_new(&o->mo.opt, &s->shape, &err);
     if (!eng) return cli_fail(cmd, &err);
-    cli_progress pr = {cmd, NULL, 0, isatty(2), o->p.quiet, 0};
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, o->p.quiet);
     cli_progress_stage(&pr, "linearising the body's response", s->ds.n);
     bem_status st = bem_calib_lin_build(&s->ds, &s->set, eng, spec, fit, cli_progress_cb, &pr,
                                         &lin, &err);
     cli_progress_done(&pr);
     if (st == BEM_OK) {
         cli_progress_stage(&pr, "fitting the replicas", it->hi - it->lo);
+        pr.unit = "replicas";
         st = bem_calibrate_replicas(&s->ds, lin, spec, nm, co, fit->p, it->lo, it->hi,
                                     cli_progress_cb, &pr, cli_item(it, it->lo), &err);
         cli_progress_done(&pr);

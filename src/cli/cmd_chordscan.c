@@ -111,9 +111,10 @@ int cmd_chordscan(char *cmd, cli_opts *o, void *arg)
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_chordscan_result r = {0};
-    cli_progress pr = {cmd, refine ? "chord scan (two passes)" : "chord scan", 0, isatty(2),
-                       quiet, 0};
-    cli_progress_stage(&pr, pr.stage, (refine ? 2 : 1) * s.ds.n);
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, quiet);
+    cli_progress_stage(&pr, refine ? "chord scan (two passes)" : "chord scan",
+                       (refine ? 2 : 1) * s.ds.n);
     struct timespec t0, t1;
     clock_gettime(CLOCK_MONOTONIC, &t0);
     bem_status st = bem_chordscan_run(s.ds.n, s.set.wb, &s.mo.opt, &s.shape, step, refine,

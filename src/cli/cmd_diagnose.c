@@ -469,10 +469,7 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
 
 static int write_csv(const char *cmd, const char *dir, const bem_design *d, const cli_diagnosis *r)
 {
-    if (mkdir(dir, 0777) != 0 && errno != EEXIST) {
-        cli_msg(cmd, "%s: cannot create directory: %s", dir, strerror(errno));
-        return 0;
-    }
+    if (!cli_outdir(cmd, dir)) return 0;
     char path[4096];
     cli_out o;
     snprintf(path, sizeof path, "%s/screen.csv", dir);

@@ -13,6 +13,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "groups.h"
+#include "progress.h"
 #include "shard.h"
 #include "sim_opts.h"
 
@@ -51,25 +52,24 @@ const cli_command cmd_power_command = {
     "power", cmd_power, "power analysis: chance of detecting an effect of a given size", usage,
     CLI_USES(uses), 0, NULL, NULL};
 
-static void progress(const cli_items *it, size_t done)
-{
-    fprintf(stderr, "\rbemfit power: %zu of %zu data sets...", done, it->hi - it->lo);
-}
-
 /* The replicates of this run (all, a shard's, or none when merged). */
 static int replicates(const char *cmd, const bem_sim_params *p, const bem_power_spec *spec,
-                      const cli_model_opts *mo, int show, cli_items *it)
+                      const cli_model_opts *mo, int quiet, cli_items *it)
 {
     if (it->lo == it->hi) return CLI_OK;
     bem_wing_shape shape;
     if (!cli_wing_shape(cmd, mo, &shape)) return CLI_DATA;
     bem_error err = {0};
     bem_status st = BEM_OK;
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, quiet);
+    cli_progress_stage(&pr, "simulating and fitting the data sets", it->hi - it->lo);
+    pr.unit = "data sets";
     for (size_t rep = it->lo; rep < it->hi && st == BEM_OK; rep++) {
         st = bem_sim_power_rep(p, &shape, spec, rep, cli_item(it, rep), &err);
-        if (show) progress(it, rep + 1 - it->lo);
+        cli_progress_cb(&pr, rep + 1 - it->lo);
     }
-    if (show) fputs("\r\033[K", stderr);
+    cli_progress_done(&pr);
     bem_wing_shape_free(&shape);
     return st == BEM_OK ? CLI_OK : cli_fail(cmd, &err);
 }
@@ -90,7 +90,7 @@ int cmd_power(char *cmd, cli_opts *o, void *arg)
     cli_items it;
     int rc = cli_items_begin(cmd, &o->shard, o->merged, o->p.argc, o->p.argv, reps,
                              BEM_POWER_NREC, BEM_POWER_COLUMNS, &it);
-    if (rc == CLI_OK) rc = replicates(cmd, &p, spec, &o->mo, !quiet && isatty(2), &it);
+    if (rc == CLI_OK) rc = replicates(cmd, &p, spec, &o->mo, quiet, &it);
     if (rc == CLI_OK && it.partial) rc = cli_items_write_part(&it);
     if (rc != CLI_OK || it.partial) {
         cli_items_free(&it);

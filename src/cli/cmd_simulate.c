@@ -12,6 +12,7 @@
 #include "cli.h"
 #include "commands.h"
 #include "groups.h"
+#include "progress.h"
 #include "sim_opts.h"
 
 static const char usage[] =
@@ -301,12 +302,6 @@ static void print_stats(FILE *out, const bem_sim_data *d, const bem_sim_stats *s
 
 /* ---- the command ---- */
 
-static void progress(void *ctx, size_t done)
-{
-    const size_t *total = ctx;
-    fprintf(stderr, "\rbemfit simulate: %zu of %zu wingbeats...", done, *total);
-}
-
 static double seconds(void)
 {
     struct timespec t;
@@ -345,12 +340,13 @@ int cmd_simulate(char *cmd, cli_opts *o, void *arg)
     bem_wing_shape shape;
     if (!cli_wing_shape(cmd, &o->mo, &shape)) return CLI_DATA;
     bem_error err = {0};
-    const int show = !quiet && isatty(2);
-    size_t total = (size_t)p.n_wingbeats;
     bem_sim_data d;
     const double t0 = seconds();
-    bem_status st = bem_simulate(&p, &shape, show ? progress : NULL, &total, &d, &err);
-    if (show) fputs("\r\033[K", stderr);
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, quiet);
+    cli_progress_begin(&pr, "simulating", (size_t)p.n_wingbeats);
+    bem_status st = bem_simulate(&p, &shape, cli_progress_cb, &pr, &d, &err);
+    cli_progress_done(&pr);
     if (st != BEM_OK) {
         bem_wing_shape_free(&shape);
         return cli_fail(cmd, &err);

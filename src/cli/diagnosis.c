@@ -7,6 +7,7 @@
 #include "bemfit/core/array.h"
 #include "bemfit/io/table.h"
 #include "diagnosis.h"
+#include "progress.h"
 
 const char *const cli_evidence_names[3] = {"none", "weak", "strong"};
 
@@ -74,7 +75,8 @@ static int widen_design(const char *cmd, cli_diagnosis *dg)
 /* Second pass over DATA: the covariates of every wingbeat, in row order, and
  * the regressors of the shape families' members. */
 static int compute_covariates(const char *cmd, const char *data, const cli_model_opts *mo, double c_pa,
-                              double c_d0, size_t n, double *cov, cli_diagnosis *fam)
+                              double c_d0, size_t n, double *cov, cli_diagnosis *fam,
+                              cli_progress *pr)
 {
     /* fam NULL (time-resolved rows): covariates only, no shape families. */
     cli_diagnosis none = {0}, *dg = fam ? fam : &none;
@@ -112,6 +114,7 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
             else rc = CLI_OK;
             break;
         }
+        cli_progress_cb(pr, i);
         const size_t nc = chord ? (size_t)chord->n * 6 : 0;
         if (bem_covariates_eval(cv, &row.wb, c_pa, c_d0, cov + i * BEM_NCOV, &err) != BEM_OK ||
             (fam && bem_profile_eval_wingbeat(pe, &row.wb, dg->all_terms + (i * nt + t0) * 3,
@@ -182,24 +185,30 @@ int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *m
     if (bem_fit_model(&dg->d, &dg->base, NULL, &dg->f0, &err) != BEM_OK ||
         bem_fit_cross_validate(&dg->d, &dg->base, dg->folds, seed, &dg->f0, &err) != BEM_OK)
         return cli_fail(cmd, &err);
+    /* At paper size each stage takes minutes: lines when one runs long. */
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, quiet);
+    cli_progress_begin(&pr, "covariates and shape families", steps ? dg->tr.n_table : dg->ds.n);
     if (steps) { /* per wingbeat of the table, then each step gets its wingbeat's */
         const size_t nt = dg->tr.n_table;
         double *wcov = malloc((nt ? nt : 1) * BEM_NCOV * sizeof *wcov);
-        rc = wcov ? compute_covariates(cmd, data, mo, dg->f0.c_pa, dg->f0.c_d0, nt, wcov, NULL)
+        rc = wcov ? compute_covariates(cmd, data, mo, dg->f0.c_pa, dg->f0.c_d0, nt, wcov, NULL, &pr)
                   : (cli_msg(cmd, "out of memory"), CLI_DATA);
         for (size_t i = 0; rc == CLI_OK && i < dg->ds.n; i++)
             memcpy(dg->cov + i * BEM_NCOV, wcov + dg->tr.row[i] * BEM_NCOV,
                    BEM_NCOV * sizeof *wcov);
         free(wcov);
     } else {
-        rc = compute_covariates(cmd, data, mo, dg->f0.c_pa, dg->f0.c_d0, dg->ds.n, dg->cov, dg);
+        rc = compute_covariates(cmd, data, mo, dg->f0.c_pa, dg->f0.c_d0, dg->ds.n, dg->cov, dg, &pr);
     }
+    cli_progress_done(&pr);
     if (rc != CLI_OK) return rc;
     for (int k = 0; k < BEM_NCOV; k++) dg->cov_names[k] = bem_covariate_name((bem_covariate)k);
     dg->d.n_cov = BEM_NCOV;
     dg->d.cov_names = dg->cov_names;
     dg->d.cov = dg->cov;
     dg->screen = dg->sw.screen[0];
+    cli_progress_begin(&pr, "screening the candidate terms and forward selection", 0);
     if (bem_design_stepwise(&dg->d, &dg->base, dg->folds, seed, max_steps, &dg->prof, &dg->sw, &err) !=
             BEM_OK ||
         bem_design_covariates(&dg->d, &dg->base, &dg->f0, dg->cov_rank, &err) != BEM_OK ||
@@ -210,6 +219,7 @@ int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *m
         bem_design_residual_bins(&dg->d, &dg->base, &dg->f0, dg->cov_rank[0].cov, dg->top_bins,
                                  &err) != BEM_OK)
         return cli_fail(cmd, &err);
+    cli_progress_done(&pr);
     phase_table(dg);
     return CLI_OK;
 }

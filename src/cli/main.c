@@ -141,5 +141,7 @@ int main(int argc, char **argv)
             return cli_finish_stdout(c->name, CLI_OK);
         }
     }
-    return cli_finish_stdout(c->name, cli_run(c, argc - 1, argv + 1, NULL));
+    /* Directory outputs move into place only when the command succeeded. */
+    const int rc = cli_outdirs_finish(c->name, cli_run(c, argc - 1, argv + 1, NULL));
+    return cli_finish_stdout(c->name, rc);
 }

@@ -26,10 +26,27 @@
 #define MAX_PENDING 4
 static char *volatile pending[MAX_PENDING];
 
+/* Directory outputs staged beside their target (cli_outdir): the files
+ * written into the stage so far, removed with it on failure or a signal. */
+#define MAX_STAGED 4
+typedef struct {
+    char *dir;     /* as the command names it */
+    char *stage;   /* DIR.tmpXXXXXX beside it */
+    int fresh;     /* DIR did not exist: the stage becomes it */
+    char **files;  /* full paths in the stage */
+    size_t n, cap;
+} staged_dir;
+static staged_dir staged[MAX_STAGED];
+static volatile int n_staged;
+
 static void on_fatal_signal(int sig)
 {
     for (int i = 0; i < MAX_PENDING; i++)
         if (pending[i]) unlink(pending[i]);
+    for (int k = 0; k < n_staged; k++) {
+        for (size_t i = 0; i < staged[k].n; i++) unlink(staged[k].files[i]);
+        if (staged[k].stage) rmdir(staged[k].stage);
+    }
     signal(sig, SIG_DFL);
     raise(sig);
 }
@@ -51,7 +68,7 @@ static void file_msg(const char *cmd, const char *path, const char *fmt, ...)
     free(q);
 }
 
-static void pending_add(char *tmp)
+static void install_handlers(void)
 {
     static int installed;
     if (!installed) {
@@ -67,6 +84,11 @@ static void pending_add(char *tmp)
                 sigaction(sigs[i], &sa, NULL);
         }
     }
+}
+
+static void pending_add(char *tmp)
+{
+    install_handlers();
     for (int i = 0; i < MAX_PENDING; i++)
         if (!pending[i]) {
             pending[i] = tmp;
@@ -199,6 +221,81 @@ int cli_check_files(const char *cmd, const cli_file *f, int n, int main_stdout)
     return CLI_OK;
 }
 
+/* What refuses path as an output: a directory, an input of the run, a
+ * write-protected file. 1 when it may be written; *st, *exists: its stat. */
+static int target_ok(const char *cmd, const char *path, struct stat *st, int *exists)
+{
+    *exists = stat(path, st) == 0;
+    if (*exists && S_ISDIR(st->st_mode)) {
+        file_msg(cmd, path, "is a directory, expected an output file name");
+        return 0;
+    }
+    const char *input;
+    if (*exists && is_input(path, &input)) {
+        file_msg(cmd, path, "is the input '%s' of this run; not replaced", input);
+        return 0;
+    }
+    /* cp refuses a file its user may not write; the rename below would
+     * replace it anyway (even root should not silently undo a chmod a-w). */
+    if (*exists && S_ISREG(st->st_mode) &&
+        ((st->st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) == 0 || access(path, W_OK) != 0)) {
+        file_msg(cmd, path, "write-protected file, not replaced");
+        return 0;
+    }
+    return 1;
+}
+
+/* The staged directory path is a file of ("DIR/NAME", NAME without '/'), or NULL. */
+static staged_dir *stage_of(const char *path)
+{
+    for (int k = 0; k < n_staged; k++) {
+        const size_t n = strlen(staged[k].dir);
+        if (strncmp(path, staged[k].dir, n) == 0 && path[n] == '/' && path[n + 1] &&
+            !strchr(path + n + 1, '/'))
+            return &staged[k];
+    }
+    return NULL;
+}
+
+static int open_file(const char *cmd, const char *path, cli_out *o);
+
+/* DIR/NAME of a staged directory: the target checked now, so that a
+ * refusal comes before anything moves; the file written into the stage. */
+static int open_staged(const char *cmd, staged_dir *sd, const char *path, cli_out *o)
+{
+    struct stat st;
+    int exists;
+    if (!target_ok(cmd, path, &st, &exists)) return 0;
+    const char *name = path + strlen(sd->dir) + 1;
+    const size_t n = strlen(sd->stage) + strlen(name) + 2;
+    char *in_stage = malloc(n);
+    if (in_stage && sd->n == sd->cap) {
+        const size_t cap = sd->cap ? 2 * sd->cap : 16;
+        char **f = realloc(sd->files, cap * sizeof *f);
+        if (f) {
+            sd->files = f;
+            sd->cap = cap;
+        } else {
+            free(in_stage);
+            in_stage = NULL;
+        }
+    }
+    if (!in_stage) {
+        cli_msg(cmd, "out of memory");
+        return 0;
+    }
+    snprintf(in_stage, n, "%s/%s", sd->stage, name);
+    if (!open_file(cmd, in_stage, o)) {
+        free(in_stage);
+        return 0;
+    }
+    size_t k = 0;
+    while (k < sd->n && strcmp(sd->files[k], in_stage) != 0) k++;
+    if (k == sd->n) sd->files[sd->n++] = in_stage;
+    else free(in_stage);
+    return 1;
+}
+
 int cli_out_open(const char *cmd, const char *path, cli_out *o)
 {
     memset(o, 0, sizeof *o);
@@ -206,24 +303,15 @@ int cli_out_open(const char *cmd, const char *path, cli_out *o)
         o->fp = stdout;
         return 1;
     }
+    staged_dir *sd = stage_of(path);
+    return sd ? open_staged(cmd, sd, path, o) : open_file(cmd, path, o);
+}
+
+static int open_file(const char *cmd, const char *path, cli_out *o)
+{
     struct stat st;
-    const int exists = stat(path, &st) == 0;
-    if (exists && S_ISDIR(st.st_mode)) {
-        file_msg(cmd, path, "is a directory, expected an output file name");
-        return 0;
-    }
-    const char *input;
-    if (exists && is_input(path, &input)) {
-        file_msg(cmd, path, "is the input '%s' of this run; not replaced", input);
-        return 0;
-    }
-    /* cp refuses a file its user may not write; the rename below would
-     * replace it anyway (even root should not silently undo a chmod a-w). */
-    if (exists && S_ISREG(st.st_mode) &&
-        ((st.st_mode & (S_IWUSR | S_IWGRP | S_IWOTH)) == 0 || access(path, W_OK) != 0)) {
-        file_msg(cmd, path, "write-protected file, not replaced");
-        return 0;
-    }
+    int exists;
+    if (!target_ok(cmd, path, &st, &exists)) return 0;
     o->path = strdup(path);
     if (!o->path) {
         cli_msg(cmd, "out of memory");
@@ -379,4 +467,102 @@ int cli_write_produced(const char *cmd, const char *path, cli_produce_fn produce
         }
     }
     return cli_out_close(cmd, &o, ok);
+}
+
+int cli_outdir(const char *cmd, const char *dir)
+{
+    for (int k = 0; k < n_staged; k++)
+        if (strcmp(staged[k].dir, dir) == 0) return 1;
+    struct stat st;
+    const int exists = stat(dir, &st) == 0;
+    if (exists && !S_ISDIR(st.st_mode)) {
+        file_msg(cmd, dir, "exists and is not a directory");
+        return 0;
+    }
+    if (n_staged == MAX_STAGED) {
+        file_msg(cmd, dir, "too many output directories in one run");
+        return 0;
+    }
+    staged_dir *sd = &staged[n_staged];
+    memset(sd, 0, sizeof *sd);
+    const size_t n = strlen(dir) + 16;
+    sd->dir = strdup(dir);
+    sd->stage = malloc(n);
+    if (!sd->dir || !sd->stage) {
+        free(sd->dir);
+        free(sd->stage);
+        cli_msg(cmd, "out of memory");
+        return 0;
+    }
+    /* Beside the target, so that the moves are renames on one file system;
+     * without a trailing slash, so that DIR/ stages as DIR. */
+    snprintf(sd->stage, n, "%s", dir);
+    for (size_t len = strlen(sd->stage); len > 1 && sd->stage[len - 1] == '/'; len--)
+        sd->stage[len - 1] = '\0';
+    strcat(sd->stage, ".tmpXXXXXX");
+    install_handlers();
+    if (!mkdtemp(sd->stage)) {
+        file_msg(cmd, dir, "cannot create the directory: %s", strerror(errno));
+        free(sd->dir);
+        free(sd->stage);
+        return 0;
+    }
+    /* mkdtemp makes it 0700; a new directory gets the mode mkdir would give. */
+    mode_t mask = umask(0);
+    umask(mask);
+    chmod(sd->stage, exists ? st.st_mode & 07777 : 0777 & ~mask);
+    sd->fresh = !exists;
+    n_staged++;
+    return 1;
+}
+
+/* Remove a stage and what is in it. */
+static void discard(staged_dir *sd)
+{
+    for (size_t i = 0; i < sd->n; i++) unlink(sd->files[i]);
+    rmdir(sd->stage);
+}
+
+int cli_outdirs_finish(const char *cmd, int rc)
+{
+    for (int k = 0; k < n_staged; k++) {
+        staged_dir *sd = &staged[k];
+        struct stat st;
+        if (rc == 0 && sd->fresh && stat(sd->dir, &st) != 0) {
+            /* DIR did not exist: the complete stage becomes it in one rename. */
+            if (rename(sd->stage, sd->dir) != 0) {
+                file_msg(cmd, sd->dir, "cannot create the directory: %s", strerror(errno));
+                rc = 1;
+                discard(sd);
+            }
+        } else if (rc == 0) {
+            /* Every target was checked when its file was opened; the moves
+             * are renames within one file system. */
+            const size_t skip = strlen(sd->stage) + 1;
+            for (size_t i = 0; i < sd->n && rc == 0; i++) {
+                const size_t n = strlen(sd->dir) + strlen(sd->files[i]) + 2;
+                char *to = malloc(n);
+                if (!to) {
+                    cli_msg(cmd, "out of memory");
+                    rc = 1;
+                    break;
+                }
+                snprintf(to, n, "%s/%s", sd->dir, sd->files[i] + skip);
+                if (rename(sd->files[i], to) != 0) {
+                    file_msg(cmd, to, "cannot replace the file: %s", strerror(errno));
+                    rc = 1;
+                }
+                free(to);
+            }
+            discard(sd);
+        } else {
+            discard(sd);
+        }
+        for (size_t i = 0; i < sd->n; i++) free(sd->files[i]);
+        free(sd->files);
+        free(sd->dir);
+        free(sd->stage);
+    }
+    n_staged = 0;
+    return rc;
 }

@@ -54,6 +54,17 @@ int cli_check_files(const char *cmd, const cli_file *f, int n, int main_stdout);
  * first): their number, and *paths. */
 int cli_input_files(const char *const **paths);
 
+/* A directory output (plot --svg DIR, report -o DIR, diagnose --csv DIR):
+ * staged in DIR.tmpXXXXXX beside DIR, into which every cli_out_open of a
+ * DIR/NAME then writes, its target checked at that moment (a directory in
+ * the way, an input, a write-protected file). cli_outdirs_finish, when the
+ * command is done, moves the files into DIR if it succeeded (rc 0), or
+ * removes the stage, so that a run that fails half-way leaves DIR as it was.
+ * 1, or 0 after printing the error. */
+int cli_outdir(const char *cmd, const char *dir);
+/* The command's exit status rc, or 1 if moving the files in failed. */
+int cli_outdirs_finish(const char *cmd, int rc);
+
 /* 1 when path is a regular file that can be read twice (not "-", a FIFO,
  * a process substitution or a device). */
 int cli_regular_file(const char *path);

@@ -45,7 +45,8 @@ int report_run(const char *cmd, const char *data, const cli_model_opts *mo,
     /* Time-resolved rows by plain least squares, as fit does (docs/time-resolved.md). */
     if (r->steps) est = BEM_EST_OLS;
     const bem_model full = {.estimator = est};
-    cli_progress pr = {cmd, "", 0, isatty(2), quiet, 0};
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, quiet);
     const int N = 8;
     stage(&pr, 1, N, "reading the data", 0);
     if (cli_study_load(cmd, data, mo, 0, quiet, &r->s) != CLI_OK) return 0;

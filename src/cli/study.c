@@ -20,34 +20,6 @@
 #include "bemfit/plot/plot.h"
 #include "study.h"
 
-void cli_progress_stage(cli_progress *p, const char *stage, size_t total)
-{
-    p->stage = stage;
-    p->total = total;
-    p->dirty = 0;
-    if (p->quiet) return;
-    fprintf(stderr, "bemfit %s: %s\n", p->cmd, stage);
-    fflush(stderr);
-}
-
-/* On a terminal a counter line, rewritten in place and cleared when done. */
-void cli_progress_cb(void *ctx, size_t done)
-{
-    cli_progress *p = ctx;
-    if (p->quiet || !p->tty) return;
-    fprintf(stderr, "\r\033[Kbemfit %s: %s: %zu", p->cmd, p->stage, done);
-    if (p->total) fprintf(stderr, " of %zu wingbeats", p->total);
-    fflush(stderr);
-    p->dirty = 1;
-}
-
-void cli_progress_done(cli_progress *p)
-{
-    if (p->dirty) fputs("\r\033[K", stderr);
-    p->dirty = 0;
-    p->total = 0;
-}
-
 /* Standard input, a FIFO or a process substitution copied to a temporary
  * file, so that the sums and the kinematics can both be read from it. */
 static char *spool(const char *cmd, const char *data)
@@ -120,10 +92,11 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     }
     bem_engine *eng = cli_engine(cmd, mo, &s->shape);
     if (!eng) goto done;
-    cli_progress pr = {cmd, "reading wingbeats", 0, isatty(2), quiet, 0};
-    bem_status st = bem_study_load(path, eng, quiet ? NULL : cli_warn, name,
-                                   pr.tty && !quiet ? cli_progress_cb : NULL, &pr, &s->ds, &s->set,
-                                   &err);
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, quiet);
+    cli_progress_begin(&pr, "reading wingbeats", 0);
+    bem_status st = bem_study_load(path, eng, quiet ? NULL : cli_warn, name, cli_progress_cb, &pr,
+                                   &s->ds, &s->set, &err);
     cli_progress_done(&pr);
     bem_engine_free(eng);
     if (st != BEM_OK) {
@@ -162,20 +135,7 @@ int cli_study_load_steps(const char *cmd, const char *data, const char *steps,
     return CLI_OK;
 }
 
-int cli_mkdir(const char *cmd, const char *dir)
-{
-    struct stat st;
-    if (stat(dir, &st) == 0) {
-        if (S_ISDIR(st.st_mode)) return 1;
-        cli_msg(cmd, "%s: exists and is not a directory", dir);
-        return 0;
-    }
-    if (mkdir(dir, 0777) != 0) {
-        cli_msg(cmd, "%s: cannot create the directory: %s", dir, strerror(errno));
-        return 0;
-    }
-    return 1;
-}
+int cli_mkdir(const char *cmd, const char *dir) { return cli_outdir(cmd, dir); }
 
 static int write_text(const char *cmd, const char *path, const char *text, size_t len)
 {

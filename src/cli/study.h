@@ -15,6 +15,7 @@
 #include "bemfit/plot/plot.h"
 #include "cli.h"
 #include "groups.h"
+#include "progress.h"
 
 /* A data set in memory: sums (ds) and, for a wingbeat table, the kinematics
  * of the same rows (set.n == ds.n; set.n == 0 for a sums table). */
@@ -43,21 +44,9 @@ int cli_study_load_steps(const char *cmd, const char *data, const char *steps,
                          const cli_model_opts *mo, int quiet, cli_study *s, bem_tr_info *tr);
 
 
-/* Progress on standard error: a line per stage, and under it a counter
- * updated in place when standard error is a terminal. */
-typedef struct {
-    const char *cmd;
-    const char *stage;
-    size_t total;
-    int tty, quiet;
-    int dirty; /* a counter is on the screen */
-} cli_progress;
 
-void cli_progress_stage(cli_progress *p, const char *stage, size_t total);
-void cli_progress_cb(void *ctx, size_t done); /* a bem_progress_fn; ctx: cli_progress */
-void cli_progress_done(cli_progress *p);
-
-/* Create DIR if needed (one level). 1 on success, after printing the error otherwise. */
+/* The directory output DIR, staged until the command succeeds (outfile.h,
+ * cli_outdir). 1 on success, after printing the error otherwise. */
 int cli_mkdir(const char *cmd, const char *dir);
 /* Write DIR/ID.svg and DIR/ID.csv atomically. Takes ownership of p (frees it). */
 int cli_write_figure(const char *cmd, const char *dir, bem_plot *p);

@@ -7,6 +7,7 @@
 #include "bemfit/analysis/profile.h"
 #include "bemfit/fit/stream.h"
 #include "cli.h"
+#include "progress.h"
 
 int cli_terms_add(const char *cmd, cli_terms *ts, const char *spec)
 {
@@ -60,11 +61,6 @@ void cli_terms_free(cli_terms *ts)
 {
     for (int k = 0; k < ts->n; k++) bem_term_clear(&ts->t[k]);
     ts->n = 0;
-}
-
-static void progress(void *ctx, size_t done)
-{
-    fprintf(stderr, "\rbemfit %s: %zu wingbeats...", (const char *)ctx, done);
 }
 
 /* A term with ${...} parameters is a family, which only diagnose profiles. */
@@ -124,16 +120,18 @@ int cli_load_design(const char *cmd, const char *data, const cli_model_opts *mo,
     if (!eng) return CLI_DATA;
     bem_error err = {0};
     bem_status st = bem_engine_set_terms(eng, ts->t, ts->n, &err);
-    const int show = !quiet && isatty(2);
+    cli_progress pr;
+    cli_progress_init(&pr, cmd, quiet);
+    cli_progress_begin(&pr, "reading wingbeats", 0);
     bem_tr_info own;
     if (!tr) tr = &own;
     memset(tr, 0, sizeof *tr);
     if (st == BEM_OK && steps)
         st = bem_tr_dataset_load(data, steps, eng, mom, quiet ? NULL : cli_warn, ctx, ds, tr, &err);
     else if (st == BEM_OK)
-        st = bem_dataset_load(data, eng, quiet ? NULL : cli_warn, ctx, show ? progress : NULL,
-                              ctx, ds, &err);
-    if (show) fputs("\r\033[K", stderr);
+        st = bem_dataset_load(data, eng, quiet ? NULL : cli_warn, ctx, cli_progress_cb, &pr, ds,
+                              &err);
+    cli_progress_done(&pr);
     bem_engine_free(eng);
     if (st != BEM_OK) return cli_fail(cmd, &err);
     if (tr == &own) bem_tr_info_free(&own);

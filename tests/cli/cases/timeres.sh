@@ -91,7 +91,7 @@ if custom "simulate --time-resolved leaves the wingbeat table as it was" --accep
     cmp -s trs.csv trs_plain.csv && pass || fail "the wingbeat table changed with --time-resolved"
 fi
 check "diagnose --time-resolved" 0 "" --stdout-regex 'time-resolved: trs_steps.csv' -- \
-    diagnose trs.csv --steps 20 --time-resolved trs_steps.csv --folds 2
+    diagnose trs.csv --steps 20 --time-resolved trs_steps.csv --folds 2 -q
 check_table 2 <<'TABLE'
 simulate --time-resolved to standard output | --time-resolved -: standard output already carries the results; give --time-resolved a file | simulate --wingbeats 20 --sequences 2 --time-resolved -
 simulate --step-ar 1 | --step-ar | simulate --wingbeats 20 --sequences 2 --time-resolved x.csv --step-ar 1
