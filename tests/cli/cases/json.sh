@@ -42,9 +42,10 @@ else
     fi
 
     EX=$SHIPPED/example.csv.gz
-    # All but the plain fit on the shipped set's first 600 wingbeats (the
-    # suite runs under the sanitizers too).
+    # All but the plain fit on the shipped set's first 600 wingbeats, the
+    # slowest on its first 240 (the suite runs under the sanitizers too).
     gzip -dc "$EX" | head -n 601 >js_ex600.csv
+    gzip -dc "$EX" | head -n 241 >js_ex240.csv
     json_case "fit" fit fit -q --json "$EX"
     json_case "fit --estimator ols" fit fit -q --json --estimator ols js_ex600.csv
     json_case "fit --no-drag-offset --term" fit fit -q --json --no-drag-offset --term lev js_ex600.csv
@@ -55,11 +56,11 @@ else
         --time-resolved "$SHIPPED/robofly_steps.csv" --steps 20
     json_case "fit --by" fit_by fit -q --json --by insect --permutations 19 --by-table js_by.csv js_ex600.csv
     json_case "compare" compare compare -q --json --model base --model base+lev --model base-d0+lev=fixed js_ex600.csv
-    json_case "ablate" ablate ablate -q --json --draws 20 js_ex600.csv
+    json_case "ablate" ablate ablate -q --json --draws 20 js_ex240.csv
     json_case "subsample" subsample subsample -q --json --draws 50 js_ex600.csv
-    json_case "diagnose" diagnose diagnose -q --json js_ex600.csv
+    json_case "diagnose" diagnose diagnose -q --json js_ex240.csv
     json_case "power" power power -q --json --effect lev=0.2 --wingbeats 300 --reps 2
-    json_case "calibrate" calibrate calibrate -q --json --reps 10 js_ex600.csv
+    json_case "calibrate" calibrate calibrate -q --json --reps 10 js_ex240.csv
     json_case "chordscan" chordscan chordscan -q --json js_ex600.csv
     if custom "json: simulate --truth" --accepted; then
         if ! run_bemfit simulate -q --wingbeats 60 --effect lev=0.2 -o js_sim.csv --truth js_truth.json 2>js.err; then
