@@ -141,8 +141,8 @@ static void print_json(const bem_subsample_opts *so, const bem_fit *m,
 /* The record columns of p coefficients (BEM_SUBSAMPLE_NREC). */
 static void columns(int p, char *buf, size_t size)
 {
-    snprintf(buf, size, "solved,MSE_mN2,%s%s%s,%s_at_0%s%s%s", coef_name[0], p > 1 ? "," : "",
-             p > 1 ? coef_name[1] : "", coef_name[0], p > 1 ? "," : "", p > 1 ? coef_name[1] : "",
+    snprintf(buf, size, "solved,MSE_mN2,%s%s%s,%s_at_0%s%s%s", cli_coef_name[0], p > 1 ? "," : "",
+             p > 1 ? cli_coef_name[1] : "", cli_coef_name[0], p > 1 ? "," : "", p > 1 ? cli_coef_name[1] : "",
              p > 1 ? "_at_0" : "");
 }
 
