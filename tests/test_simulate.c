@@ -196,7 +196,7 @@ static void test_realism(void)
     IN(s.freq_hz.mean, 180, 196, "mean frequency");
     IN(s.freq_hz.sd, 10, 18, "frequency sd");
     IN(s.freq_between_share, 0.6, 1.0, "between-insect share of the frequency variance");
-    IN(s.amplitude_deg.mean, 36, 50, "mean stroke amplitude");
+    IN(s.amplitude_deg.mean, 72, 100, "mean stroke amplitude (peak to peak)");
     IN(s.pitch_deg.mean, 38, 50, "mean pitch");
     IN(s.pitch_deg.min, 28, 45, "lowest pitch");
     IN(s.pitch_deg.max, 45, 62, "highest pitch");
