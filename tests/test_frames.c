@@ -22,6 +22,7 @@
 #include "bemfit/kin/wing.h"
 #include "bemfit/sim/simulate.h"
 #include "check.h"
+#include "membuf.h"
 #include "sim_size.h"
 
 static void test_project(void)
@@ -193,26 +194,6 @@ static void test_reader(void)
     bem_frames_free(&f);
 }
 
-typedef struct {
-    char *p;
-    size_t len, cap;
-} membuf;
-
-static int mem_write(void *ctx, const char *p, size_t n)
-{
-    membuf *m = ctx;
-    if (m->len + n + 1 > m->cap) {
-        m->cap = 2 * (m->len + n + 1);
-        char *q = realloc(m->p, m->cap);
-        if (!q) return 0;
-        m->p = q;
-    }
-    memcpy(m->p + m->len, p, n);
-    m->len += n;
-    m->p[m->len] = '\0';
-    return 1;
-}
-
 /* The simulator's wingbeat boundaries as a bem_bounds (the --wingbeats of
  * harmonics): each sequence's wingbeats one after another from t = 0. */
 typedef struct {
@@ -261,8 +242,8 @@ static void sim_frames(const bem_sim_data *d, double noise_deg, bem_frames *f)
 {
     bem_error err = {0};
     membuf m = {0};
-    CHECK(bem_sim_write_frames(d, BEM_SIM_FPS, noise_deg, mem_write, &m, &err) == BEM_OK, "%s",
-          err.msg);
+    CHECK(bem_sim_write_frames(d, BEM_SIM_FPS, noise_deg, membuf_write, &m, &err) == BEM_OK,
+          "%s", err.msg);
     CHECK(bem_frames_load_mem("sim", m.p, m.len, 0.0, NULL, NULL, f, &err) == BEM_OK, "%s",
           err.msg);
     free(m.p);

@@ -15,27 +15,7 @@
 
 #define FUZZ_HARNESS "fuzz_part"
 #include "fuzz.h"
-
-typedef struct {
-    char *buf;
-    size_t n, cap;
-} membuf;
-
-static int put(void *ctx, const char *p, size_t n)
-{
-    membuf *m = ctx;
-    if (m->n + n > m->cap) {
-        size_t cap = m->cap ? m->cap : 256;
-        while (cap < m->n + n) cap *= 2;
-        char *b = realloc(m->buf, cap);
-        if (!b) return 0;
-        m->buf = b;
-        m->cap = cap;
-    }
-    memcpy(m->buf + m->n, p, n);
-    m->n += n;
-    return 1;
-}
+#include "../membuf.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
@@ -55,8 +35,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     require(p.n_cols >= 1 && p.n_cols <= BEM_PART_MAX_COLS, "columns outside 1..max");
     membuf m = {0};
     bem_part q;
-    if (bem_part_write(&p, put, &m, &err) == BEM_OK) {
-        require(bem_part_parse("again.part", m.buf, m.n, &q, &err) == BEM_OK,
+    if (bem_part_write(&p, membuf_write, &m, &err) == BEM_OK) {
+        require(bem_part_parse("again.part", m.p, m.len, &q, &err) == BEM_OK,
                 "a written part that does not parse");
         require(q.total == p.total && q.shard.k == p.shard.k && q.shard.n == p.shard.n &&
                     q.n_args == p.n_args && q.n_inputs == p.n_inputs && q.n_cols == p.n_cols,
@@ -66,7 +46,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 "a written part with other records");
         bem_part_free(&q);
     }
-    free(m.buf);
+    free(m.p);
     bem_part_free(&p);
     return 0;
 }
