@@ -337,42 +337,55 @@ static type parse_unary(parser *p)
     return t;
 }
 
-static type parse_product(parser *p)
+/* a OP b for the arithmetic operators, type-checked: '*' scales (a vector
+ * times a vector is refused as ambiguous), '/' divides by a scalar, '+' and
+ * '-' take operands of one type. Returns the type of the result. */
+static type apply_arith(parser *p, char op, type a, type b, size_t at_op, size_t at_b)
 {
-    type a = parse_unary(p);
-    while (is_op(p, "*") || is_op(p, "/")) {
-        int mul = is_op(p, "*");
+    const int scalar = a == BEM_EXPR_SCALAR;
+    switch (op) {
+    case '*':
+        if (a == BEM_EXPR_VECTOR && b == BEM_EXPR_VECTOR)
+            fail(p, at_op, "'*' of two vectors is ambiguous: use dot() or cross()");
+        emit(p, a == b ? OP_MUL_S : scalar ? OP_MUL_SV : OP_MUL_VS, 0, 0, -1);
+        return b == BEM_EXPR_VECTOR ? b : a;
+    case '/':
+        need(p, b, BEM_EXPR_SCALAR, at_b, "the divisor");
+        emit(p, scalar ? OP_DIV_S : OP_DIV_VS, 0, 0, -1);
+        return a;
+    default: /* '+' or '-' */
+        if (a != b) fail(p, at_op, "'%c' of a scalar and a vector", op);
+        emit(p, op == '+' ? (scalar ? OP_ADD_S : OP_ADD_V) : (scalar ? OP_SUB_S : OP_SUB_V), 0,
+             0, -1);
+        return a;
+    }
+}
+
+/* One left-associative level, "a op b op c" read in a loop: its two
+ * operators ops and the next tighter level operand. */
+static type parse_left(parser *p, const char *const ops[2], type (*operand)(parser *))
+{
+    type a = operand(p);
+    for (int k; (k = is_op(p, ops[0]) ? 0 : is_op(p, ops[1]) ? 1 : -1) >= 0;) {
         size_t at_op = p->pos;
         next(p);
         size_t at_b = p->pos;
-        type b = parse_unary(p);
-        if (mul) {
-            if (a == BEM_EXPR_VECTOR && b == BEM_EXPR_VECTOR)
-                fail(p, at_op, "'*' of two vectors is ambiguous: use dot() or cross()");
-            emit(p, a == b ? OP_MUL_S : a == BEM_EXPR_SCALAR ? OP_MUL_SV : OP_MUL_VS, 0, 0, -1);
-            if (b == BEM_EXPR_VECTOR) a = b;
-        } else {
-            need(p, b, BEM_EXPR_SCALAR, at_b, "the divisor");
-            emit(p, a == BEM_EXPR_SCALAR ? OP_DIV_S : OP_DIV_VS, 0, 0, -1);
-        }
+        type b = operand(p);
+        a = apply_arith(p, ops[k][0], a, b, at_op, at_b);
     }
     return a;
 }
 
+static type parse_product(parser *p)
+{
+    static const char *const ops[2] = {"*", "/"};
+    return parse_left(p, ops, parse_unary);
+}
+
 static type parse_sum(parser *p)
 {
-    type a = parse_product(p);
-    while (is_op(p, "+") || is_op(p, "-")) {
-        int add = is_op(p, "+");
-        size_t at_op = p->pos;
-        next(p);
-        type b = parse_product(p);
-        if (a != b) fail(p, at_op, "'%s' of a scalar and a vector", add ? "+" : "-");
-        emit(p, add ? (a == BEM_EXPR_SCALAR ? OP_ADD_S : OP_ADD_V)
-                    : (a == BEM_EXPR_SCALAR ? OP_SUB_S : OP_SUB_V),
-             0, 0, -1);
-    }
-    return a;
+    static const char *const ops[2] = {"+", "-"};
+    return parse_left(p, ops, parse_product);
 }
 
 static type parse_compare(parser *p)
