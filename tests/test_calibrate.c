@@ -24,8 +24,8 @@ static int put(void *ctx, const char *p, size_t n) { return fwrite(p, 1, n, ctx)
 
 /* A simulated table of n wingbeats in s sequences, written to path and read
  * back with its kinematics. */
-static int load_sim(const char *path, long n, int s, double ar, double noise_scale,
-                    uint64_t seed, bem_engine *eng, bem_dataset *ds, bem_wingbeat_set *set)
+static int load_sim(const char *path, long n, int s, double ar, uint64_t seed, bem_engine *eng,
+                    bem_dataset *ds, bem_wingbeat_set *set)
 {
     memset(ds, 0, sizeof *ds);
     memset(set, 0, sizeof *set);
@@ -36,7 +36,6 @@ static int load_sim(const char *path, long n, int s, double ar, double noise_sca
     p.n_sequences = s;
     p.n_insects = s / 8 > 0 ? s / 8 : 1;
     p.noise_ar = ar;
-    for (int a = 0; a < 3; a++) p.noise_sd[a] *= noise_scale;
     p.threads = 2;
     bem_sim_data d;
     memset(&d, 0, sizeof d);
@@ -52,6 +51,38 @@ static int load_sim(const char *path, long n, int s, double ar, double noise_sca
     if (st != BEM_OK) return 0;
     st = bem_study_load(path, eng, NULL, NULL, NULL, NULL, ds, set, &err);
     CHECK(st == BEM_OK, "load %s: %s", path, err.msg);
+    return st == BEM_OK;
+}
+
+/* A simulated data set read back with its kinematics and fitted by the base
+ * model under an estimator: what every test here starts from. */
+typedef struct {
+    const char *path;
+    bem_dataset ds;
+    bem_wingbeat_set set;
+    bem_model m;
+    bem_fit f;
+} fitted_sim;
+
+static void fitted_sim_free(fitted_sim *x)
+{
+    bem_dataset_free(&x->ds);
+    bem_wingbeat_set_free(&x->set);
+    remove(x->path);
+}
+
+/* load_sim, then the fit; 0 (a failed CHECK, x released) if either fails. */
+static int fitted_sim_make(fitted_sim *x, const char *path, long n, int s, double ar,
+                           uint64_t seed, bem_estimator est, bem_engine *eng)
+{
+    memset(x, 0, sizeof *x);
+    x->path = path;
+    x->m.estimator = est;
+    if (!load_sim(path, n, s, ar, seed, eng, &x->ds, &x->set)) return 0;
+    bem_error err = {0};
+    const bem_status st = bem_fit_dataset(&x->ds, &x->m, &x->f, &err);
+    CHECK(st == BEM_OK, "fit of %ld wingbeats: %s", n, err.msg);
+    if (st != BEM_OK) fitted_sim_free(x);
     return st == BEM_OK;
 }
 
@@ -106,23 +137,19 @@ static int full_replica(bem_engine *eng, const bem_dataset *ds, const bem_wingbe
 
 static void test_linearisation(bem_engine *eng)
 {
-    bem_dataset ds;
-    bem_wingbeat_set set;
+    fitted_sim x;
     /* Correlated noise (AR 0.8), which moves the body most. */
-    if (!load_sim("calib_lin.csv", 600, 20, 0.8, 1.0, 1, eng, &ds, &set)) return;
-    bem_model m = {0};
-    bem_fit f;
+    if (!fitted_sim_make(&x, "calib_lin.csv", 600, 20, 0.8, 1, BEM_EST_IVQD, eng)) return;
     bem_error err = {0};
     bem_calib_lin *L = NULL;
-    bem_status st = bem_fit_dataset(&ds, &m, &f, &err);
-    if (st == BEM_OK) st = bem_calib_lin_build(&ds, &set, eng, &m, &f, NULL, NULL, &L, &err);
+    bem_status st = bem_calib_lin_build(&x.ds, &x.set, eng, &x.m, &x.f, NULL, NULL, &L, &err);
     CHECK(st == BEM_OK, "linearisation: %s", err.msg);
-    const size_t n = ds.n;
+    const size_t n = x.ds.n;
     double *noise = malloc(n * 3 * sizeof *noise), *dv = malloc(n * 3 * sizeof *dv);
     bem_sums *lin = malloc(n * sizeof *lin), *full = malloc(n * sizeof *full);
     bem_sums *lin_iv = malloc(n * sizeof *lin_iv), *full_iv = malloc(n * sizeof *full_iv);
-    CHECK(ds.iv != NULL, "the data set has no instruments");
-    if (st == BEM_OK && noise && dv && lin && full && lin_iv && full_iv && ds.iv) {
+    CHECK(x.ds.iv != NULL, "the data set has no instruments");
+    if (st == BEM_OK && noise && dv && lin && full && lin_iv && full_iv && x.ds.iv) {
         /* A noise history: AR(1) 0.8, 0.2 mN per axis, in lab axes. */
         uint64_t s = 11;
         double u[3] = {0};
@@ -131,19 +158,19 @@ static void test_linearisation(bem_engine *eng)
                 const double a = (double)(bem_splitmix64(&s) >> 11) * 0x1p-53;
                 const double b = (double)(bem_splitmix64(&s) >> 11) * 0x1p-53;
                 const double z = sqrt(-2.0 * log(1.0 - a)) * cos(6.283185307179586 * b);
-                u[ax] = (i == 0 || ds.seq_id[i] != ds.seq_id[i - 1] ? 0.0 : 0.8 * u[ax]) +
+                u[ax] = (i == 0 || x.ds.seq_id[i] != x.ds.seq_id[i - 1] ? 0.0 : 0.8 * u[ax]) +
                         0.2 * 0.6 * z;
                 noise[3 * i + (size_t)ax] = u[ax];
             }
-        memcpy(lin, ds.sums, n * sizeof *lin);
-        memcpy(lin_iv, ds.iv, n * sizeof *lin_iv);
+        memcpy(lin, x.ds.sums, n * sizeof *lin);
+        memcpy(lin_iv, x.ds.iv, n * sizeof *lin_iv);
         bem_calib_lin_replica(L, noise, lin, lin_iv, dv);
-        CHECK(full_replica(eng, &ds, &set, &f, noise, full, full_iv), "full replica");
+        CHECK(full_replica(eng, &x.ds, &x.set, &x.f, noise, full, full_iv), "full replica");
         /* The instruments: they move with the start velocity only. */
         double iv_err = 0.0, iv_resp = 0.0;
         for (size_t i = 0; i < n; i++)
             for (int ax = 0; ax < 3; ax++) {
-                const bem_sums *zb = &ds.iv[i], *zl = &lin_iv[i], *zg = &full_iv[i];
+                const bem_sums *zb = &x.ds.iv[i], *zl = &lin_iv[i], *zg = &full_iv[i];
                 iv_resp = fmax(iv_resp, fabs(bem_lr_sum(zg->pa, ax) - bem_lr_sum(zb->pa, ax)));
                 iv_err = fmax(iv_err, fabs(bem_lr_sum(zl->pa, ax) - bem_lr_sum(zg->pa, ax)));
                 iv_err = fmax(iv_err, fabs(bem_lr_sum(zl->d0, ax) - bem_lr_sum(zg->d0, ax)));
@@ -157,7 +184,7 @@ static void test_linearisation(bem_engine *eng)
         double err_max = 0.0, resp_max = 0.0, vmax = 0.0, ferr = 0.0;
         for (size_t i = 0; i < n; i++)
             for (int ax = 0; ax < 3; ax++) {
-                const bem_sums *sb = &ds.sums[i], *sl = &lin[i], *sg = &full[i];
+                const bem_sums *sb = &x.ds.sums[i], *sl = &lin[i], *sg = &full[i];
                 const double b[3] = {bem_lr_sum(sb->pa, ax), bem_lr_sum(sb->d0, ax),
                                      bem_lr_sum(sb->am, ax)};
                 const double l[3] = {bem_lr_sum(sl->pa, ax), bem_lr_sum(sl->d0, ax),
@@ -180,14 +207,14 @@ static void test_linearisation(bem_engine *eng)
         CHECK(err_max < 0.02 * resp_max, "linearisation error %.3g mN of a response %.3g mN",
               err_max, resp_max);
         /* The coefficients of the two replicas. */
-        bem_dataset vl = ds, vf = ds;
+        bem_dataset vl = x.ds, vf = x.ds;
         vl.sums = lin;
         vl.iv = lin_iv;
         vf.sums = full;
         vf.iv = full_iv;
         bem_fit fl, ff;
-        st = bem_fit_dataset(&vl, &m, &fl, &err);
-        if (st == BEM_OK) st = bem_fit_dataset(&vf, &m, &ff, &err);
+        st = bem_fit_dataset(&vl, &x.m, &fl, &err);
+        if (st == BEM_OK) st = bem_fit_dataset(&vf, &x.m, &ff, &err);
         CHECK(st == BEM_OK, "replica fits: %s", err.msg);
         if (st == BEM_OK)
             for (int k = 0; k < fl.p; k++) {
@@ -205,9 +232,7 @@ static void test_linearisation(bem_engine *eng)
     free(lin_iv);
     free(full_iv);
     bem_calib_lin_free(L);
-    bem_dataset_free(&ds);
-    bem_wingbeat_set_free(&set);
-    remove("calib_lin.csv");
+    fitted_sim_free(&x);
 }
 
 /* The noise model of simulated residuals finds the simulator's AR(1) and sd
@@ -215,25 +240,21 @@ static void test_linearisation(bem_engine *eng)
  * the known failure of its C_D0 interval (issue 12's table: 69 % coverage). */
 static void test_verdict(bem_engine *eng, bem_estimator est, int want_trust)
 {
-    bem_dataset ds;
-    bem_wingbeat_set set;
-    if (!load_sim("calib_ar.csv", 2000, 64, 0.8, 1.0, 1, eng, &ds, &set)) return;
-    bem_model m = {0};
-    m.estimator = est;
-    bem_fit f;
+    fitted_sim x;
+    if (!fitted_sim_make(&x, "calib_ar.csv", 2000, 64, 0.8, 1, est, eng)) return;
     bem_noise_model nm;
     bem_error err = {0};
     bem_calib_lin *L = NULL;
     bem_calibrate_result r;
     memset(&r, 0, sizeof r);
-    bem_status st = bem_fit_dataset(&ds, &m, &f, &err);
-    if (st == BEM_OK) st = bem_noise_model_estimate(&ds, &m, &f, &nm, &err);
-    if (st == BEM_OK) st = bem_calib_lin_build(&ds, &set, eng, &m, &f, NULL, NULL, &L, &err);
+    bem_status st = bem_noise_model_estimate(&x.ds, &x.m, &x.f, &nm, &err);
+    if (st == BEM_OK)
+        st = bem_calib_lin_build(&x.ds, &x.set, eng, &x.m, &x.f, NULL, NULL, &L, &err);
     bem_calibrate_opts o;
     bem_calibrate_opts_default(&o);
     o.reps = 100;
     o.threads = 2;
-    if (st == BEM_OK) st = bem_calibrate_run(&ds, L, &m, &nm, &o, NULL, NULL, &r, &err);
+    if (st == BEM_OK) st = bem_calibrate_run(&x.ds, L, &x.m, &nm, &o, NULL, NULL, &r, &err);
     CHECK(st == BEM_OK, "calibrate: %s", err.msg);
     if (st == BEM_OK) {
         printf("%s at AR 0.8, 2000 wingbeats: phi %.3f %.3f %.3f, sd %.3f %.3f %.3f; C_Pa "
@@ -250,33 +271,24 @@ static void test_verdict(bem_engine *eng, bem_estimator est, int want_trust)
     }
     bem_calibrate_free(&r);
     bem_calib_lin_free(L);
-    bem_dataset_free(&ds);
-    bem_wingbeat_set_free(&set);
-    remove("calib_ar.csv");
+    fitted_sim_free(&x);
 }
 
 static void test_bad_input(bem_engine *eng)
 {
-    bem_dataset ds;
-    bem_wingbeat_set set;
-    if (!load_sim("calib_small.csv", 16, 8, 0.0, 1.0, 2, eng, &ds, &set)) return;
-    bem_model m = {0};
-    bem_fit f;
+    fitted_sim x;
+    if (!fitted_sim_make(&x, "calib_small.csv", 16, 8, 0.0, 2, BEM_EST_IVQD, eng)) return;
     bem_noise_model nm;
     bem_error err = {0};
-    bem_status st = bem_fit_dataset(&ds, &m, &f, &err);
-    CHECK(st == BEM_OK, "fit of 16 wingbeats: %s", err.msg);
-    st = bem_noise_model_estimate(&ds, &m, &f, &nm, &err);
+    bem_status st = bem_noise_model_estimate(&x.ds, &x.m, &x.f, &nm, &err);
     CHECK(st == BEM_ERR_RANGE && strstr(err.msg, "at least 20"), "16 wingbeats: %s", err.msg);
     bem_calibrate_opts o;
     bem_calibrate_opts_default(&o);
     o.reps = 0;
     bem_calibrate_result r;
-    st = bem_calibrate_run(&ds, NULL, &m, &nm, &o, NULL, NULL, &r, &err);
+    st = bem_calibrate_run(&x.ds, NULL, &x.m, &nm, &o, NULL, NULL, &r, &err);
     CHECK(st == BEM_ERR_RANGE && strstr(err.msg, "reps"), "reps 0: %s", err.msg);
-    bem_dataset_free(&ds);
-    bem_wingbeat_set_free(&set);
-    remove("calib_small.csv");
+    fitted_sim_free(&x);
 }
 
 int main(void)
