@@ -54,7 +54,7 @@ add_library(bem STATIC
   src/io/csv.c src/io/dataset.c src/io/frames.c src/io/matfile.c src/io/part.c src/io/shipped.c src/io/steps.c src/io/table.c src/io/table_schema.c src/io/table_write.c src/io/trdata.c src/io/wbset.c src/io/wing_table.c
   src/fit/design.c src/fit/ivqd.c src/fit/lsq.c src/fit/model.c src/fit/normeq.c
   src/fit/stream.c
-  src/analysis/ablate.c src/analysis/chordscan.c src/analysis/convergence.c src/analysis/covariates.c src/analysis/describe.c src/analysis/diagnose.c src/analysis/groups.c src/analysis/harmonics.c src/analysis/hover.c src/analysis/hoverbuild.c src/analysis/profile.c src/analysis/polar.c src/analysis/study.c src/analysis/subsample.c src/analysis/calibrate.c
+  src/analysis/ablate.c src/analysis/alternatives.c src/analysis/chordscan.c src/analysis/convergence.c src/analysis/covariates.c src/analysis/describe.c src/analysis/diagnose.c src/analysis/groups.c src/analysis/harmonics.c src/analysis/hover.c src/analysis/hoverbuild.c src/analysis/profile.c src/analysis/polar.c src/analysis/study.c src/analysis/subsample.c src/analysis/calibrate.c
   src/sim/flight.c src/sim/frames.c src/sim/insects.c src/sim/params.c src/sim/power.c src/sim/random.c src/sim/simulate.c src/sim/stats.c src/sim/steps.c src/sim/sums.c src/sim/table.c src/sim/truth.c src/sim/wingbeat.c
   src/plot/axes.c src/plot/buffer.c src/plot/csv.c src/plot/draw.c src/plot/hist.c src/plot/place.c src/plot/plot.c src/plot/svg.c
   ${BEMFIT_EMBEDDED})

@@ -11,20 +11,22 @@
  *     about twice the move detectable at 5 clustered s.e.: the chord
  *     family's profile optimum is within 0.03 of 0.85 with strong evidence,
  *     and one term is selected, the chord point or rotational circulation
- *     (near-collinear with the move: on this seed rotational, docs/diagnose.md);
+ *     (to first order the same force, docs/effects.md: on this seed
+ *     rotational), with the other named as its alternative;
  *  B  (seed 32) clap-and-fling with a window envelope (a gain of 30 on the
  *     pressure force during the first 20 % of the downstroke, decaying as
  *     exp(-d_down), written as a user term and added to the measured force):
  *     the first term selected is the clapfling~ family with the window
  *     envelope and a positive strength, the sign its physics predicts;
- *  C  (seed 33) two effects at once, lev 2.4 and bodydrag 0.052, twice the
- *     strengths 3 000 wingbeats detect at 5 sigma (docs/diagnose.md): lev is
- *     selected within 3 s.e. of the truth, and body drag has at least weak
- *     evidence on the model with lev (on this seed it is not selected);
+ *  C  (seed 33) two effects at once, lev 2.2 and bodydrag 0.084, twice the
+ *     strengths 3 000 wingbeats detect at 5 clustered s.e. under ivqd
+ *     (docs/diagnose.md, measured on seed 101): both are selected, each
+ *     within 3 s.e. of its truth;
  *  D  (seed 34) no hidden effect: nothing is selected.
  */
 #include <math.h>
 
+#include "bemfit/analysis/alternatives.h"
 #include "bemfit/io/shipped.h"
 #include "bemfit/kin/wing.h"
 #include "check.h"
@@ -99,6 +101,13 @@ int main(void)
         if (sw.n_steps >= 1) {
             const char *n0 = row_name(&s, &sw.step[0].row);
             CHECK(!strcmp(n0, "chord") || !strcmp(n0, "rotational"), "A: '%s' selected", n0);
+            /* and the other named as its alternative, so the verdict gives both readings */
+            int idx[BEM_SCREEN_MAX_ROWS];
+            const int n_alt = bem_stepwise_alternatives(&sw, 0, idx, BEM_SCREEN_MAX_ROWS);
+            const char *other = strcmp(n0, "chord") ? "chord" : "rotational";
+            int named = 0;
+            for (int q = 0; q < n_alt; q++) named |= !strcmp(row_name(&s, &sw.screen[0][idx[q]]), other);
+            CHECK(named, "A: '%s' is not named as the alternative of '%s'", other, n0);
         }
     }
     free_set(&s);
@@ -124,27 +133,18 @@ int main(void)
 
     params(&p, 33);
     p.n_effects = 2;
-    p.effect[0] = BEM_EFFECT_LEV, p.strength[0] = 2.4;
-    p.effect[1] = BEM_EFFECT_BODYDRAG, p.strength[1] = 0.052;
-    if (make_set(&s, &p, &shape, NULL, 0.0, 1) && run(&s, "C lev 2.4 + bodydrag 0.052")) {
-        const bem_screen_step *l = step_named(&s, &sw, "lev");
-        CHECK(l != NULL, "C: lev is not selected");
-        if (l)
-            CHECK(fabs(l->row.coef - 2.4) <= 3 * l->row.se, "C: lev %.3g +/- %.2g, truth 2.4", l->row.coef,
-                  l->row.se);
-        /* Body drag at twice its 5-sigma strength: on the model with lev it
-         * lowers the held-out error (at least weak evidence); selected or not,
-         * docs/diagnose.md says how often. */
-        const bem_screen_row *b = NULL;
-        const int last = sw.n_screens - 1;
-        for (int k = 0; k < sw.n_screen[last]; k++)
-            if (!strcmp(row_name(&s, &sw.screen[last][k]), "bodydrag")) b = &sw.screen[last][k];
-        const bem_screen_step *bs = step_named(&s, &sw, "bodydrag");
-        if (bs) b = &bs->row;
-        CHECK(b && b->evidence >= 1 && b->coef > 0, "C: body drag without evidence on the model with lev");
-        if (b)
-            printf("C: bodydrag %s: %.4g +/- %.3g (%.1f s.e.), CV %.3f %%, z %.1f\n", bs ? "selected" : "not selected",
-                   b->coef, b->se, b->t, b->cv_gain_pct, b->cv_z);
+    p.effect[0] = BEM_EFFECT_LEV, p.strength[0] = 2.2;
+    p.effect[1] = BEM_EFFECT_BODYDRAG, p.strength[1] = 0.084;
+    if (make_set(&s, &p, &shape, NULL, 0.0, 1) && run(&s, "C lev 2.2 + bodydrag 0.084")) {
+        CHECK(sw.n_steps == 2, "C: %d terms selected, two expected", sw.n_steps);
+        for (int e = 0; e < 2; e++) {
+            const char *name = bem_effect_info_of(p.effect[e])->name;
+            const bem_screen_step *st = step_named(&s, &sw, name);
+            CHECK(st != NULL, "C: %s is not selected", name);
+            if (st)
+                CHECK(fabs(st->row.coef - p.strength[e]) <= 3 * st->row.se, "C: %s %.3g +/- %.2g, truth %.3g",
+                      name, st->row.coef, st->row.se, p.strength[e]);
+        }
     }
     free_set(&s);
 

@@ -7,6 +7,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "bemfit/analysis/alternatives.h"
 #include "cli.h"
 #include "commands.h"
 #include "groups.h"
@@ -162,6 +163,31 @@ static void print_selected(const cli_diagnosis *r, int step, const bem_screen_ro
            isfinite(s->bias_d0) ? -s->bias_d0 * s->coef : (double)NAN);
 }
 
+/* The terms that explain the same residual as step k's (alternatives.h):
+ * each is named with its own strength, so that the verdict does not claim
+ * one reading where the data support two. */
+static void print_alternatives(const cli_diagnosis *r, int k)
+{
+    int idx[BEM_SCREEN_MAX_ROWS];
+    const int n = bem_stepwise_alternatives(&r->sw, k, idx, BEM_SCREEN_MAX_ROWS);
+    const bem_screen_row *s = &r->sw.step[k].row;
+    for (int q = 0; q < n; q++) {
+        const bem_screen_row *a = &r->sw.screen[k][idx[q]];
+        const bem_family *fa = a->family >= 0 ? &r->prof.fam[a->family] : NULL;
+        printf("     Alternative reading: '%s' (%s %.4g +/- %.2g). It had strong evidence on the\n"
+               "     model before this step too (CV MSE -%.2f %% against -%.2f %%), and with '%s' added\n"
+               "     it has none left: the two explain the same residual.\n",
+               cli_row_name(r, a), fa && fa->chord ? "f_q" : "strength", a->coef, a->se,
+               a->cv_gain_pct, s->cv_gain_pct, cli_row_name(r, s));
+        if (bem_alternative_ties(s, a))
+            printf("     Their gains differ by less than the fold-to-fold s.e. of either, so these data\n"
+                   "     cannot tell the two readings apart: the choice between them is not a finding.\n");
+        else
+            printf("     '%s' explains it better, by more than the fold-to-fold noise.\n",
+                   cli_row_name(r, s));
+    }
+}
+
 /* The plain-language conclusion of the stepwise screen. */
 static void print_verdict(const cli_diagnosis *r)
 {
@@ -177,7 +203,10 @@ static void print_verdict(const cli_diagnosis *r)
                "  largest cross-validated gain while it had strong evidence on the model before it\n"
                "  (at most %d steps):\n",
                sel, BEM_STEPWISE_MAX);
-        for (int k = 0; k < sw->n_steps; k++) print_selected(r, k, &sw->step[k].row);
+        for (int k = 0; k < sw->n_steps; k++) {
+            print_selected(r, k, &sw->step[k].row);
+            print_alternatives(r, k);
+        }
         const int last = sw->n_screens - 1;
         const bem_screen_row *next = sw->n_screen[last] ? &sw->screen[last][0] : NULL;
         if (next)
@@ -359,8 +388,10 @@ static void json_base_coefficients(cli_json *j, double c_pa, double c_d0, const 
     cli_json_close(j);
 }
 
-/* One screen row as a JSON object. */
-static void json_row(cli_json *j, const char *key, const cli_diagnosis *r, const bem_screen_row *s)
+/* One screen row as a JSON object; tie >= 0 for an alternative of a step:
+ * whether it ties with the term selected (alternatives.h). */
+static void json_row(cli_json *j, const char *key, const cli_diagnosis *r, const bem_screen_row *s,
+                     int tie)
 {
     cli_json_object(j, key);
     cli_json_str(j, "term", cli_row_name(r, s));
@@ -375,6 +406,7 @@ static void json_row(cli_json *j, const char *key, const cli_diagnosis *r, const
     cli_json_int(j, "sign_expected", s->sign_expected);
     cli_json_bool(j, "sign_opposite", s->sign_opposite);
     cli_json_str(j, "evidence", evidence_names[s->evidence]);
+    if (tie >= 0) cli_json_bool(j, "ties_selected", tie);
     cli_json_close(j);
 }
 
@@ -392,7 +424,7 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
     cli_json_num(&j, "CV_MSE_mN2", f->cv_mse);
     cli_json_close(&j);
     cli_json_array(&j, "screen");
-    for (int k = 0; k < r->sw.n_screen[0]; k++) json_row(&j, NULL, r, &r->screen[k]);
+    for (int k = 0; k < r->sw.n_screen[0]; k++) json_row(&j, NULL, r, &r->screen[k], -1);
     cli_json_close(&j);
     cli_json_array(&j, "covariates");
     for (int k = 0; k < d->n_cov; k++) {
@@ -460,7 +492,15 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
         json_base_coefficients(&j, st->c_pa, st->c_d0, NULL);
         cli_json_num(&j, "MSE_mN2", st->mse);
         cli_json_num(&j, "CV_MSE_mN2", st->cv_mse);
-        json_row(&j, "added", r, &st->row);
+        json_row(&j, "added", r, &st->row, -1);
+        int idx[BEM_SCREEN_MAX_ROWS];
+        const int n_alt = bem_stepwise_alternatives(&r->sw, k, idx, BEM_SCREEN_MAX_ROWS);
+        cli_json_array(&j, "alternatives");
+        for (int q = 0; q < n_alt; q++) {
+            const bem_screen_row *a = &r->sw.screen[k][idx[q]];
+            json_row(&j, NULL, r, a, bem_alternative_ties(&st->row, a));
+        }
+        cli_json_close(&j);
         cli_json_close(&j);
     }
     cli_json_close(&j);
