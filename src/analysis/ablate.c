@@ -41,8 +41,9 @@ static bem_status recompute(const bem_dataset *ds, const bem_wingbeat *wb, const
     for (size_t i = 0; i < ds->n && st == BEM_OK; i += BATCH) {
         const size_t m = ds->n - i < BATCH ? ds->n - i : BATCH;
         size_t bad = 0;
-        st = bem_engine_sums_batch(e, m, wb + i, out + i, &bad, err);
-        if (st == BEM_OK && iv) st = bem_engine_sums_frozen_batch(e, m, wb + i, iv + i, &bad, err);
+        st = iv ? bem_engine_sums_iv_batch(e, m, wb + i, out + i, iv + i, &bad, err)
+                : bem_engine_sums_batch(e, m, wb + i, out + i, &bad, err);
+        if (iv) bad /= 2; /* the wingbeat of its sums or its instruments */
         if (st != BEM_OK && err) {
             char why[BEM_ERROR_MSG_MAX];
             memcpy(why, err->msg, sizeof why);

@@ -32,15 +32,15 @@ const cli_command cmd_sums_command = {
     CLI_USES(uses), 1, NULL, "a wingbeat table, or '-' for stdin"};
 
 /* Rows are evaluated SUMS_BATCH at a time on the engine's threads
- * (bem_engine_sums_batch) and written in input order. The batch holds copies
- * of its rows, so memory is bounded whatever the length of the input: each
- * row, then its frozen-translation copy (bem_wingbeat_frozen), whose sums are
- * the instrument columns; wb.wb[2 i] and wb.wb[2 i + 1] belong to row i. */
+ * (bem_engine_sums_iv_start) and written in input order. The batch holds
+ * copies of its rows, so memory is bounded whatever the length of the input;
+ * row i's sums are sums[i], those of its frozen-translation copy
+ * (bem_wingbeat_frozen), the instrument columns, iv[i]. */
 #define SUMS_BATCH 1024
 
 typedef struct {
     bem_wingbeat_batch wb;
-    bem_sums *sums;
+    bem_sums *sums, *iv;
     bem_moments *mom; /* with --moments */
     long *line, *id;
     size_t *text; /* row i's insect, sequence and extra values, NUL separated, at buf + text[i] */
@@ -52,7 +52,7 @@ typedef struct {
 static void batch_free(sums_batch *b)
 {
     bem_wingbeat_batch_free(&b->wb);
-    BEM_FREE(b->sums, b->mom, b->line, b->id, b->text, b->buf);
+    BEM_FREE(b->sums, b->iv, b->mom, b->line, b->id, b->text, b->buf);
 }
 
 static int batch_text(sums_batch *b, const char *s)
@@ -68,22 +68,22 @@ static int batch_text(sums_batch *b, const char *s)
 static int batch_push(sums_batch *b, const bem_input *in, const bem_row *row, int moments)
 {
     if (!b->sums) {
-        b->sums = malloc(2 * SUMS_BATCH * sizeof *b->sums);
+        b->sums = malloc(SUMS_BATCH * sizeof *b->sums);
+        b->iv = malloc(SUMS_BATCH * sizeof *b->iv);
         if (moments && !(b->mom = malloc(SUMS_BATCH * sizeof *b->mom))) return 0;
         b->line = malloc(SUMS_BATCH * sizeof *b->line);
         b->id = malloc(SUMS_BATCH * sizeof *b->id);
         b->text = malloc(SUMS_BATCH * sizeof *b->text);
-        if (!b->sums || !b->line || !b->id || !b->text) return 0;
+        if (!b->sums || !b->iv || !b->line || !b->id || !b->text) return 0;
     }
-    const size_t i = b->wb.n / 2;
+    const size_t i = b->wb.n;
     b->line[i] = row->line;
     b->id[i] = row->wingbeat;
     b->text[i] = b->len;
     if (!batch_text(b, row->insect) || !batch_text(b, row->sequence)) return 0;
     for (size_t k = 0; k < bem_input_extra_count(in); k++)
         if (!batch_text(b, bem_input_extra_value(in, k))) return 0;
-    return bem_wingbeat_batch_push(&b->wb, &row->wb) &&
-           bem_wingbeat_batch_push_frozen(&b->wb, &row->wb);
+    return bem_wingbeat_batch_push(&b->wb, &row->wb);
 }
 
 static void read_rows(bem_input *in, sums_batch *b, int moments, bem_error *err)
@@ -91,7 +91,7 @@ static void read_rows(bem_input *in, sums_batch *b, int moments, bem_error *err)
     b->wb.n = 0;
     b->len = 0;
     b->read_failed = b->eof = 0;
-    while (b->wb.n < 2 * SUMS_BATCH) {
+    while (b->wb.n < SUMS_BATCH) {
         bem_row row;
         int got = 0;
         if (bem_input_next(in, &row, &got, err) != BEM_OK) {
@@ -129,7 +129,7 @@ static void write_moments(FILE *fp, const bem_moments *m)
 
 static void write_row(FILE *fp, const sums_batch *b, size_t i, const char *made, size_t n_extra)
 {
-    const bem_sums *s = &b->sums[2 * i], *iv = &b->sums[2 * i + 1];
+    const bem_sums *s = &b->sums[i], *iv = &b->iv[i];
     const char *t = b->buf + b->text[i];
     cli_csv_text(fp, t); /* insect */
     t += strlen(t) + 1;
@@ -217,26 +217,28 @@ int cmd_sums(char *cmd, cli_opts *o, void *arg)
     /* While the engine's threads compute one batch, this thread writes the
      * batch before it and reads the one after it into the same buffer. */
     int ok = 1, warned_com = 0;
-    sums_batch bb[2] = {{.wb = {.cap = 2 * SUMS_BATCH}}, {.wb = {.cap = 2 * SUMS_BATCH}}};
+    sums_batch bb[2] = {{.wb = {.cap = SUMS_BATCH}}, {.wb = {.cap = SUMS_BATCH}}};
     sums_batch *cur = &bb[0], *prev = &bb[1];
     const size_t n_extra = bem_input_extra_count(in);
     read_rows(in, cur, so.moments, &err);
     size_t rows = 0;
     for (;;) {
         const size_t n = cur->wb.n;
-        rows += n / 2;
+        rows += n;
         bem_error cerr = {0};
-        if (n && bem_engine_sums_start(eng, n, cur->wb.wb, cur->sums, &cerr) != BEM_OK) {
+        if (n && bem_engine_sums_iv_start(eng, n, cur->wb.wb, cur->sums, cur->iv, &cerr) !=
+                     BEM_OK) {
             cli_fail(cmd, &cerr);
             err.msg[0] = '\0';
             ok = 0;
             break;
         }
-        for (size_t i = 0; i < prev->wb.n / 2; i++) write_row(fp, prev, i, made, n_extra);
+        for (size_t i = 0; i < prev->wb.n; i++) write_row(fp, prev, i, made, n_extra);
         const int more = !cur->read_failed && !cur->eof;
         if (more) read_rows(in, prev, so.moments, &err);
-        /* Rows before a failing one are written, as when reading one at a time. */
-        size_t failed = n;
+        /* Rows before a failing one are written, as when reading one at a time;
+         * failed counts sums and instruments, interleaved. */
+        size_t failed = 2 * n;
         if (n && bem_engine_sums_finish(eng, &failed, &cerr) != BEM_OK) {
             cli_msg(cmd, "%s:%ld: %s%s", bem_input_name(in), cur->line[failed / 2],
                     failed % 2 ? "instruments (body translation frozen): " : "", cerr.msg);
@@ -250,7 +252,7 @@ int cmd_sums(char *cmd, cli_opts *o, void *arg)
                     bem_input_name(in));
         /* The moments on this thread, now that the engine is free again. */
         for (size_t i = 0; so.moments && i < failed / 2; i++)
-            if (bem_engine_moments(eng, &cur->wb.wb[2 * i], so.about, &cur->mom[i], &cerr) !=
+            if (bem_engine_moments(eng, &cur->wb.wb[i], so.about, &cur->mom[i], &cerr) !=
                 BEM_OK) {
                 cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), cur->line[i], cerr.msg);
                 err.msg[0] = '\0';

@@ -6,13 +6,20 @@
 
 #include "engine_internal.h"
 
+/* Failures are numbered as in the interleaved order of sums and
+ * instruments (2 i, 2 i + 1) when the batch has instruments. */
 static void batch_one(void *p, int worker, size_t i)
 {
     bem_engine *e = p;
     batch_slot *s = &e->slots[worker];
-    if (bem_engine_sums(s->eng, &e->batch_wb[i], &e->batch_out[i], &s->tmp) != BEM_OK &&
-        i < s->failed) {
-        s->failed = i;
+    int which = 0;
+    const bem_status st =
+        e->batch_iv ? bem_eng_sums_pair(s->eng, &e->batch_wb[i], &e->batch_out[i],
+                                        &e->batch_iv[i], &which, &s->tmp)
+                    : bem_engine_sums(s->eng, &e->batch_wb[i], &e->batch_out[i], &s->tmp);
+    const size_t at = e->batch_iv ? 2 * i + (size_t)which : i;
+    if (st != BEM_OK && at < s->failed) {
+        s->failed = at;
         s->err = s->tmp;
     }
 }
@@ -51,8 +58,8 @@ static bem_status batch_start(bem_engine *e, bem_error *err)
     return st;
 }
 
-bem_status bem_engine_sums_start(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
-                                 bem_error *err)
+bem_status bem_engine_sums_iv_start(bem_engine *e, size_t n, const bem_wingbeat *wb,
+                                    bem_sums *out, bem_sums *iv, bem_error *err)
 {
     if (!e->workers) {
         bem_status st = batch_start(e, err);
@@ -61,8 +68,15 @@ bem_status bem_engine_sums_start(bem_engine *e, size_t n, const bem_wingbeat *wb
     for (int i = 0; i < e->opt.threads; i++) e->slots[i].failed = SIZE_MAX;
     e->batch_wb = wb;
     e->batch_out = out;
+    e->batch_iv = iv;
     bem_workers_start(e->workers, n, batch_one, e);
     return BEM_OK;
+}
+
+bem_status bem_engine_sums_start(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
+                                 bem_error *err)
+{
+    return bem_engine_sums_iv_start(e, n, wb, out, NULL, err);
 }
 
 bem_status bem_engine_sums_finish(bem_engine *e, size_t *failed, bem_error *err)
@@ -83,6 +97,17 @@ bem_status bem_engine_sums_batch(bem_engine *e, size_t n, const bem_wingbeat *wb
                                  size_t *failed, bem_error *err)
 {
     bem_status st = bem_engine_sums_start(e, n, wb, out, err);
+    if (st != BEM_OK) {
+        if (failed) *failed = 0;
+        return st;
+    }
+    return bem_engine_sums_finish(e, failed, err);
+}
+
+bem_status bem_engine_sums_iv_batch(bem_engine *e, size_t n, const bem_wingbeat *wb,
+                                    bem_sums *out, bem_sums *iv, size_t *failed, bem_error *err)
+{
+    bem_status st = bem_engine_sums_iv_start(e, n, wb, out, iv, err);
     if (st != BEM_OK) {
         if (failed) *failed = 0;
         return st;

@@ -66,7 +66,7 @@ void bem_engine_free(bem_engine *e)
     free(e->slots);
     bem_sampler_free(e->sampler);
     names_free(e->names, e->n_names);
-    BEM_FREE(e->mem, e->shape_ok, e->chord, e);
+    BEM_FREE(e->mem, e->shape_ok, e->chord, e->frozen_coef, e);
 }
 
 /* Per-element arrays of one side for the current wingbeat, in side_mem. */
@@ -81,7 +81,7 @@ bem_engine *bem_eng_alloc(const bem_options *o, size_t n_shapes)
     e->n = n;
     e->n_shapes = n_shapes;
     e->sampler = bem_sampler_new(o->n_t);
-    e->mem = malloc(((3 + 2 * SIDE_ARRAYS + 2 * n_shapes) * n + n_shapes + 11 * CHUNK) *
+    e->mem = malloc(((3 + 2 * SIDE_ARRAYS + 2 * n_shapes) * n + n_shapes + 14 * CHUNK) *
                     sizeof *e->mem);
     e->shape_ok = calloc(n_shapes, 1);
     e->chord = malloc(2 * n * sizeof *e->chord);
@@ -99,7 +99,8 @@ bem_engine *bem_eng_alloc(const bem_options *o, size_t n_shapes)
     e->shape_mean = p, p += n_shapes;
     double **per_chunk[] = {&e->cs,        &e->sn,       &e->wc,       &e->wn,
                             &e->an,        &e->ec_ref[0], &e->ec_ref[1], &e->ec_ref[2],
-                            &e->n_ref[0],  &e->n_ref[1],  &e->n_ref[2]};
+                            &e->n_ref[0],  &e->n_ref[1],  &e->n_ref[2], &e->wc2,
+                            &e->wn2,       &e->an2};
     for (size_t k = 0; k < sizeof per_chunk / sizeof *per_chunk; k++, p += CHUNK)
         *per_chunk[k] = p;
     for (size_t i = 0; i < n; i++) {

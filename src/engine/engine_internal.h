@@ -72,6 +72,11 @@ struct bem_engine {
     /* per element of the current chunk, step and wing */
     double *cs, *sn;              /* cos and sin of the local pitch */
     double *wc, *wn, *an;         /* w.e_c, w.n (m/s) and a(f_a).n (m/s^2) */
+    double *wc2, *wn2, *an2;      /* the same of the frozen-translation copy (sums.c) */
+    /* the frozen-translation copy of the current wingbeat (bem_eng_sums_pair) */
+    bem_wingbeat frozen;
+    double *frozen_coef;
+    size_t frozen_cap;
     double *ec_ref[3], *n_ref[3]; /* reference kernel: e_c and n, lab */
     double pitch_step;            /* r_hat spacing of the pitch: 1/n_e, 0 for the flat plate */
     bem_chord_element *chord;     /* 2 n_e: the elements a chord sweep hands its visitor */
@@ -80,6 +85,7 @@ struct bem_engine {
     batch_slot *slots;            /* one per thread; slot 0 is this engine */
     const bem_wingbeat *batch_wb; /* the batch in progress */
     bem_sums *batch_out;
+    bem_sums *batch_iv;           /* with the instruments (bem_engine_sums_iv_start), or NULL */
     /* extra regressors (terms.h), evaluated when n_effects > 0 */
     int n_effects;
     int element_effects;          /* some of them are per element (the rest per wingbeat) */
@@ -122,6 +128,7 @@ typedef struct {
     bem_wing_state w;   /* reference kernel: all of it; fast kernel: the pitch only */
     double frame[9];
     /* fast kernel: see step_prepare */
+    double b[9];                         /* B = Rz(-phi) Rx(-theta) */
     double vx0, vxr, vz0, vzr, rate;     /* hinge-and-span velocity terms, pitch-axis rate */
     double ax0, axr, az0, azr;           /* the same for the acceleration */
     double hxx, hxz, hzx;                /* H_xx - H_zz, H_xz, H_zx */
@@ -171,6 +178,15 @@ void bem_eng_body_prepare(const bem_engine *e, const bem_kin *k, int full, bem_b
                           body_step *bs);
 void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
                           const body_step *bs, bem_side side, wing_step *ws);
+/* The parts of bs and ws that the body translation enters, again for the
+ * translation of k (fast kernel; the rest as prepared). */
+void bem_eng_body_translation(const bem_engine *e, const bem_kin *k, body_step *bs);
+void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, wing_step *ws);
+/* The flow at the reference points f_q of a step ws and of its frozen-
+ * translation copy wsf (the same step but for bem_eng_step_translation),
+ * sharing the pitch; each bitwise as bem_eng_flow_fast gives it. */
+void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_step *wsf, size_t j0,
+                            size_t m, wing_flow *fl, wing_flow *flf);
 void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
                        wing_flow *fl);
 /* d w_n for a change dx of the chord offset at pitch coordinate rh. */
@@ -188,6 +204,11 @@ void bem_eng_flow_eval(bem_engine *e, const bem_wingbeat *wb, const bem_body_sta
  * visit, a chord sweep (chord_sweep.c). */
 bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb,
                          bem_chord_visit_fn visit, void *ctx, bem_sums *out, bem_error *err);
+/* The sums of wb into out and those of its frozen-translation copy
+ * (bem_wingbeat_frozen) into iv, each bitwise as bem_engine_sums gives it;
+ * on failure *which says whose (0: wb's, 1: the copy's). */
+bem_status bem_eng_sums_pair(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_sums *iv,
+                             int *which, bem_error *err);
 /* chord_sweep.c: the elements of one chunk as the visitor sees them. */
 void bem_eng_chord_elements(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
                             const wing_step *ws, const double u[2][3], size_t j0, size_t m,

@@ -33,11 +33,18 @@ void bem_eng_body_prepare(const bem_engine *e, const bem_kin *k, int full, bem_b
     bs->dom[0] = e2 - cc * c1 * p1 - sc * p2;
     bs->dom[1] = -se * e1 * c1 + ce * c2 + ce * e1 * cc * p1 - se * sc * c1 * p1 + se * cc * p2;
     bs->dom[2] = -ce * e1 * c1 - se * c2 - se * e1 * cc * p1 - ce * sc * c1 * p1 + ce * cc * p2;
+    bem_eng_body_translation(e, k, bs);
+}
+
+/* R_b^T dX_b/dt and R_b^T d2X_b/dt2 (MODEL.md §5), with bs->r already set. */
+void bem_eng_body_translation(const bem_engine *e, const bem_kin *k, body_step *bs)
+{
+    if (e->opt.no_body_motion) return; /* bem_eng_body_prepare zeroed them */
     for (int i = 0; i < 3; i++) {
         double v = 0.0, a = 0.0;
         for (int m = 0; m < 3; m++) {
-            v += r[3 * m + i] * k->q[BEM_VAR_X + m][1];
-            a += r[3 * m + i] * k->q[BEM_VAR_X + m][2];
+            v += bs->r[3 * m + i] * k->q[BEM_VAR_X + m][1];
+            a += bs->r[3 * m + i] * k->q[BEM_VAR_X + m][2];
         }
         bs->vel[i] = v;
         bs->acc[i] = a;
@@ -153,6 +160,26 @@ void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem
         w[i] = bu[i] + ob[i];
         dw[i] = bdu[i] - t[i] + dob[i];
     }
+    memcpy(ws->b, B, sizeof B);
+    bem_eng_step_translation(wb, bs, ws);
+    ws->vxr = -w[2];
+    ws->vzr = w[0];
+    ws->rate = w[1];
+    ws->axr = -dw[2] + w[0] * w[1];
+    ws->azr = dw[0] + w[2] * w[1];
+    ws->hxx = w[0] * w[0] - w[2] * w[2];
+    ws->hxz = dw[1] + w[0] * w[2];
+    ws->hzx = -dw[1] + w[2] * w[0];
+    twist_steps(omr[0] * e->pitch_step, ws->alpha, ws->beta);
+}
+
+/* The hinge's share of the flow, G^T V_h and G^T A_h above (x and z rows):
+ * the only part of a step of the fast kernel that the body translation
+ * enters, so that a frozen-translation copy of the step (the instruments,
+ * docs/statistics.md §2) shares the rest. */
+void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, wing_step *ws)
+{
+    const double *B = ws->b, sy = ws->side == BEM_WING_R ? 1.0 : -1.0;
     const double hs[3] = {wb->hinge[0], sy * wb->hinge[1], wb->hinge[2]}; /* S h_R */
     double pv[3], pa[3], t1[3], t2[3], t3[3];
     cross(bs->om, hs, t1);
@@ -168,15 +195,6 @@ void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem
     ws->vz0 = B[2] * pv[0] + B[5] * pv[1] + B[8] * pv[2];
     ws->ax0 = B[0] * pa[0] + B[3] * pa[1] + B[6] * pa[2];
     ws->az0 = B[2] * pa[0] + B[5] * pa[1] + B[8] * pa[2];
-    ws->vxr = -w[2];
-    ws->vzr = w[0];
-    ws->rate = w[1];
-    ws->axr = -dw[2] + w[0] * w[1];
-    ws->azr = dw[0] + w[2] * w[1];
-    ws->hxx = w[0] * w[0] - w[2] * w[2];
-    ws->hxz = dw[1] + w[0] * w[2];
-    ws->hzx = -dw[1] + w[2] * w[0];
-    twist_steps(omr[0] * e->pitch_step, ws->alpha, ws->beta);
 }
 
 /* cos and sin of omega(r_hat) = omega0 + omegar r_hat at elements j0..j0+m-1
@@ -245,4 +263,14 @@ void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, siz
     flow_fast_elements(ws, m, e->cs, e->sn, e->rh + j0, e->r + j0, xq + j0, e->xa + j0, e->wc,
                        e->wn, e->an);
     *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};
+}
+
+void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_step *wsf, size_t j0,
+                            size_t m, wing_flow *fl, wing_flow *flf)
+{
+    bem_eng_flow_fast(e, ws, e->xq, j0, m, fl);
+    flow_fast_elements(wsf, m, e->cs, e->sn, e->rh + j0, e->r + j0, e->xq + j0, e->xa + j0,
+                       e->wc2, e->wn2, e->an2);
+    *flf = (wing_flow){
+        .planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc2, .wn = e->wn2, .an = e->an2};
 }

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "bemfit/core/array.h"
 #include "engine_internal.h"
 
 /* ---- stroke averages (MODEL.md §6-§7) ---- */
@@ -223,6 +224,10 @@ static bem_status check_sums(const bem_engine *e, const bem_sums *out, const bem
     return BEM_OK;
 }
 
+static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const double pa[2][3],
+                         const double d0[2][3], const double am[2][3], const double acc[3],
+                         const double att[3], bem_sums *out);
+
 /* The stroke averages of wb with the quasi-steady point at f_q. With visit,
  * at every step the elements of both wings go to visit instead, at their
  * leading edges, and of the blade-element sums only Sigma_A is formed. */
@@ -288,6 +293,21 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
         if (visit)
             visit(ctx, (const double(*)[2][3])basis, e->chord);
     }
+    sweep_finish(e, wb, (const double(*)[3])pa, (const double(*)[3])d0, (const double(*)[3])am,
+                 acc, att, out);
+    effect_finish(e, &est, wb, extra, MN / n_t, out, &bad);
+    return check_sums(e, out, wb, &bad, err);
+}
+
+/* The stroke averages of the step sums (MODEL.md §6), F_meas and the mean
+ * attitude into out, from the sums over the steps of the blade-element
+ * terms pa, d0, am (frame-free, lab axes), the body acceleration acc and
+ * the attitude att. */
+static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const double pa[2][3],
+                         const double d0[2][3], const double am[2][3], const double acc[3],
+                         const double att[3], bem_sums *out)
+{
+    const int n_t = e->opt.n_t;
     const double scale = MN / n_t;
     for (int side = 0; side < 2; side++)
         for (int i = 0; i < 3; i++) {
@@ -305,8 +325,98 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
         out->fmeas[i] = f * MN;
         out->att_mean[i] = att[i] / n_t / BEM_DEG;
     }
-    effect_finish(e, &est, wb, extra, scale, out, &bad);
-    return check_sums(e, out, wb, &bad, err);
+}
+
+/* The frozen-translation copy of wb into e->frozen (bem_wingbeat_frozen),
+ * its coefficients in storage that grows only when a wingbeat has more of
+ * them than any before (rows of one table share their orders). */
+static bem_status freeze(bem_engine *e, const bem_wingbeat *wb, bem_error *err)
+{
+    if (!bem_grow(&e->frozen_coef, &e->frozen_cap, bem_wingbeat_ncoef(wb), sizeof *e->frozen_coef,
+                  256))
+        return bem_error_set(err, BEM_ERR_NOMEM, "out of memory for the instruments");
+    bem_wingbeat_frozen(&e->frozen, e->frozen_coef, wb);
+    return BEM_OK;
+}
+
+/* Both sweeps of the fast kernel without terms at once: the frozen copy
+ * differs from wb in the body translation alone, which enters only the
+ * centroid's velocity and acceleration (bem_eng_body_translation), the
+ * hinge's (bem_eng_step_translation) and the flow formed from them, so the
+ * sampling of the other variables, the rotations and the pitch are done once
+ * for both. Every number of each sum goes through the operations of
+ * bem_eng_sweep, in its order: both results are bitwise its own. */
+static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_wingbeat *fz,
+                            bem_sums *out, bem_sums *iv)
+{
+    const int n_t = e->opt.n_t;
+    double pa[2][2][3] = {{{0}}}, d0[2][2][3] = {{{0}}}, am[2][2][3] = {{{0}}};
+    double acc[2][3] = {{0}}, att[2][3] = {{0}};
+    for (int tau = 0; tau < n_t; tau++) {
+        bem_kin k[2];
+        body_step bs[2];
+        bem_kin_sample(wb, e->sampler, tau, &k[0]);
+        k[1] = k[0];
+        bem_kin_sample_vars(fz, e->sampler, tau, BEM_VAR_X, 3, &k[1]);
+        bem_eng_body_prepare(e, &k[0], 0, NULL, &bs[0]);
+        bs[1] = bs[0];
+        bem_eng_body_translation(e, &k[1], &bs[1]);
+        for (int c = 0; c < 2; c++)
+            for (int i = 0; i < 3; i++) {
+                acc[c][i] += k[c].q[BEM_VAR_X + i][2];
+                att[c][i] += k[c].q[BEM_VAR_YAW + i][0];
+            }
+        for (int side = 0; side < 2; side++) {
+            wing_step ws[2];
+            double x[2][3][3] = {{{0}}};
+            bem_eng_side(e, (bem_side)side);
+            bem_eng_step_prepare(e, wb, &k[0], &bs[0], (bem_side)side, &ws[0]);
+            ws[1] = ws[0];
+            bem_eng_step_translation(fz, &bs[1], &ws[1]);
+            for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
+                const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
+                wing_flow fl[2];
+                bem_eng_flow_fast_pair(e, &ws[0], &ws[1], j0, m, &fl[0], &fl[1]);
+                for (int c = 0; c < 2; c++) sum_elements(e, &fl[c], j0, m, x[c]);
+            }
+            for (int c = 0; c < 2; c++)
+                frame_add(ws[c].frame, x[c], (double *[3]){pa[c][side], d0[c][side], am[c][side]});
+        }
+    }
+    sweep_finish(e, wb, (const double(*)[3])pa[0], (const double(*)[3])d0[0],
+                 (const double(*)[3])am[0], acc[0], att[0], out);
+    sweep_finish(e, fz, (const double(*)[3])pa[1], (const double(*)[3])d0[1],
+                 (const double(*)[3])am[1], acc[1], att[1], iv);
+}
+
+bem_status bem_eng_sums_pair(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_sums *iv,
+                             int *which, bem_error *err)
+{
+    *which = 1;
+    bem_status st = freeze(e, wb, err);
+    if (st != BEM_OK) return st;
+    *which = 0;
+    if (e->opt.kernel == BEM_KERNEL_REFERENCE || e->n_effects) {
+        /* Terms see the whole state of the body (and the reference kernel
+         * every point), translation included: two sweeps. */
+        st = bem_eng_sweep(e, wb, NULL, NULL, out, err);
+        if (st != BEM_OK) return st;
+        *which = 1;
+        return bem_eng_sweep(e, &e->frozen, NULL, NULL, iv, err);
+    }
+    double mean_chord;
+    st = bem_eng_begin(e, wb, &mean_chord, err);
+    if (st != BEM_OK) return st;
+    sweep_pair_fast(e, wb, &e->frozen, out, iv);
+    term_fault none = {-1, 0, 0, -1};
+    for (int c = 0; c < 2; c++) {
+        bem_sums *o = c ? iv : out;
+        effect_finish(e, NULL, c ? &e->frozen : wb, NULL, MN / e->opt.n_t, o, &none);
+        *which = c;
+        st = check_sums(e, o, c ? &e->frozen : wb, &none, err);
+        if (st != BEM_OK) return st;
+    }
+    return BEM_OK;
 }
 
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err)

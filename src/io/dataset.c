@@ -218,17 +218,17 @@ static bem_status load_sums(loader *ld, bem_input *in, bem_progress_fn progress,
 
 /* Rows are read LOAD_BATCH at a time and their sums computed together on
  * the engine's threads, while the calling thread reads the next batch
- * (bem_engine_sums_start/_finish). A row's coefficients live only until the
- * next row is read, so a batch keeps copies: each row as read, then its
- * frozen-translation copy (bem_wingbeat_frozen), whose sums are the row's
- * instruments; both are evaluated whole by one engine, so the instruments
- * too do not depend on the thread count. */
+ * (bem_engine_sums_iv_start/_finish). A row's coefficients live only until
+ * the next row is read, so a batch keeps copies. Each row's sums and those
+ * of its frozen-translation copy (bem_wingbeat_frozen), the row's
+ * instruments, are evaluated together by one engine, so the instruments too
+ * do not depend on the thread count. */
 #define LOAD_BATCH 1024
 
 typedef struct {
     bem_wingbeat_batch wb;
     long *line;
-    bem_sums *out;
+    bem_sums *out, *iv;
     size_t base, added; /* its rows in the data set: base .. base + added - 1 */
     bem_status st;      /* how reading it ended (the message is in the caller's err) */
     int eof;
@@ -245,7 +245,7 @@ static void read_batch(loader *ld, bem_input *in, load_batch *b, bem_error *err)
     b->added = 0;
     b->st = BEM_OK;
     b->eof = 0;
-    while (b->wb.n < 2 * LOAD_BATCH) {
+    while (b->wb.n < LOAD_BATCH) {
         bem_row row;
         int got = 0;
         b->st = bem_input_next(in, &row, &got, err);
@@ -254,9 +254,8 @@ static void read_batch(loader *ld, bem_input *in, load_batch *b, bem_error *err)
             b->eof = 1;
             return;
         }
-        b->line[b->wb.n / 2] = row.line;
-        if (!bem_wingbeat_batch_push(&b->wb, &row.wb) ||
-            !bem_wingbeat_batch_push_frozen(&b->wb, &row.wb)) {
+        b->line[b->wb.n] = row.line;
+        if (!bem_wingbeat_batch_push(&b->wb, &row.wb)) {
             b->st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory after %zu rows",
                                   bem_input_name(in), ds->n);
             return;
@@ -274,13 +273,14 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
                                  bem_progress_fn progress, void *progress_ctx, bem_error *err)
 {
     bem_dataset *ds = ld->ds;
-    load_batch bb[2] = {{.wb = {.cap = 2 * LOAD_BATCH}}, {.wb = {.cap = 2 * LOAD_BATCH}}};
+    load_batch bb[2] = {{.wb = {.cap = LOAD_BATCH}}, {.wb = {.cap = LOAD_BATCH}}};
     load_batch *cur = &bb[0], *next = &bb[1];
     bem_status st = BEM_OK;
     for (int k = 0; k < 2; k++) {
         bb[k].line = malloc(LOAD_BATCH * sizeof *bb[k].line);
-        bb[k].out = malloc(2 * LOAD_BATCH * sizeof *bb[k].out);
-        if (!bb[k].line || !bb[k].out)
+        bb[k].out = malloc(LOAD_BATCH * sizeof *bb[k].out);
+        bb[k].iv = malloc(LOAD_BATCH * sizeof *bb[k].iv);
+        if (!bb[k].line || !bb[k].out || !bb[k].iv)
             st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
     }
     if (st == BEM_OK) read_batch(ld, in, cur, err);
@@ -289,7 +289,7 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
             st = cur->st;
             break;
         }
-        st = bem_engine_sums_start(engine, cur->wb.n, cur->wb.wb, cur->out, err);
+        st = bem_engine_sums_iv_start(engine, cur->wb.n, cur->wb.wb, cur->out, cur->iv, err);
         if (st != BEM_OK) break;
         const int more = cur->st == BEM_OK && !cur->eof;
         if (more) read_batch(ld, in, next, err);
@@ -302,8 +302,8 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
             break;
         }
         for (size_t k = 0; k < cur->added; k++) {
-            ds->sums[cur->base + k] = cur->out[2 * k];
-            ds->iv[cur->base + k] = cur->out[2 * k + 1];
+            ds->sums[cur->base + k] = cur->out[k];
+            ds->iv[cur->base + k] = cur->iv[k];
         }
         if (progress && cur->added) progress(progress_ctx, cur->base + cur->added);
         if (!more) {
@@ -318,6 +318,7 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
         bem_wingbeat_batch_free(&bb[k].wb);
         free(bb[k].line);
         free(bb[k].out);
+        free(bb[k].iv);
     }
     return st;
 }

@@ -24,11 +24,18 @@ void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k)
     }
 }
 
-void bem_kin_sample(const bem_wingbeat *wb, const bem_sampler *sm, int tau, bem_kin *k)
+void bem_kin_sample_vars(const bem_wingbeat *wb, const bem_sampler *sm, int tau, int v0, int nv,
+                         bem_kin *k)
 {
     double raw[BEM_NVAR][3];
-    bem_sampler_eval_many(sm, wb->q, BEM_NVAR, tau, raw);
-    for (int v = 0; v < BEM_NVAR; v++) to_si(wb, v, raw[v][0], raw[v][1], raw[v][2], k->q[v]);
+    bem_sampler_eval_many(sm, wb->q + v0, nv, tau, raw);
+    for (int v = 0; v < nv; v++)
+        to_si(wb, v0 + v, raw[v][0], raw[v][1], raw[v][2], k->q[v0 + v]);
+}
+
+void bem_kin_sample(const bem_wingbeat *wb, const bem_sampler *sm, int tau, bem_kin *k)
+{
+    bem_kin_sample_vars(wb, sm, tau, 0, BEM_NVAR, k);
 }
 
 void bem_body_state_from(const bem_kin *k, int no_body_motion, bem_body_state *b)

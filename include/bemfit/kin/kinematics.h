@@ -29,6 +29,11 @@ void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k);
 
 /* The same at grid step tau of a sampler (s = tau / n_t), without trigonometry. */
 void bem_kin_sample(const bem_wingbeat *wb, const bem_sampler *sm, int tau, bem_kin *k);
+/* The same for the variables v0..v0+nv-1 only (the rest of k is left
+ * alone), bitwise as bem_kin_sample gives them: e.g. the body translation of
+ * a frozen-translation copy beside its original's other variables. */
+void bem_kin_sample_vars(const bem_wingbeat *wb, const bem_sampler *sm, int tau, int v0, int nv,
+                         bem_kin *k);
 
 typedef struct {
     double x[3], dx[3], ddx[3]; /* body centroid X_b and derivatives, lab, m */
