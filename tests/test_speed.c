@@ -6,6 +6,8 @@
  *   - bem_engine_sums_batch and _start/_finish on 1..7 threads against
  *     bem_engine_sums one wingbeat at a time: bitwise equal, and the first
  *     failing wingbeat reported whatever the thread count;
+ *   - bem_engine_sums_iv_batch, the sums and instruments in one pass,
+ *     against the two passes: bitwise equal;
  *   - the worker pool: every iteration exactly once.
  * Data: the golden wingbeats (argument: the tests/data directory).
  */
@@ -13,6 +15,7 @@
 #include <string.h>
 
 #include "bemfit/engine/blade.h"
+#include "bemfit/engine/effects.h"
 #include "bemfit/core/parallel.h"
 #include "bemfit/io/table.h"
 #include "check.h"
@@ -198,6 +201,58 @@ static void batches_identical(void)
     free(got);
 }
 
+/* bem_engine_sums_iv_batch against bem_engine_sums of each wingbeat and of
+ * its frozen-translation copy, bitwise, on 1, 2 and 5 threads: the fused
+ * sweep of the fast kernel, and the two sweeps it keeps for terms and the
+ * reference kernel; options o. */
+static void pairs_identical(const char *what, bem_options o, int with_term)
+{
+    enum { N = 60 };
+    bem_wingbeat *w = many(N), fz[N];
+    static double fcoef[N][512];
+    bem_sums want[N], want_iv[N], got[N], got_iv[N];
+    const bem_effect_id lev = BEM_EFFECT_LEV;
+    bem_error err = {0};
+    bem_engine *one = engine(&o);
+    if (with_term) bem_engine_set_effects(one, &lev, 1, &err);
+    memset(want, 0, sizeof want);
+    memset(want_iv, 0, sizeof want_iv);
+    for (size_t i = 0; i < N; i++) {
+        bem_wingbeat_frozen(&fz[i], fcoef[i], &w[i]);
+        CHECK(bem_engine_sums(one, &w[i], &want[i], &err) == BEM_OK &&
+                  bem_engine_sums(one, &fz[i], &want_iv[i], &err) == BEM_OK,
+              "%s: wingbeat %zu: %s", what, i, err.msg);
+    }
+    /* The test has teeth: the instruments differ from the sums (their
+     * Sigma_Pa too, but for the no-body-motion ablation). */
+    CHECK(memcmp(want[0].fmeas, want_iv[0].fmeas, sizeof want[0].fmeas) != 0 &&
+              (o.no_body_motion || memcmp(want[0].pa, want_iv[0].pa, sizeof want[0].pa) != 0),
+          "%s: the frozen copy's sums equal the wingbeat's", what);
+    for (int nt = 1; nt <= 5; nt += nt == 1 ? 1 : 3) {
+        o.threads = nt;
+        bem_engine *e = engine(&o);
+        if (with_term) bem_engine_set_effects(e, &lev, 1, &err);
+        memset(got, 0, sizeof got);
+        memset(got_iv, 0, sizeof got_iv);
+        size_t failed = 99;
+        bem_status st = bem_engine_sums_iv_batch(e, N, w, got, got_iv, &failed, &err);
+        CHECK(st == BEM_OK && failed == 99, "%s, %d threads: status %d", what, nt, (int)st);
+        CHECK(memcmp(got, want, sizeof got) == 0 && memcmp(got_iv, want_iv, sizeof got) == 0,
+              "%s, %d threads: sums or instruments differ from the two sweeps", what, nt);
+        /* A bad wingbeat: its sums (2 i), the first in the interleaved order. */
+        w[23].period = 1e-300;
+        w[41].period = 1e-300;
+        st = bem_engine_sums_iv_batch(e, N, w, got, got_iv, &failed, &err);
+        CHECK(st == BEM_ERR_NUMERIC && failed == 46, "%s, %d threads: failure %d at %zu, want 46",
+              what, nt, (int)st, failed);
+        w[23] = wbs[23 % n_wb];
+        w[41] = wbs[41 % n_wb];
+        bem_engine_free(e);
+    }
+    bem_engine_free(one);
+    free(w);
+}
+
 static void count_one(void *ctx, int worker, size_t i)
 {
     int *count = ctx;
@@ -258,6 +313,18 @@ int main(int argc, char **argv)
     o.n_e = 1;
     kernels_agree("1 element", o, 1e-12);
     histories_agree(1e-12);
+    bem_options_default(&o);
+    pairs_identical("sums and instruments", o, 0);
+    pairs_identical("with a term", o, 1);
+    o.no_body_motion = 1;
+    pairs_identical("no body motion", o, 0);
+    bem_options_default(&o);
+    o.kernel = BEM_KERNEL_REFERENCE;
+    pairs_identical("reference kernel", o, 0);
+    bem_options_default(&o);
+    o.n_e = 300;
+    o.n_t = 17;
+    pairs_identical("300 elements", o, 0);
     batches_identical();
     pool_covers();
     bem_wing_shape_free(&shape);
