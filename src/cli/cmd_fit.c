@@ -212,6 +212,11 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
     printf("\n  %-6s %12s %14s %12s   %s\n", "", "estimate", "s.e. cluster", "s.e. naive",
            "95 % interval");
     print_rows(d, m, f->beta, f->se_cluster, f->se, f->lo, f->hi, f->clamped, f->coef_term);
+    /* [0, 0] reads like a bug; it is the data rejecting the model's sign. */
+    if (!m->no_drag_offset && f->clamped[1] && f->hi[1] <= 0.0)
+        printf("  (the unconstrained C_D0 is %.5f +/- %.5f: its whole 95 %% interval lies below 0,\n"
+               "  so the data reject C_D0 >= 0 and the model misfits them; bemfit diagnose shows where)\n",
+               f->beta_u[1], f->se_u[1]);
     if (f->estimator == BEM_EST_IVQD && f->ols_shift > 0.5) {
         printf("\n  ols, the paper's least squares (differs by up to %.1f s.e.; "
                "--estimator ols alone):\n", f->ols_shift);

@@ -85,3 +85,26 @@ harmonics: no FRAMES | ^bemfit harmonics: missing | harmonics
 simulate: --fps 0 | ^bemfit simulate: --fps | simulate --frames x.csv --fps 0
 simulate: frames and table both to stdout | ^bemfit simulate: --frames -: standard output already carries the results; give --frames a file$ | simulate --frames -
 EOF
+
+# The shipped frames under the paper's basis (--cubic 1,1,1): the
+# unconstrained C_D0 is about -1.6 +/- 0.13, so the one-sided interval is
+# [0, 0]; the fit must say the data reject C_D0 >= 0, not leave [0, 0] bare,
+# and must not say so on the default basis, where C_D0 is inside its bound.
+if custom "fit: an interval [0, 0] says the data reject C_D0 >= 0" --accepted; then
+    frames=$HERE/../../data/frames_example.csv.gz
+    if run_bemfit harmonics -q "$frames" --cubic 1,1,1 -o fr_paper.csv &&
+        run_bemfit harmonics -q "$frames" -o fr_default.csv &&
+        run_bemfit fit -q fr_paper.csv >fr_paper.txt && run_bemfit fit -q fr_default.csv >fr_default.txt; then
+        if ! grep -q 'C_D0 .*\[0, 0.00000\]' fr_paper.txt; then
+            fail "C_D0 not at [0, 0] on the paper's basis: $(grep C_D0 fr_paper.txt | head -1)"
+        elif ! grep -q 'the data reject C_D0 >= 0' fr_paper.txt; then
+            fail "[0, 0] without the note that the data reject C_D0 >= 0"
+        elif grep -q 'reject C_D0' fr_default.txt; then
+            fail "the note printed on the default basis: $(grep C_D0 fr_default.txt | head -1)"
+        else
+            pass
+        fi
+    else
+        fail "harmonics or fit on the shipped frames did not run"
+    fi
+fi
