@@ -19,6 +19,7 @@
  * reorder the sums); the plain loop below computes the same, bitwise. */
 #if defined(__GNUC__)
 typedef double lane2 __attribute__((vector_size(16)));
+typedef double lane4 __attribute__((vector_size(32)));
 
 static lane2 load2(const double *p)
 {
@@ -26,9 +27,16 @@ static lane2 load2(const double *p)
     memcpy(&v, p, sizeof v);
     return v;
 }
+
+/* Macros, not functions: passing a lane4 by value outside an AVX function
+ * would change the ABI. lo2 and hi2 are the halves: elements k, k + 1 and
+ * k + 2, k + 3. */
+#define LOAD4(v, p) memcpy(&(v), (p), sizeof(v))
+#define LO2(v) __builtin_shufflevector((v), (v), 0, 1)
+#define HI2(v) __builtin_shufflevector((v), (v), 2, 3)
 #endif
 
-static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
+BEM_ENG_CLONES static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
                        const double *restrict wc, const double *restrict wn,
                        const double *restrict an, const double *restrict cs,
                        const double *restrict sn, double x[3][3])
@@ -37,6 +45,25 @@ static void sum_planar(size_t m, const double *restrict kq, const double *restri
     size_t k = 0;
 #if defined(__GNUC__)
     lane2 vpx = {0, 0}, vpz = vpx, vdx = vpx, vdz = vpx, vax = vpx, vaz = vpx;
+    /* Four elements' terms at once (one AVX2 register), added to the two
+     * partial sums as elements k, k + 1 and then k + 2, k + 3: the order of
+     * the loop two at a time below. */
+    for (; k + 4 <= m; k += 4) {
+        lane4 c, s, w_c, w_n, kq4, ka4, an4;
+        LOAD4(c, cs + k), LOAD4(s, sn + k), LOAD4(w_c, wc + k), LOAD4(w_n, wn + k);
+        LOAD4(kq4, kq + k), LOAD4(ka4, ka + k), LOAD4(an4, an + k);
+        const lane4 u2 = w_c * w_c + w_n * w_n;
+        const lane4 u = {sqrt(u2[0]), sqrt(u2[1]), sqrt(u2[2]), sqrt(u2[3])};
+        const lane4 q = kq4 * u, qn = q * w_n, a = ka4 * an4;
+        const lane4 tpx = qn * s, tpz = qn * c, tdx = q * (w_c * c + w_n * s);
+        const lane4 tdz = q * (w_n * c - w_c * s), tax = a * s, taz = a * c;
+        vpx += LO2(tpx), vpx += HI2(tpx);
+        vpz += LO2(tpz), vpz += HI2(tpz);
+        vdx += LO2(tdx), vdx += HI2(tdx);
+        vdz += LO2(tdz), vdz += HI2(tdz);
+        vax += LO2(tax), vax += HI2(tax);
+        vaz += LO2(taz), vaz += HI2(taz);
+    }
     for (; k + 2 <= m; k += 2) {
         const lane2 c = load2(cs + k), s = load2(sn + k), w_c = load2(wc + k), w_n = load2(wn + k);
         const lane2 u2 = w_c * w_c + w_n * w_n, u = {sqrt(u2[0]), sqrt(u2[1])};
