@@ -24,17 +24,19 @@ if custom "threads: sums of 2640 wingbeats" --accepted; then
     n=$(wc -l <sums_t1.csv)
     [ "$n" -eq 2641 ] && pass || fail "threads: sums wrote $n lines, expected 2641 (a header and 2640 rows)"
 fi
+# -q: under the sanitizers on a loaded machine these runs pass the 10 s
+# after which progress lines go to standard error, which must stay empty.
 for t in 2 3; do
     check "sums on 1 and $t threads" 0 "" --stdout-same sums_t1.csv \
-        -- sums many.csv "${W[@]}" --threads "$t"
+        -- sums -q many.csv "${W[@]}" --threads "$t"
     check "fit on 1 and $t threads" 0 "" --stdout-same fit_t1.json \
-        -- fit many.csv "${W[@]}" --threads "$t" --json
+        -- fit -q many.csv "${W[@]}" --threads "$t" --json
 done
 if custom "sums with OMP_NUM_THREADS=3" --accepted; then
     OMP_NUM_THREADS=3 run_bemfit sums many.csv "${W[@]}" 2>/dev/null | cmp -s - sums_t1.csv &&
         pass || fail "sums with OMP_NUM_THREADS=3 differs from 1 thread"
 fi
-check "sums -o on 2 threads" 0 "" --stdout-empty -- sums many.csv "${W[@]}" -o sums_o.csv --threads 2
+check "sums -o on 2 threads" 0 "" --stdout-empty -- sums -q many.csv "${W[@]}" -o sums_o.csv --threads 2
 if custom "sums -o writes what standard output gets" --accepted; then
     cmp -s sums_o.csv sums_t1.csv && pass || fail "sums -o on 2 threads differs from 1 thread"
 fi
