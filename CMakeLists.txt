@@ -28,9 +28,13 @@ target_compile_definitions(bemfit_options INTERFACE _POSIX_C_SOURCE=200809L
 if(BEMFIT_WERROR)
   target_compile_options(bemfit_options INTERFACE -Werror)
 endif()
+# The sanitizers instrument every access at any optimisation level; -O1 (after
+# the build type's flags, so also in a Debug build, whose assertions stay on)
+# keeps every check, and with the frame pointer the reports' stacks, and runs
+# the suite 2-3 times faster than -O0 (scripts/check's time limit).
 if(BEMFIT_SANITIZE)
   target_compile_options(bemfit_options INTERFACE -fsanitize=address,undefined
-    -fno-sanitize-recover=all -fno-omit-frame-pointer)
+    -fno-sanitize-recover=all -fno-omit-frame-pointer -O1)
   target_link_options(bemfit_options INTERFACE -fsanitize=address,undefined)
 endif()
 
