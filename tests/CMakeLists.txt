@@ -133,3 +133,25 @@ set_tests_properties(test_coverage PROPERTIES LABELS slow TIMEOUT 3600)
 # more, and a true between-insect s.d. is found (tens of seconds: slow).
 bemfit_unit_test(test_groups_null)
 set_tests_properties(test_groups_null PROPERTIES LABELS slow TIMEOUT 1800)
+
+# ctest -j starts the most costly tests first, so that the long ones run from
+# the start and the short ones fill the cores around them. A fresh clone (CI)
+# has no Testing/Temporary/CTestCostData.txt yet, so the order comes from
+# these costs: seconds measured by scripts/check on 2 cores, the sanitizer
+# build's where it differs (its long tests are others: the statistical ones
+# are not run there, and every process start costs more).
+if(BEMFIT_SANITIZE)
+  set(BEMFIT_TEST_COSTS cli_bad_input 250 test_analysis 150 cli_json 67 test_calibrate 63
+      cli_simulate 55 cli_calibrate 47 cli_threads 45 cli_analysis 43 report_build 43
+      cli_shard 42 cli_timeres 28 test_speed 14 report_render 13 cli_core 12
+      report_layout 12 fuzz_mat_regressions 11)
+else()
+  set(BEMFIT_TEST_COSTS test_coverage 210 test_discover 133 test_groups_null 79
+      cli_bad_input 79 test_diagnose 55 test_simulate 22 cli_timeres 18 report_layout 17
+      cli_shard 16 report_render 16 cli_json 14 cli_simulate 13 cli_calibrate 11
+      cli_threads 10)
+endif()
+while(BEMFIT_TEST_COSTS)
+  list(POP_FRONT BEMFIT_TEST_COSTS test cost)
+  set_tests_properties(${test} PROPERTIES COST ${cost})
+endwhile()
