@@ -13,5 +13,5 @@ sets=${2:-30}
 threads=${3:-2}
 for ar in 0 0.5; do
     nice -n 10 "$build/tests/test_coverage" --wingbeats 26541 --sequences 854 --sets "$sets" \
-        --ar "$ar" --threads "$threads" --no-assert
+        --ar "$ar" --threads "$threads" --steps 100 --elements 20 --no-assert
 done

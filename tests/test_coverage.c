@@ -6,9 +6,24 @@
  * its instruments computed and fitted in process (bem_simulate,
  * bem_sim_dataset, bem_fit_dataset), sets spread over the workers.
  *
+ * The suite's run (no arguments) keeps the 200 sets of 2 000 wingbeats per
+ * condition but a coarse engine, 40 steps and 8 elements for the simulated
+ * truth and the fit alike: the intervals' coverage is a property of the
+ * estimator and the noise, not of the discretisation, and the coarse engine
+ * makes a set about 6 times cheaper (the suite's time limit). Why 200 sets:
+ * a rate from n = 200 sets at the true 95 % has s.d. sqrt(.95 .05 / 200) =
+ * 1.5 points, so the 92-98 % band is +-1.95 s.d.; an estimator that really
+ * covers only 90 % (s.d. 2.1 points at n = 200) passes the lower bound with
+ * probability P(z > (92 - 90) / 2.1) = 0.17, so a 5-point undercoverage of
+ * either coefficient in either condition fails the test in 83 % of seed
+ * choices (69 % at 100 sets, 50 % at 50: fewer sets would not mean much).
+ * `--steps 100 --elements 20` is the full engine of docs/statistics.md's
+ * table (94.5 / 93.5 % white).
+ *
  * With arguments it is the paper-sized study of scripts/coverage_paper.sh:
  *   test_coverage [--wingbeats N] [--sequences S] [--sets K] [--seed0 A]
- *                 [--ar PHI] [--threads T] [--no-assert]
+ *                 [--ar PHI] [--threads T] [--steps N] [--elements N]
+ *                 [--no-assert]
  * prints one line per set and the summary of the condition.
  */
 #include <math.h>
@@ -41,7 +56,7 @@ typedef struct {
 typedef struct {
     const bem_wing_shape *shape;
     long wingbeats;
-    int sequences;
+    int sequences, n_t, n_e;
     double ar;
     uint64_t seed0;
     set_result *res;
@@ -75,11 +90,12 @@ static void one_set(void *ctx, int worker, size_t k)
     p.n_insects = (int)fmax(1.0, floor(36.0 / 854.0 * j->sequences + 0.5));
     p.noise_ar = j->ar;
     p.threads = 1;
+    p.opt.n_t = j->n_t;
+    p.opt.n_e = j->n_e;
     bem_error err = {0};
     bem_sim_data d;
     bem_dataset ds;
-    bem_options o;
-    bem_options_default(&o);
+    const bem_options o = p.opt; /* the fit's engine is the truth's */
     if (bem_simulate(&p, j->shape, NULL, NULL, &d, &err) != BEM_OK) {
         snprintf(r->msg, sizeof r->msg, "simulate: %s", err.msg);
         return;
@@ -139,10 +155,11 @@ static void print_summary(const char *what, double ar, const summary *s)
 
 /* Run one condition; returns the ivqd summary. */
 static summary condition(const bem_wing_shape *shape, bem_workers *w, long wingbeats,
-                         int sequences, int sets, uint64_t seed0, double ar, int verbose)
+                         int sequences, const int engine[2], int sets, uint64_t seed0, double ar,
+                         int verbose)
 {
     set_result *res = calloc((size_t)sets, sizeof *res);
-    job j = {shape, wingbeats, sequences, ar, seed0, res};
+    job j = {shape, wingbeats, sequences, engine[0], engine[1], ar, seed0, res};
     bem_workers_run(w, (size_t)sets, one_set, &j);
     for (int k = 0; k < sets; k++) {
         CHECK(res[k].iv.ok, "seed %llu: %s", (unsigned long long)(seed0 + (uint64_t)k), res[k].msg);
@@ -174,6 +191,7 @@ int main(int argc, char **argv)
 {
     long wingbeats = 2000;
     int sequences = 60, sets = 200, threads = 2, assert_cov = 1, given_ar = 0;
+    int engine[2] = {40, 8}; /* steps, elements */
     uint64_t seed0 = 1;
     double ar = 0.0;
     for (int i = 1; i < argc; i++) {
@@ -185,6 +203,8 @@ int main(int argc, char **argv)
         else if (!strcmp(a, "--seed0")) seed0 = strtoull(v, NULL, 10);
         else if (!strcmp(a, "--ar")) ar = atof(v), given_ar = 1;
         else if (!strcmp(a, "--threads")) threads = atoi(v);
+        else if (!strcmp(a, "--steps")) engine[0] = atoi(v);
+        else if (!strcmp(a, "--elements")) engine[1] = atoi(v);
         else {
             fprintf(stderr, "test_coverage: unknown option %s\n", a);
             return 2;
@@ -201,7 +221,8 @@ int main(int argc, char **argv)
     const double conditions[2] = {0.0, 0.5};
     for (int c = 0; c < 2; c++) {
         const double phi = given_ar ? ar : conditions[c];
-        const summary s = condition(&shape, w, wingbeats, sequences, sets, seed0, phi, !assert_cov);
+        const summary s = condition(&shape, w, wingbeats, sequences, engine, sets, seed0, phi,
+                                    !assert_cov);
         for (int k = 0; k < 2 && assert_cov; k++) {
             const double cov = (double)s.cover[k] / s.n;
             CHECK(s.n == sets && cov >= 0.92 && cov <= 0.98,
