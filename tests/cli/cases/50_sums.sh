@@ -54,11 +54,15 @@ fi
 # More rows than one batch of `sums` (1024 rows and their frozen copies):
 # the instruments stay with their rows, so the sums table fits bitwise as
 # the wingbeat table does.
+# The batches are of rows, so a coarse engine (16 steps, 4 elements) in all
+# three commands tests the same thing at a twentieth of the engine's work
+# (the sanitizer suite's time limit).
 if custom "sums over several batches fit as the wingbeat table" --accepted; then
-    run_bemfit simulate --wingbeats 2500 --seed 4 -q -o sums_batches_wb.csv &&
-        run_bemfit sums sums_batches_wb.csv -q -o sums_batches.csv &&
-        run_bemfit fit sums_batches_wb.csv --json -q | grep -v '"source"' >sums_batches_direct.json &&
-        run_bemfit fit sums_batches.csv --json -q | grep -v '"source"' >sums_batches_fit.json &&
+    coarse=(--steps 16 --elements 4)
+    run_bemfit simulate --wingbeats 2500 --seed 4 -q "${coarse[@]}" -o sums_batches_wb.csv &&
+        run_bemfit sums sums_batches_wb.csv -q "${coarse[@]}" -o sums_batches.csv &&
+        run_bemfit fit sums_batches_wb.csv --json -q "${coarse[@]}" | grep -v '"source"' >sums_batches_direct.json &&
+        run_bemfit fit sums_batches.csv --json -q "${coarse[@]}" | grep -v '"source"' >sums_batches_fit.json &&
         cmp -s sums_batches_direct.json sums_batches_fit.json &&
         grep -q '"estimator": "ivqd"' sums_batches_fit.json &&
         pass || fail "a sums table of 2 500 rows fits differently from its wingbeat table"
