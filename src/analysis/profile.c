@@ -104,25 +104,13 @@ typedef struct {
     int n;
 } grid_param;
 
-bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int *n_members,
-                              int first_term, bem_family *fam, bem_error *err)
+/* The grid parameters of spec: the first ${name=a:b:step} of each name
+ * defines it, a later ${name} refers to it. */
+static bem_status grid_params(const char *spec, const char *shown,
+                              grid_param gp[BEM_FAMILY_PARAMS], int *n_params, bem_error *err)
 {
-    grid_param gp[BEM_FAMILY_PARAMS];
     int np = 0;
-    *n_members = 0;
-    memset(fam, 0, sizeof *fam);
-    const char *eq = strchr(spec, '=');
-    size_t nlen = eq ? (size_t)(eq - spec) : 0;
-    while (nlen && spec[nlen - 1] == ' ') nlen--;
-    const char *nm = spec;
-    while (nlen && *nm == ' ') nm++, nlen--;
-    /* User text goes into messages quoted, so that a control byte in the
-     * argument cannot break the one-line message. */
-    char shown[BEM_QUOTE_MAX];
-    bem_quote(nm, nlen, shown);
-    if (!eq || !nlen || nlen >= BEM_TERM_NAME_MAX)
-        return bem_error_set(err, BEM_ERR_FORMAT, "term with ${...}: expected 'NAME = EXPR @ DIRECTION'");
-    /* The parameters: the first ${name=a:b:step} of each name defines it. */
+    *n_params = 0;
     for (const char *p = strstr(spec, "${"); p; p = strstr(p + 2, "${")) {
         const char *close = strchr(p, '}');
         const size_t col = (size_t)(p - spec) + 1;
@@ -164,6 +152,88 @@ bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int 
                                  "term '%s': column %zu: expected ${name=a:b:step} or ${name}", shown, col);
         }
     }
+    *n_params = np;
+    return BEM_OK;
+}
+
+enum { MEMBER_TEXT_MAX = 4096 };
+
+/* The member's text for the values v: each ${...} of spec replaced by its
+ * value in parentheses, from[i] the argument's column of character i; one
+ * that does not fit is an error, never a cut expression. */
+static bem_status member_text(const char *spec, const char *shown, const grid_param *gp, int np,
+                              const double *v, char text[MEMBER_TEXT_MAX],
+                              size_t from[MEMBER_TEXT_MAX], size_t *text_len, bem_error *err)
+{
+    size_t len = 0;
+    bem_status st = BEM_OK;
+    for (const char *p = spec; *p && st == BEM_OK;) {
+        if (len + 32 >= MEMBER_TEXT_MAX) {
+            st = bem_error_set(err, BEM_ERR_RANGE, "term '%s': over %zu characters with the values in",
+                               shown, (size_t)MEMBER_TEXT_MAX - 32);
+        } else if (p[0] == '$' && p[1] == '{') {
+            const char *close = strchr(p, '}');
+            int k = 0;
+            for (; k < np; k++) {
+                size_t l = strlen(gp[k].name);
+                if (!strncmp(p + 2, gp[k].name, l) && (p[2 + l] == '=' || p[2 + l] == '}')) break;
+            }
+            if (k == np)
+                st = bem_error_set(err, BEM_ERR_FORMAT, "term '%s': column %zu: unknown parameter", shown,
+                                   (size_t)(p - spec) + 1);
+            else {
+                const size_t w = (size_t)snprintf(text + len, MEMBER_TEXT_MAX - len, "(%.17g)", v[k]);
+                for (size_t q = 0; q < w; q++) from[len + q] = (size_t)(p - spec) + 1;
+                len += w;
+            }
+            p = close + 1;
+        } else {
+            from[len] = (size_t)(p - spec) + 1;
+            text[len++] = *p++;
+        }
+    }
+    text[len] = '\0';
+    *text_len = len;
+    return st;
+}
+
+/* A member's message names a column of its text (of len characters, from
+ * as member_text gives it): say it in the argument's columns instead, a
+ * value standing at its ${...}. */
+static void member_error_columns(const char *spec, const char *shown, const size_t *from, size_t len,
+                                 bem_status st, bem_error *err)
+{
+    const char *c = strstr(err->msg, ": column ");
+    size_t col;
+    if (c && sscanf(c, ": column %zu", &col) == 1 && col >= 1 && col <= len + 1) {
+        char rest[BEM_ERROR_MSG_MAX];
+        const char *r = strchr(c + 2, ':');
+        snprintf(rest, sizeof rest, "%s", r ? r + 2 : "");
+        bem_error_set(err, st, "term '%s': column %zu: %s", shown,
+                      col <= len ? from[col - 1] : strlen(spec) + 1, rest);
+    }
+}
+
+bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int *n_members,
+                              int first_term, bem_family *fam, bem_error *err)
+{
+    grid_param gp[BEM_FAMILY_PARAMS];
+    int np = 0;
+    *n_members = 0;
+    memset(fam, 0, sizeof *fam);
+    const char *eq = strchr(spec, '=');
+    size_t nlen = eq ? (size_t)(eq - spec) : 0;
+    while (nlen && spec[nlen - 1] == ' ') nlen--;
+    const char *nm = spec;
+    while (nlen && *nm == ' ') nm++, nlen--;
+    /* User text goes into messages quoted, so that a control byte in the
+     * argument cannot break the one-line message. */
+    char shown[BEM_QUOTE_MAX];
+    bem_quote(nm, nlen, shown);
+    if (!eq || !nlen || nlen >= BEM_TERM_NAME_MAX)
+        return bem_error_set(err, BEM_ERR_FORMAT, "term with ${...}: expected 'NAME = EXPR @ DIRECTION'");
+    bem_status pst = grid_params(spec, shown, gp, &np, err);
+    if (pst != BEM_OK) return pst;
     int total = 1;
     for (int k = 0; k < np; k++) total *= gp[k].n;
     if (!np || total > BEM_FAMILY_MAX || total > max)
@@ -180,52 +250,12 @@ bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int 
             r /= gp[k].n;
             fam->param[g][k] = v[k];
         }
-        /* The member's text: each ${...} replaced by its value in parentheses;
-         * one that does not fit is an error, never a cut expression. */
-        char text[4096];
-        size_t from[4096]; /* the argument's column of each character of text */
+        char text[MEMBER_TEXT_MAX];
+        size_t from[MEMBER_TEXT_MAX]; /* the argument's column of each character of text */
         size_t len = 0;
-        bem_status st = BEM_OK;
-        for (const char *p = spec; *p && st == BEM_OK;) {
-            if (len + 32 >= sizeof text) {
-                st = bem_error_set(err, BEM_ERR_RANGE, "term '%s': over %zu characters with the values in",
-                                   shown, sizeof text - 32);
-            } else if (p[0] == '$' && p[1] == '{') {
-                const char *close = strchr(p, '}');
-                int k = 0;
-                for (; k < np; k++) {
-                    size_t l = strlen(gp[k].name);
-                    if (!strncmp(p + 2, gp[k].name, l) && (p[2 + l] == '=' || p[2 + l] == '}')) break;
-                }
-                if (k == np)
-                    st = bem_error_set(err, BEM_ERR_FORMAT, "term '%s': column %zu: unknown parameter", shown,
-                                       (size_t)(p - spec) + 1);
-                else {
-                    const size_t w = (size_t)snprintf(text + len, sizeof text - len, "(%.17g)", v[k]);
-                    for (size_t q = 0; q < w; q++) from[len + q] = (size_t)(p - spec) + 1;
-                    len += w;
-                }
-                p = close + 1;
-            } else {
-                from[len] = (size_t)(p - spec) + 1;
-                text[len++] = *p++;
-            }
-        }
-        text[len] = '\0';
+        bem_status st = member_text(spec, shown, gp, np, v, text, from, &len, err);
         if (st == BEM_OK) st = bem_term_parse(text, &members[g], err);
-        if (st != BEM_OK && err) {
-            /* The member's message names a column of its text: say it in the
-             * argument's columns (a value stands at its ${...}). */
-            const char *c = strstr(err->msg, ": column ");
-            size_t col;
-            if (c && sscanf(c, ": column %zu", &col) == 1 && col >= 1 && col <= len + 1) {
-                char rest[BEM_ERROR_MSG_MAX];
-                const char *r = strchr(c + 2, ':');
-                snprintf(rest, sizeof rest, "%s", r ? r + 2 : "");
-                bem_error_set(err, st, "term '%s': column %zu: %s", shown,
-                              col <= len ? from[col - 1] : strlen(spec) + 1, rest);
-            }
-        }
+        if (st != BEM_OK && err) member_error_columns(spec, shown, from, len, st, err);
         if (st != BEM_OK) {
             for (int q = 0; q < g; q++) bem_term_clear(&members[q]);
             fam->n = 0;
