@@ -336,7 +336,7 @@ void bem_term_wingbeat(const bem_term *t, const bem_element_state *st, const bem
                       st->v_body[2] * st->v_body[2]);
     v[W_VX] = st->v_body[0], v[W_VY] = st->v_body[1], v[W_VZ] = st->v_body[2];
     v[W_M] = wb->mass, v[W_F] = 1.0 / st->period, v[W_T] = st->period, v[W_RHO] = st->rho;
-    v[W_LEN] = st->length, v[W_CBAR] = st->mean_chord, v[W_G0] = 9.81;
+    v[W_LEN] = st->length, v[W_CBAR] = st->mean_chord, v[W_G0] = BEM_G0;
     v[W_SEPD] = st->tip_sep[0], v[W_SEPU] = st->tip_sep[1], v[W_PI] = BEM_PI;
     bem_expr_eval(t->expr, v, f);
 }

@@ -9,6 +9,7 @@
 #include <strings.h>
 
 #include "bemfit/core/array.h"
+#include "bemfit/core/constants.h"
 #include "bemfit/core/numbers.h"
 #include "bemfit/core/quote.h"
 #include "bemfit/io/csv.h"
@@ -388,8 +389,8 @@ static void plausibility(reader *r, int time_is_ms, bem_log_fn warn, void *warn_
         if (hi - lo < 7.0) {
             snprintf(msg, sizeof msg,
                      "%s:%ld: the stroke angle phiR_deg spans %.3g deg in sequence '%s', which "
-                     "looks like radians; angles must be in degrees (multiply by 57.2958?)",
-                     name, s->line, hi - lo, s->sequence);
+                     "looks like radians; angles must be in degrees (multiply by %.6g?)",
+                     name, s->line, hi - lo, s->sequence, 1.0 / BEM_DEG);
             warn(warn_ctx, msg);
         }
         break;

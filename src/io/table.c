@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "bemfit/core/array.h"
+#include "bemfit/core/constants.h"
 #include "bemfit/core/error.h"
 #include "bemfit/core/numbers.h"
 #include "bemfit/engine/blade.h"
@@ -619,8 +620,8 @@ static void plausibility(bem_input *in, const bem_row *row)
         if (phi->order >= 1 && amp > 0.0 && amp < 3.5) {
             in->warned_radians = 1;
             warnf(in, "%s:%ld: the stroke amplitude of phiR is %.3g deg, which looks like "
-                      "radians; angles must be in degrees (multiply by 57.2958?)",
-                  name, row->line, amp);
+                      "radians; angles must be in degrees (multiply by %.6g?)",
+                  name, row->line, amp, 1.0 / BEM_DEG);
         }
     }
 }

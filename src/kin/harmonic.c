@@ -4,9 +4,10 @@
 #include <stdlib.h>
 
 #include "bemfit/core/array.h"
+#include "bemfit/core/constants.h"
 #include "bemfit/kin/harmonic.h"
 
-#define TWO_PI 6.283185307179586476925286766559
+#define TWO_PI (2.0 * BEM_PI) /* exact: doubling only moves the exponent */
 
 struct bem_sampler {
     int n_t;

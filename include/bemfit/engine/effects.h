@@ -28,6 +28,7 @@
 #ifndef BEMFIT_EFFECTS_H
 #define BEMFIT_EFFECTS_H
 
+#include "bemfit/core/constants.h"
 #include "bemfit/kin/kinematics.h"
 #include "bemfit/kin/wingbeat.h"
 
@@ -72,7 +73,7 @@ int bem_effect_lookup(const char *name);
 
 /* Pressure coefficient that effects acting on the pressure force are scaled
  * by, so that their strength is a fraction of that force (the paper's C_Pa). */
-#define BEM_EFFECT_CPA_REF 2.70
+#define BEM_EFFECT_CPA_REF BEM_PAPER_C_PA
 /* Clap-and-fling: decay length of the gain in wing-tip separation, mean
  * chords; decay time of the fling transient as a fraction of the downstroke;
  * and the normalisation that makes the strength the stroke-averaged gain of
