@@ -7,7 +7,6 @@
 
 #include "bemfit/analysis/calibrate.h"
 #include "bemfit/core/array.h"
-#include "bemfit/core/constants.h"
 #include "bemfit/core/parallel.h"
 #include "bemfit/core/rng.h"
 #include "bemfit/kin/rotation.h"

@@ -1,7 +1,6 @@
 /* Discretisation convergence of a wingbeat's forces (convergence.h, fig. S2). */
 #include <math.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "bemfit/analysis/convergence.h"
 

@@ -1,7 +1,5 @@
 /* Polars and force direction of the fitted model (polar.h, figs 6, 12a). */
 #include <math.h>
-#include <stdlib.h>
-#include <string.h>
 
 #include "bemfit/analysis/polar.h"
 #include "bemfit/fit/model.h"

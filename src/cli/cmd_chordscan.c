@@ -1,9 +1,6 @@
 /* bemfit chordscan: the chordwise reference point of the quasi-steady terms (fig. 7). */
-#include <math.h>
 #include <stdio.h>
-#include <string.h>
 #include <time.h>
-#include <unistd.h>
 
 #include "commands.h"
 #include "figures.h"

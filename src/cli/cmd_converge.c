@@ -1,6 +1,5 @@
 /* bemfit converge: discretisation convergence of the hovering wingbeat (fig. S2). */
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "bemfit/analysis/convergence.h"

@@ -1,11 +1,9 @@
 /* bemfit diagnose: where the model fails, against what, and which missing
  * effect would explain it (docs/diagnose.md). */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "bemfit/analysis/alternatives.h"
 #include "cli.h"

@@ -1,5 +1,4 @@
 /* bemfit harmonics: tracked frames to the wingbeat table (analysis/harmonics.h). */
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -9,7 +8,6 @@
 #include "bemfit/core/array.h"
 #include "bemfit/io/frames.h"
 #include "bemfit/io/table_write.h"
-#include "cli.h"
 #include "commands.h"
 #include "groups.h"
 

@@ -1,7 +1,6 @@
 /* bemfit hover: time histories with uncertainty bands (fig. 10) and spanwise
  * distributions (fig. 11) of the standard hovering wingbeat. */
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "commands.h"

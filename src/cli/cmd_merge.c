@@ -10,7 +10,6 @@
 #include "bemfit/io/csv.h"
 #include "bemfit/io/part.h"
 #include "bemfit/io/table.h"
-#include "cli.h"
 #include "commands.h"
 #include "groups.h"
 #include "shard.h"

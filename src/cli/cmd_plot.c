@@ -1,7 +1,5 @@
 /* bemfit plot: the data figures (figs 3, 4, 5, 8, 9 of Walker & Taylor 2021). */
-#include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "commands.h"
 #include "figures.h"

@@ -1,8 +1,6 @@
 /* bemfit polar: fitted force coefficients against the angle of attack
  * (figs 6 and 12 of Walker & Taylor 2021). */
 #include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
 #include "commands.h"
 #include "figures.h"
@@ -29,7 +27,6 @@ CLI_SINGLE_COMMAND(polar, "--distribution",
                    "the share of |L + D| of the hovering wingbeat per 1-degree\n"
                    "bin of alpha, as CSV",
                    "fitted C_L, C_D and force direction against alpha (figs 6, 12)", usage);
-
 
 int cmd_polar(char *cmd, cli_opts *o, void *arg)
 {

@@ -1,8 +1,6 @@
 /* bemfit power: how likely an effect of a given size is detected (simulate.h). */
-#include <math.h>
 #include <stdio.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "bemfit/analysis/calibrate.h"
 #include "bemfit/core/error.h"
@@ -10,7 +8,6 @@
 #include "bemfit/kin/wing.h"
 #include "bemfit/sim/power.h"
 #include "bemfit/sim/simulate.h"
-#include "cli.h"
 #include "commands.h"
 #include "groups.h"
 #include "progress.h"

@@ -12,7 +12,6 @@
 #include "bemfit/io/table.h"
 #include "bemfit/kin/wing.h"
 #include "bemfit/kin/wingbeat.h"
-#include "cli.h"
 #include "commands.h"
 #include "groups.h"
 

@@ -6,10 +6,8 @@
 
 #include "bemfit/core/error.h"
 #include "bemfit/engine/effects.h"
-#include "bemfit/fit/model.h"
 #include "bemfit/kin/wing.h"
 #include "bemfit/sim/simulate.h"
-#include "cli.h"
 #include "commands.h"
 #include "groups.h"
 #include "progress.h"

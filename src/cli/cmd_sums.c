@@ -6,7 +6,6 @@
 #include "bemfit/core/numbers.h"
 #include "bemfit/engine/steps.h"
 #include "bemfit/io/table.h"
-#include "cli.h"
 #include "commands.h"
 #include "groups.h"
 

@@ -1,7 +1,6 @@
 /* bemfit terms: the catalogue of terms and the variables of user terms,
  * printed from the tables the library uses, so the help cannot drift. */
 #include <stdio.h>
-#include <string.h>
 
 #include "bemfit/engine/terms.h"
 #include "cli.h"

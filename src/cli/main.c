@@ -6,7 +6,6 @@
 #include <string.h>
 #include <zlib.h>
 
-#include "cli.h"
 #include "commands.h"
 #include "groups.h"
 

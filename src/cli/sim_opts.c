@@ -1,7 +1,6 @@
 /* The options of the simulated data set and its truth (sim_opts.h). */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "bemfit/core/error.h"

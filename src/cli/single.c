@@ -1,6 +1,5 @@
 /* The shared part of hover and polar (single.h): coefficients,
  * wingbeat, engine and the hovering run. */
-#include <stdlib.h>
 #include <string.h>
 
 #include "bemfit/core/error.h"

@@ -2,7 +2,6 @@
  * shared by fit, diagnose and compare. */
 #include <stdio.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "bemfit/analysis/profile.h"
 #include "bemfit/fit/stream.h"

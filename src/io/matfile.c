@@ -2,7 +2,6 @@
  * libmatio, then formatted a row at a time as csv.c asks for bytes. */
 #include <math.h>
 #include <stdint.h>
-#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 

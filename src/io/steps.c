@@ -1,7 +1,6 @@
 /* The step table of time-resolved forces, read and joined to its wingbeat
  * table, and the data set of per-step rows built from both (steps.h,
  * docs/time-resolved.md, MODEL.md §9). */
-#include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -11,10 +10,7 @@
 #include "bemfit/core/error.h"
 #include "bemfit/core/numbers.h"
 #include "bemfit/core/quote.h"
-#include "bemfit/engine/steps.h"
 #include "bemfit/io/steps.h"
-#include "bemfit/io/wbset.h"
-#include "bemfit/kin/rotation.h"
 
 /* Named columns of a step table. */
 enum { C_INSECT, C_SEQUENCE, C_WINGBEAT, C_STEP, C_TIME, C_F, C_FB = C_F + 3, C_FI = C_FB + 3,

@@ -1,6 +1,5 @@
 /* Wing geometry (wing.h): the checked shape table and its interpolation. */
 #include <math.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "bemfit/core/array.h"

@@ -1,7 +1,6 @@
 /* The numbers of a figure as CSV (bem_plot_csv): one row per point drawn. */
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
 #include "bemfit/core/numbers.h"

@@ -1,9 +1,7 @@
 /* The simulated data as tracked frames (simulate.h, bem_sim_write_frames):
  * each wingbeat's harmonic series sampled at the camera's frame times. */
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "bemfit/core/numbers.h"
 #include "bemfit/io/frames.h"
