@@ -272,8 +272,10 @@ bem_status bem_profile_expand(const char *spec, bem_term *members, int max, int 
 }
 
 struct bem_profile_eval {
-    int n, n_eng;
-    bem_engine **eng;       /* BEM_MAX_EXTRA members each */
+    int n;
+    const bem_term *members; /* the caller's, n of them */
+    bem_engine *eng;         /* all members in one pass (bem_engine_columns) */
+    double *col_scratch;
     bem_engine *chord_eng;  /* NULL without the chord family */
     size_t n_chord;
     double chord_f[BEM_FAMILY_MAX];
@@ -286,10 +288,10 @@ struct bem_profile_eval {
 void bem_profile_eval_free(bem_profile_eval *pe)
 {
     if (!pe) return;
-    for (int k = 0; k < pe->n_eng; k++) bem_engine_free(pe->eng[k]);
-    free(pe->eng);
+    bem_engine_free(pe->eng);
     bem_engine_free(pe->chord_eng);
     free(pe->scratch);
+    free(pe->col_scratch);
     free(pe->coef);
     free(pe);
 }
@@ -303,14 +305,12 @@ bem_profile_eval *bem_profile_eval_new(const bem_options *o, const bem_wing_shap
     one.threads = 1;
     if (!pe) goto nomem;
     pe->n = n;
-    pe->eng = calloc((size_t)(n / BEM_MAX_EXTRA + 1), sizeof *pe->eng);
-    if (!pe->eng) goto nomem;
-    for (int k = 0; k * BEM_MAX_EXTRA < n; k++) {
-        const int m = n - k * BEM_MAX_EXTRA < BEM_MAX_EXTRA ? n - k * BEM_MAX_EXTRA : BEM_MAX_EXTRA;
-        pe->eng[k] = bem_engine_new(&one, shape, err);
-        pe->n_eng = k + 1;
-        if (!pe->eng[k] || bem_engine_set_terms(pe->eng[k], members + k * BEM_MAX_EXTRA, m, err) != BEM_OK)
-            goto fail;
+    pe->members = members;
+    if (n > 0) {
+        pe->eng = bem_engine_new(&one, shape, err);
+        if (!pe->eng) goto fail;
+        pe->col_scratch = malloc(BEM_COLUMNS_SCRATCH(n) * sizeof *pe->col_scratch);
+        if (!pe->col_scratch) goto nomem;
     }
     if (chord) {
         pe->n_chord = (size_t)chord->n;
@@ -331,13 +331,9 @@ fail:
 bem_status bem_profile_eval_wingbeat(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
                                      double *chord_sums, bem_error *err)
 {
-    for (int k = 0; k < pe->n_eng; k++) {
-        bem_sums s;
-        bem_status st = bem_engine_sums(pe->eng[k], wb, &s, err);
+    if (pe->eng) {
+        bem_status st = bem_engine_columns(pe->eng, wb, pe->members, pe->n, pe->col_scratch, cols, err);
         if (st != BEM_OK) return st;
-        for (int q = 0; q < s.n_extra; q++)
-            for (int ax = 0; ax < 3; ax++)
-                cols[(size_t)(k * BEM_MAX_EXTRA + q) * 3 + (size_t)ax] = s.extra[q][0][ax] + s.extra[q][1][ax];
     }
     if (pe->chord_eng)
         return bem_chord_sums(pe->chord_eng, wb, pe->n_chord, pe->chord_f, pe->scratch, chord_sums, err);

@@ -255,18 +255,35 @@ void bem_effect_wagner(const bem_element_state *st, double f[3])
     scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (bem_wagner_phi(wagner_tau(st)) - 1.0), f);
 }
 
-/* docs/effects.md "Shapes". */
-void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, double f[3])
+/* docs/effects.md "Shapes": the factor common to a step's elements. */
+double bem_effect_shaped_step(const bem_effect_shape *sh, const bem_element_state *st, int *zero)
 {
-    double k = 0.0;
+    *zero = 0;
     switch (sh->kind) {
-    case BEM_SHAPE_CLAPFLING:
+    case BEM_SHAPE_CLAPFLING: {
+        double k = 0.0;
         if (st->downstroke) {
             const double u = st->s / st->s_up;
             const double env = sh->p[0] == 0.0 ? exp(-u / sh->p[1]) : (double)(u < sh->p[1]);
             k = BEM_EFFECT_CPA_REF * exp(-st->tip_sep[0] / sh->p[2]) * env;
         }
-        scaled(st->sigma_pa, k, f);
+        *zero = k == 0.0;
+        return k;
+    }
+    case BEM_SHAPE_STALL: return sin(sh->p[0]);
+    case BEM_SHAPE_WAGNER:
+    case BEM_SHAPE_NONE: break;
+    }
+    return 0.0;
+}
+
+/* docs/effects.md "Shapes". */
+void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *st, double k_step,
+                          double f[3])
+{
+    switch (sh->kind) {
+    case BEM_SHAPE_CLAPFLING:
+        scaled(st->sigma_pa, k_step, f);
         return;
     case BEM_SHAPE_WAGNER:
         scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (bem_wagner_phi(wagner_tau(st) / sh->p[0]) - 1.0), f);
@@ -274,7 +291,8 @@ void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, 
     case BEM_SHAPE_STALL: {
         /* |w_n| = U sin(alpha): past the stall angle the force is
          * 1/2 rho c dr U (|w_n| - U sin alpha_s) along sign(w_n) n. */
-        const double excess = fabs(st->w_n) - st->U * sin(sh->p[0]);
+        double k = 0.0;
+        const double excess = fabs(st->w_n) - st->U * k_step;
         if (excess > 0.0) k = 0.5 * st->rho * st->c * st->dr * st->U * excess * (st->w_n < 0 ? -1.0 : 1.0);
         scaled(st->n, k, f);
         return;
@@ -282,6 +300,12 @@ void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, 
     case BEM_SHAPE_NONE: break;
     }
     f[0] = f[1] = f[2] = 0.0;
+}
+
+void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, double f[3])
+{
+    int zero;
+    bem_effect_shaped_at(sh, st, bem_effect_shaped_step(sh, st, &zero), f);
 }
 
 void bem_effect_amscale(const bem_element_state *st, double f[3])

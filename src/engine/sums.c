@@ -159,10 +159,24 @@ typedef struct {
     long j;       /* element, or -1: the wingbeat-level part */
 } term_fault;
 
-static void effect_elements(const bem_engine *e, const wing_step *ws, const wing_flow *fl,
-                            size_t j0, size_t m, double dr, bem_element_state *st,
-                            double acc[][3], term_fault *bad, int tau, int side)
+/* The terms a sweep evaluates: the engine's own (into a bem_sums) or any
+ * number of them (bem_engine_columns), with their accumulators: per term and
+ * side the stroke sum, per term the current step-side's sum and the factor
+ * common to the step's elements. */
+typedef struct {
+    const bem_term *t;
+    int n, element;
+    double (*extra)[2][3];
+    double (*xe)[3];
+    double *k_step;
+    int *live, n_live; /* the terms whose force is not zero at every element of the step */
+} term_set;
+
+static void effect_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
+                            const wing_flow *fl, size_t j0, size_t m, double dr,
+                            bem_element_state *st, term_fault *bad, int tau, int side)
 {
+    double(*acc)[3] = ts->xe;
     for (size_t k = 0; k < m; k++) {
         const size_t j = j0 + k;
         double ec_f[3], n_f[3], ec[3], n[3], omega[3];
@@ -172,9 +186,10 @@ static void effect_elements(const bem_engine *e, const wing_step *ws, const wing
         for (int i = 0; i < 3; i++) omega[i] = ws->w.omega0[i] + ws->w.omegar[i] * e->rh[j];
         bem_element_state_element(st, e->r_hat[j], e->c_hat[j], dr, omega, ec, n, fl->wc[k],
                                   fl->wn[k], fl->an[k]);
-        for (int q = 0; q < e->n_effects; q++) {
+        for (int l = 0; l < ts->n_live; l++) {
+            const int q = ts->live[l];
             double f[3];
-            bem_term_element(&e->terms[q], st, f);
+            bem_term_element_at(&ts->t[q], st, ts->k_step[q], f);
             for (int i = 0; i < 3; i++) acc[q][i] += f[i];
             if (bad->q < 0 && !(isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2])))
                 *bad = (term_fault){q, tau, side, (long)j};
@@ -201,14 +216,31 @@ static void effect_finish(const bem_engine *e, const bem_element_state *st, cons
     }
 }
 
+/* The same for bem_engine_columns: both wings summed, as the sum of the two
+ * entries effect_finish would give (so that the columns are bitwise those
+ * of an engine with the terms set). */
+static void columns_finish(const term_set *ts, const bem_element_state *st, const bem_wingbeat *wb,
+                           double scale, double *cols, term_fault *bad)
+{
+    for (int q = 0; q < ts->n; q++) {
+        double f[3];
+        bem_term_wingbeat(&ts->t[q], st, wb, f);
+        if (bad->q < 0 && !(isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2])))
+            *bad = (term_fault){q, 0, 0, -1};
+        for (int i = 0; i < 3; i++)
+            cols[3 * q + i] = (ts->extra[q][0][i] * scale + 0.5 * f[i] * MN) +
+                              (ts->extra[q][1][i] * scale + 0.5 * f[i] * MN);
+    }
+}
+
 /* Non-finite sums, or sums beyond BEM_SUMS_LIMIT, named by what they are
  * and what feeds them, so that the fit never sees a number it cannot square. */
-static bem_status check_sums(const bem_engine *e, const bem_sums *out, const bem_wingbeat *wb,
-                             const term_fault *bad, bem_error *err)
+static bem_status check_sums(const bem_engine *e, const bem_term *terms, const bem_sums *out,
+                             const bem_wingbeat *wb, const term_fault *bad, bem_error *err)
 {
     static const char axis[] = "XYZ";
     if (bad->q >= 0) {
-        const bem_term *t = &e->terms[bad->q];
+        const bem_term *t = &terms[bad->q];
         char where[160];
         if (bad->j < 0)
             snprintf(where, sizeof where, "for the wingbeat");
@@ -255,49 +287,63 @@ static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const doub
                          const double d0[2][3], const double am[2][3], const double acc[3],
                          const double att[3], bem_sums *out);
 
-/* The stroke averages of wb with the quasi-steady point at f_q. With visit,
- * at every step the elements of both wings go to visit instead, at their
- * leading edges, and of the blade-element sums only Sigma_A is formed. */
-bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit,
-                         void *ctx, bem_sums *out, bem_error *err)
+/* The stroke averages of wb with the quasi-steady point at f_q and the
+ * regressors of the terms ts (zeroed here). With visit, at every step the
+ * elements of both wings go to visit instead, at their leading edges, and of
+ * the blade-element sums only Sigma_A is formed. */
+static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit, void *ctx,
+                        term_set *ts, bem_sums *out, term_fault *fault, bem_element_state *est,
+                        bem_error *err)
 {
     const int n_t = e->opt.n_t;
     double pa[2][3] = {{0}}, d0[2][3] = {{0}}, am[2][3] = {{0}}, acc[3] = {0}, att[3] = {0};
-    double extra[BEM_MAX_EXTRA][2][3] = {{{0}}};
+    if (ts->n) memset(ts->extra, 0, (size_t)ts->n * sizeof *ts->extra);
     const double dr = wb->length / e->opt.n_e;
-    bem_element_state est;
     term_fault bad = {-1, 0, 0, -1};
     double mean_chord;
     bem_status st = bem_eng_begin(e, wb, &mean_chord, err);
     if (st != BEM_OK) return st;
-    if (e->n_effects) bem_element_state_wingbeat(&est, wb, mean_chord, n_t);
+    if (ts->n) bem_element_state_wingbeat(est, wb, mean_chord, n_t);
     for (int tau = 0; tau < n_t; tau++) {
         bem_kin k;
         bem_body_state b;
         body_step bs;
         double basis[2][2][3];
         bem_kin_sample(wb, e->sampler, tau, &k);
-        bem_eng_body_prepare(e, &k, e->opt.kernel == BEM_KERNEL_REFERENCE || e->element_effects, &b, &bs);
-        if (e->element_effects) bem_element_state_step(&est, &b, (double)tau / n_t);
+        bem_eng_body_prepare(e, &k, e->opt.kernel == BEM_KERNEL_REFERENCE || ts->element, &b, &bs);
+        /* Each term's factor common to the step's elements (a shape's
+         * envelope), once per step rather than per element. */
+        if (ts->element) {
+            bem_element_state_step(est, &b, (double)tau / n_t);
+            /* A term that is zero at every element of the step (clap-and-fling
+             * outside its envelope) is skipped: adding its zeros would leave
+             * the sums as they are, bitwise. */
+            ts->n_live = 0;
+            for (int q = 0; q < ts->n; q++) {
+                int zero;
+                ts->k_step[q] = bem_term_step(&ts->t[q], est, &zero);
+                if (!zero) ts->live[ts->n_live++] = q;
+            }
+        }
         for (int i = 0; i < 3; i++) {
             acc[i] += k.q[BEM_VAR_X + i][2];
             att[i] += k.q[BEM_VAR_YAW + i][0];
         }
         for (int side = 0; side < 2; side++) {
             wing_step ws;
-            double x[3][3] = {{0}}, xe[BEM_MAX_EXTRA][3], u[2][3];
-            if (e->n_effects) memset(xe, 0, sizeof xe); /* not in every step without them */
+            double x[3][3] = {{0}}, u[2][3];
+            if (ts->n) memset(ts->xe, 0, (size_t)ts->n * sizeof *ts->xe); /* not in every step without them */
             bem_eng_side(e, (bem_side)side);
             const double *xq = visit ? e->x0 : e->xq;
             bem_eng_step_prepare(e, wb, &k, &bs, (bem_side)side, &ws);
-            if (e->element_effects) bem_element_state_wing(&est, &k, &b, (bem_side)side);
+            if (ts->element) bem_element_state_wing(est, &k, &b, (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;
                 bem_eng_flow_eval(e, wb, &b, &ws, xq, j0, m, &fl);
                 if (visit) sum_added_mass(e, &fl, j0, m, x);
                 else sum_elements(e, &fl, j0, m, x);
-                if (e->element_effects) effect_elements(e, &ws, &fl, j0, m, dr, &est, xe, &bad, tau, side);
+                if (ts->element) effect_elements(e, ts, &ws, &fl, j0, m, dr, est, &bad, tau, side);
                 if (!visit) continue;
                 if (j0 == 0) { /* the basis: the frame's x and z axes, or the first element's axes */
                     if (fl.planar) {
@@ -313,8 +359,8 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
                 bem_eng_chord_elements(e, wb, &b, &ws, (const double(*)[3])u, j0, m, &fl,
                                e->chord + (size_t)side * e->n + j0);
             }
-            for (int q = 0; q < e->n_effects; q++)
-                for (int i = 0; i < 3; i++) extra[q][side][i] += xe[q][i];
+            for (int q = 0; q < ts->n; q++)
+                for (int i = 0; i < 3; i++) ts->extra[q][side][i] += ts->xe[q][i];
             frame_add(ws.frame, x, (double *[3]){pa[side], d0[side], am[side]});
         }
         if (visit)
@@ -322,8 +368,44 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
     }
     sweep_finish(e, wb, (const double(*)[3])pa, (const double(*)[3])d0, (const double(*)[3])am,
                  acc, att, out);
-    effect_finish(e, &est, wb, extra, MN / n_t, out, &bad);
-    return check_sums(e, out, wb, &bad, err);
+    *fault = bad;
+    return BEM_OK;
+}
+
+bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit,
+                         void *ctx, bem_sums *out, bem_error *err)
+{
+    double extra[BEM_MAX_EXTRA][2][3], xe[BEM_MAX_EXTRA][3], k_step[BEM_MAX_EXTRA];
+    int live[BEM_MAX_EXTRA];
+    term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0};
+    term_fault bad;
+    bem_element_state est;
+    bem_status st = sweep(e, wb, visit, ctx, &ts, out, &bad, &est, err);
+    if (st != BEM_OK) return st;
+    effect_finish(e, &est, wb, extra, MN / e->opt.n_t, out, &bad);
+    return check_sums(e, e->terms, out, wb, &bad, err);
+}
+
+bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_term *terms, int n,
+                              double *scratch, double *cols, bem_error *err)
+{
+    term_set ts = {terms, n, 0, (double(*)[2][3])scratch, (double(*)[3])(scratch + 6 * (size_t)n),
+                   scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0};
+    for (int q = 0; q < n; q++) ts.element |= !bem_term_is_wingbeat(&terms[q]);
+    term_fault bad;
+    bem_element_state est;
+    bem_sums out;
+    bem_status st = sweep(e, wb, NULL, NULL, &ts, &out, &bad, &est, err);
+    if (st != BEM_OK) return st;
+    columns_finish(&ts, &est, wb, MN / e->opt.n_t, cols, &bad);
+    out.n_extra = 0;
+    memset(out.extra, 0, sizeof out.extra);
+    st = check_sums(e, terms, &out, wb, &bad, err);
+    for (size_t k = 0; st == BEM_OK && k < 3 * (size_t)n; k++)
+        if (!isfinite(cols[k]) || fabs(cols[k]) > BEM_SUMS_LIMIT)
+            st = bem_error_set(err, BEM_ERR_NUMERIC, "term %s: its sum is not finite or beyond %g mN",
+                               terms[k / 3].name, BEM_SUMS_LIMIT);
+    return st;
 }
 
 /* The stroke averages of the step sums (MODEL.md §6), F_meas and the mean
@@ -440,7 +522,7 @@ bem_status bem_eng_sums_pair(bem_engine *e, const bem_wingbeat *wb, bem_sums *ou
         bem_sums *o = c ? iv : out;
         effect_finish(e, NULL, c ? &e->frozen : wb, NULL, MN / e->opt.n_t, o, &none);
         *which = c;
-        st = check_sums(e, o, c ? &e->frozen : wb, &none, err);
+        st = check_sums(e, e->terms, o, c ? &e->frozen : wb, &none, err);
         if (st != BEM_OK) return st;
     }
     return BEM_OK;

@@ -297,14 +297,27 @@ static void direction(bem_term_dir dir, const bem_element_state *st, double d[3]
     }
 }
 
+double bem_term_step(const bem_term *t, const bem_element_state *st, int *zero)
+{
+    *zero = 0;
+    return !t->catalogue && t->shape.kind != BEM_SHAPE_NONE ? bem_effect_shaped_step(&t->shape, st, zero)
+                                                            : 0.0;
+}
+
 void bem_term_element(const bem_term *t, const bem_element_state *st, double f[3])
+{
+    int zero;
+    bem_term_element_at(t, st, bem_term_step(t, st, &zero), f);
+}
+
+void bem_term_element_at(const bem_term *t, const bem_element_state *st, double k_step, double f[3])
 {
     if (t->catalogue) {
         bem_effect_element(t->effect, st, f);
         return;
     }
     if (t->shape.kind != BEM_SHAPE_NONE) {
-        bem_effect_shaped(&t->shape, st, f);
+        bem_effect_shaped_at(&t->shape, st, k_step, f);
         return;
     }
     f[0] = f[1] = f[2] = 0.0;

@@ -66,7 +66,9 @@ bem_status bem_profile_expand(const char *term_spec, bem_term *members, int max,
                               int first_term, bem_family *fam, bem_error *err);
 
 /* The member regressors of one wingbeat: every member term (n x 3, lab, mN
- * per unit strength, both wings) and the chord family's sums. */
+ * per unit strength, both wings; all members in one pass over the steps and
+ * elements, bem_engine_columns) and the chord family's sums. members must
+ * outlive the evaluator. */
 typedef struct bem_profile_eval bem_profile_eval;
 bem_profile_eval *bem_profile_eval_new(const bem_options *o, const bem_wing_shape *shape,
                                        const bem_term *members, int n, const bem_family *chord,

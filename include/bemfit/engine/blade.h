@@ -129,6 +129,18 @@ bem_status bem_engine_set_terms(bem_engine *e, const bem_term *terms, int n, bem
 /* Sums and measured force of one wingbeat. BEM_ERR_NUMERIC if anything is not finite. */
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err);
 
+/* The regressors of any number n of terms (terms.h) on wb, both wings
+ * summed, into cols (n x 3, lab, mN per unit strength): bitwise what
+ * bem_engine_sums gives as extra[q][0] + extra[q][1] on an engine with the
+ * terms set, but in one pass over the steps and elements for all n, so that
+ * the kinematics and the flow are formed once however many there are (the
+ * members of diagnose's shape families). The engine's own terms are not
+ * evaluated. scratch: BEM_COLUMNS_SCRATCH(n) doubles. BEM_ERR_NUMERIC if
+ * anything is not finite. */
+#define BEM_COLUMNS_SCRATCH(n) ((size_t)(n) * 11)
+bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_term *terms, int n,
+                              double *scratch, double *cols, bem_error *err);
+
 /* out[i] = the sums of wb[i], i < n, on the engine's options.threads threads
  * (the engine starts them, and one helper engine per thread, on first use and
  * keeps them until bem_engine_free). Each wingbeat is evaluated whole by one

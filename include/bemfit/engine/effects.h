@@ -217,6 +217,15 @@ typedef struct {
 } bem_effect_shape;
 /* The regressor of a shaped effect at one element and step, N, lab. */
 void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, double f[3]);
+/* The same in two parts, so that a step's many elements share the first:
+ * the factor common to the step (clap-and-fling: its gain C_ref exp(-d_down
+ * / d) E(s / s_up), 0 in the upstroke; stall: sin alpha_s; Wagner: 0), and
+ * the element's regressor given it. bem_effect_shaped is the composition,
+ * bitwise. *zero = 1 when the regressor is zero at every element of the
+ * step (clap-and-fling outside its envelope). */
+double bem_effect_shaped_step(const bem_effect_shape *sh, const bem_element_state *st, int *zero);
+void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *st, double k_step,
+                          double f[3]);
 
 /* Jones' Wagner function Phi(tau), tau >= 0 in semichords. */
 double bem_wagner_phi(double tau);

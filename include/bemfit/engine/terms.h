@@ -73,6 +73,13 @@ int bem_term_is_wingbeat(const bem_term *t);
  * the wingbeat (wingbeat terms; st carries the wingbeat layer and wb the
  * rest), N, lab axes. The other kind gives zero. */
 void bem_term_element(const bem_term *t, const bem_element_state *st, double f[3]);
+/* bem_term_element in two parts, bitwise the same: the term's factor common
+ * to every element of a step (a shaped term's bem_effect_shaped_step, else
+ * 0), formed once per step, and the element's force given it. *zero is set
+ * to 1 when the force is zero at every element of the step. */
+double bem_term_step(const bem_term *t, const bem_element_state *st, int *zero);
+void bem_term_element_at(const bem_term *t, const bem_element_state *st, double k_step,
+                         double f[3]);
 void bem_term_wingbeat(const bem_term *t, const bem_element_state *st, const bem_wingbeat *wb,
                        double f[3]);
 
