@@ -10,6 +10,7 @@
 #include "bemfit/core/rng.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/fit/design.h"
+#include "bemfit/kin/rotation.h"
 #include "bemfit/fit/lsq.h"
 #include "bemfit/fit/model.h"
 #include "bemfit/io/dataset.h"
@@ -335,8 +336,10 @@ static bem_status fit_axes(const bem_design *d, const bem_model *m, const unsign
         if ((mask && !mask[i]) || (d->moment_row && d->moment_row[i])) continue;
         double pred[3];
         bem_fit_predict(d, m, out, i, pred);
-        bem_lab_to_body(d->sums[i].att_mean, d->sums[i].fmeas, meas + 3 * r);
-        bem_lab_to_body(d->sums[i].att_mean, pred, fit + 3 * r);
+        double rb[9];
+        bem_body_rotation(d->sums[i].att_mean, rb);
+        bem_mat3t_vec(rb, d->sums[i].fmeas, meas + 3 * r);
+        bem_mat3t_vec(rb, pred, fit + 3 * r);
         r++;
     }
     const size_t n = r; /* the force rows */

@@ -23,6 +23,7 @@
 #include "bemfit/core/error.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/fit/design.h"
+#include "bemfit/kin/rotation.h"
 #include "fit_internal.h"
 
 /* Solve a x = b for q x q row-major a and nrhs right-hand sides (q x nrhs,
@@ -103,13 +104,15 @@ bem_status bem_qd_data_build(const bem_design *d, const bem_model *m, const unsi
             bem_design_row(d, m, i, ax, x[ax], &y[ax]);
             bem_design_row_iv(d, m, i, ax, z[ax]);
         }
-        const double *att = d->sums[i].att_mean;
-        bem_lab_to_body(att, y, q->yb + 3 * r);
+        /* R_b once per wingbeat for all its columns (bem_lab_to_body's, bitwise). */
+        double rb[9];
+        bem_body_rotation(d->sums[i].att_mean, rb);
+        bem_mat3t_vec(rb, y, q->yb + 3 * r);
         for (int c = 0; c < p; c++) {
             const double xl[3] = {x[0][c], x[1][c], x[2][c]}, zl[3] = {z[0][c], z[1][c], z[2][c]};
             double xo[3], zo[3];
-            bem_lab_to_body(att, xl, xo);
-            bem_lab_to_body(att, zl, zo);
+            bem_mat3t_vec(rb, xl, xo);
+            bem_mat3t_vec(rb, zl, zo);
             for (int k = 0; k < 3; k++) {
                 q->xb[(3 * r + (size_t)k) * (size_t)p + (size_t)c] = xo[k];
                 q->zb[(3 * r + (size_t)k) * (size_t)p + (size_t)c] = zo[k];

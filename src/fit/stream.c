@@ -7,7 +7,9 @@
 
 #include <lapacke.h>
 
+#include "bemfit/engine/blade.h"
 #include "bemfit/fit/stream.h"
+#include "bemfit/kin/rotation.h"
 #include "fit_internal.h"
 
 #define NZ (BEM_MAX_REG + 2) /* regressors, the known part, the measured force */
@@ -97,11 +99,12 @@ bem_status bem_fit_stream_add(bem_fit_stream *s, size_t n, const bem_sums *sums,
         s->n_obs += 3;
         if (moment_row && moment_row[i]) continue;
         /* z per body axis: each column's lab vector resolved with R_b^T */
-        double zb[NZ][3], v[3];
+        double zb[NZ][3], v[3], rb[9];
+        bem_body_rotation(sums[i].att_mean, rb); /* once for all columns */
         for (size_t j = 0; j < p + 2; j++) {
             for (int ax = 0; ax < 3; ax++)
                 v[ax] = j < p ? x[ax][j] : j == p ? sums[i].fmeas[ax] - y[ax] : sums[i].fmeas[ax];
-            bem_lab_to_body(sums[i].att_mean, v, zb[j]);
+            bem_mat3t_vec(rb, v, zb[j]);
         }
         for (int bx = 0; bx < 3; bx++) {
             for (size_t j = 0; j < p + 2; j++) {
