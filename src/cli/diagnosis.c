@@ -5,6 +5,8 @@
 #include <string.h>
 
 #include "bemfit/core/array.h"
+#include "bemfit/core/parallel.h"
+#include "bemfit/kin/wingbeat.h"
 #include "bemfit/io/table.h"
 #include "diagnosis.h"
 #include "progress.h"
@@ -72,6 +74,45 @@ static int widen_design(const char *cmd, cli_diagnosis *dg)
     return CLI_OK;
 }
 
+/* The second pass evaluates rows COV_BATCH at a time on the engine's
+ * threads, each row whole by one thread's evaluators and written to its own
+ * place, so that the results do not depend on the thread count. */
+#define COV_BATCH 256
+
+typedef struct {
+    bem_engine *eng;       /* the covariates' engine (worker 0: the caller's) */
+    bem_covariates *cv;
+    bem_profile_eval *pe;
+    size_t failed;         /* lowest failing row of this worker, or SIZE_MAX */
+    bem_error err;
+} cov_worker;
+
+typedef struct {
+    cov_worker *w;
+    const bem_wingbeat_batch *b; /* each row, then its frozen-translation copy */
+    size_t base, n, nt, t0, nc;
+    int fam, iv;
+    double c_pa, c_d0;
+    double *cov, *terms, *chord_sums;
+} cov_job;
+
+static void cov_one(void *ctx, int worker, size_t j)
+{
+    const cov_job *job = ctx;
+    cov_worker *w = &job->w[worker];
+    const size_t i = job->base + j, n = job->n;
+    const bem_wingbeat *wb = &job->b->wb[2 * j], *fz = &job->b->wb[2 * j + 1];
+    bem_error err = {0};
+    if (bem_covariates_eval(w->cv, wb, job->c_pa, job->c_d0, job->cov + i * BEM_NCOV, &err) != BEM_OK ||
+        (job->fam && bem_profile_eval_wingbeat(w->pe, wb, job->terms + (i * job->nt + job->t0) * 3,
+                                               job->nc ? job->chord_sums + i * job->nc : NULL, &err) != BEM_OK) ||
+        (job->fam && job->iv &&
+         bem_profile_eval_wingbeat(w->pe, fz, job->terms + (n * job->nt + i * job->nt + job->t0) * 3,
+                                   job->nc ? job->chord_sums + (n + i) * job->nc : NULL, &err) != BEM_OK)) {
+        if (i < w->failed) w->failed = i, w->err = err;
+    }
+}
+
 /* Second pass over DATA: the covariates of every wingbeat, in row order, and
  * the regressors of the shape families' members. */
 static int compute_covariates(const char *cmd, const char *data, const cli_model_opts *mo, double c_pa,
@@ -90,46 +131,77 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
     const bem_family *chord = NULL;
     for (int f = 0; f < dg->prof.n_families; f++)
         if (dg->prof.fam[f].chord) chord = &dg->prof.fam[f];
-    const size_t nt = (size_t)dg->d.n_terms;
-    bem_profile_eval *pe = rc == CLI_OK ? bem_profile_eval_new(bem_engine_options(eng), &shape,
-                                                               dg->members, dg->n_members, chord, &err)
-                                        : NULL;
-    if (rc == CLI_OK && !pe) cli_fail(cmd, &err);
-    rc = CLI_DATA;
-    bem_covariates *cv = pe ? bem_covariates_new(eng, bem_wing_shape_mean_chord(&shape), &err) : NULL;
-    bem_input *in = cv ? bem_input_open(data, NULL, NULL, &err) : NULL;
-    if (!in) {
-        cli_fail(cmd, &err);
-        goto done;
+    const int nth = bem_engine_options(eng)->threads;
+    bem_options one = *bem_engine_options(eng);
+    one.threads = 1;
+    cov_worker *w = calloc((size_t)nth, sizeof *w);
+    bem_workers *pool = rc == CLI_OK && w ? bem_workers_new(nth, &err) : NULL;
+    bem_wingbeat_batch b = {.cap = 2 * COV_BATCH};
+    long *line = malloc(COV_BATCH * sizeof *line);
+    bem_input *in = NULL;
+    if (rc == CLI_OK && (!w || !line)) rc = (cli_msg(cmd, "out of memory"), CLI_DATA);
+    else if (rc == CLI_OK && !pool) rc = cli_fail(cmd, &err);
+    for (int k = 0; rc == CLI_OK && k < nth; k++) {
+        w[k].failed = SIZE_MAX;
+        w[k].eng = k ? bem_engine_new(&one, &shape, &err) : eng;
+        w[k].pe = w[k].eng ? bem_profile_eval_new(&one, &shape, dg->members, dg->n_members, chord, &err) : NULL;
+        w[k].cv = w[k].pe ? bem_covariates_new(w[k].eng, bem_wing_shape_mean_chord(&shape), &err) : NULL;
+        if (!w[k].cv) rc = cli_fail(cmd, &err);
     }
-    for (size_t i = 0;; i++) {
-        bem_row row;
-        int got;
-        if (bem_input_next(in, &row, &got, &err) != BEM_OK) {
-            cli_fail(cmd, &err);
-            goto done;
+    if (rc == CLI_OK && !(in = bem_input_open(data, NULL, NULL, &err))) rc = cli_fail(cmd, &err);
+    cov_job job = {w, &b, 0, n, (size_t)dg->d.n_terms, t0, chord ? (size_t)chord->n * 6 : 0,
+                   fam != NULL, dg->d.iv != NULL, c_pa, c_d0, cov, dg->all_terms, dg->chord_sums};
+    for (size_t i = 0; rc == CLI_OK;) {
+        /* A batch of rows (and their frozen copies), then all of it at once. */
+        b.n = 0;
+        int got = 1, more = 1;
+        while (b.n < 2 * COV_BATCH) {
+            bem_row row;
+            if (bem_input_next(in, &row, &got, &err) != BEM_OK) {
+                rc = cli_fail(cmd, &err);
+                break;
+            }
+            if (!got) break;
+            if (i + b.n / 2 >= n) {
+                more = 0;
+                break;
+            }
+            line[b.n / 2] = row.line;
+            if (!bem_wingbeat_batch_push(&b, &row.wb) || !bem_wingbeat_batch_push_frozen(&b, &row.wb)) {
+                rc = (cli_msg(cmd, "out of memory"), CLI_DATA);
+                break;
+            }
         }
-        if (!got || i >= n) {
-            if (got || i != n) cli_msg(cmd, "%s changed while it was read", data);
-            else rc = CLI_OK;
+        if (rc != CLI_OK) break;
+        job.base = i;
+        bem_workers_run(pool, b.n / 2, cov_one, &job);
+        int bad = -1;
+        for (int k = 0; k < nth; k++)
+            if (w[k].failed != SIZE_MAX && (bad < 0 || w[k].failed < w[bad].failed)) bad = k;
+        if (bad >= 0) {
+            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), line[w[bad].failed - i], w[bad].err.msg);
+            rc = CLI_DATA;
             break;
         }
+        i += b.n / 2;
         cli_progress_cb(pr, i);
-        const size_t nc = chord ? (size_t)chord->n * 6 : 0;
-        if (bem_covariates_eval(cv, &row.wb, c_pa, c_d0, cov + i * BEM_NCOV, &err) != BEM_OK ||
-            (fam && bem_profile_eval_wingbeat(pe, &row.wb, dg->all_terms + (i * nt + t0) * 3,
-                                              chord ? dg->chord_sums + i * nc : NULL, &err) != BEM_OK) ||
-            (fam && dg->d.iv &&
-             bem_profile_eval_frozen(pe, &row.wb, dg->all_terms + (n * nt + i * nt + t0) * 3,
-                                     chord ? dg->chord_sums + (n + i) * nc : NULL, &err) != BEM_OK)) {
-            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), row.line, err.msg);
-            goto done;
+        if (!got || !more) {
+            if (got || i != n) {
+                cli_msg(cmd, "%s changed while it was read", data);
+                rc = CLI_DATA;
+            }
+            break;
         }
     }
-done:
-    bem_profile_eval_free(pe);
+    for (int k = 0; w && k < nth; k++) {
+        bem_profile_eval_free(w[k].pe);
+        bem_covariates_free(w[k].cv);
+        if (k) bem_engine_free(w[k].eng);
+    }
+    bem_workers_free(pool);
+    bem_wingbeat_batch_free(&b);
+    BEM_FREE(w, line);
     bem_input_close(in);
-    bem_covariates_free(cv);
     bem_engine_free(eng);
     bem_wing_shape_free(&shape);
     return rc;
