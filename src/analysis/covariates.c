@@ -2,7 +2,6 @@
  * flight phase, and their evaluation from a wingbeat history. */
 #include <math.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "bemfit/analysis/covariates.h"
 #include "bemfit/engine/effects.h"
