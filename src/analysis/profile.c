@@ -8,6 +8,7 @@
 
 #include "bemfit/analysis/chordscan.h"
 #include "bemfit/analysis/profile.h"
+#include "bemfit/core/array.h"
 #include "bemfit/core/constants.h"
 #include "bemfit/core/error.h"
 #include "bemfit/core/quote.h"
@@ -290,10 +291,7 @@ void bem_profile_eval_free(bem_profile_eval *pe)
     if (!pe) return;
     bem_engine_free(pe->eng);
     bem_engine_free(pe->chord_eng);
-    free(pe->scratch);
-    free(pe->col_scratch);
-    free(pe->coef);
-    free(pe);
+    BEM_FREE(pe->scratch, pe->col_scratch, pe->coef, pe);
 }
 
 bem_profile_eval *bem_profile_eval_new(const bem_options *o, const bem_wing_shape *shape,

@@ -7,6 +7,7 @@
 
 #include <lapacke.h>
 
+#include "bemfit/core/array.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/fit/stream.h"
 #include "bemfit/kin/rotation.h"
@@ -50,10 +51,7 @@ bem_fit_stream *bem_fit_stream_new(const bem_model *m, int n_terms, const char *
 void bem_fit_stream_free(bem_fit_stream *s)
 {
     if (!s) return;
-    free(s->a);
-    free(s->b);
-    free(s->yy);
-    free(s);
+    BEM_FREE(s->a, s->b, s->yy, s);
 }
 
 static int grow(bem_fit_stream *s)
