@@ -353,11 +353,7 @@ static void print_json(const bem_dataset *ds, const cli_model_opts *mo, const be
         cli_json_close(&j);
     }
     cli_json_object(&j, "options");
-    cli_json_int(&j, "n_t", mo->opt.n_t);
-    cli_json_int(&j, "n_e", mo->opt.n_e);
-    cli_json_num(&j, "f_q", mo->opt.f_q);
-    cli_json_bool(&j, "flat_plate", mo->opt.flat_plate);
-    cli_json_bool(&j, "no_body_motion", mo->opt.no_body_motion);
+    cli_json_engine_options(&j, &mo->opt);
     cli_json_bool(&j, "no_d0", m->no_drag_offset);
     cli_json_bool(&j, "no_am", m->no_added_mass);
     cli_json_close(&j);

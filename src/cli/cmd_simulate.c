@@ -157,11 +157,7 @@ static void write_truth(FILE *fp, const bem_sim_data *d, const char *wing)
     cli_json_int(&j, "N_wingbeats", p->n_wingbeats);
     json_truths(&j, p->c_pa, p->c_d0);
     cli_json_object(&j, "truth_engine");
-    cli_json_int(&j, "n_t", p->opt.n_t);
-    cli_json_int(&j, "n_e", p->opt.n_e);
-    cli_json_num(&j, "f_q", p->opt.f_q);
-    cli_json_bool(&j, "flat_plate", p->opt.flat_plate);
-    cli_json_bool(&j, "no_body_motion", p->opt.no_body_motion);
+    cli_json_engine_options(&j, &p->opt);
     cli_json_str(&j, "wing", wing ? wing : "built-in Eristalis shape");
     cli_json_close(&j);
     cli_json_array(&j, "effects");

@@ -197,3 +197,12 @@ void cli_json_body_axes(cli_json *j, const cli_axes *a)
     }
     cli_json_close(j);
 }
+
+void cli_json_engine_options(cli_json *j, const bem_options *o)
+{
+    cli_json_int(j, "n_t", o->n_t);
+    cli_json_int(j, "n_e", o->n_e);
+    cli_json_num(j, "f_q", o->f_q);
+    cli_json_bool(j, "flat_plate", o->flat_plate);
+    cli_json_bool(j, "no_body_motion", o->no_body_motion);
+}

@@ -4,6 +4,8 @@
 
 #include <stdio.h>
 
+#include "bemfit/engine/blade.h"
+
 /* CSV output: numbers that read back exactly, text quoted when needed. */
 void cli_csv_num(FILE *fp, double v);
 void cli_csv_text(FILE *fp, const char *s);
@@ -96,5 +98,10 @@ extern const char *const cli_body_axis_name[3]; /* "x_b", "y_b", "z_b" */
 extern const char *const cli_coef_name[2];      /* "C_Pa", "C_D0" (BEM_COEF_PA, _D0) */
 void cli_axes_set(cli_axes *a, int axis, cli_axis_key k, double v);
 void cli_json_body_axes(cli_json *j, const cli_axes *a);
+
+/* The blade-element options of an engine, in the object the caller opened:
+ * n_t, n_e, f_q, flat_plate, no_body_motion (fit's "options", simulate's
+ * "truth_engine"). */
+void cli_json_engine_options(cli_json *j, const bem_options *o);
 
 #endif
