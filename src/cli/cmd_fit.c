@@ -138,7 +138,8 @@ static void split_rms(const bem_dataset *ds, const bem_design *d, const bem_mode
  * coef_term (NULL: not shown). */
 static void print_rows(const bem_design *d, const bem_model *m, const double *beta,
                        const double *se_cl, const double *se, const double *lo, const double *hi,
-                       const int *clamped, const double *coef_term)
+                       const int *clamped, const double *beta_u, const double *se_u,
+                       const double *coef_term)
 {
     char b[4][32];
     const char *names[BEM_MAX_REG];
@@ -161,6 +162,11 @@ static void print_rows(const bem_design *d, const bem_model *m, const double *be
             printf("  %-6s %12.5f %14s %12s   [0, %s]   (held at its bound: the unconstrained "
                    "fit gave %s < 0)\n",
                    names[r], 0.0, "-", "-", num(b[2], 5, hi[c], ""), names[r]);
+            /* [0, 0] reads like a bug; it is the data rejecting the model's sign. */
+            if (hi[c] <= 0.0)
+                printf("  (the unconstrained %s is %.5f +/- %.5f: its whole 95 %% interval lies below 0,\n"
+                       "  so the data reject %s >= 0 and the model misfits them; bemfit diagnose shows where)\n",
+                       names[r], beta_u[c], se_u[c], names[r]);
             continue;
         }
         /* The coefficients in fixed point, term strengths of any size in %g. */
@@ -211,17 +217,13 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
                f->fallback ? ": the corrected fit was not possible" : "");
     printf("\n  %-6s %12s %14s %12s   %s\n", "", "estimate", "s.e. cluster", "s.e. naive",
            "95 % interval");
-    print_rows(d, m, f->beta, f->se_cluster, f->se, f->lo, f->hi, f->clamped, f->coef_term);
-    /* [0, 0] reads like a bug; it is the data rejecting the model's sign. */
-    if (!m->no_drag_offset && f->clamped[1] && f->hi[1] <= 0.0)
-        printf("  (the unconstrained C_D0 is %.5f +/- %.5f: its whole 95 %% interval lies below 0,\n"
-               "  so the data reject C_D0 >= 0 and the model misfits them; bemfit diagnose shows where)\n",
-               f->beta_u[1], f->se_u[1]);
+    print_rows(d, m, f->beta, f->se_cluster, f->se, f->lo, f->hi, f->clamped, f->beta_u, f->se_u,
+               f->coef_term);
     if (f->estimator == BEM_EST_IVQD && f->ols_shift > 0.5) {
         printf("\n  ols, the paper's least squares (differs by up to %.1f s.e.; "
                "--estimator ols alone):\n", f->ols_shift);
         print_rows(d, m, f->ols.beta, f->ols.se_cluster, f->ols.se, f->ols.lo, f->ols.hi,
-                   f->ols.clamped, NULL);
+                   f->ols.clamped, f->ols.beta_u, f->ols.se_u, NULL);
     }
     printf("\n  MSE %.6g mN^2 (RMS error %.4g mN over %zu axis-%s)\n", f->mse, sqrt(f->mse),
            f->n_obs, steps ? (tr->n_moment_rows ? "rows of forces and moments / L" : "steps")

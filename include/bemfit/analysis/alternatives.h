@@ -1,5 +1,5 @@
 /*
- * Alternatives of a forward selection (docs/diagnose.md, "Alternatives"):
+ * Alternatives of a forward selection (docs/diagnose.md, "Forward selection", (d)):
  * the candidate terms that explain the same residual as a selected one, so
  * that the data support either reading and the verdict must name both.
  */
