@@ -293,6 +293,12 @@ static bem_status read_row(reader *r, bem_error *err)
             break;
         case F_VAR:
             st = value_at(r, i, &v, 1, err);
+            if (st == BEM_OK && c->index >= BEM_VAR_YAW && fabs(v) > BEM_FRAMES_ANGLE_MAX_DEG) {
+                char name[32];
+                bem_frames_column((bem_var)c->index, name, sizeof name);
+                st = located(r, i, err, "column '%s': expected an angle within +-%g deg, got %g",
+                             name, BEM_FRAMES_ANGLE_MAX_DEG, v);
+            }
             q[c->index] = v * c->scale;
             missing |= isnan(v);
             break;

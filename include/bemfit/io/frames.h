@@ -41,6 +41,11 @@ typedef struct {
     size_t names_len, names_cap;
 } bem_frames;
 
+/* The largest angle magnitude a frame table may hold, deg: about 28 000
+ * turns, far beyond any tracked flight, and small enough that a multiple of
+ * 360 deg is still exact to 1e-8 deg, so unwrapping stays within 180 deg. */
+#define BEM_FRAMES_ANGLE_MAX_DEG 1e7
+
 /* fps > 0: the time column may be `frame` (frame number / fps); 0: t_ms only. */
 bem_status bem_frames_load(const char *path, double fps, bem_log_fn warn, void *warn_ctx,
                            bem_frames *f, bem_error *err);

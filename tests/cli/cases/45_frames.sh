@@ -47,6 +47,9 @@ fr_rows() {
 { echo "$FR_HEAD"; fr_rows S1 200 1 1 | sed '30,40s/^\(I01,S1,[^,]*,[^,]*,[^,]*,[^,]*,[^,]*,[^,]*,[^,]*\),[^,]*,/\1,,/'; } >fr_missing.csv
 echo "sequence,period_ms" >fr_bounds_none.csv
 printf 'sequence,period_ms\nS1,5\nS1,5\nS1,abc\n' >fr_bounds_bad.csv
+# A yaw of 2.2e24 deg, where 360 deg is below the double's resolution: it
+# cannot be unwrapped, so it is refused (the fuzzer once found it taken).
+{ echo "$FR_HEAD"; fr_rows S1 200 1 1 | sed '4s/^\(I01,S1,[^,]*,[^,]*,[^,]*,[^,]*\),[^,]*,/\1,2.2e24,/'; } >fr_huge.csv
 
 check "harmonics: good frames" 0 "^bemfit harmonics: 8 wingbeats written, 0 left out" --accepted \
     --stdout-min 1000 -- harmonics fr_good.csv
@@ -71,6 +74,7 @@ frames: shorter than one wingbeat | ^bemfit harmonics: no wingbeat could be made
 frames: frame numbers without --fps | ^bemfit harmonics: fr_frame\.csv:1: the time column is 'frame': give the frame rate \(--fps\)$ | harmonics fr_frame.csv -o fr_out.csv
 frames: a wingbeat table is not frames | ^bemfit harmonics: fr_sim\.csv:2:[0-9]+: column 'x_c0': a harmonic coefficient: this is a wingbeat table, not a frame table | harmonics fr_sim.csv -o fr_out.csv
 frames: boundaries without rows | ^bemfit harmonics: fr_bounds_none\.csv: no wingbeats after the header$ | harmonics fr_good.csv --wingbeats fr_bounds_none.csv -o fr_out.csv
+frames: an angle too large to unwrap | ^bemfit harmonics: fr_huge\.csv:5:23: column 'yaw_deg': expected an angle within \+-1e\+07 deg, got 2\.2e\+24$ | harmonics fr_huge.csv -o fr_out.csv
 frames: bad boundary | ^bemfit harmonics: fr_bounds_bad\.csv:4:4: column 'period_ms': expected a number > 0, got "abc"$ | harmonics fr_good.csv --wingbeats fr_bounds_bad.csv -o fr_out.csv
 frames: no boundaries for the sequence | ^bemfit harmonics: no wingbeat could be made | harmonics fr_good.csv --wingbeats fr_sim.csv -o fr_out.csv
 EOF
