@@ -53,9 +53,30 @@ static void test_f(void)
     CHECK(bem_f_sf(INFINITY, 3.0, 4.0) == 0.0, "f = inf");
 }
 
+static void test_t(void)
+{
+    char what[96];
+    for (double p = 1e-9; p < 0.9; p *= 3.7) {
+        snprintf(what, sizeof what, "p %g", p);
+        /* df 1, Cauchy: P(|T| > c) = 1 - 2 atan(c) / pi; df 2: 1 - c / sqrt(2 + c^2) */
+        CHECK_CLOSE(bem_t_critical(p, 1.0), 1.0 / tan(0.5 * BEM_PI * p), 1e-9, 0, what);
+        CHECK_CLOSE(bem_t_critical(p, 2.0), sqrt(2.0) * (1.0 - p) / sqrt(p * (2.0 - p)), 1e-9, 0,
+                    what);
+        /* df -> infinity: the normal quantile, with an O(c^4 / df) gap */
+        const double c = bem_t_critical(p, 1e7);
+        CHECK_CLOSE(erfc(c / sqrt(2.0)), p, 1e-4, 0, what);
+    }
+    /* 97.5 % and 99.95 % quantiles (Abramowitz & Stegun table 26.10) */
+    CHECK_CLOSE(bem_t_critical(0.05, 10.0), 2.228138852, 1e-9, 0, "t(10) q975");
+    CHECK_CLOSE(bem_t_critical(0.001, 30.0), 3.645958635, 1e-9, 0, "t(30) q9995");
+    CHECK(isinf(bem_t_critical(0.05, 0.0)) && isinf(bem_t_critical(0.05, -1.0)), "df <= 0");
+    CHECK(bem_t_critical(1e-7, 60.0) > bem_t_critical(1e-7, 600.0), "falls with df");
+}
+
 int main(void)
 {
     test_chi2();
     test_f();
+    test_t();
     return check_summary("test_distributions");
 }

@@ -1,4 +1,4 @@
-/* Chi-square and F tail probabilities (distributions.h) through the
+/* Chi-square, F and t tail probabilities (distributions.h) through the
  * regularised incomplete gamma and beta functions. */
 #include <math.h>
 
@@ -92,4 +92,24 @@ double bem_f_sf(double f, double d1, double d2)
     if (isinf(f)) return 0.0;
     const double den = d2 + d1 * f;
     return beta_i(0.5 * d2, 0.5 * d1, d2 / den, d1 * f / den);
+}
+
+/* T^2 ~ F(1, df), so P(|T| > c) = P(F > c^2), which falls with c: bracket
+ * c by doubling, then bisect the bracket in log c (the heavy tails of small
+ * df put c anywhere up to about p^(-1/df)) to the last bit. */
+double bem_t_critical(double p, double df)
+{
+    if (!(df > 0.0)) return INFINITY;
+    double lo = 0.0, hi = 1.0;
+    while (bem_f_sf(hi * hi, 1.0, df) > p) {
+        lo = hi;
+        hi *= 2.0;
+        if (isinf(hi * hi)) return INFINITY;
+    }
+    for (int i = 0; i < 200 && hi - lo > 4e-16 * hi; i++) {
+        const double mid = lo > 0.0 ? sqrt(lo * hi) : 0.5 * hi;
+        if (bem_f_sf(mid * mid, 1.0, df) > p) lo = mid;
+        else hi = mid;
+    }
+    return 0.5 * (lo + hi);
 }
