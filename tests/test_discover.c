@@ -2,9 +2,11 @@
  * Proof of the forward selection with shape families on simulated data
  * (issue "Discovery, round 2"; docs/diagnose.md "Proof"), under the default
  * estimator (ivqd: the designs carry the frozen-translation instruments).
- * 3 000 wingbeats, 100 sequences, 12 insects each, seeds stated, nothing
- * tuned to them (the noise of A and the strengths were set from the
- * detectable sizes, measured on seed 101, before these seeds were run):
+ * 3 000 wingbeats, 100 sequences, 12 insects each (B: 12 000, 400), seeds
+ * stated, nothing tuned to them (the noise of A and the strengths were set
+ * from the detectable sizes, measured on seed 101, before these seeds were
+ * run; "detectable": strong evidence, the t of 5 sigma at the regressor's
+ * effective number of sequences):
  *
  *  A  (seed 31) the quasi-steady reference point of the truth at 85 % of the
  *     chord, the noise at NOISE_A of the default, where a move of 0.10 is
@@ -15,14 +17,21 @@
  *     rotational), with the other named as its alternative;
  *  B  (seed 32) clap-and-fling with a window envelope (a gain of 30 on the
  *     pressure force during the first 20 % of the downstroke, decaying as
- *     exp(-d_down), written as a user term and added to the measured force):
- *     the first term selected is the clapfling~ family with the window
+ *     exp(-d_down), written as a user term and added to the measured force),
+ *     on 400 sequences: a gain at near-touching tips lives in a few of them
+ *     (about 5 effective of 100), and evidence from so few is weak whatever
+ *     its s.e. says, so this set is four times the others: the first term
+ *     selected is the clapfling~ family with the window
  *     envelope and a positive strength, the sign its physics predicts;
- *  C  (seed 33) two effects at once, lev 2.2 and bodydrag 0.084, twice the
- *     strengths 3 000 wingbeats detect at 5 clustered s.e. under ivqd
+ *  C  (seed 33) two effects at once, lev 2.84 and bodydrag 0.109, twice
+ *     the strengths 3 000 wingbeats detect with strong evidence under ivqd
  *     (docs/diagnose.md, measured on seed 101): both are selected, each
  *     within 3 s.e. of its truth;
- *  D  (seed 34) no hidden effect: nothing is selected.
+ *  D  (seed 34) no hidden effect: nothing is selected;
+ *  E  (seed 35, 4 000 wingbeats in 400 sequences) the catalogue's
+ *     clap-and-fling at 3: it is selected (as the member of the clapfling~
+ *     family with the catalogue's envelope, the same column), and the next
+ *     screen leaves the plain term out (once an error that ended the screen).
  */
 #include <math.h>
 
@@ -64,10 +73,13 @@ static int run(set *s, const char *label)
     }
     printf("%s: %d steps:", label, sw.n_steps);
     for (int k = 0; k < sw.n_steps; k++)
-        printf(" %s %.4g +/- %.3g (CV %.3f %%, z %.1f)", row_name(s, &sw.step[k].row), sw.step[k].row.coef,
-               sw.step[k].row.se, sw.step[k].row.cv_gain_pct, sw.step[k].row.cv_z);
+        printf(" %s %.4g +/- %.3g (CV %.3f %%, z %.1f, %.1f sequences, t %.1f of %.2f)",
+               row_name(s, &sw.step[k].row), sw.step[k].row.coef, sw.step[k].row.se,
+               sw.step[k].row.cv_gain_pct, sw.step[k].row.cv_z, sw.step[k].row.clusters_eff,
+               sw.step[k].row.t, sw.step[k].row.t_strong);
     const bem_screen_row *top = &sw.screen[sw.n_screens - 1][0];
-    printf("; then best %s CV %.3f %% z %.1f\n", row_name(s, top), top->cv_gain_pct, top->cv_z);
+    printf("; then best %s CV %.3f %% z %.1f, %.1f sequences, t %.1f of %.2f\n", row_name(s, top),
+           top->cv_gain_pct, top->cv_z, top->clusters_eff, top->t, top->t_strong);
     return 1;
 }
 
@@ -112,7 +124,7 @@ int main(void)
     }
     free_set(&s);
 
-    params(&p, 32);
+    sim_params_sized(&p, 32, 12, 400, 12000);
     bem_term cfw;
     CHECK(bem_term_parse("cfw = 2.7*exp(-sep_down)*down*(s < 0.2*s_up)*0.5*rho*c*dr*U*abs(w_n) @ normal",
                          &cfw, &err) == BEM_OK, "%s", err.msg);
@@ -133,9 +145,9 @@ int main(void)
 
     params(&p, 33);
     p.n_effects = 2;
-    p.effect[0] = BEM_EFFECT_LEV, p.strength[0] = 2.2;
-    p.effect[1] = BEM_EFFECT_BODYDRAG, p.strength[1] = 0.084;
-    if (make_set(&s, &p, &shape, NULL, 0.0, 1) && run(&s, "C lev 2.2 + bodydrag 0.084")) {
+    p.effect[0] = BEM_EFFECT_LEV, p.strength[0] = 2.84;
+    p.effect[1] = BEM_EFFECT_BODYDRAG, p.strength[1] = 0.109;
+    if (make_set(&s, &p, &shape, NULL, 0.0, 1) && run(&s, "C lev 2.84 + bodydrag 0.109")) {
         CHECK(sw.n_steps == 2, "C: %d terms selected, two expected", sw.n_steps);
         for (int e = 0; e < 2; e++) {
             const char *name = bem_effect_info_of(p.effect[e])->name;
@@ -151,6 +163,40 @@ int main(void)
     params(&p, 34);
     if (make_set(&s, &p, &shape, NULL, 0.0, 1) && run(&s, "D no effect"))
         CHECK(sw.n_steps == 0, "D: %d terms selected on null data", sw.n_steps);
+    free_set(&s);
+
+    sim_params_sized(&p, 35, 12, 400, 4000);
+    p.n_effects = 1;
+    p.effect[0] = BEM_EFFECT_CLAPFLING, p.strength[0] = 3.0;
+    if (make_set(&s, &p, &shape, NULL, 0.0, 1) && run(&s, "E clapfling 3")) {
+        CHECK(sw.n_steps >= 1, "E: nothing selected");
+        const bem_screen_step *st = step_named(&s, &sw, "clapfling");
+        CHECK(st && st->row.coef > 0.0, "E: clapfling not selected with a positive strength");
+        /* The family's member with the catalogue's envelope is the plain term's
+         * column: once one is in, the other leaves the next screen (the plain
+         * term's row, or the member's point of the profile, NaN) instead of
+         * failing it as collinear. On this seed the member wins the tie. */
+        if (st && st->row.family >= 0 && sw.n_screens > 1) {
+            CHECK(!strcmp(row_name(&s, &st->row), "clapfling~exp,x=0.2,d=1"), "E: '%s' selected",
+                  row_name(&s, &st->row));
+            for (int q = 0; q < sw.n_screen[1]; q++)
+                CHECK(strcmp(row_name(&s, &sw.screen[1][q]), "clapfling"),
+                      "E: the plain term screened beside its copy");
+        }
+        if (st && st->row.family < 0 && sw.n_screens > 1) {
+            int excluded = 0, fam = -1;
+            for (int f = 0; f < s.prof.n_families; f++)
+                if (!strcmp(s.prof.fam[f].name, "clapfling~")) fam = f;
+            CHECK(fam >= 0, "E: no clapfling~ family");
+            for (int g = 0; fam >= 0 && g < sw.profile[1][fam].n; g++)
+                if (isnan(sw.profile[1][fam].coef[g])) {
+                    excluded++;
+                    CHECK(!strcmp(s.d.term_names[s.prof.fam[fam].first + g], "clapfling~exp,x=0.2,d=1"),
+                          "E: member '%s' left out", s.d.term_names[s.prof.fam[fam].first + g]);
+                }
+            CHECK(excluded == 1, "E: %d members left out of the family, 1 expected", excluded);
+        }
+    }
     free_set(&s);
     bem_wing_shape_free(&shape);
     return check_summary("test_discover");

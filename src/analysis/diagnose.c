@@ -6,14 +6,34 @@
 
 #include "bemfit/analysis/diagnose.h"
 #include "bemfit/core/array.h"
+#include "bemfit/core/distributions.h"
 #include "bemfit/core/error.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/engine/effects.h"
 #include "bemfit/fit/design.h"
 #include "bemfit/fit/lsq.h"
 
+/* The effective number of sequences behind a column whose part outside the
+ * base columns is r (3 n): the Satterthwaite degrees of freedom of the
+ * clustered variance under independent errors (Bell & McCaffrey 2002), which
+ * is a sum over sequences g of chi-square(1) scaled by a_g = ||r_g||^2, so
+ * (sum a_g)^2 / sum a_g^2 (docs/diagnose.md, n_eff). A column that lives
+ * in a few sequences has few, whatever the number of wingbeats. */
+static double clusters_effective(const bem_design *d, const double *r, double *a)
+{
+    memset(a, 0, d->n_clusters * sizeof *a);
+    for (size_t k = 0; k < 3 * d->n; k++) a[d->cluster[k / 3]] += r[k] * r[k];
+    double s = 0.0, s2 = 0.0;
+    for (size_t g = 0; g < d->n_clusters; g++) {
+        s += a[g];
+        s2 += a[g] * a[g];
+    }
+    return s2 > 0.0 ? s * s / s2 : 0.0;
+}
+
 /* The regression of a column y (3 n, stacked lab axes) on the base columns
- * Sigma_Pa, [Sigma_D0]: its share outside their span and the coefficients. */
+ * Sigma_Pa, [Sigma_D0]: its share outside their span, the coefficients and
+ * the effective number of sequences of that share. */
 static bem_status identifiability_col(const bem_design *d, const bem_model *base, const double *y,
                                       bem_screen_row *row, bem_error *err)
 {
@@ -31,8 +51,17 @@ static bem_status identifiability_col(const bem_design *d, const bem_model *base
         }
     double beta[2], rss;
     bem_status st = bem_lsq(nr, p, x, y, beta, NULL, &rss, NULL, err);
+    double *r = st == BEM_OK ? malloc((nr + d->n_clusters) * sizeof *r) : NULL;
+    if (st == BEM_OK && !r) st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+    if (st != BEM_OK) {
+        free(x);
+        return st;
+    }
+    for (size_t k = 0; k < nr; k++)
+        r[k] = y[k] - x[k] * beta[0] - (p == 2 ? x[nr + k] * beta[1] : 0.0);
+    row->clusters_eff = clusters_effective(d, r, r + nr);
+    free(r);
     free(x);
-    if (st != BEM_OK) return st;
     row->orthogonal = yy > 0.0 ? rss / yy : 0.0;
     row->bias_pa = beta[0];
     row->bias_d0 = p == 2 ? beta[1] : (double)NAN;
@@ -65,21 +94,31 @@ static int model_has(const bem_model *m, int t)
     return 0;
 }
 
-/* The evidence rule of docs/diagnose.md. Strong: the strength is 5
- * clustered s.e. from zero (the 5-sigma detection the catalogue's
- * detectable strengths are quoted at) and the held-out error falls (for a
- * family, with the shape chosen inside each training fold), so that neither
- * an in-sample fluke nor the freedom of a shape passes. The fold z is not
- * required: an effect confined to some sequences (clap-and-fling at small
- * tip separations) gains unevenly across folds, and a z of 10 folds then
- * misses it at 10 s.e. (docs/diagnose.md; the null rate is measured there).
- * Weak: the held-out error falls at all, with some support. */
-static int evidence_of(const bem_screen_row *row)
+/* The evidence rule of docs/diagnose.md. Strong: the strength is as far
+ * from zero as 5 s.e. are under a normal reference (two-sided p = 5.7e-7),
+ * referred instead to Student's t with the column's effective number of
+ * sequences less one (Carter, Schnepel & Steigerwald 2017): a clustered
+ * s.e. from a few sequences is itself noisy, and a normal reference then
+ * passes a shape confined to them on null data (the null study of
+ * docs/diagnose.md). And the held-out error falls (for a family, with the
+ * shape chosen inside each training fold), so that neither an in-sample
+ * fluke nor the freedom of a shape passes. The fold z is not required: an
+ * effect confined to some sequences (clap-and-fling at small tip
+ * separations) gains unevenly across folds, and a z of 10 folds then misses
+ * it at 10 s.e. Weak: the held-out error falls at all, with some support
+ * (z >= 2 or the t of 3 s.e.). */
+#define P_5SIGMA 5.733031437583878e-07 /* erfc(5 / sqrt 2) */
+#define P_3SIGMA 2.699796063260207e-03 /* erfc(3 / sqrt 2) */
+
+static void set_evidence(bem_screen_row *row)
 {
-    const double t_stat = fabs(row->t);
-    if (row->cv_gain_pct > 0.0 && t_stat >= 5.0) return 2;
-    if (row->cv_gain_pct > 0.0 && (row->cv_z >= 2.0 || t_stat >= 3.0)) return 1;
-    return 0;
+    const double df = row->clusters_eff - 1.0, t_stat = fabs(row->t);
+    row->t_strong = bem_t_critical(P_5SIGMA, df);
+    row->detectable = row->t_strong * row->se;
+    row->evidence = 0;
+    if (row->cv_gain_pct > 0.0 && t_stat >= row->t_strong) row->evidence = 2;
+    else if (row->cv_gain_pct > 0.0 && (row->cv_z >= 2.0 || t_stat >= bem_t_critical(P_3SIGMA, df)))
+        row->evidence = 1;
 }
 
 /* Mean of the paired per-fold gains over its standard error across folds:
@@ -125,6 +164,10 @@ static bem_status screen_against(const bem_design *d, const bem_model *m, const 
         bem_fit f1;
         st = bem_model_add(&m1, t, 0, 0.0, err);
         if (st == BEM_OK) st = bem_fit_model(d, &m1, NULL, &f1, err);
+        if (st == BEM_ERR_RANK) { /* a copy of a column in m (a family member): nothing to add */
+            st = BEM_OK;
+            continue;
+        }
         if (st == BEM_OK) st = bem_fit_cross_validate(d, &m1, folds, seed, &f1, err);
         if (st == BEM_OK) st = identifiability(d, &base, t, row, err);
         if (st != BEM_OK) {
@@ -140,7 +183,6 @@ static bem_status screen_against(const bem_design *d, const bem_model *m, const 
         row->cv_z = fold_z(f0, &f1);
         row->d_aic = f1.aic - f0->aic;
         row->d_bic = f1.bic - f0->bic;
-        row->detectable = 5.0 * row->se;
         row->t = row->se > 0.0 ? row->coef / row->se : 0.0;
         row->family = -1;
         row->d_c_pa = f1.c_pa - f0->c_pa;
@@ -150,7 +192,7 @@ static bem_status screen_against(const bem_design *d, const bem_model *m, const 
         const int id = bem_effect_lookup(d->term_names[t]);
         row->sign_expected = id >= 0 ? bem_effect_info_of((bem_effect_id)id)->sign : 0;
         row->sign_opposite = row->sign_expected * row->coef < 0.0;
-        row->evidence = evidence_of(row);
+        set_evidence(row);
         n++;
     }
     *n_rows = n;
@@ -327,19 +369,33 @@ static bem_status chord_row(const bem_design *cur, const bem_model *m, const bem
     return st;
 }
 
-/* Family fam added to model m (fit f0 with its CV) on design cur, by nested
+/* Member g of a family leaves the choice: its column is (a copy of) one in
+ * the model, so the full fit is rank-deficient and it adds nothing. It is
+ * never the best in-sample and never chosen in a fold, where it scores as
+ * the model without it. */
+static void member_exclude(bem_profile_curve *pc, family_work *w, const bem_fit *f0, int g)
+{
+    pc->mse_drop_pct[g] = pc->cv_gain_pct[g] = pc->coef[g] = pc->se[g] = (double)NAN;
+    for (int k = 0; k < f0->cv_folds; k++) {
+        w->train[g][k] = (double)INFINITY;
+        w->held[g][k] = f0->cv_fold_sse[k];
+    }
+}
 
+/* Family fam added to model m (fit f0 with its CV) on design cur, by nested
  * cross-validation: in each outer fold the member is chosen by least
  * training RSS, on the training sequences alone, and that choice is
  * scored on the held-out fold; so the shape's freedom is paid for in the
- * CV gain (docs/diagnose.md "Shapes"). */
+ * CV gain (docs/diagnose.md "Shapes"). *added: 0 when no member adds a
+ * column the model lacks (row then unset). */
 static bem_status screen_family(const bem_design *cur, const bem_model *m, const bem_fit *f0,
                                 const int *fold, const bem_profile_spec *prof, int fi,
                                 const chord_view *scratch, family_work *w, bem_screen_row *row,
-                                bem_profile_curve *pc, bem_error *err)
+                                bem_profile_curve *pc, int *added, bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
     const int K = f0->cv_folds;
+    *added = 0;
     bem_design dg = *cur;
     unsigned char *mask = malloc(cur->n);
     if (!mask) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
@@ -347,6 +403,7 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
     bem_model mg = *m;
     memset(pc, 0, sizeof *pc);
     pc->n = fa->n;
+    pc->best = -1;
     for (int g = 0; g < fa->n && st == BEM_OK; g++) {
         mg = *m;
         if (fa->chord) {
@@ -355,6 +412,11 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
             st = bem_model_add(&mg, fa->first + g, 0, 0.0, err);
         }
         if (st == BEM_OK) st = bem_fit_model(&dg, &mg, NULL, &w->full[g], err);
+        if (st == BEM_ERR_RANK) {
+            member_exclude(pc, w, f0, g);
+            st = BEM_OK;
+            continue;
+        }
         for (int k = 0; k < K && st == BEM_OK; k++) {
             for (size_t i = 0; i < cur->n; i++) mask[i] = fold[cur->cluster[i]] != k;
             bem_fit tr;
@@ -371,15 +433,18 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
         pc->cv_gain_pct[g] = 100.0 * (f0->cv_mse - cv) / f0->cv_mse;
         pc->coef[g] = fa->chord ? 0.0 : w->full[g].coef_term[mg.n_terms - 1];
         pc->se[g] = fa->chord ? 0.0 : w->full[g].se_term[mg.n_terms - 1];
-        if (w->full[g].rss < w->full[pc->best].rss) pc->best = g;
+        if (pc->best < 0 || w->full[g].rss < w->full[pc->best].rss) pc->best = g;
     }
     free(mask);
+    *added = pc->best >= 0;
+    if (!*added) pc->n = 0; /* as a family not screened: no curve to show */
     if (st != BEM_OK) {
         char why[BEM_ERROR_MSG_MAX];
         memcpy(why, err ? err->msg : "", err ? sizeof why : 1);
         if (err) bem_error_set(err, st, "family '%s': %s", fa->name, why);
         return st;
     }
+    if (!*added) return BEM_OK;
     /* Nested: per fold the member of least training RSS. */
     bem_fit nested = *f0;
     double total = 0.0;
@@ -416,8 +481,7 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
         row->sign_opposite = row->sign_expected * row->coef < 0.0;
         st = identifiability(cur, &base, row->term, row, err);
     }
-    row->detectable = 5.0 * row->se;
-    row->evidence = evidence_of(row);
+    set_evidence(row);
     return st;
 }
 
@@ -472,9 +536,10 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
         st = screen_against(&cur, &m, &f, folds, seed, prof, rows, &n, err);
         for (int fi = 0; fi < n_fam && st == BEM_OK; fi++) {
             if (used[fi]) continue;
+            int added;
             st = screen_family(&cur, &m, &f, fold, prof, fi, &scratch, w, &rows[n],
-                               &out->profile[k][fi], err);
-            n++;
+                               &out->profile[k][fi], &added, err);
+            n += added;
         }
         if (st != BEM_OK) goto done;
         sort_rows(rows, n);

@@ -126,8 +126,9 @@ static void print_selected(const cli_diagnosis *r, int step, const bem_screen_ro
     const char *name = cli_row_name(r, s);
     const double t = s->t;
     printf("\n  %d. '%s': strong evidence. Added to the model of the step before, it lowers the\n"
-           "     cross-validated MSE by %.2f %% (fold z = %.1f) with strength %.4g +/- %.2g (%.1f s.e.).\n",
-           step + 1, name, s->cv_gain_pct, s->cv_z, s->coef, s->se, t);
+           "     cross-validated MSE by %.2f %% (fold z = %.1f) with strength %.4g +/- %.2g (%.1f s.e.;\n"
+           "     strong takes %.2f s.e. at the %.0f effective clusters behind it).\n",
+           step + 1, name, s->cv_gain_pct, s->cv_z, s->coef, s->se, t, s->t_strong, s->clusters_eff);
     if (s->family >= 0) {
         const bem_family *fa = &r->prof.fam[s->family];
         char par[128];
@@ -334,22 +335,24 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
     }
 
     printf("\nWhich effect: each term added to the base model in turn, best first\n");
-    printf("  %-28s %11s %9s %6s %8s %8s %6s %9s %6s %9s %9s %10s %5s %8s\n", "term", "strength",
-           "s.e.", "t", "MSE -%", "CV -%", "z", "dBIC", "orth%", "dC_Pa/u", "dC_D0/u", "5sigma",
-           "sign", "evidence");
+    printf("  %-28s %11s %9s %6s %8s %8s %6s %9s %6s %9s %9s %6s %10s %5s %8s\n", "term",
+           "strength", "s.e.", "t", "MSE -%", "CV -%", "z", "dBIC", "orth%", "dC_Pa/u", "dC_D0/u",
+           "n_eff", "5sigma", "sign", "evidence");
     for (int k = 0; k < r->sw.n_screen[0]; k++) {
         const bem_screen_row *s = &r->screen[k];
-        printf("  %-28s %11.4g %9.3g %6.1f %8.3f %8.3f %6.1f %9.1f %6.1f %9s %9s %10.3g %5s %8s\n",
-               cli_row_name(r, s), s->coef, s->se, s->t,
-               s->mse_drop_pct, s->cv_gain_pct, s->cv_z, s->d_bic, 100 * s->orthogonal,
-               fmt_g(b[2], s->bias_pa), fmt_g(b[3], s->bias_d0), s->detectable,
-               sign_word(s), evidence_names[s->evidence]);
+        printf("  %-28s %11.4g %9.3g %6.1f %8.3f %8.3f %6.1f %9.1f %6.1f %9s %9s %6.1f %10.3g %5s "
+               "%8s\n",
+               cli_row_name(r, s), s->coef, s->se, s->t, s->mse_drop_pct, s->cv_gain_pct, s->cv_z,
+               s->d_bic, 100 * s->orthogonal, fmt_g(b[2], s->bias_pa), fmt_g(b[3], s->bias_d0),
+               s->clusters_eff, s->detectable, sign_word(s), evidence_names[s->evidence]);
     }
     printf("  (MSE -%%, CV -%%: drop of the in-sample and cross-validated MSE; z: the CV gain over\n"
            "  its fold-to-fold s.e.; orth%%: share of the term's Sigma outside span{Sigma_Pa,\n"
            "  Sigma_D0}; dC_Pa/u, dC_D0/u: bias of the base coefficients per unit strength if the\n"
-           "  term is real but left out; 5sigma: smallest strength seen at 5 s.e.; sign: 'ok' as\n"
-           "  its physics predicts, 'opp' opposite to it, '-' no prediction)\n");
+           "  term is real but left out; n_eff: effective number of clusters (sequences) behind\n"
+           "  the term; 5sigma: smallest strength with strong evidence, the t of 5 sigma at\n"
+           "  n_eff - 1 d.f. times the s.e.; sign: 'ok' as its physics predicts, 'opp' opposite\n"
+           "  to it, '-' no prediction)\n");
     print_profiles(r);
     print_verdict(r);
     print_path(data, r);
@@ -400,6 +403,8 @@ static void json_row(cli_json *j, const char *key, const cli_diagnosis *r, const
     cli_json_num(j, "d_AIC", s->d_aic);
     cli_json_num(j, "d_BIC", s->d_bic);
     cli_json_num(j, "orthogonal_share", s->orthogonal);
+    cli_json_num(j, "clusters_effective", s->clusters_eff);
+    cli_json_num(j, "t_strong", s->t_strong);
     cli_json_num(j, "detectable_5sigma", s->detectable);
     cli_json_int(j, "sign_expected", s->sign_expected);
     cli_json_bool(j, "sign_opposite", s->sign_opposite);
@@ -454,6 +459,7 @@ static void print_json(const bem_dataset *ds, const bem_design *d, const cli_dia
     for (int q = 0; q < r->prof.n_families; q++) {
         const bem_family *fa = &r->prof.fam[q];
         const bem_profile_curve *pc = &r->sw.profile[0][q];
+        if (!pc->n) continue;
         char par[128];
         member_params(fa, pc->best, par, sizeof par);
         cli_json_object(&j, NULL);
@@ -513,13 +519,15 @@ static int write_csv(const char *cmd, const char *dir, const bem_design *d, cons
     snprintf(path, sizeof path, "%s/screen.csv", dir);
     if (!cli_out_open(cmd, path, &o)) return 0;
     fputs("term,strength,se_cluster,mse_drop_pct,cv_gain_pct,cv_z,d_aic,d_bic,orthogonal_share,"
-          "bias_c_pa,bias_c_d0,detectable_5sigma,evidence\n", o.fp);
+          "bias_c_pa,bias_c_d0,clusters_effective,t_strong,detectable_5sigma,evidence\n", o.fp);
     for (int k = 0; k < r->sw.n_screen[0]; k++) {
         const bem_screen_row *s = &r->screen[k];
-        const double v[11] = {s->coef, s->se, s->mse_drop_pct, s->cv_gain_pct, s->cv_z, s->d_aic,
-                              s->d_bic, s->orthogonal, s->bias_pa, s->bias_d0, s->detectable};
+        const double v[] = {s->coef,     s->se,          s->mse_drop_pct, s->cv_gain_pct,
+                            s->cv_z,     s->d_aic,       s->d_bic,        s->orthogonal,
+                            s->bias_pa,  s->bias_d0,     s->clusters_eff, s->t_strong,
+                            s->detectable};
         cli_csv_text(o.fp, cli_row_name(r, s));
-        for (int q = 0; q < 11; q++) fputc(',', o.fp), cli_csv_num(o.fp, v[q]);
+        for (size_t q = 0; q < sizeof v / sizeof v[0]; q++) fputc(',', o.fp), cli_csv_num(o.fp, v[q]);
         fprintf(o.fp, ",%s\n", evidence_names[s->evidence]);
     }
     if (!cli_out_close(cmd, &o, 1)) return 0;

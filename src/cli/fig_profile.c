@@ -1,6 +1,7 @@
 /* The report's figure of the shape families' profiles (docs/diagnose.md
  * "Shapes"): per family, the error drop over its grid on the base model, so
  * that the reader sees how sharp the best shape is and where it lies. */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -50,6 +51,7 @@ bem_plot *fig_profiles(const cli_diagnosis *dg)
             for (int g = g0; g < pc->n; g++)
                 if (!done[g] && same_line(fa, ax, g0, g)) {
                     done[g] = 1;
+                    if (isnan(pc->mse_drop_pct[g])) continue; /* a member the model holds */
                     x[m] = fa->param[g][ax], y[m] = pc->mse_drop_pct[g], cv[m] = pc->cv_gain_pct[g];
                     m++;
                 }

@@ -30,7 +30,11 @@ typedef struct {
     double d_aic, d_bic;            /* change from the base model (negative: better) */
     double orthogonal;              /* share of ||Sigma_T||^2 outside span{base regressors} */
     double bias_pa, bias_d0;        /* omitted-variable bias of C_Pa, C_D0 per unit strength */
-    double detectable;              /* 5 s.e.: smallest strength seen at 5 sigma (50 % power) */
+    double clusters_eff;            /* effective sequences behind the orthogonal share */
+    double t_strong;                /* |t| of strong evidence: Student t, clusters_eff - 1
+                                     * d.f., at the two-sided p of 5 sigma */
+    double detectable;              /* t_strong s.e.: smallest strength seen at 5 sigma
+                                     * (50 % power) */
     double d_c_pa, d_c_d0;          /* how far C_Pa and C_D0 move when the term is added */
     int sign_expected;              /* the catalogue's predicted sign (+1, -1), 0: none */
     int sign_opposite;              /* 1: the strength has the sign opposite to sign_expected */
