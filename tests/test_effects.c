@@ -314,6 +314,49 @@ static void test_engine(const bem_wing_shape *shape)
         }
     }
 
+    /* The shaped terms of diagnose's families through bem_engine_columns
+     * (clap-and-fling summed per step as its factor times the step's
+     * Sigma_Pa) against the same plain loop, element by element. */
+    {
+        const bem_wingbeat *wb = &wbs[1];
+        enum { NS = 5 };
+        const double p[NS][4] = {{BEM_SHAPE_CLAPFLING, 0, 0.2, 1.0}, {BEM_SHAPE_CLAPFLING, 1, 0.3, 0.5},
+                                 {BEM_SHAPE_CLAPFLING, 1, 0.5, 2.0}, {BEM_SHAPE_WAGNER, 0.5, 0, 0},
+                                 {BEM_SHAPE_STALL, 0.7, 0, 0}};
+        bem_term terms[NS];
+        for (int q = 0; q < NS; q++) {
+            memset(&terms[q], 0, sizeof terms[q]);
+            terms[q].shape.kind = (bem_shape_kind)p[q][0];
+            for (int k = 0; k < 3; k++) terms[q].shape.p[k] = p[q][k + 1];
+        }
+        double scratch[BEM_COLUMNS_SCRATCH(NS)], cols[3 * NS], acc[NS][3] = {{0}};
+        CHECK(bem_engine_columns(plain, wb, terms, NS, scratch, cols, &err) == BEM_OK, "columns: %s",
+              err.msg);
+        const double mc = bem_wing_shape_mean_chord(shape);
+        for (int tau = 0; tau < 100; tau++)
+            for (int side = 0; side < 2; side++)
+                for (int j = 0; j < 20; j++) {
+                    const double rh = (j + 0.5) / 20;
+                    double ch, xh;
+                    bem_wing_shape_at(shape, rh, &ch, &xh);
+                    bem_element_state st;
+                    element_at(wb, mc, tau / 100.0, (bem_side)side, rh, ch, xh, 0.75, &st);
+                    for (int q = 0; q < NS; q++) {
+                        double f[3];
+                        bem_effect_shaped(&terms[q].shape, &st, f);
+                        for (int i = 0; i < 3; i++) acc[q][i] += f[i] * 1e3 / 100;
+                    }
+                }
+        for (int q = 0; q < NS; q++) {
+            double scale = 0.0;
+            for (int i = 0; i < 3; i++) scale = fmax(scale, fabs(acc[q][i]));
+            CHECK(scale > 0.0, "shaped term %d is zero on this wingbeat", q);
+            for (int i = 0; i < 3; i++)
+                CHECK(fabs(cols[3 * q + i] - acc[q][i]) <= 1e-9 * scale, "shaped term %d: %.17g, %.17g",
+                      q, cols[3 * q + i], acc[q][i]);
+        }
+    }
+
     /* Clap-and-fling normalisation: at zero separation the hover wingbeat's
      * vertical pressure force gains exactly the strength. */
     {

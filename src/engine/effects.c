@@ -302,6 +302,8 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
     f[0] = f[1] = f[2] = 0.0;
 }
 
+int bem_effect_shape_scales_pa(const bem_effect_shape *sh) { return sh->kind == BEM_SHAPE_CLAPFLING; }
+
 void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, double f[3])
 {
     int zero;

@@ -169,12 +169,17 @@ typedef struct {
     double (*extra)[2][3];
     double (*xe)[3];
     double *k_step;
-    int *live, n_live; /* the terms whose force is not zero at every element of the step */
+    /* The terms whose force is not zero at every element of the step: from
+     * the front, n_live evaluated per element; from the back, n_pa whose
+     * force is the step factor times sigma_Pa (bem_term_scales_pa), summed
+     * as the factor times the step's sum of sigma_Pa. */
+    int *live, n_live, n_pa;
 } term_set;
 
 static void effect_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
                             const wing_flow *fl, size_t j0, size_t m, double dr,
-                            bem_element_state *st, term_fault *bad, int tau, int side)
+                            bem_element_state *st, term_fault *bad, int tau, int side,
+                            double sum_pa[3])
 {
     double(*acc)[3] = ts->xe;
     for (size_t k = 0; k < m; k++) {
@@ -186,6 +191,8 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
         for (int i = 0; i < 3; i++) omega[i] = ws->w.omega0[i] + ws->w.omegar[i] * e->rh[j];
         bem_element_state_element(st, e->r_hat[j], e->c_hat[j], dr, omega, ec, n, fl->wc[k],
                                   fl->wn[k], fl->an[k]);
+        if (ts->n_pa)
+            for (int i = 0; i < 3; i++) sum_pa[i] += st->sigma_pa[i];
         for (int l = 0; l < ts->n_live; l++) {
             const int q = ts->live[l];
             double f[3];
@@ -318,11 +325,13 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
             /* A term that is zero at every element of the step (clap-and-fling
              * outside its envelope) is skipped: adding its zeros would leave
              * the sums as they are, bitwise. */
-            ts->n_live = 0;
+            ts->n_live = ts->n_pa = 0;
             for (int q = 0; q < ts->n; q++) {
                 int zero;
                 ts->k_step[q] = bem_term_step(&ts->t[q], est, &zero);
-                if (!zero) ts->live[ts->n_live++] = q;
+                if (zero) continue;
+                if (bem_term_scales_pa(&ts->t[q])) ts->live[ts->n - 1 - ts->n_pa++] = q;
+                else ts->live[ts->n_live++] = q;
             }
         }
         for (int i = 0; i < 3; i++) {
@@ -331,7 +340,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
         }
         for (int side = 0; side < 2; side++) {
             wing_step ws;
-            double x[3][3] = {{0}}, u[2][3];
+            double x[3][3] = {{0}}, u[2][3], sum_pa[3] = {0.0, 0.0, 0.0};
             if (ts->n) memset(ts->xe, 0, (size_t)ts->n * sizeof *ts->xe); /* not in every step without them */
             bem_eng_side(e, (bem_side)side);
             const double *xq = visit ? e->x0 : e->xq;
@@ -343,7 +352,8 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
                 bem_eng_flow_eval(e, wb, &b, &ws, xq, j0, m, &fl);
                 if (visit) sum_added_mass(e, &fl, j0, m, x);
                 else sum_elements(e, &fl, j0, m, x);
-                if (ts->element) effect_elements(e, ts, &ws, &fl, j0, m, dr, est, &bad, tau, side);
+                if (ts->element)
+                    effect_elements(e, ts, &ws, &fl, j0, m, dr, est, &bad, tau, side, sum_pa);
                 if (!visit) continue;
                 if (j0 == 0) { /* the basis: the frame's x and z axes, or the first element's axes */
                     if (fl.planar) {
@@ -358,6 +368,13 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
                 }
                 bem_eng_chord_elements(e, wb, &b, &ws, (const double(*)[3])u, j0, m, &fl,
                                e->chord + (size_t)side * e->n + j0);
+            }
+            for (int l = 0; ts->element && l < ts->n_pa; l++) {
+                const int q = ts->live[ts->n - 1 - l];
+                for (int i = 0; i < 3; i++) ts->xe[q][i] = ts->k_step[q] * sum_pa[i];
+                if (bad.q < 0 && !(isfinite(ts->xe[q][0]) && isfinite(ts->xe[q][1]) &&
+                                   isfinite(ts->xe[q][2])))
+                    bad = (term_fault){q, tau, side, 0};
             }
             for (int q = 0; q < ts->n; q++)
                 for (int i = 0; i < 3; i++) ts->extra[q][side][i] += ts->xe[q][i];
@@ -377,7 +394,7 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
 {
     double extra[BEM_MAX_EXTRA][2][3], xe[BEM_MAX_EXTRA][3], k_step[BEM_MAX_EXTRA];
     int live[BEM_MAX_EXTRA];
-    term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0};
+    term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0, 0};
     term_fault bad;
     bem_element_state est;
     bem_status st = sweep(e, wb, visit, ctx, &ts, out, &bad, &est, err);
@@ -390,7 +407,7 @@ bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_t
                               double *scratch, double *cols, bem_error *err)
 {
     term_set ts = {terms, n, 0, (double(*)[2][3])scratch, (double(*)[3])(scratch + 6 * (size_t)n),
-                   scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0};
+                   scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0, 0};
     for (int q = 0; q < n; q++) ts.element |= !bem_term_is_wingbeat(&terms[q]);
     term_fault bad;
     bem_element_state est;

@@ -304,6 +304,11 @@ double bem_term_step(const bem_term *t, const bem_element_state *st, int *zero)
                                                             : 0.0;
 }
 
+int bem_term_scales_pa(const bem_term *t)
+{
+    return !t->catalogue && bem_effect_shape_scales_pa(&t->shape);
+}
+
 void bem_term_element(const bem_term *t, const bem_element_state *st, double f[3])
 {
     int zero;

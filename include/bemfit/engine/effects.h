@@ -226,6 +226,10 @@ void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, 
 double bem_effect_shaped_step(const bem_effect_shape *sh, const bem_element_state *st, int *zero);
 void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *st, double k_step,
                           double f[3]);
+/* 1 when the shape's element regressor is its step factor times sigma_Pa
+ * (clap-and-fling), so that a step's sum over the elements is the factor
+ * times the step's sum of sigma_Pa: one product instead of one per element. */
+int bem_effect_shape_scales_pa(const bem_effect_shape *sh);
 
 /* Jones' Wagner function Phi(tau), tau >= 0 in semichords. */
 double bem_wagner_phi(double tau);

@@ -82,6 +82,10 @@ void bem_term_element_at(const bem_term *t, const bem_element_state *st, double 
                          double f[3]);
 void bem_term_wingbeat(const bem_term *t, const bem_element_state *st, const bem_wingbeat *wb,
                        double f[3]);
+/* 1 when the term's element force is its step factor times sigma_Pa
+ * (bem_effect_shape_scales_pa): its step sum is the factor times the
+ * step's sum of sigma_Pa, to rounding. */
+int bem_term_scales_pa(const bem_term *t);
 
 /* The variables a user expression may use, for documentation and help. */
 const bem_expr_var *bem_term_variables(int wingbeat_level, size_t *n);
