@@ -225,6 +225,43 @@ static void test_wingbeat_layer(const bem_wing_shape *shape)
     }
 }
 
+/* The stroke sum (mN, lab) of n regressors, each the force f(q, st) of an
+ * element, by a plain loop over 100 steps, both wings and 20 elements
+ * through the reference point kinematics: what the engine must equal. */
+typedef void (*element_force_fn)(const void *ctx, int q, const bem_element_state *st, double f[3]);
+
+static void plain_sum(const bem_wingbeat *wb, const bem_wing_shape *shape, int n,
+                      element_force_fn force, const void *ctx, double acc[][3])
+{
+    const double mc = bem_wing_shape_mean_chord(shape);
+    for (int q = 0; q < n; q++) acc[q][0] = acc[q][1] = acc[q][2] = 0.0;
+    for (int tau = 0; tau < 100; tau++)
+        for (int side = 0; side < 2; side++)
+            for (int j = 0; j < 20; j++) {
+                const double rh = (j + 0.5) / 20;
+                double ch, xh;
+                bem_wing_shape_at(shape, rh, &ch, &xh);
+                bem_element_state st;
+                element_at(wb, mc, tau / 100.0, (bem_side)side, rh, ch, xh, 0.75, &st);
+                for (int q = 0; q < n; q++) {
+                    double f[3];
+                    force(ctx, q, &st, f);
+                    for (int i = 0; i < 3; i++) acc[q][i] += f[i] * 1e3 / 100;
+                }
+            }
+}
+
+static void catalogue_force(const void *ctx, int q, const bem_element_state *st, double f[3])
+{
+    (void)ctx;
+    bem_effect_element((bem_effect_id)q, st, f);
+}
+
+static void shaped_force(const void *ctx, int q, const bem_element_state *st, double f[3])
+{
+    bem_effect_shaped(&((const bem_term *)ctx)[q].shape, st, f);
+}
+
 /* The engine: sums without effects unchanged bitwise, the regressors equal
  * to a plain per-element sum, batches equal to single calls, the clap-and-
  * fling normalisation, and amscale equal to Sigma_A. */
@@ -284,22 +321,9 @@ static void test_engine(const bem_wing_shape *shape)
         const bem_wingbeat *wb = &wbs[0];
         bem_sums s1;
         bem_engine_sums(fx, wb, &s1, &err);
-        double acc[BEM_EFFECT_COUNT][3] = {{0}};
+        double acc[BEM_EFFECT_COUNT][3];
+        plain_sum(wb, shape, BEM_EFFECT_COUNT, catalogue_force, NULL, acc);
         const double mc = bem_wing_shape_mean_chord(shape);
-        for (int tau = 0; tau < 100; tau++)
-            for (int side = 0; side < 2; side++)
-                for (int j = 0; j < 20; j++) {
-                    const double rh = (j + 0.5) / 20;
-                    double ch, xh;
-                    bem_wing_shape_at(shape, rh, &ch, &xh);
-                    bem_element_state st;
-                    element_at(wb, mc, tau / 100.0, (bem_side)side, rh, ch, xh, 0.75, &st);
-                    for (int q = 0; q < BEM_EFFECT_COUNT; q++) {
-                        double f[3];
-                        bem_effect_element((bem_effect_id)q, &st, f);
-                        for (int i = 0; i < 3; i++) acc[q][i] += f[i] * 1e3 / 100;
-                    }
-                }
         bem_element_state st;
         bem_element_state_wingbeat(&st, wb, mc, 100);
         double fw[3];
@@ -329,24 +353,10 @@ static void test_engine(const bem_wing_shape *shape)
             terms[q].shape.kind = (bem_shape_kind)p[q][0];
             for (int k = 0; k < 3; k++) terms[q].shape.p[k] = p[q][k + 1];
         }
-        double scratch[BEM_COLUMNS_SCRATCH(NS)], cols[3 * NS], acc[NS][3] = {{0}};
+        double scratch[BEM_COLUMNS_SCRATCH(NS)], cols[3 * NS], acc[NS][3];
         CHECK(bem_engine_columns(plain, wb, terms, NS, scratch, cols, &err) == BEM_OK, "columns: %s",
               err.msg);
-        const double mc = bem_wing_shape_mean_chord(shape);
-        for (int tau = 0; tau < 100; tau++)
-            for (int side = 0; side < 2; side++)
-                for (int j = 0; j < 20; j++) {
-                    const double rh = (j + 0.5) / 20;
-                    double ch, xh;
-                    bem_wing_shape_at(shape, rh, &ch, &xh);
-                    bem_element_state st;
-                    element_at(wb, mc, tau / 100.0, (bem_side)side, rh, ch, xh, 0.75, &st);
-                    for (int q = 0; q < NS; q++) {
-                        double f[3];
-                        bem_effect_shaped(&terms[q].shape, &st, f);
-                        for (int i = 0; i < 3; i++) acc[q][i] += f[i] * 1e3 / 100;
-                    }
-                }
+        plain_sum(wb, shape, NS, shaped_force, terms, acc);
         for (int q = 0; q < NS; q++) {
             double scale = 0.0;
             for (int i = 0; i < 3; i++) scale = fmax(scale, fabs(acc[q][i]));
