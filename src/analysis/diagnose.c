@@ -164,7 +164,7 @@ static bem_status screen_against(const bem_design *d, const bem_model *m, const 
         bem_fit f1;
         st = bem_model_add(&m1, t, 0, 0.0, err);
         if (st == BEM_OK) st = bem_fit_model(d, &m1, NULL, &f1, err);
-        if (st == BEM_ERR_RANK) { /* a copy of a column in m (a family member): nothing to add */
+        if (st == BEM_ERR_RANK) { /* collinear with m's columns (a copy of a member in it) */
             st = BEM_OK;
             continue;
         }
@@ -386,16 +386,15 @@ static void member_exclude(bem_profile_curve *pc, family_work *w, const bem_fit 
  * cross-validation: in each outer fold the member is chosen by least
  * training RSS, on the training sequences alone, and that choice is
  * scored on the held-out fold; so the shape's freedom is paid for in the
- * CV gain (docs/diagnose.md "Shapes"). *added: 0 when no member adds a
- * column the model lacks (row then unset). */
+ * CV gain (docs/diagnose.md "Shapes"). When no member adds a column the
+ * model lacks, pc->n is 0, as for a family not screened, and row is unset. */
 static bem_status screen_family(const bem_design *cur, const bem_model *m, const bem_fit *f0,
                                 const int *fold, const bem_profile_spec *prof, int fi,
                                 const chord_view *scratch, family_work *w, bem_screen_row *row,
-                                bem_profile_curve *pc, int *added, bem_error *err)
+                                bem_profile_curve *pc, bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
     const int K = f0->cv_folds;
-    *added = 0;
     bem_design dg = *cur;
     unsigned char *mask = malloc(cur->n);
     if (!mask) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
@@ -436,15 +435,14 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
         if (pc->best < 0 || w->full[g].rss < w->full[pc->best].rss) pc->best = g;
     }
     free(mask);
-    *added = pc->best >= 0;
-    if (!*added) pc->n = 0; /* as a family not screened: no curve to show */
+    if (pc->best < 0) pc->n = 0;
     if (st != BEM_OK) {
         char why[BEM_ERROR_MSG_MAX];
         memcpy(why, err ? err->msg : "", err ? sizeof why : 1);
         if (err) bem_error_set(err, st, "family '%s': %s", fa->name, why);
         return st;
     }
-    if (!*added) return BEM_OK;
+    if (!pc->n) return BEM_OK;
     /* Nested: per fold the member of least training RSS. */
     bem_fit nested = *f0;
     double total = 0.0;
@@ -536,10 +534,9 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
         st = screen_against(&cur, &m, &f, folds, seed, prof, rows, &n, err);
         for (int fi = 0; fi < n_fam && st == BEM_OK; fi++) {
             if (used[fi]) continue;
-            int added;
             st = screen_family(&cur, &m, &f, fold, prof, fi, &scratch, w, &rows[n],
-                               &out->profile[k][fi], &added, err);
-            n += added;
+                               &out->profile[k][fi], err);
+            n += out->profile[k][fi].n > 0;
         }
         if (st != BEM_OK) goto done;
         sort_rows(rows, n);
