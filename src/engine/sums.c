@@ -198,7 +198,7 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
             double f[3];
             bem_term_element_at(&ts->t[q], st, ts->k_step[q], f);
             for (int i = 0; i < 3; i++) acc[q][i] += f[i];
-            if (bad->q < 0 && !(isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2])))
+            if (bad->q < 0 && !all_finite(f, 3))
                 *bad = (term_fault){q, tau, side, (long)j};
         }
     }
@@ -214,7 +214,7 @@ static void effect_finish(const bem_engine *e, const bem_element_state *st, cons
         const int on = q < e->n_effects;
         double f[3] = {0.0, 0.0, 0.0};
         if (on) bem_term_wingbeat(&e->terms[q], st, wb, f);
-        if (on && bad->q < 0 && !(isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2])))
+        if (on && bad->q < 0 && !all_finite(f, 3))
             *bad = (term_fault){q, 0, 0, -1};
         out->extra_id[q] = on && e->terms[q].catalogue ? e->terms[q].effect : (bem_effect_id)0;
         for (int side = 0; side < 2; side++)
@@ -232,7 +232,7 @@ static void columns_finish(const term_set *ts, const bem_element_state *st, cons
     for (int q = 0; q < ts->n; q++) {
         double f[3];
         bem_term_wingbeat(&ts->t[q], st, wb, f);
-        if (bad->q < 0 && !(isfinite(f[0]) && isfinite(f[1]) && isfinite(f[2])))
+        if (bad->q < 0 && !all_finite(f, 3))
             *bad = (term_fault){q, 0, 0, -1};
         for (int i = 0; i < 3; i++)
             cols[3 * q + i] = (ts->extra[q][0][i] * scale + 0.5 * f[i] * MN) +
@@ -372,9 +372,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
             for (int l = 0; ts->element && l < ts->n_pa; l++) {
                 const int q = ts->live[ts->n - 1 - l];
                 for (int i = 0; i < 3; i++) ts->xe[q][i] = ts->k_step[q] * sum_pa[i];
-                if (bad.q < 0 && !(isfinite(ts->xe[q][0]) && isfinite(ts->xe[q][1]) &&
-                                   isfinite(ts->xe[q][2])))
-                    bad = (term_fault){q, tau, side, 0};
+                if (bad.q < 0 && !all_finite(ts->xe[q], 3)) bad = (term_fault){q, tau, side, 0};
             }
             for (int q = 0; q < ts->n; q++)
                 for (int i = 0; i < 3; i++) ts->extra[q][side][i] += ts->xe[q][i];
