@@ -209,16 +209,13 @@ void bem_qd_moments_free(bem_qd_moments *mo)
     memset(mo, 0, sizeof *mo);
 }
 
-/* The free columns' square system of the summed blocks, less group `skip`
- * (n_cl: none). */
-static void free_system(const bem_qd_moments *mo, const int *idx, int q, size_t skip,
-                        double *a, double *c)
+/* The free columns' square system of the summed blocks. */
+static void free_system(const bem_qd_moments *mo, const int *idx, int q, double *a, double *c)
 {
     const size_t p = (size_t)mo->p;
     memset(a, 0, (size_t)(q * q) * sizeof *a);
     memset(c, 0, (size_t)q * sizeof *c);
     for (size_t g = 0; g < mo->n_cl; g++) {
-        if (g == skip) continue;
         const double *ag = mo->a + g * p * p, *cg = mo->c + g * p;
         for (int u = 0; u < q; u++) {
             c[u] += cg[idx[u]];
@@ -266,7 +263,7 @@ bem_status bem_qd_solve(const bem_qd_moments *mo, const int *nonneg, bem_qd_fit 
     int all[BEM_MAX_REG];
     for (int j = 0; j < p; j++) all[j] = j;
     double a[BEM_MAX_REG * BEM_MAX_REG], c[BEM_MAX_REG];
-    free_system(mo, all, p, mo->n_cl, a, c);
+    free_system(mo, all, p, a, c);
     const int q = bem_qd_solve_sums(p, a, c, nonneg, out->beta, out->beta_u, out->clamped);
     if (q < 0)
         return bem_error_set(err, BEM_ERR_RANK, "the instruments do not identify the %d "
@@ -288,7 +285,7 @@ static int qd_covariance(const bem_qd_moments *mo, const int *idx, int q, const 
     const size_t p = (size_t)mo->p;
     double a[BEM_MAX_REG * BEM_MAX_REG], c[BEM_MAX_REG], eye[BEM_MAX_REG * BEM_MAX_REG],
         ai[BEM_MAX_REG * BEM_MAX_REG];
-    free_system(mo, idx, q, mo->n_cl, a, c);
+    free_system(mo, idx, q, a, c);
     for (int u = 0; u < q * q; u++) eye[u] = 0.0;
     for (int u = 0; u < q; u++) eye[u * q + u] = 1.0;
     if (!lu_solve(q, a, q, eye, ai)) return 0;
@@ -319,8 +316,15 @@ static int qd_covariance(const bem_qd_moments *mo, const int *idx, int q, const 
     const double G = (double)mo->n_cl;
     double v[BEM_MAX_REG * BEM_MAX_REG] = {0};
     for (size_t g = 0; g < mo->n_cl; g++) {
+        /* The sums less sequence g as the total less its block: O(G) in
+         * all, where summing the other G - 1 blocks anew was O(G^2). */
         double ag[BEM_MAX_REG * BEM_MAX_REG], cg[BEM_MAX_REG], bg[BEM_MAX_REG];
-        free_system(mo, idx, q, g, ag, cg);
+        const double *a_g = mo->a + g * p * p, *c_g = mo->c + g * p;
+        for (int u = 0; u < q; u++) {
+            cg[u] = c[u] - c_g[idx[u]];
+            for (int w = 0; w < q; w++)
+                ag[u * q + w] = a[u * q + w] - a_g[(size_t)idx[u] * p + (size_t)idx[w]];
+        }
         if (!lu_solve(q, ag, 1, cg, bg)) return 0;
         for (int u = 0; u < q; u++) bg[u] -= b[idx[u]];
         for (int u = 0; u < q; u++)
