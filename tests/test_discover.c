@@ -55,6 +55,55 @@ static const bem_screen_step *step_named(const set *s, const bem_stepwise *sw, c
 
 static bem_stepwise sw; /* large: static */
 
+/* Doubles equal bit for bit (NAN included). */
+static int same_bits(const double *a, const double *b, size_t n) { return !memcmp(a, b, n * sizeof *a); }
+
+static int same_row(const bem_screen_row *a, const bem_screen_row *b)
+{
+    const double x[] = {a->coef, a->se, a->t, a->mse_drop_pct, a->cv_gain_pct, a->cv_z, a->d_aic,
+                        a->d_bic, a->orthogonal, a->bias_pa, a->bias_d0, a->clusters_eff,
+                        a->t_strong, a->detectable, a->d_c_pa, a->d_c_d0};
+    const double y[] = {b->coef, b->se, b->t, b->mse_drop_pct, b->cv_gain_pct, b->cv_z, b->d_aic,
+                        b->d_bic, b->orthogonal, b->bias_pa, b->bias_d0, b->clusters_eff,
+                        b->t_strong, b->detectable, b->d_c_pa, b->d_c_d0};
+    return a->term == b->term && a->family == b->family && a->member == b->member &&
+           a->evidence == b->evidence && a->sign_opposite == b->sign_opposite &&
+           same_bits(x, y, sizeof x / sizeof x[0]);
+}
+
+/* The selection of set s again on a pool of `threads`: every screen, row
+ * and profile point bitwise that of the calling thread alone (sw). */
+static void same_on_pool(const set *s, int threads, const char *label)
+{
+    static bem_stepwise pw;
+    bem_error err = {0};
+    bem_model base = {0};
+    bem_workers *pool = bem_workers_new(threads, &err);
+    CHECK(pool != NULL, "%s: pool: %s", label, err.msg);
+    if (!pool) return;
+    const bem_status st = bem_design_stepwise(&s->d, &base, 10, 1, BEM_STEPWISE_MAX, &s->prof, pool, &pw, &err);
+    bem_workers_free(pool);
+    CHECK(st == BEM_OK, "%s: stepwise on %d threads: %s", label, threads, err.msg);
+    if (st != BEM_OK) return;
+    int rows = 0, bad = 0;
+    CHECK(pw.n_steps == sw.n_steps && pw.n_screens == sw.n_screens, "%s: %d threads: %d steps, %d alone",
+          label, threads, pw.n_steps, sw.n_steps);
+    for (int k = 0; k < sw.n_screens && k < pw.n_screens; k++) {
+        bad += pw.n_screen[k] != sw.n_screen[k];
+        for (int r = 0; r < sw.n_screen[k] && r < pw.n_screen[k]; r++, rows++)
+            bad += !same_row(&pw.screen[k][r], &sw.screen[k][r]);
+        for (int f = 0; f < s->prof.n_families; f++) {
+            const bem_profile_curve *a = &pw.profile[k][f], *b = &sw.profile[k][f];
+            bad += a->n != b->n || a->best != b->best ||
+                   !same_bits(a->mse_drop_pct, b->mse_drop_pct, BEM_FAMILY_MAX) ||
+                   !same_bits(a->cv_gain_pct, b->cv_gain_pct, BEM_FAMILY_MAX) ||
+                   !same_bits(a->coef, b->coef, BEM_FAMILY_MAX) || !same_bits(a->se, b->se, BEM_FAMILY_MAX);
+        }
+    }
+    printf("%s: on %d threads, %d screen rows and their profiles: %d differ\n", label, threads, rows, bad);
+    CHECK(bad == 0, "%s: %d of the screens' rows or profiles differ on %d threads", label, bad, threads);
+}
+
 /* The row of the first screen whose name starts with prefix, or NULL. */
 static const bem_screen_row *first_screen_row(const set *s, const char *prefix)
 {
@@ -67,7 +116,7 @@ static int run(set *s, const char *label)
 {
     bem_error err = {0};
     bem_model base = {0};
-    if (bem_design_stepwise(&s->d, &base, 10, 1, BEM_STEPWISE_MAX, &s->prof, &sw, &err) != BEM_OK) {
+    if (bem_design_stepwise(&s->d, &base, 10, 1, BEM_STEPWISE_MAX, &s->prof, NULL, &sw, &err) != BEM_OK) {
         CHECK(0, "%s: stepwise: %s", label, err.msg);
         return 0;
     }
@@ -121,6 +170,7 @@ int main(void)
             for (int q = 0; q < n_alt; q++) named |= !strcmp(row_name(&s, &sw.screen[0][idx[q]]), other);
             CHECK(named, "A: '%s' is not named as the alternative of '%s'", other, n0);
         }
+        same_on_pool(&s, 3, "A");
     }
     free_set(&s);
 

@@ -102,7 +102,7 @@ int main(int argc, char **argv)
         if (!make_set(&s, &p, &shape, have_hide ? &hide : NULL, hide_strength, shapes)) return 1;
         bem_model base = {0};
         static bem_stepwise sw;
-        if (bem_design_stepwise(&s.d, &base, 10, 1, BEM_STEPWISE_MAX, shapes ? &s.prof : NULL, &sw, &err) != BEM_OK) {
+        if (bem_design_stepwise(&s.d, &base, 10, 1, BEM_STEPWISE_MAX, shapes ? &s.prof : NULL, NULL, &sw, &err) != BEM_OK) {
             fprintf(stderr, "stepwise: %s\n", err.msg);
             return 1;
         }

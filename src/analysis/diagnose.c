@@ -147,53 +147,63 @@ static int family_of(const bem_profile_spec *prof, int t)
     return -1;
 }
 
-static bem_status screen_against(const bem_design *d, const bem_model *m, const bem_fit *f0,
-                                 int folds, uint64_t seed, const bem_profile_spec *prof,
-                                 bem_screen_row *rows, int *n_rows, bem_error *err)
+/* The row of plain term t added to m (fit f0 with its CV); *kept 0 when
+ * t's column is collinear with m's (a copy of a member in it). */
+static bem_status plain_row(const bem_design *d, const bem_model *m, const bem_fit *f0, int folds,
+                            uint64_t seed, int t, bem_screen_row *row, int *kept, bem_error *err)
 {
     bem_model base = *m;
     base.n_terms = 0;
+    memset(row, 0, sizeof *row);
+    row->term = t;
+    *kept = 0;
+    bem_model m1 = *m;
+    bem_fit f1;
+    bem_status st = bem_model_add(&m1, t, 0, 0.0, err);
+    if (st == BEM_OK) st = bem_fit_model(d, &m1, NULL, &f1, err);
+    if (st == BEM_ERR_RANK) return BEM_OK;
+    if (st == BEM_OK) st = bem_fit_cross_validate(d, &m1, folds, seed, &f1, err);
+    if (st == BEM_OK) st = identifiability(d, &base, t, row, err);
+    if (st != BEM_OK) {
+        char why[BEM_ERROR_MSG_MAX];
+        memcpy(why, err ? err->msg : "", err ? sizeof why : 1);
+        if (err) bem_error_set(err, st, "term '%s': %s", d->term_names[t], why);
+        return st;
+    }
+    *kept = 1;
+    row->coef = f1.coef_term[m1.n_terms - 1];
+    row->se = f1.se_term[m1.n_terms - 1];
+    row->mse_drop_pct = 100.0 * (f0->mse - f1.mse) / f0->mse;
+    row->cv_gain_pct = 100.0 * (f0->cv_mse - f1.cv_mse) / f0->cv_mse;
+    row->cv_z = fold_z(f0, &f1);
+    row->d_aic = f1.aic - f0->aic;
+    row->d_bic = f1.bic - f0->bic;
+    row->t = row->se > 0.0 ? row->coef / row->se : 0.0;
+    row->family = -1;
+    row->d_c_pa = f1.c_pa - f0->c_pa;
+    row->d_c_d0 = f1.c_d0 - f0->c_d0;
+    /* Catalogue terms carry the sign their physics predicts; a user term
+     * may not take a catalogue name (terms.h), so the name decides. */
+    const int id = bem_effect_lookup(d->term_names[t]);
+    row->sign_expected = id >= 0 ? bem_effect_info_of((bem_effect_id)id)->sign : 0;
+    row->sign_opposite = row->sign_expected * row->coef < 0.0;
+    set_evidence(row);
+    return BEM_OK;
+}
+
+/* The screen of every plain term not in m against m (fit f0 with its CV),
+ * one after another: the screen without families. */
+static bem_status screen_against(const bem_design *d, const bem_model *m, const bem_fit *f0,
+                                 int folds, uint64_t seed, bem_screen_row *rows, int *n_rows,
+                                 bem_error *err)
+{
     bem_status st = BEM_OK;
     int n = 0;
     for (int t = 0; t < d->n_terms && st == BEM_OK; t++) {
-        if (model_has(m, t) || family_of(prof, t) >= 0) continue;
-        bem_screen_row *row = &rows[n];
-        memset(row, 0, sizeof *row);
-        row->term = t;
-        bem_model m1 = *m;
-        bem_fit f1;
-        st = bem_model_add(&m1, t, 0, 0.0, err);
-        if (st == BEM_OK) st = bem_fit_model(d, &m1, NULL, &f1, err);
-        if (st == BEM_ERR_RANK) { /* collinear with m's columns (a copy of a member in it) */
-            st = BEM_OK;
-            continue;
-        }
-        if (st == BEM_OK) st = bem_fit_cross_validate(d, &m1, folds, seed, &f1, err);
-        if (st == BEM_OK) st = identifiability(d, &base, t, row, err);
-        if (st != BEM_OK) {
-            char why[BEM_ERROR_MSG_MAX];
-            memcpy(why, err ? err->msg : "", err ? sizeof why : 1);
-            if (err) bem_error_set(err, st, "term '%s': %s", d->term_names[t], why);
-            break;
-        }
-        row->coef = f1.coef_term[m1.n_terms - 1];
-        row->se = f1.se_term[m1.n_terms - 1];
-        row->mse_drop_pct = 100.0 * (f0->mse - f1.mse) / f0->mse;
-        row->cv_gain_pct = 100.0 * (f0->cv_mse - f1.cv_mse) / f0->cv_mse;
-        row->cv_z = fold_z(f0, &f1);
-        row->d_aic = f1.aic - f0->aic;
-        row->d_bic = f1.bic - f0->bic;
-        row->t = row->se > 0.0 ? row->coef / row->se : 0.0;
-        row->family = -1;
-        row->d_c_pa = f1.c_pa - f0->c_pa;
-        row->d_c_d0 = f1.c_d0 - f0->c_d0;
-        /* Catalogue terms carry the sign their physics predicts; a user term
-         * may not take a catalogue name (terms.h), so the name decides. */
-        const int id = bem_effect_lookup(d->term_names[t]);
-        row->sign_expected = id >= 0 ? bem_effect_info_of((bem_effect_id)id)->sign : 0;
-        row->sign_opposite = row->sign_expected * row->coef < 0.0;
-        set_evidence(row);
-        n++;
+        if (model_has(m, t)) continue;
+        int kept;
+        st = plain_row(d, m, f0, folds, seed, t, &rows[n], &kept, err);
+        n += kept;
     }
     *n_rows = n;
     return st;
@@ -206,7 +216,7 @@ bem_status bem_design_screen_model(const bem_design *d, const bem_model *m, int 
     bem_fit f0;
     bem_status st = bem_fit_model(d, m, NULL, &f0, err);
     if (st == BEM_OK) st = bem_fit_cross_validate(d, m, folds, seed, &f0, err);
-    if (st == BEM_OK) st = screen_against(d, m, &f0, folds, seed, NULL, rows, n_rows, err);
+    if (st == BEM_OK) st = screen_against(d, m, &f0, folds, seed, rows, n_rows, err);
     if (st == BEM_OK) qsort(rows, (size_t)*n_rows, sizeof *rows, screen_cmp);
     return st;
 }
@@ -273,11 +283,13 @@ static double fold_sse(const bem_design *d, const bem_model *m, const bem_fit *f
     return sse;
 }
 
-/* Scratch of a family's profile: per member and fold the training RSS and
- * the held-out SSE. */
+/* Scratch of a family's profile: per member its full fit, whether it left
+ * the choice (member_exclude), and per fold the training RSS and the
+ * held-out SSE. */
 typedef struct {
     double train[BEM_FAMILY_MAX][BEM_MAX_FOLDS], held[BEM_FAMILY_MAX][BEM_MAX_FOLDS];
     bem_fit full[BEM_FAMILY_MAX];
+    int excluded[BEM_FAMILY_MAX];
 } family_work;
 
 /* The clustered s.e. of the chord point at member b of family fa: the
@@ -375,6 +387,7 @@ static bem_status chord_row(const bem_design *cur, const bem_model *m, const bem
  * the model without it. */
 static void member_exclude(bem_profile_curve *pc, family_work *w, const bem_fit *f0, int g)
 {
+    w->excluded[g] = 1;
     pc->mse_drop_pct[g] = pc->cv_gain_pct[g] = pc->coef[g] = pc->se[g] = (double)NAN;
     for (int k = 0; k < f0->cv_folds; k++) {
         w->train[g][k] = (double)INFINITY;
@@ -382,67 +395,73 @@ static void member_exclude(bem_profile_curve *pc, family_work *w, const bem_fit 
     }
 }
 
-/* Family fam added to model m (fit f0 with its CV) on design cur, by nested
- * cross-validation: in each outer fold the member is chosen by least
- * training RSS, on the training sequences alone, and that choice is
- * scored on the held-out fold; so the shape's freedom is paid for in the
- * CV gain (docs/diagnose.md "Shapes"). When no member adds a column the
- * model lacks, pc->n is 0, as for a family not screened, and row is unset. */
-static bem_status screen_family(const bem_design *cur, const bem_model *m, const bem_fit *f0,
-                                const int *fold, const bem_profile_spec *prof, int fi,
-                                const chord_view *scratch, family_work *w, bem_screen_row *row,
-                                bem_profile_curve *pc, bem_error *err)
+/* Member g of family fi added to model m (fit f0 with its CV) on design
+ * cur: its full fit, and per outer fold its training RSS and held-out SSE,
+ * into w and pc. scratch: the chord view of this call; mask: cur->n. */
+static bem_status member_fits(const bem_design *cur, const bem_model *m, const bem_fit *f0,
+                              const int *fold, const bem_profile_spec *prof, int fi, int g,
+                              const chord_view *scratch, unsigned char *mask, family_work *w,
+                              bem_profile_curve *pc, bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
     const int K = f0->cv_folds;
     bem_design dg = *cur;
-    unsigned char *mask = malloc(cur->n);
-    if (!mask) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
-    bem_status st = BEM_OK;
     bem_model mg = *m;
-    memset(pc, 0, sizeof *pc);
-    pc->n = fa->n;
-    pc->best = -1;
-    for (int g = 0; g < fa->n && st == BEM_OK; g++) {
-        mg = *m;
-        if (fa->chord) {
-            dg = chord_design(cur, prof, fa, g, scratch);
-        } else {
-            st = bem_model_add(&mg, fa->first + g, 0, 0.0, err);
-        }
-        if (st == BEM_OK) st = bem_fit_model(&dg, &mg, NULL, &w->full[g], err);
-        if (st == BEM_ERR_RANK) {
-            member_exclude(pc, w, f0, g);
-            st = BEM_OK;
-            continue;
-        }
-        for (int k = 0; k < K && st == BEM_OK; k++) {
-            for (size_t i = 0; i < cur->n; i++) mask[i] = fold[cur->cluster[i]] != k;
-            bem_fit tr;
-            st = bem_fit_model(&dg, &mg, mask, &tr, err);
-            if (st != BEM_OK) break;
-            w->train[g][k] = tr.rss;
-            w->held[g][k] = fold_sse(&dg, &mg, &tr, fold, k);
-        }
-        if (st != BEM_OK) break;
-        double cv = 0.0;
-        for (int k = 0; k < K; k++) cv += w->held[g][k];
-        cv /= 3.0 * (double)cur->n;
-        pc->mse_drop_pct[g] = 100.0 * (f0->mse - w->full[g].mse) / f0->mse;
-        pc->cv_gain_pct[g] = 100.0 * (f0->cv_mse - cv) / f0->cv_mse;
-        pc->coef[g] = fa->chord ? 0.0 : w->full[g].coef_term[mg.n_terms - 1];
-        pc->se[g] = fa->chord ? 0.0 : w->full[g].se_term[mg.n_terms - 1];
-        if (pc->best < 0 || w->full[g].rss < w->full[pc->best].rss) pc->best = g;
+    bem_status st = BEM_OK;
+    w->excluded[g] = 0;
+    if (fa->chord) dg = chord_design(cur, prof, fa, g, scratch);
+    else st = bem_model_add(&mg, fa->first + g, 0, 0.0, err);
+    if (st == BEM_OK) st = bem_fit_model(&dg, &mg, NULL, &w->full[g], err);
+    if (st == BEM_ERR_RANK) {
+        member_exclude(pc, w, f0, g);
+        return BEM_OK;
     }
-    free(mask);
-    if (pc->best < 0) pc->n = 0;
+    for (int k = 0; k < K && st == BEM_OK; k++) {
+        for (size_t i = 0; i < cur->n; i++) mask[i] = fold[cur->cluster[i]] != k;
+        bem_fit tr;
+        st = bem_fit_model(&dg, &mg, mask, &tr, err);
+        if (st != BEM_OK) break;
+        w->train[g][k] = tr.rss;
+        w->held[g][k] = fold_sse(&dg, &mg, &tr, fold, k);
+    }
     if (st != BEM_OK) {
         char why[BEM_ERROR_MSG_MAX];
         memcpy(why, err ? err->msg : "", err ? sizeof why : 1);
         if (err) bem_error_set(err, st, "family '%s': %s", fa->name, why);
         return st;
     }
-    if (!pc->n) return BEM_OK;
+    double cv = 0.0;
+    for (int k = 0; k < K; k++) cv += w->held[g][k];
+    cv /= 3.0 * (double)cur->n;
+    pc->mse_drop_pct[g] = 100.0 * (f0->mse - w->full[g].mse) / f0->mse;
+    pc->cv_gain_pct[g] = 100.0 * (f0->cv_mse - cv) / f0->cv_mse;
+    pc->coef[g] = fa->chord ? 0.0 : w->full[g].coef_term[mg.n_terms - 1];
+    pc->se[g] = fa->chord ? 0.0 : w->full[g].se_term[mg.n_terms - 1];
+    return BEM_OK;
+}
+
+/* Family fi added to model m (fit f0 with its CV) on design cur, by nested
+ * cross-validation, from its members' fits in w (member_fits): in each
+ * outer fold the member is chosen by least training RSS, on the training
+ * sequences alone, and that choice is scored on the held-out fold; so the
+ * shape's freedom is paid for in the CV gain (docs/diagnose.md "Shapes").
+ * When no member adds a column the model lacks, pc->n is 0, as for a
+ * family not screened, and row is unset. */
+static bem_status family_row(const bem_design *cur, const bem_model *m, const bem_fit *f0,
+                             const bem_profile_spec *prof, int fi, const chord_view *scratch,
+                             const family_work *w, bem_screen_row *row, bem_profile_curve *pc,
+                             bem_error *err)
+{
+    const bem_family *fa = &prof->fam[fi];
+    const int K = f0->cv_folds;
+    pc->n = fa->n;
+    pc->best = -1;
+    for (int g = 0; g < fa->n; g++)
+        if (!w->excluded[g] && (pc->best < 0 || w->full[g].rss < w->full[pc->best].rss)) pc->best = g;
+    if (pc->best < 0) {
+        pc->n = 0;
+        return BEM_OK;
+    }
     /* Nested: per fold the member of least training RSS. */
     bem_fit nested = *f0;
     double total = 0.0;
@@ -469,6 +488,7 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
     row->sign_expected = fa->sign_expected;
     bem_model base = *m;
     base.n_terms = 0;
+    bem_status st;
     if (fa->chord) {
         st = chord_row(cur, m, &base, prof, fa, w, b, scratch, row, err);
     } else {
@@ -483,6 +503,47 @@ static bem_status screen_family(const bem_design *cur, const bem_model *m, const
     return st;
 }
 
+/* One screen of the stepwise selection as independent jobs on the pool:
+ * each plain term not in the model and each member of each family not yet
+ * used, every job writing only its own slots, so that the screen does not
+ * depend on the thread count. A failing job stops nothing; the first in
+ * job order is reported, the error the serial screen would have met first. */
+typedef struct {
+    int family, index; /* family -1: plain term `index`; else its member `index` */
+} screen_job;
+
+typedef struct {
+    const bem_design *cur;
+    const bem_model *m;
+    const bem_fit *f0;
+    int folds;
+    uint64_t seed;
+    const bem_profile_spec *prof;
+    const int *fold;
+    const screen_job *job;
+    bem_screen_row *plain;      /* per job: a plain term's row */
+    int *kept;                  /* per job: the plain row is kept */
+    family_work *w;             /* per family */
+    bem_profile_curve *pc;      /* per family: the screen's profiles */
+    const chord_view *scratch;  /* per worker */
+    unsigned char *mask;        /* per worker, cur->n each */
+    bem_status *st;             /* per job */
+    bem_error *err;             /* per job */
+} screen_run;
+
+static void screen_one(void *ctx, int worker, size_t j)
+{
+    const screen_run *r = ctx;
+    const screen_job *jb = &r->job[j];
+    if (jb->family < 0)
+        r->st[j] = plain_row(r->cur, r->m, r->f0, r->folds, r->seed, jb->index, &r->plain[j],
+                             &r->kept[j], &r->err[j]);
+    else
+        r->st[j] = member_fits(r->cur, r->m, r->f0, r->fold, r->prof, jb->family, jb->index,
+                               &r->scratch[worker], r->mask + (size_t)worker * r->cur->n,
+                               &r->w[jb->family], &r->pc[jb->family], &r->err[j]);
+}
+
 static void sort_rows(bem_screen_row *rows, int n)
 {
     qsort(rows, (size_t)n, sizeof *rows, screen_cmp);
@@ -490,7 +551,7 @@ static void sort_rows(bem_screen_row *rows, int n)
 
 bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int folds,
                                uint64_t seed, int max_steps, const bem_profile_spec *prof,
-                               bem_stepwise *out, bem_error *err)
+                               bem_workers *pool, bem_stepwise *out, bem_error *err)
 {
     memset(out, 0, sizeof *out);
     out->f_q = (double)NAN;
@@ -513,30 +574,69 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     if (st != BEM_OK) return st;
     out->c_pa0 = f.c_pa, out->c_d00 = f.c_d0, out->mse0 = f.mse, out->cv_mse0 = f.cv_mse;
     int has_chord = 0;
-    for (int fi = 0; fi < n_fam; fi++) has_chord |= prof->fam[fi].chord;
+    size_t max_jobs = (size_t)d->n_terms;
+    for (int fi = 0; fi < n_fam; fi++) {
+        has_chord |= prof->fam[fi].chord;
+        if (prof->fam[fi].chord) max_jobs += (size_t)prof->fam[fi].n;
+    }
     if (has_chord && d->iv && !prof->chord_iv_sums)
         return bem_error_set(err, BEM_ERR_RANGE, "stepwise: the chord family needs the instruments' sums");
+    const int nw = pool ? bem_workers_count(pool) : 1;
     int *fold = n_fam ? bem_cv_assign_folds(d->n_clusters, f.cv_folds, seed) : NULL;
-    /* Per chord member the sums and instruments; chosen: those of the selected point. */
+    /* Per worker a chord member's sums and instruments; chosen: those of the
+     * selected point. */
     const size_t nv = d->iv ? 2 : 1;
-    bem_sums *views = has_chord ? malloc(2 * nv * d->n * sizeof *views) : NULL;
-    const chord_view scratch = {views, views && d->iv ? views + d->n : NULL};
-    const chord_view chosen = {views ? views + nv * d->n : NULL, views && d->iv ? views + 3 * d->n : NULL};
-    family_work *w = n_fam ? malloc(sizeof *w) : NULL;
+    bem_sums *views = has_chord ? malloc(((size_t)nw + 1) * nv * d->n * sizeof *views) : NULL;
+    chord_view *scratch = calloc((size_t)nw, sizeof *scratch);
+    for (int k = 0; views && scratch && k < nw; k++)
+        scratch[k] = (chord_view){views + (size_t)k * nv * d->n,
+                                  d->iv ? views + ((size_t)k * nv + 1) * d->n : NULL};
+    const chord_view chosen = {views ? views + (size_t)nw * nv * d->n : NULL,
+                               views && d->iv ? views + ((size_t)nw * nv + 1) * d->n : NULL};
+    family_work *w = n_fam ? malloc((size_t)n_fam * sizeof *w) : NULL;
+    unsigned char *mask = n_fam ? malloc((size_t)nw * (d->n ? d->n : 1)) : NULL;
+    screen_job *job = malloc((max_jobs ? max_jobs : 1) * sizeof *job);
+    bem_screen_row *plain = malloc((max_jobs ? max_jobs : 1) * sizeof *plain);
+    int *kept = malloc((max_jobs ? max_jobs : 1) * sizeof *kept);
+    bem_status *sts = malloc((max_jobs ? max_jobs : 1) * sizeof *sts);
+    bem_error *errs = malloc((max_jobs ? max_jobs : 1) * sizeof *errs);
     int used[BEM_MAX_FAMILIES] = {0};
-    if (n_fam && (!fold || (has_chord && !views) || !w)) {
+    if (!scratch || !job || !plain || !kept || !sts || !errs ||
+        (n_fam && (!fold || (has_chord && !views) || !w || !mask))) {
         st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
         goto done;
     }
     for (int k = 0;; k++) {
         bem_screen_row *rows = out->screen[k];
+        size_t nj = 0, fam_end[BEM_MAX_FAMILIES];
+        for (int t = 0; t < d->n_terms; t++)
+            if (!model_has(&m, t) && family_of(prof, t) < 0) job[nj++] = (screen_job){-1, t};
+        const size_t n_plain_jobs = nj;
+        for (int fi = 0; fi < n_fam; fi++) {
+            for (int g = 0; !used[fi] && g < prof->fam[fi].n; g++) job[nj++] = (screen_job){fi, g};
+            fam_end[fi] = nj;
+        }
+        screen_run run = {&cur, &m, &f, folds, seed, prof, fold, job, plain, kept, w,
+                          out->profile[k], scratch, mask, sts, errs};
+        if (pool) bem_workers_run(pool, nj, screen_one, &run);
+        else
+            for (size_t j = 0; j < nj; j++) screen_one(&run, 0, j);
+        /* In job order: the plain rows, then each family after its members;
+         * j is the first job that failed (nj: none). */
         int n = 0;
-        st = screen_against(&cur, &m, &f, folds, seed, prof, rows, &n, err);
-        for (int fi = 0; fi < n_fam && st == BEM_OK; fi++) {
+        size_t j = 0;
+        while (j < nj && sts[j] == BEM_OK) j++;
+        for (size_t i = 0; i < n_plain_jobs && i < j; i++)
+            if (kept[i]) rows[n++] = plain[i];
+        for (int fi = 0; fi < n_fam && st == BEM_OK && fam_end[fi] <= j; fi++) {
             if (used[fi]) continue;
-            st = screen_family(&cur, &m, &f, fold, prof, fi, &scratch, w, &rows[n],
-                               &out->profile[k][fi], err);
+            st = family_row(&cur, &m, &f, prof, fi, &scratch[0], &w[fi], &rows[n],
+                            &out->profile[k][fi], err);
             n += out->profile[k][fi].n > 0;
+        }
+        if (st == BEM_OK && j < nj) {
+            st = sts[j];
+            if (err) *err = errs[j];
         }
         if (st != BEM_OK) goto done;
         sort_rows(rows, n);
@@ -565,7 +665,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     }
     out->selected = m;
 done:
-    BEM_FREE(fold, views, w);
+    BEM_FREE(fold, views, scratch, w, mask, job, plain, kept, sts, errs);
     return st;
 }
 

@@ -281,8 +281,12 @@ int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *m
     dg->d.cov = dg->cov;
     dg->screen = dg->sw.screen[0];
     cli_progress_begin(&pr, "screening the candidate terms and forward selection", 0);
-    if (bem_design_stepwise(&dg->d, &dg->base, dg->folds, seed, max_steps, &dg->prof, &dg->sw, &err) !=
-            BEM_OK ||
+    bem_workers *pool = bem_workers_new(mo->opt.threads, &err);
+    if (!pool) return cli_fail(cmd, &err);
+    const bem_status sw_st =
+        bem_design_stepwise(&dg->d, &dg->base, dg->folds, seed, max_steps, &dg->prof, pool, &dg->sw, &err);
+    bem_workers_free(pool);
+    if (sw_st != BEM_OK ||
         bem_design_covariates(&dg->d, &dg->base, &dg->f0, dg->cov_rank, &err) != BEM_OK ||
         bem_design_residual_bins(&dg->d, &dg->base, &dg->f0, BEM_BIN_MEASURED, dg->bins, &err) !=
             BEM_OK ||

@@ -61,6 +61,8 @@ static void *helper(void *p)
     return NULL;
 }
 
+int bem_workers_count(const bem_workers *w) { return w->n; }
+
 void bem_workers_free(bem_workers *w)
 {
     if (!w) return;

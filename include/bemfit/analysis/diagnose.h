@@ -9,6 +9,7 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "bemfit/analysis/profile.h"
+#include "bemfit/core/parallel.h"
 #include "bemfit/fit/design.h"
 
 #ifdef __cplusplus
@@ -92,10 +93,12 @@ typedef struct {
 
 /* base must hold no terms; max_steps 0..BEM_STEPWISE_MAX. prof (NULL: no
  * families) names the families among d's terms, whose member columns are
- * then screened only as families. */
+ * then screened only as families. pool (NULL: the calling thread alone)
+ * shares each screen's fits, candidate by candidate; the result does not
+ * depend on its thread count, bitwise. */
 bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int folds,
                                uint64_t seed, int max_steps, const bem_profile_spec *prof,
-                               bem_stepwise *out, bem_error *err);
+                               bem_workers *pool, bem_stepwise *out, bem_error *err);
 
 /* Residual (measured - model, body axes) regressed on each covariate. */
 typedef struct {

@@ -38,6 +38,9 @@ typedef void (*bem_work_fn)(void *ctx, int worker, size_t i);
 bem_workers *bem_workers_new(int n_threads, bem_error *err);
 void bem_workers_free(bem_workers *w);
 
+/* The pool's threads, the caller's included: the range of `worker`. */
+int bem_workers_count(const bem_workers *w);
+
 void bem_workers_run(bem_workers *w, size_t n, bem_work_fn fn, void *ctx);
 
 /* bem_workers_run in two halves, so that the calling thread can do other
