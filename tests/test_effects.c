@@ -147,6 +147,22 @@ static void test_formulas(void)
     st.phi[0] = 3.0e3; /* a stroke arc of 30 000 semichords: long after */
     bem_effect_wagner(&st, f);
     CHECK(fabs(f[2]) < 1e-12 * fabs(st.sigma_pa[2]), "wagner long after: %g", f[2]);
+    /* With the shared exponentials: Phi(0) = 1/2 at every k at the reversal,
+     * and tau = 0 on an element without chord. */
+    st.phi[0] = 0.0;
+    st.wagner = 1;
+    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
+    for (double k = 0.25; k <= 4.0; k *= 2.0) {
+        const bem_effect_shape wag = {BEM_SHAPE_WAGNER, {k, 0, 0}};
+        bem_effect_shaped(&wag, &st, f);
+        CHECK(f[2] == BEM_EFFECT_CPA_REF * -0.5 * st.sigma_pa[2],
+              "shared wagner k = %g at reversal: %.17g", k, f[2]);
+    }
+    st.phi[0] = 1.0;
+    bem_element_state_element(&st, 0.5, 0.0, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
+    CHECK(st.wagner_e[0] == 1.0 && st.wagner_e[1] == 1.0,
+          "wagner exponentials without chord: %g %g", st.wagner_e[0], st.wagner_e[1]);
+    st.wagner = 0;
 
     /* Clap-and-fling: the full gain at zero separation at the start of the
      * downstroke, nothing at a large separation or in the upstroke. */
@@ -223,6 +239,60 @@ static void test_wingbeat_layer(const bem_wing_shape *shape)
         }
         CHECK_CLOSE(st.v_body[i], sum / n_t, 1e-11, 1e-15, "mean body velocity");
     }
+}
+
+/* The Wagner terms of an element from its shared exponentials against the
+ * direct exp on the same state: the catalogue's wagner and k = 1 bitwise
+ * (the catalogue's output as before, and diagnose excludes an exact
+ * duplicate column), k = 2^m to rounding, and the k the exponentials do not
+ * serve (not a power of two, or 2^m beyond -4 <= m <= 2) the direct exp
+ * itself. */
+static void test_wagner_shared(const bem_wing_shape *shape)
+{
+    const double rounded_k[] = {1.0 / 16, 1.0 / 8, 0.25, 0.5, 2.0, 4.0};
+    const double exact_k[] = {1.0, 3.0, 1.0 / 32, 8.0};
+    const int n_rounded = (int)(sizeof rounded_k / sizeof rounded_k[0]);
+    const int n_exact = (int)(sizeof exact_k / sizeof exact_k[0]);
+    const double mc = bem_wing_shape_mean_chord(shape);
+    uint64_t seed = 5;
+    int rounded_apart = 0;
+    for (int trial = 0; trial < 40; trial++) {
+        test_wingbeat t;
+        test_random_wingbeat(&t, &seed);
+        const double s = test_uniform(&seed, 0.0, 1.0), r_hat = test_uniform(&seed, 0.05, 0.95);
+        double c_hat, xle_hat;
+        bem_wing_shape_at(shape, r_hat, &c_hat, &xle_hat);
+        for (int side = 0; side < 2; side++) {
+            bem_element_state st, direct;
+            element_at(&t.wb, mc, s, (bem_side)side, r_hat, c_hat, xle_hat, 0.75, &st);
+            const double om[3] = {st.omega[0], st.omega[1], st.omega[2]};
+            const double ec[3] = {st.e_c[0], st.e_c[1], st.e_c[2]};
+            const double n[3] = {st.n[0], st.n[1], st.n[2]};
+            st.wagner = 1;
+            bem_element_state_element(&st, r_hat, c_hat, st.dr, om, ec, n, st.w_c, st.w_n, st.a_n);
+            direct = st;
+            direct.wagner = 0;
+            double f[3], g[3];
+            bem_effect_wagner(&st, f);
+            bem_effect_wagner(&direct, g);
+            CHECK(norm3(g) > 0.0, "wagner is zero at s = %g", s);
+            CHECK(!memcmp(f, g, sizeof f), "shared wagner is not bitwise the direct one");
+            for (int i = 0; i < n_rounded + n_exact; i++) {
+                const double k = i < n_rounded ? rounded_k[i] : exact_k[i - n_rounded];
+                const bem_effect_shape wag = {BEM_SHAPE_WAGNER, {k, 0, 0}};
+                bem_effect_shaped(&wag, &st, f);
+                bem_effect_shaped(&wag, &direct, g);
+                if (i >= n_rounded) {
+                    CHECK(!memcmp(f, g, sizeof f), "wagner k = %g: not bitwise the direct exp", k);
+                    continue;
+                }
+                for (int a = 0; a < 3; a++)
+                    CHECK_CLOSE(f[a], g[a], 1e-13, 0, "wagner k = 2^m, shared exponentials");
+                rounded_apart += memcmp(f, g, sizeof f) != 0;
+            }
+        }
+    }
+    CHECK(rounded_apart > 0, "the state's shared exponentials were never used");
 }
 
 /* The stroke sum (mN, lab) of n regressors, each the force f(q, st) of an
@@ -367,6 +437,40 @@ static void test_engine(const bem_wing_shape *shape)
         }
     }
 
+    /* The Wagner terms of a sweep share the element's exponentials at k = 1:
+     * each k = 2^m against k one ulp above it, which takes the direct exp
+     * (tau / k moves by an ulp, far below the tolerance), and k = 1 bitwise
+     * the catalogue's wagner, as diagnose excludes an exact duplicate column. */
+    {
+        const bem_wingbeat *wb = &wbs[2];
+        enum { NK = 6, NW = 1 + 2 * NK };
+        const double k[NK] = {1.0 / 16, 0.25, 0.5, 1.0, 2.0, 4.0};
+        bem_term terms[NW];
+        memset(terms, 0, sizeof terms);
+        terms[0].catalogue = 1;
+        terms[0].effect = BEM_EFFECT_WAGNER;
+        for (int i = 0; i < NK; i++) {
+            terms[1 + i].shape.kind = terms[1 + NK + i].shape.kind = BEM_SHAPE_WAGNER;
+            terms[1 + i].shape.p[0] = k[i];
+            terms[1 + NK + i].shape.p[0] = nextafter(k[i], 2.0 * k[i]);
+        }
+        double scratch[BEM_COLUMNS_SCRATCH(NW)], cols[3 * NW];
+        CHECK(bem_engine_columns(plain, wb, terms, NW, scratch, cols, &err) == BEM_OK,
+              "columns: %s", err.msg);
+        CHECK(!memcmp(cols, cols + 3 * (1 + 3), 3 * sizeof *cols), /* k[3] = 1 */
+              "wagner~k=1 is not bitwise wagner");
+        for (int i = 0; i < NK; i++) {
+            const double *shared = cols + 3 * (1 + i), *direct = cols + 3 * (1 + NK + i);
+            double scale = 0.0;
+            for (int a = 0; a < 3; a++) scale = fmax(scale, fabs(direct[a]));
+            CHECK(scale > 0.0, "wagner k = %g is zero on this wingbeat", k[i]);
+            for (int a = 0; a < 3; a++)
+                CHECK(fabs(shared[a] - direct[a]) <= 1e-13 * scale,
+                      "wagner k = %g, axis %d: shared %.17g, direct %.17g (%.3g of the column)",
+                      k[i], a, shared[a], direct[a], fabs(shared[a] - direct[a]) / scale);
+        }
+    }
+
     /* Clap-and-fling normalisation: at zero separation the hover wingbeat's
      * vertical pressure force gains exactly the strength. */
     {
@@ -400,6 +504,7 @@ int main(void)
     test_pitch_rate();
     test_formulas();
     test_wingbeat_layer(&shape);
+    test_wagner_shared(&shape);
     test_engine(&shape);
     bem_wing_shape_free(&shape);
     return check_summary("test_effects");

@@ -118,6 +118,7 @@ void bem_element_state_wingbeat(bem_element_state *st, const bem_wingbeat *wb,
     st->length = wb->length;
     st->mean_chord = mean_chord_hat * wb->length;
     st->s_up = upstroke_phase(wb);
+    st->wagner = 0;
     const double rev[2] = {0.0, st->s_up};
     for (int k = 0; k < 2; k++) {
         const double d = tip_separation(wb, rev[k]);
@@ -183,6 +184,14 @@ void bem_element_state_wing(bem_element_state *st, const bem_kin *k, const bem_b
     st->spin = st->phi[1] * sin(st->theta[0]) + sgn * dot3(st->omega_body, st->e_s);
 }
 
+/* Distance travelled since the reversal in semichords: the stroke-angle arc
+ * at radius r, exact while phi is monotonic within the half-stroke. */
+static double wagner_tau(const bem_element_state *st)
+{
+    const double phi_rev = st->phi_rev[st->side][st->downstroke ? 0 : 1];
+    return st->c > 0.0 ? 2.0 * st->r * fabs(st->phi[0] - phi_rev) / st->c : 0.0;
+}
+
 void bem_element_state_element(bem_element_state *st, double r_hat, double c_hat, double dr,
                                const double omega[3], const double e_c[3], const double n[3],
                                double w_c, double w_n, double a_n)
@@ -204,6 +213,11 @@ void bem_element_state_element(bem_element_state *st, double r_hat, double c_hat
     st->pitch_rate = omega[1] + st->spin;
     const double q = 0.5 * st->rho * st->c * dr * st->U;
     for (int i = 0; i < 3; i++) st->sigma_pa[i] = q * w_n * n[i];
+    if (st->wagner) {
+        const double tau = wagner_tau(st);
+        st->wagner_e[0] = exp(-BEM_WAGNER_B1 * tau);
+        st->wagner_e[1] = exp(-BEM_WAGNER_B2 * tau);
+    }
 }
 
 double bem_element_state_alpha(const bem_element_state *st)
@@ -237,22 +251,49 @@ void bem_effect_lev(const bem_element_state *st, double f[3])
     scaled(st->n, k, f);
 }
 
-double bem_wagner_phi(double tau)
+/* Jones' Phi from its two exponentials (docs/effects.md "wagner"), in one
+ * order for every caller: the shared exponentials at k = 1 then give
+ * bem_wagner_phi's value bitwise. */
+static double jones_phi(double e1, double e2)
 {
-    return 1.0 - BEM_WAGNER_A1 * exp(-BEM_WAGNER_B1 * tau) - BEM_WAGNER_A2 * exp(-BEM_WAGNER_B2 * tau);
+    return 1.0 - BEM_WAGNER_A1 * e1 - BEM_WAGNER_A2 * e2;
 }
 
-/* Distance travelled since the reversal in semichords: the stroke-angle arc
- * at radius r, exact while phi is monotonic within the half-stroke. */
-static double wagner_tau(const bem_element_state *st)
+double bem_wagner_phi(double tau)
 {
-    const double phi_rev = st->phi_rev[st->side][st->downstroke ? 0 : 1];
-    return st->c > 0.0 ? 2.0 * st->r * fabs(st->phi[0] - phi_rev) / st->c : 0.0;
+    return jones_phi(exp(-BEM_WAGNER_B1 * tau), exp(-BEM_WAGNER_B2 * tau));
+}
+
+/* k = 2^m, -4 <= m <= 2: each squaring doubles the relative error (16 ulp
+ * at m = -4), and three square roots per exponential cost as much as exp. */
+#define WAGNER_M_MIN (-4)
+#define WAGNER_M_MAX 2
+
+/* Wagner's step factor (effects.h): m of k = 2^m, or NaN. */
+static double wagner_log2(double k)
+{
+    int ex;
+    const double mant = frexp(k, &ex); /* k = mant 2^ex, mant in [1/2, 1) */
+    const int m = ex - 1;
+    return mant == 0.5 && m >= WAGNER_M_MIN && m <= WAGNER_M_MAX ? (double)m : (double)NAN;
+}
+
+/* Phi(tau / k) of the element, k = 2^m (docs/effects.md "Shapes"): from its
+ * shared exponentials, as exp(-B tau / k) = exp(-B tau)^(2^-m), when it has
+ * them and m is in range, else from tau itself. */
+static double wagner_phi(const bem_element_state *st, double k, double m)
+{
+    if (!st->wagner || !(m >= WAGNER_M_MIN && m <= WAGNER_M_MAX))
+        return bem_wagner_phi(wagner_tau(st) / k);
+    double e1 = st->wagner_e[0], e2 = st->wagner_e[1];
+    for (int i = (int)m; i > 0; i--) e1 = sqrt(e1), e2 = sqrt(e2);
+    for (int i = (int)m; i < 0; i++) e1 *= e1, e2 *= e2;
+    return jones_phi(e1, e2);
 }
 
 void bem_effect_wagner(const bem_element_state *st, double f[3])
 {
-    scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (bem_wagner_phi(wagner_tau(st)) - 1.0), f);
+    scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (wagner_phi(st, 1.0, 0.0) - 1.0), f);
 }
 
 /* docs/effects.md "Shapes": the factor common to a step's elements. */
@@ -271,7 +312,7 @@ double bem_effect_shaped_step(const bem_effect_shape *sh, const bem_element_stat
         return k;
     }
     case BEM_SHAPE_STALL: return sin(sh->p[0]);
-    case BEM_SHAPE_WAGNER:
+    case BEM_SHAPE_WAGNER: return wagner_log2(sh->p[0]);
     case BEM_SHAPE_NONE: break;
     }
     return 0.0;
@@ -286,7 +327,7 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
         scaled(st->sigma_pa, k_step, f);
         return;
     case BEM_SHAPE_WAGNER:
-        scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (bem_wagner_phi(wagner_tau(st) / sh->p[0]) - 1.0), f);
+        scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (wagner_phi(st, sh->p[0], k_step) - 1.0), f);
         return;
     case BEM_SHAPE_STALL: {
         /* |w_n| = U sin(alpha): past the stall angle the force is

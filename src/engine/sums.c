@@ -310,7 +310,12 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
     double mean_chord;
     bem_status st = bem_eng_begin(e, wb, &mean_chord, err);
     if (st != BEM_OK) return st;
-    if (ts->n) bem_element_state_wingbeat(est, wb, mean_chord, n_t);
+    if (ts->n) {
+        bem_element_state_wingbeat(est, wb, mean_chord, n_t);
+        /* The Wagner terms of an element share its two exponentials; a
+         * sweep without them does not form them. */
+        for (int q = 0; q < ts->n; q++) est->wagner |= bem_term_is_wagner(&ts->t[q]);
+    }
     for (int tau = 0; tau < n_t; tau++) {
         bem_kin k;
         bem_body_state b;

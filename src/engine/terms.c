@@ -156,6 +156,11 @@ int bem_term_is_wingbeat(const bem_term *t)
     return t->shape.kind == BEM_SHAPE_NONE && t->dir == BEM_DIR_WINGBEAT;
 }
 
+int bem_term_is_wagner(const bem_term *t)
+{
+    return t->catalogue ? t->effect == BEM_EFFECT_WAGNER : t->shape.kind == BEM_SHAPE_WAGNER;
+}
+
 static const char *trim(const char *s, size_t *len)
 {
     while (*len && (*s == ' ' || *s == '\t')) s++, (*len)--;

@@ -108,6 +108,9 @@ typedef struct {
     double phi_rev[2][2];  /* stroke angle of wing [side] at the start of the
                             * downstroke [.][0] and of the upstroke [.][1], rad */
     double v_body[3];      /* mean body velocity over the N_t samples, lab, m/s */
+    int wagner;            /* 1: the element layer forms wagner_e, for a caller whose terms
+                            * include Wagner ones (bem_term_is_wagner); the wingbeat layer
+                            * sets 0, so that other callers pay nothing */
     /* -- time step: bem_element_state_step -- */
     double s, t;           /* phase s_tau and time since the wingbeat start, s */
     int downstroke;        /* 1 when s < s_up */
@@ -133,6 +136,8 @@ typedef struct {
                             * pitch-up axis n x e_c (= e_s on the right wing, -e_s
                             * on the left, so both wings share one sign), rad/s */
     double sigma_pa[3];    /* 1/2 rho c dr U w_n n (MODEL.md §6), N */
+    double wagner_e[2];    /* with wagner: exp(-B1 tau), exp(-B2 tau) at the element's tau,
+                            * which every Wagner term of the element shares */
 } bem_element_state;
 
 /* Wingbeat layer: T, rho, R, c_bar = mean_chord_hat R, the reversal phases,
@@ -149,8 +154,8 @@ void bem_element_state_wing(bem_element_state *st, const bem_kin *k, const bem_b
                             bem_side side);
 /* Element layer from what a blade-element kernel computes: span coordinate,
  * chord / R, width, local pitch with derivatives, axes (lab), w_c, w_n and
- * the normal acceleration a(f_a).n. Forms u, U, sigma_Pa and the
- * pitch rate
+ * the normal acceleration a(f_a).n. Forms u, U, sigma_Pa, with wagner set
+ * wagner_e, and the pitch rate
  *
  *   Omega = d omega/dt + (d phi/dt) sin theta + S omega_body . e_s,
  *
@@ -219,8 +224,10 @@ typedef struct {
 void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, double f[3]);
 /* The same in two parts, so that a step's many elements share the first:
  * the factor common to the step (clap-and-fling: its gain C_ref exp(-d_down
- * / d) E(s / s_up), 0 in the upstroke; stall: sin alpha_s; Wagner: 0), and
- * the element's regressor given it. bem_effect_shaped is the composition,
+ * / d) E(s / s_up), 0 in the upstroke; stall: sin alpha_s; Wagner: m of
+ * k = 2^m, with which the element's wagner_e give exp(-B tau / k) by m
+ * square roots or -m squarings, NaN for a k they cannot serve), and the
+ * element's regressor given it. bem_effect_shaped is the composition,
  * bitwise. *zero = 1 when the regressor is zero at every element of the
  * step (clap-and-fling outside its envelope). */
 double bem_effect_shaped_step(const bem_effect_shape *sh, const bem_element_state *st, int *zero);

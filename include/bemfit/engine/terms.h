@@ -68,6 +68,9 @@ int bem_term_text_len(const bem_term *t);
 
 /* 1 when the term is evaluated once per wingbeat rather than per element. */
 int bem_term_is_wingbeat(const bem_term *t);
+/* 1 for the catalogue's wagner and the Wagner shapes: the terms that read
+ * an element state's wagner_e when it has them. */
+int bem_term_is_wagner(const bem_term *t);
 
 /* Force per unit strength of one element at one step (element terms), or of
  * the wingbeat (wingbeat terms; st carries the wingbeat layer and wb the
