@@ -47,6 +47,8 @@ static void test_series_derivatives(uint64_t *rng)
             const double *p = q->coef + 2 * q->order + 1;
             direct += p[0] * s + p[1] * s * s + p[2] * s * s * s;
             CHECK_CLOSE(val, direct, 1e-12, 1e-12, "series value vs direct sum");
+            /* The value by angle addition (harmonics up to k = 7 here). */
+            CHECK_CLOSE(bem_series_value(q, s), direct, 1e-13, 1e-13, "bem_series_value vs direct sum");
             /* The sampler's table look-up equals the evaluation at s_tau. */
             int tau = (int)(test_rng_next(rng) % 100);
             double sv, s1, s2, ev, e1, e2;

@@ -5,6 +5,7 @@
 
 #include "bemfit/analysis/covariates.h"
 #include "bemfit/engine/effects.h"
+#include "bemfit/kin/harmonic.h"
 #include "bemfit/kin/kinematics.h"
 #include "bemfit/core/constants.h"
 
@@ -69,6 +70,7 @@ struct bem_covariates {
     bem_engine *engine;
     double mean_chord_hat;
     int n_t;
+    bem_sampler *sampler; /* the engine's steps, whose harmonics are table look-ups */
     bem_history_step *steps;
 };
 
@@ -79,9 +81,10 @@ bem_covariates *bem_covariates_new(bem_engine *engine, double mean_chord_hat, be
         cv->engine = engine;
         cv->mean_chord_hat = mean_chord_hat;
         cv->n_t = bem_engine_options(engine)->n_t;
+        cv->sampler = bem_sampler_new(cv->n_t);
         cv->steps = malloc((size_t)cv->n_t * sizeof *cv->steps);
     }
-    if (!cv || !cv->steps) {
+    if (!cv || !cv->sampler || !cv->steps) {
         bem_covariates_free(cv);
         bem_error_set(err, BEM_ERR_NOMEM, "out of memory for the covariates");
         return NULL;
@@ -92,6 +95,7 @@ bem_covariates *bem_covariates_new(bem_engine *engine, double mean_chord_hat, be
 void bem_covariates_free(bem_covariates *cv)
 {
     if (!cv) return;
+    bem_sampler_free(cv->sampler);
     free(cv->steps);
     free(cv);
 }
@@ -117,7 +121,7 @@ bem_status bem_covariates_eval(bem_covariates *cv, const bem_wingbeat *wb, doubl
     for (int tau = 0; tau < n_t; tau++) {
         bem_kin k;
         bem_body_state b;
-        bem_kin_eval(wb, (double)tau / n_t, &k);
+        bem_kin_sample(wb, cv->sampler, tau, &k);
         bem_body_state_from(&k, 0, &b);
         body_rate += angular_speed(&b.rb) / n_t;
         yaw_rate += k.q[BEM_VAR_YAW][1] / n_t;

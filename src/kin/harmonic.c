@@ -56,6 +56,23 @@ void bem_series_eval(const bem_series *q, double s, double *val, double *d1, dou
     store(acc, val, d1, d2);
 }
 
+double bem_series_value(const bem_series *q, double s)
+{
+    const double *c = q->coef;
+    double v, a1, a2;
+    poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
+    v += c[0];
+    const double c1 = cos(TWO_PI * s), s1 = sin(TWO_PI * s);
+    double ck = c1, sk = s1;
+    for (int k = 1; k <= q->order; k++) {
+        v += c[2 * k - 1] * ck + c[2 * k] * sk;
+        const double cn = ck * c1 - sk * s1;
+        sk = sk * c1 + ck * s1;
+        ck = cn;
+    }
+    return v;
+}
+
 bem_sampler *bem_sampler_new(int n_t)
 {
     if (n_t < 1) return NULL;

@@ -113,8 +113,7 @@ double bem_stroke_amplitude(const bem_wingbeat *wb, int side)
     const bem_series *phi = &wb->q[side ? BEM_VAR_PHI_L : BEM_VAR_PHI_R];
     double lo = INFINITY, hi = -INFINITY;
     for (int i = 0; i < BEM_AMPLITUDE_PHASES; i++) {
-        double v;
-        bem_series_eval(phi, (double)i / BEM_AMPLITUDE_PHASES, &v, NULL, NULL);
+        const double v = bem_series_value(phi, (double)i / BEM_AMPLITUDE_PHASES);
         lo = fmin(lo, v);
         hi = fmax(hi, v);
     }

@@ -24,6 +24,10 @@ static inline int bem_series_ncoef(int order) { return 2 * order + 4; }
 /* Value, first and second derivative with respect to normalised time s
  * (MODEL.md §3). Any output pointer may be NULL. */
 void bem_series_eval(const bem_series *q, double s, double *val, double *d1, double *d2);
+/* The value alone, with the harmonics cos, sin(2 pi k s) from those of k = 1
+ * by angle addition: one sine and cosine whatever the order, for loops over
+ * many phases; equal to bem_series_eval's value to a few ulp per harmonic. */
+double bem_series_value(const bem_series *q, double s);
 
 /*
  * Sampling table for evaluating many series at s_tau = tau / n_t,
