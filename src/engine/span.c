@@ -53,11 +53,7 @@ bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin 
 
 void bem_body_rotation(const double att_deg[3], double r[9])
 {
-    double psi[3] = {att_deg[0] * BEM_DEG, 0, 0}, chi[3] = {att_deg[1] * BEM_DEG, 0, 0},
-           eta[3] = {att_deg[2] * BEM_DEG, 0, 0};
-    bem_rot rb;
-    bem_rot_body(psi, chi, eta, &rb);
-    memcpy(r, rb.r, 9 * sizeof *r);
+    bem_rot_body_matrix(att_deg[0] * BEM_DEG, att_deg[1] * BEM_DEG, att_deg[2] * BEM_DEG, r);
 }
 
 void bem_lab_to_body(const double att_deg[3], const double f_lab[3], double f_body[3])

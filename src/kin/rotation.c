@@ -1,6 +1,7 @@
 /* Rotations and frames with exact time derivatives (rotation.h, MODEL.md
  * §1-§2). */
 #include <math.h>
+#include <string.h>
 
 #include "bemfit/kin/rotation.h"
 
@@ -85,6 +86,28 @@ void bem_rot_mul_axis(const bem_rot *a, bem_axis axis, double angle, double rate
         out->d2[rj] = vj + 2.0 * rate * qk - rate * rate * pj + accel * pk;
         out->d2[rk] = vk - 2.0 * rate * qj - rate * rate * pk - accel * pj;
     }
+}
+
+/* The rotation part of bem_rot_mul_axis, in its operations and their order. */
+static void mul_axis_matrix(double r[9], bem_axis axis, double angle)
+{
+    const double c = cos(angle), s = sin(angle);
+    const int j = ((int)axis + 1) % 3, k = ((int)axis + 2) % 3;
+    for (int row = 0; row < 3; row++) {
+        const int rj = 3 * row + j, rk = 3 * row + k;
+        const double pj = c * r[rj] + s * r[rk], pk = c * r[rk] - s * r[rj];
+        r[rj] = pj;
+        r[rk] = pk;
+    }
+}
+
+void bem_rot_body_matrix(double psi, double chi, double eta, double r[9])
+{
+    const double f[9] = {1, 0, 0, 0, -1, 0, 0, 0, -1};
+    memcpy(r, f, sizeof f);
+    mul_axis_matrix(r, BEM_AXIS_Z, psi);
+    mul_axis_matrix(r, BEM_AXIS_Y, chi);
+    mul_axis_matrix(r, BEM_AXIS_X, eta);
 }
 
 void bem_rot_body(const double psi[3], const double chi[3], const double eta[3], bem_rot *out)

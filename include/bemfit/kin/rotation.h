@@ -36,6 +36,9 @@ void bem_rot_mul_axis(const bem_rot *a, bem_axis axis, double angle, double rate
 /* Body to lab, R_b = F Rz(psi) Ry(chi) Rx(eta), F = diag(1,-1,-1) (MODEL.md §1).
  * Angles in rad, each with its first and second time derivative. */
 void bem_rot_body(const double psi[3], const double chi[3], const double eta[3], bem_rot *out);
+/* R_b alone from the angles (rad), bitwise bem_rot_body's r: for the many
+ * callers that rotate a wingbeat's forces and need no rates. */
+void bem_rot_body_matrix(double psi, double chi, double eta, double r[9]);
 
 /* The part of the wing rotation W = Rz(-phi) Rx(-theta) Ry(omega) that does
  * not depend on the span position: Rz(-phi) Rx(-theta) (MODEL.md §2). */
