@@ -5,6 +5,7 @@
  * the flat-plate variant, on randomised wingbeats.
  */
 #include <math.h>
+#include <string.h>
 
 #include "bemfit/kin/kinematics.h"
 #include "check.h"
@@ -70,6 +71,9 @@ static void test_rotation_derivatives(uint64_t *rng)
             for (int k = 0; k < 3; k++) ang[i][k] = test_uniform(rng, -3, 3);
         bem_rot r0, rp, rm;
         bem_rot_body(ang[0], ang[1], ang[2], &r0);
+        double rb[9];
+        bem_rot_body_matrix(ang[0][0], ang[1][0], ang[2][0], rb);
+        CHECK(!memcmp(rb, r0.r, sizeof rb), "bem_rot_body_matrix differs from bem_rot_body's r");
         double ap[3][3], am[3][3];
         for (int i = 0; i < 3; i++) { /* a(t +- h) to second order, a' and a'' at t +- h */
             ap[i][0] = ang[i][0] + ang[i][1] * h + 0.5 * ang[i][2] * h * h;
