@@ -1,5 +1,6 @@
 /* Chi-square, F and t tail probabilities (distributions.h) through the
  * regularised incomplete gamma and beta functions. */
+#define _DEFAULT_SOURCE /* lgamma_r */
 #include <math.h>
 
 #include "bemfit/core/distributions.h"
@@ -8,13 +9,21 @@
 #define CF_EPS 1e-16
 #define CF_MAX_ITER 1000
 
+/* log Gamma(a), a > 0, by lgamma_r: lgamma writes the global signgam, and
+ * these functions run on worker threads (the screen of diagnose). */
+static double log_gamma(double a)
+{
+    int sign;
+    return lgamma_r(a, &sign);
+}
+
 /* Q(a, x), the regularised upper incomplete gamma function: the series of
  * P for x < a + 1, else the continued fraction of Q by the modified Lentz
  * method (Press et al., Numerical Recipes, 3rd ed., §6.2). */
 static double gamma_q(double a, double x)
 {
     if (!(x > 0.0)) return 1.0;
-    const double lg = a * log(x) - x - lgamma(a);
+    const double lg = a * log(x) - x - log_gamma(a);
     if (x < a + 1.0) {
         double sum = 1.0 / a, term = sum;
         for (int n = 1; n < CF_MAX_ITER; n++) {
@@ -80,7 +89,7 @@ static double beta_i(double a, double b, double x, double y)
 {
     if (x <= 0.0) return 0.0;
     if (y <= 0.0) return 1.0;
-    const double front = exp(lgamma(a + b) - lgamma(a) - lgamma(b) + a * log(x) + b * log(y));
+    const double front = exp(log_gamma(a + b) - log_gamma(a) - log_gamma(b) + a * log(x) + b * log(y));
     if (x < (a + 1.0) / (a + b + 2.0)) return front * beta_cf(a, b, x) / a;
     return 1.0 - front * beta_cf(b, a, y) / b;
 }
