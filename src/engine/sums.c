@@ -147,9 +147,6 @@ static void sum_added_mass(const bem_engine *e, const wing_flow *fl, size_t j0, 
     }
 }
 
-/* Regressors of elements j0..j0+m-1, added to acc[effect][axis] in lab axes
- * (N): the element layer of the state is formed from what the kernel
- * computed, so the effects cost no second pass over the kinematics. */
 /* Where a term first gave a force that is not finite: a --term that divides
  * by zero or takes sqrt or log of a negative number is then named with its
  * step and element, rather than the data row blamed for it. */
@@ -176,6 +173,44 @@ typedef struct {
     int *live, n_live, n_pa;
 } term_set;
 
+/* The element layer of st at element k of the chunk (index j = j0 + k). */
+static void element_at(const bem_engine *e, const wing_step *ws, const wing_flow *fl, size_t k,
+                       size_t j, double dr, bem_element_state *st)
+{
+    double ec_f[3], n_f[3], ec[3], n[3], omega[3];
+    flow_axes(fl, k, ec_f, n_f);
+    bem_mat3_vec(ws->frame, ec_f, ec);
+    bem_mat3_vec(ws->frame, n_f, n);
+    for (int i = 0; i < 3; i++) omega[i] = ws->w.omega0[i] + ws->w.omegar[i] * e->rh[j];
+    bem_element_state_element(st, e->r_hat[j], e->c_hat[j], dr, omega, ec, n, fl->wc[k], fl->wn[k],
+                              fl->an[k]);
+}
+
+/* The first element and live term of the chunk whose force is not finite,
+ * into bad: the elements again, in effect_elements' order, only once a
+ * term's sum has stopped being finite, so that the loop that sums them
+ * carries no test per element and term. */
+static void locate_fault(const bem_engine *e, const term_set *ts, const wing_step *ws,
+                         const wing_flow *fl, size_t j0, size_t m, double dr,
+                         bem_element_state *st, term_fault *bad, int tau, int side)
+{
+    for (size_t k = 0; k < m; k++) {
+        element_at(e, ws, fl, k, j0 + k, dr, st);
+        for (int l = 0; l < ts->n_live; l++) {
+            const int q = ts->live[l];
+            double f[3];
+            bem_term_element_at(&ts->t[q], st, ts->k_step[q], f);
+            if (!all_finite(f, 3)) {
+                *bad = (term_fault){q, tau, side, (long)(j0 + k)};
+                return;
+            }
+        }
+    }
+}
+
+/* Regressors of elements j0..j0+m-1, added to ts->xe[term][axis] in lab axes
+ * (N): the element layer of the state is formed from what the kernel
+ * computed, so the effects cost no second pass over the kinematics. */
 static void effect_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
                             const wing_flow *fl, size_t j0, size_t m, double dr,
                             bem_element_state *st, term_fault *bad, int tau, int side,
@@ -183,14 +218,7 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
 {
     double(*acc)[3] = ts->xe;
     for (size_t k = 0; k < m; k++) {
-        const size_t j = j0 + k;
-        double ec_f[3], n_f[3], ec[3], n[3], omega[3];
-        flow_axes(fl, k, ec_f, n_f);
-        bem_mat3_vec(ws->frame, ec_f, ec);
-        bem_mat3_vec(ws->frame, n_f, n);
-        for (int i = 0; i < 3; i++) omega[i] = ws->w.omega0[i] + ws->w.omegar[i] * e->rh[j];
-        bem_element_state_element(st, e->r_hat[j], e->c_hat[j], dr, omega, ec, n, fl->wc[k],
-                                  fl->wn[k], fl->an[k]);
+        element_at(e, ws, fl, k, j0 + k, dr, st);
         if (ts->n_pa)
             for (int i = 0; i < 3; i++) sum_pa[i] += st->sigma_pa[i];
         for (int l = 0; l < ts->n_live; l++) {
@@ -198,10 +226,15 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
             double f[3];
             bem_term_element_at(&ts->t[q], st, ts->k_step[q], f);
             for (int i = 0; i < 3; i++) acc[q][i] += f[i];
-            if (bad->q < 0 && !all_finite(f, 3))
-                *bad = (term_fault){q, tau, side, (long)j};
         }
     }
+    /* A force that is not finite leaves its term's sum so (inf and nan
+     * stay); a sum that overflows from finite forces is check_sums'. */
+    for (int l = 0; bad->q < 0 && l < ts->n_live; l++)
+        if (!all_finite(acc[ts->live[l]], 3)) {
+            locate_fault(e, ts, ws, fl, j0, m, dr, st, bad, tau, side);
+            break;
+        }
 }
 
 /* Stroke averages of the regressors into out (mN); wingbeat-level effects
