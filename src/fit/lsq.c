@@ -28,18 +28,8 @@ bem_status bem_lsq(size_t n, int p, const double *x, const double *y, double *be
     if (!a) return bem_error_set(err, BEM_ERR_NOMEM, "least squares: out of memory");
     double scale[BEM_MAX_REG];
     for (int j = 0; j < p; j++) {
-        /* The column's norm as a plain sum of squares, and by hypot (slow,
-         * but safe from overflow and underflow) only when that leaves the
-         * range where it is accurate. */
-        const double *xj = x + (size_t)j * n;
-        double ss = 0.0, s;
-        for (size_t i = 0; i < n; i++) ss += xj[i] * xj[i];
-        if (isfinite(ss) && ss > DBL_MIN / DBL_EPSILON) {
-            s = sqrt(ss);
-        } else {
-            s = 0.0;
-            for (size_t i = 0; i < n; i++) s = hypot(s, xj[i]);
-        }
+        double s = 0.0;
+        for (size_t i = 0; i < n; i++) s = hypot(s, x[(size_t)j * n + i]);
         scale[j] = s > 0.0 ? s : 1.0;
         for (size_t i = 0; i < n; i++) a[(size_t)j * n + i] = x[(size_t)j * n + i] / scale[j];
     }
