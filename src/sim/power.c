@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bemfit/core/array.h"
 #include "bemfit/fit/design.h"
 #include "bemfit/fit/model.h"
 #include "bemfit/io/dataset.h"
@@ -12,25 +11,24 @@
 #include "sim_internal.h"
 
 /* The base model and the base model with the effect as a fitted term, on
- * the sums of one simulated data set (the fit of every command, design.h). */
+ * the data set of one simulated replicate with its instruments: the fit of
+ * every command (design.h), so ivqd, as `fit` would make of the written
+ * table. */
 static bem_status fit_rep(const bem_sim_data *d, const bem_options *fo, bem_effect_id effect,
                           const bem_wing_shape *shape, const char *name, bem_fit *base,
                           bem_fit *full, bem_error *err)
 {
-    bem_dataset ds = {.n = d->n, .n_seq = (size_t)d->n_sequences};
-    ds.sums = malloc(d->n * sizeof *ds.sums);
-    ds.seq_id = malloc(d->n * sizeof *ds.seq_id);
+    bem_dataset ds;
     double *terms = NULL;
-    bem_status st = BEM_OK;
-    if (!ds.sums || !ds.seq_id) st = bem_error_set(err, BEM_ERR_NOMEM, "power: out of memory");
-    if (st == BEM_OK) st = bem_sim_sums_with(d, fo, &effect, 1, shape, ds.sums, err);
-    for (size_t i = 0; st == BEM_OK && i < d->n; i++) ds.seq_id[i] = d->wb[i].sequence;
+    bem_status st = bem_sim_dataset_with(d, fo, &effect, 1, shape, &ds, err);
+    if (st != BEM_OK) return st;
     bem_design des;
-    if (st == BEM_OK) st = bem_design_from_dataset(&ds, 1, &name, &des, &terms, err);
+    st = bem_design_from_dataset(&ds, 1, &name, &des, &terms, err);
     const bem_model without = {0}, with = {.n_terms = 1}; /* term 0 fitted */
     if (st == BEM_OK) st = bem_fit_model(&des, &with, NULL, full, err);
     if (st == BEM_OK) st = bem_fit_model(&des, &without, NULL, base, err);
-    BEM_FREE(terms, ds.sums, ds.seq_id);
+    free(terms);
+    bem_dataset_free(&ds);
     return st;
 }
 

@@ -138,4 +138,10 @@ bem_status bem_sim_sums_with(const bem_sim_data *d, const bem_options *o,
                              const bem_effect_id *ids, int n_ids, const bem_wing_shape *shape,
                              bem_sums *sums, bem_error *err);
 
+/* bem_sim_dataset with the effects ids[0..n_ids-1] as term regressors of
+ * the sums and of their instruments (the frozen-translation copies). */
+bem_status bem_sim_dataset_with(const bem_sim_data *d, const bem_options *o,
+                                const bem_effect_id *ids, int n_ids, const bem_wing_shape *shape,
+                                bem_dataset *ds, bem_error *err);
+
 #endif

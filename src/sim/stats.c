@@ -10,6 +10,13 @@
 bem_status bem_sim_dataset(const bem_sim_data *d, const bem_options *o,
                            const bem_wing_shape *shape, bem_dataset *ds, bem_error *err)
 {
+    return bem_sim_dataset_with(d, o, NULL, 0, shape, ds, err);
+}
+
+bem_status bem_sim_dataset_with(const bem_sim_data *d, const bem_options *o,
+                                const bem_effect_id *ids, int n_ids, const bem_wing_shape *shape,
+                                bem_dataset *ds, bem_error *err)
+{
     memset(ds, 0, sizeof *ds);
     const size_t n = d->n;
     const int rows = bem_dataset_alloc_rows(ds, n, BEM_ROWS_IV);
@@ -34,7 +41,7 @@ bem_status bem_sim_dataset(const bem_sim_data *d, const bem_options *o,
     ds->n_seq = (size_t)d->n_sequences;
     ds->n_insect = (size_t)d->n_insects;
     ds->kind = BEM_INPUT_WINGBEATS;
-    st = bem_sim_sums(d, o, shape, ds->sums, err);
+    st = bem_sim_sums_with(d, o, ids, n_ids, shape, ds->sums, err);
     if (st != BEM_OK) goto done;
     bem_options eo = *o;
     eo.threads = d->params.threads;
@@ -43,7 +50,8 @@ bem_status bem_sim_dataset(const bem_sim_data *d, const bem_options *o,
         st = err ? err->code : BEM_ERR_NOMEM;
         goto done;
     }
-    st = bem_engine_sums_frozen_batch(e, n, wb, ds->iv, NULL, err);
+    if (n_ids) st = bem_engine_set_effects(e, ids, n_ids, err);
+    if (st == BEM_OK) st = bem_engine_sums_frozen_batch(e, n, wb, ds->iv, NULL, err);
     bem_engine_free(e);
 done:
     free(wb);

@@ -65,6 +65,20 @@ check "power" 0 "" --stdout-regex 'detectable at 80 % power' \
     -- power --effect lev=1 --wingbeats 600 --reps 2 -q
 check "power --json" 0 "" --stdout-regex '"power":' \
     -- power --effect bodydrag=0 --wingbeats 600 --reps 1 -q --json
+# power fits each replicate as `fit` fits its written table: with ivqd and
+# its instruments (an OLS fit of this set gives C_D0 0.165, ivqd 0.203).
+if custom "power: a replicate's fit is fit's of the same table" --accepted; then
+    if run_bemfit simulate --wingbeats 600 --sequences 20 --seed 7 --effect lev=0.5 -q -o pw7.csv &&
+        run_bemfit fit -q --json pw7.csv >pw7.json &&
+        run_bemfit power --effect lev=0.5 --reps 1 --wingbeats 600 --sequences 20 --seed 7 -q --json >pw7p.json; then
+        fit_d0=$(json_num pw7.json C_D0)
+        pow_d0=$(awk '/"base"/ { b = 1 } b && /"C_D0"/ { c = 1 } c && /"mean"/ { v = $2; sub(/,$/, "", v); print v; exit }' pw7p.json)
+        within "$fit_d0" "$pow_d0" 1e-9 && pass ||
+            fail "power's base C_D0 $pow_d0, fit of the same table $fit_d0"
+    else
+        fail "simulate, fit or power did not run"
+    fi
+fi
 
 # --preset paper is the documented options, and an option given overrides it.
 PAPER="--chord 0.80 --twist-add 50 --twist-sd 12 --twist-jitter 12 --coef-seq 0.08"
