@@ -509,7 +509,11 @@ static bem_status family_row(const bem_design *cur, const bem_model *m, const be
  * depend on the thread count. A failing job stops nothing; the first in
  * job order is reported, the error the serial screen would have met first. */
 typedef struct {
-    int family, index; /* family -1: plain term `index`; else its member `index` */
+    int family, index;  /* family -1: plain term `index`; else its member `index` */
+    bem_screen_row row; /* a plain term's row */
+    int kept;           /* the plain row is kept */
+    bem_status st;
+    bem_error err;
 } screen_job;
 
 typedef struct {
@@ -520,28 +524,24 @@ typedef struct {
     uint64_t seed;
     const bem_profile_spec *prof;
     const int *fold;
-    const screen_job *job;
-    bem_screen_row *plain;      /* per job: a plain term's row */
-    int *kept;                  /* per job: the plain row is kept */
+    screen_job *job;
     family_work *w;             /* per family */
     bem_profile_curve *pc;      /* per family: the screen's profiles */
     const chord_view *scratch;  /* per worker */
     unsigned char *mask;        /* per worker, cur->n each */
-    bem_status *st;             /* per job */
-    bem_error *err;             /* per job */
 } screen_run;
 
 static void screen_one(void *ctx, int worker, size_t j)
 {
     const screen_run *r = ctx;
-    const screen_job *jb = &r->job[j];
+    screen_job *jb = &r->job[j];
     if (jb->family < 0)
-        r->st[j] = plain_row(r->cur, r->m, r->f0, r->folds, r->seed, jb->index, &r->plain[j],
-                             &r->kept[j], &r->err[j]);
+        jb->st = plain_row(r->cur, r->m, r->f0, r->folds, r->seed, jb->index, &jb->row, &jb->kept,
+                           &jb->err);
     else
-        r->st[j] = member_fits(r->cur, r->m, r->f0, r->fold, r->prof, jb->family, jb->index,
-                               &r->scratch[worker], r->mask + (size_t)worker * r->cur->n,
-                               &r->w[jb->family], &r->pc[jb->family], &r->err[j]);
+        jb->st = member_fits(r->cur, r->m, r->f0, r->fold, r->prof, jb->family, jb->index,
+                             &r->scratch[worker], r->mask + (size_t)worker * r->cur->n,
+                             &r->w[jb->family], &r->pc[jb->family], &jb->err);
 }
 
 static void sort_rows(bem_screen_row *rows, int n)
@@ -596,12 +596,8 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     family_work *w = n_fam ? malloc((size_t)n_fam * sizeof *w) : NULL;
     unsigned char *mask = n_fam ? malloc((size_t)nw * (d->n ? d->n : 1)) : NULL;
     screen_job *job = malloc((max_jobs ? max_jobs : 1) * sizeof *job);
-    bem_screen_row *plain = malloc((max_jobs ? max_jobs : 1) * sizeof *plain);
-    int *kept = malloc((max_jobs ? max_jobs : 1) * sizeof *kept);
-    bem_status *sts = malloc((max_jobs ? max_jobs : 1) * sizeof *sts);
-    bem_error *errs = malloc((max_jobs ? max_jobs : 1) * sizeof *errs);
     int used[BEM_MAX_FAMILIES] = {0};
-    if (!scratch || !job || !plain || !kept || !sts || !errs ||
+    if (!scratch || !job ||
         (n_fam && (!fold || (has_chord && !views) || !w || !mask))) {
         st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
         goto done;
@@ -610,14 +606,15 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
         bem_screen_row *rows = out->screen[k];
         size_t nj = 0, fam_end[BEM_MAX_FAMILIES];
         for (int t = 0; t < d->n_terms; t++)
-            if (!model_has(&m, t) && family_of(prof, t) < 0) job[nj++] = (screen_job){-1, t};
+            if (!model_has(&m, t) && family_of(prof, t) < 0)
+                job[nj++] = (screen_job){.family = -1, .index = t};
         const size_t n_plain_jobs = nj;
         for (int fi = 0; fi < n_fam; fi++) {
-            for (int g = 0; !used[fi] && g < prof->fam[fi].n; g++) job[nj++] = (screen_job){fi, g};
+            for (int g = 0; !used[fi] && g < prof->fam[fi].n; g++)
+                job[nj++] = (screen_job){.family = fi, .index = g};
             fam_end[fi] = nj;
         }
-        screen_run run = {&cur, &m, &f, folds, seed, prof, fold, job, plain, kept, w,
-                          out->profile[k], scratch, mask, sts, errs};
+        screen_run run = {&cur, &m, &f, folds, seed, prof, fold, job, w, out->profile[k], scratch, mask};
         if (pool) bem_workers_run(pool, nj, screen_one, &run);
         else
             for (size_t j = 0; j < nj; j++) screen_one(&run, 0, j);
@@ -625,9 +622,9 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
          * j is the first job that failed (nj: none). */
         int n = 0;
         size_t j = 0;
-        while (j < nj && sts[j] == BEM_OK) j++;
+        while (j < nj && job[j].st == BEM_OK) j++;
         for (size_t i = 0; i < n_plain_jobs && i < j; i++)
-            if (kept[i]) rows[n++] = plain[i];
+            if (job[i].kept) rows[n++] = job[i].row;
         for (int fi = 0; fi < n_fam && st == BEM_OK && fam_end[fi] <= j; fi++) {
             if (used[fi]) continue;
             st = family_row(&cur, &m, &f, prof, fi, &scratch[0], &w[fi], &rows[n],
@@ -635,8 +632,8 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
             n += out->profile[k][fi].n > 0;
         }
         if (st == BEM_OK && j < nj) {
-            st = sts[j];
-            if (err) *err = errs[j];
+            st = job[j].st;
+            if (err) *err = job[j].err;
         }
         if (st != BEM_OK) goto done;
         sort_rows(rows, n);
@@ -665,7 +662,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     }
     out->selected = m;
 done:
-    BEM_FREE(fold, views, scratch, w, mask, job, plain, kept, sts, errs);
+    BEM_FREE(fold, views, scratch, w, mask, job);
     return st;
 }
 
