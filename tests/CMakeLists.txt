@@ -28,6 +28,7 @@ set_tests_properties(test_timeres PROPERTIES LABELS slow)
 bemfit_unit_test(test_wings)
 bemfit_unit_test(test_groups)
 bemfit_unit_test(test_distributions)
+bemfit_unit_test(test_error)
 # The corrected estimator against its definition written out row by row.
 bemfit_unit_test(test_ivqd)
 # Statistical proof on simulated data sets; long under the sanitizers, so labelled.

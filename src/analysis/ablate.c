@@ -44,11 +44,7 @@ static bem_status recompute(const bem_dataset *ds, const bem_wingbeat *wb, const
         st = iv ? bem_engine_sums_iv_batch(e, m, wb + i, out + i, iv + i, &bad, err)
                 : bem_engine_sums_batch(e, m, wb + i, out + i, &bad, err);
         if (iv) bad /= 2; /* the wingbeat of its sums or its instruments */
-        if (st != BEM_OK && err) {
-            char why[BEM_ERROR_MSG_MAX];
-            memcpy(why, err->msg, sizeof why);
-            bem_error_set(err, st, "ablation: wingbeat %zu: %s", i + bad + 1, why);
-        }
+        if (st != BEM_OK) bem_error_prefix(err, st, "ablation: wingbeat %zu", i + bad + 1);
         *done += m;
         if (progress) progress(pctx, *done);
     }

@@ -171,9 +171,7 @@ static void scan_block(void *p, int wi, size_t item)
         double yv[3];
         if (!wingbeat_sums(c, w, &c->wb[n], yv)) {
             w->failed = 1;
-            char why[BEM_ERROR_MSG_MAX];
-            memcpy(why, w->err.msg, sizeof why);
-            bem_error_set(&w->err, w->err.code, "chord scan: wingbeat %zu: %s", n + 1, why);
+            bem_error_prefix(&w->err, w->err.code, "chord scan: wingbeat %zu", n + 1);
             return;
         }
         for (int ax = 0; ax < 3; ax++) {

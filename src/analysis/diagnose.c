@@ -164,12 +164,7 @@ static bem_status plain_row(const bem_design *d, const bem_model *m, const bem_f
     if (st == BEM_ERR_RANK) return BEM_OK;
     if (st == BEM_OK) st = bem_fit_cross_validate(d, &m1, folds, seed, &f1, err);
     if (st == BEM_OK) st = identifiability(d, &base, t, row, err);
-    if (st != BEM_OK) {
-        char why[BEM_ERROR_MSG_MAX];
-        memcpy(why, err ? err->msg : "", err ? sizeof why : 1);
-        if (err) bem_error_set(err, st, "term '%s': %s", d->term_names[t], why);
-        return st;
-    }
+    if (st != BEM_OK) return bem_error_prefix(err, st, "term '%s'", d->term_names[t]);
     *kept = 1;
     row->coef = f1.coef_term[m1.n_terms - 1];
     row->se = f1.se_term[m1.n_terms - 1];
@@ -424,12 +419,7 @@ static bem_status member_fits(const bem_design *cur, const bem_model *m, const b
         w->train[g][k] = tr.rss;
         w->held[g][k] = fold_sse(&dg, &mg, &tr, fold, k);
     }
-    if (st != BEM_OK) {
-        char why[BEM_ERROR_MSG_MAX];
-        memcpy(why, err ? err->msg : "", err ? sizeof why : 1);
-        if (err) bem_error_set(err, st, "family '%s': %s", fa->name, why);
-        return st;
-    }
+    if (st != BEM_OK) return bem_error_prefix(err, st, "family '%s'", fa->name);
     double cv = 0.0;
     for (int k = 0; k < K; k++) cv += w->held[g][k];
     cv /= 3.0 * (double)cur->n;

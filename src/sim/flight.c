@@ -411,14 +411,7 @@ bem_status bem_sim_gen_sequence(const bem_sim_params *p_all, bem_sim_data *d,
         int evals = 0;
         bem_status st = bem_sim_solve_acceleration(eng, &ps, wb, coef, noise_b, tol, &fl.sv, fl.a, &w->sums,
                                            f, noise_lab, &evals, &mismatch, err);
-        if (st != BEM_OK) {
-            if (err) {
-                char why[BEM_ERROR_MSG_MAX];
-                memcpy(why, err->msg, sizeof why);
-                bem_error_set(err, st, "sequence %zu, wingbeat %zu: %s", si + 1, n + 1, why);
-            }
-            return st;
-        }
+        if (st != BEM_OK) return bem_error_prefix(err, st, "sequence %zu, wingbeat %zu", si + 1, n + 1);
         w->insect = sq->insect;
         w->sequence = (int)si;
         w->wingbeat = (int)n + 1;

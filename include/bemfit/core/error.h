@@ -42,6 +42,15 @@ bem_status bem_error_set(bem_error *err, bem_status code, const char *fmt, ...)
 #endif
     ;
 
+/* Put a context before the message err holds: fmt's text, ": ", then the
+ * message, as in "chord scan: wingbeat 3: ..."; the code becomes code. err
+ * may be NULL. Returns code. */
+bem_status bem_error_prefix(bem_error *err, bem_status code, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+
 #ifdef __cplusplus
 }
 #endif
