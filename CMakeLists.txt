@@ -55,7 +55,7 @@ add_library(bem STATIC
   src/core/array.c src/core/distributions.c src/core/error.c src/core/numbers.c src/core/parallel.c src/core/quote.c src/core/rng.c src/core/shard.c
   src/kin/harmonic.c src/kin/kinematics.c src/kin/project.c src/kin/segment.c src/kin/rotation.c src/kin/wing.c src/kin/wingbeat.c
   src/engine/batch.c src/engine/chord_sweep.c src/engine/effects.c src/engine/engine.c src/engine/expr.c src/engine/history.c src/engine/kernel_fast.c src/engine/kernel_reference.c src/engine/span.c src/engine/steps.c src/engine/sums.c src/engine/terms.c
-  src/io/csv.c src/io/dataset.c src/io/frames.c src/io/matfile.c src/io/part.c src/io/shipped.c src/io/steps.c src/io/table.c src/io/table_schema.c src/io/table_write.c src/io/trdata.c src/io/wbset.c src/io/wing_table.c
+  src/io/csv.c src/io/dataset.c src/io/frames.c src/io/matfile.c src/io/matv5.c src/io/part.c src/io/shipped.c src/io/steps.c src/io/table.c src/io/table_schema.c src/io/table_write.c src/io/trdata.c src/io/wbset.c src/io/wing_table.c
   src/fit/design.c src/fit/ivqd.c src/fit/lsq.c src/fit/model.c src/fit/normeq.c
   src/fit/stream.c
   src/analysis/ablate.c src/analysis/alternatives.c src/analysis/chordscan.c src/analysis/convergence.c src/analysis/covariates.c src/analysis/describe.c src/analysis/diagnose.c src/analysis/groups.c src/analysis/harmonics.c src/analysis/hover.c src/analysis/hoverbuild.c src/analysis/profile.c src/analysis/polar.c src/analysis/study.c src/analysis/subsample.c src/analysis/calibrate.c

@@ -11,6 +11,7 @@
 #include "bemfit/core/numbers.h"
 #include "bemfit/core/quote.h"
 #include "matfile.h"
+#include "matv5.h"
 
 typedef struct {
     char *name;
@@ -112,10 +113,21 @@ static int is_char(const matvar_t *v)
            data_holds(v, v->dims[0] * v->dims[1]);
 }
 
+/* Elements v declares, or SIZE_MAX when their count overflows. */
+static size_t declared(const matvar_t *v)
+{
+    size_t n = 1;
+    for (int d = 0; d < v->rank; d++) {
+        if (v->dims[d] && n > SIZE_MAX / v->dims[d]) return SIZE_MAX;
+        n *= v->dims[d];
+    }
+    return n;
+}
+
 /* Variable v as column c; NULL on success, else what is wrong with it. */
 static const char *take(matvar_t *v, column *c)
 {
-    const size_t numel = v->rank == 2 ? v->dims[0] * v->dims[1] : 0;
+    const size_t numel = v->rank == 2 ? declared(v) : 0;
     if (v->rank != 2) return "an array of more than two dimensions";
     if (v->isComplex) return "complex";
     if (v->class_type == MAT_C_CHAR) {
@@ -156,6 +168,7 @@ static const char *take(matvar_t *v, column *c)
 
 bem_mat *bem_mat_open(const char *path, const char *name, bem_error *err)
 {
+    if (bem_matv5_check(path, name, err) != BEM_OK) return NULL;
     Mat_LogInitFunc("bemfit", quiet_log);
     mat_t *mat = Mat_Open(path, MAT_ACC_RDONLY);
     if (!mat) {

@@ -86,16 +86,7 @@ fuzz() {
     # A --term argument can be long: deep nesting only shows past 4 kB.
     local max_len=16384
     [ "$h" = fuzz_expr ] && max_len=1048576
-    # libmatio allocates what a damaged header claims and copes with the NULL
-    # that glibc returns for an absurd request; ASan must return NULL too. A
-    # claim of a few hundred MB that libmatio then fills takes 0.2 s without
-    # ASan and 7 s with it on a loaded machine: not a hang, so a longer limit.
-    # libFuzzer's own malloc limit (the RSS limit by default) would report
-    # those claims as out-of-memory before libmatio sees the NULL or the data
-    # end; libmatio also fills up to a few GB that a header claims before it
-    # finds the damage (FORMAT.md), which bemfit cannot bound from outside.
     local asan=${ASAN_OPTIONS:-detect_leaks=1} timeout=10 mlimit=2048 rss=2048
-    [ "$h" = fuzz_mat ] && asan=$asan:allocator_may_return_null=1 timeout=40 mlimit=65536 rss=8192
     ASAN_OPTIONS=$asan \
         "$build/$h" -max_total_time="$secs" -timeout="$timeout" -rss_limit_mb="$rss" -malloc_limit_mb="$mlimit" -max_len="$max_len" \
         -print_final_stats=1 "${dict[@]}" -artifact_prefix="$here/regressions/$h/" \

@@ -7,7 +7,9 @@
  * Usage: csv2mat IN.csv OUT.mat [v5|v5z|v73] [char]
  *   v5: uncompressed (default); v5z: compressed (MATLAB v7); v73: HDF5.
  *   char: text as n x L char matrices (rows padded with blanks) instead of
- *   cell arrays; short: the last column one element short (a bad file).
+ *   cell arrays; short: the last column one element short (a bad file);
+ *   struct, sparse: one more variable, a 1 x 1 struct 'meta' or a sparse
+ *   2^20 x 1 'big' of one nonzero (well-formed, but not a column).
  */
 #define _POSIX_C_SOURCE 200809L /* strdup */
 #include <math.h>
@@ -32,6 +34,28 @@ static void free_table(char **name, char ***text, size_t ncol, size_t n)
     free(name);
 }
 
+/* The struct or sparse variable of the extra modes; 1 on success. */
+static int write_extra(mat_t *mat, const char *mode, enum matio_compression z)
+{
+    matvar_t *v;
+    if (strcmp(mode, "struct") == 0) {
+        const char *fields[] = {"note"};
+        size_t one[2] = {1, 1}, d[2] = {1, 5};
+        v = Mat_VarCreateStruct("meta", 2, one, fields, 1);
+        matvar_t *f = Mat_VarCreate(NULL, MAT_C_CHAR, MAT_T_UTF8, 2, d, "hover", MAT_F_DONT_COPY_DATA);
+        if (v && f) Mat_VarSetStructFieldByName(v, "note", 0, f);
+    } else {
+        static mat_uint32_t ir[1] = {7}, jc[2] = {0, 1};
+        static double data[1] = {1.5};
+        mat_sparse_t sp = {.nzmax = 1, .ir = ir, .nir = 1, .jc = jc, .njc = 2, .ndata = 1, .data = data};
+        size_t d[2] = {1 << 20, 1};
+        v = Mat_VarCreate("big", MAT_C_SPARSE, MAT_T_DOUBLE, 2, d, &sp, MAT_F_DONT_COPY_DATA);
+    }
+    const int ok = v && Mat_VarWrite(mat, v, z) == 0;
+    Mat_VarFree(v);
+    return ok;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 3) {
@@ -41,6 +65,9 @@ int main(int argc, char **argv)
     const char *ver = argc > 3 ? argv[3] : "v5";
     const int as_char = argc > 4 && strcmp(argv[4], "char") == 0;
     const int short_last = argc > 4 && strcmp(argv[4], "short") == 0;
+    const char *extra = argc > 4 && (strcmp(argv[4], "struct") == 0 || strcmp(argv[4], "sparse") == 0)
+                            ? argv[4]
+                            : NULL;
     bem_error err = {0};
     bem_csv *c = bem_csv_open(argv[1], &err);
     int got = 0;
@@ -116,8 +143,10 @@ int main(int argc, char **argv)
         }
         Mat_VarFree(v); /* frees the cells, not the text they point to (created with 0) */
     }
+    const int extra_ok = !extra || write_extra(mat, extra, z);
     Mat_Close(mat);
+    if (!extra_ok) fprintf(stderr, "csv2mat: cannot write the %s variable\n", extra);
     free(num);
     free_table(name, text, ncol, n);
-    return 0;
+    return extra_ok ? 0 : 1;
 }

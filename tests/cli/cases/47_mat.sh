@@ -15,6 +15,10 @@ else
     "$CSV2MAT" mat_src.csv mat_v73c.mat v73 char || fail "csv2mat v73 char"
     "$CSV2MAT" mat_src.csv mat_short.mat v5 short || fail "csv2mat short"
     "$CSV2MAT" wing.csv mat_wing.mat v5 || fail "csv2mat wing"
+    for v in v5 v5z; do
+        "$CSV2MAT" mat_src.csv "mat_struct_$v.mat" "$v" struct || fail "csv2mat struct $v"
+        "$CSV2MAT" mat_src.csv "mat_sparse_$v.mat" "$v" sparse || fail "csv2mat sparse $v"
+    done
     run_bemfit fit -q --json mat_src.csv >mat_fit.json 2>/dev/null
     run_bemfit sums -q wb.csv --wing wing.csv >mat_sums.csv 2>/dev/null
     for v in v5 v5z v73 v73c; do
@@ -39,7 +43,19 @@ else
     fi
     head -c 3000 mat_v5.mat >mat_trunc.mat
     { printf 'MATLAB 5.0 MAT-file, not really%95s' ''; printf 'IM'; echo 'garbage'; } >mat_garbage.mat
+    # The first variable (a cell of ids, named insect): its name's byte
+    # count at byte 172, its first dimension at 160. libmatio would
+    # allocate and fill what either declares (2 GB).
+    cp mat_v5.mat mat_name.mat && cp mat_v5.mat mat_dims.mat
+    printf '\377\377\377\177' | dd of=mat_name.mat bs=1 seek=172 conv=notrunc status=none
+    printf '\377\377\377\177' | dd of=mat_dims.mat bs=1 seek=160 conv=notrunc status=none
     check_table 1 --stdout-empty <<'EOF'
+MAT-file: a struct, past the structure check | ^bemfit fit: mat_struct_v5\.mat: variable 'meta': a struct, expected a vector$ | fit mat_struct_v5.mat
+MAT-file: a compressed struct | ^bemfit fit: mat_struct_v5z\.mat: variable 'meta': a struct, expected a vector$ | fit mat_struct_v5z.mat
+MAT-file: sparse, 2^20 rows in a few bytes | ^bemfit fit: mat_sparse_v5\.mat: variable 'big': sparse, expected a full vector$ | fit mat_sparse_v5.mat
+MAT-file: compressed sparse | ^bemfit fit: mat_sparse_v5z\.mat: variable 'big': sparse, expected a full vector$ | fit mat_sparse_v5z.mat
+MAT-file: a name longer than its variable | ^bemfit fit: mat_name\.mat: variable 1 \(at byte 128\): an element declares more bytes than its variable holds \(a damaged or truncated MAT-file\)$ | fit mat_name.mat
+MAT-file: a dimension larger than its variable | ^bemfit fit: mat_dims\.mat: variable 1 \(at byte 128\): a dimension larger than its array's bytes \(a damaged or truncated MAT-file\)$ | fit mat_dims.mat
 MAT-file: unequal lengths | ^bemfit fit: mat_short\.mat: variable 'omegarL_p3' has [0-9]+ elements, others [0-9]+; expected columns of equal length | fit mat_short.mat
 MAT-file: truncated | ^bemfit fit: mat_trunc\.mat: (variable|missing required column) | fit mat_trunc.mat
 MAT-file: a header and garbage | ^bemfit fit: mat_garbage\.mat: a MAT-file header, but not a MAT-file libmatio can read \(damaged or truncated\?\)$ | fit mat_garbage.mat
