@@ -295,6 +295,61 @@ static void test_wagner_shared(const bem_wing_shape *shape)
     CHECK(rounded_apart > 0, "the state's shared exponentials were never used");
 }
 
+/* bem_effect_shaped_add, the kind-at-once evaluation the engine uses for
+ * diagnose's stall and Wagner members, against one bem_effect_shaped_at per
+ * shape added to the same sums: bitwise, with and without the state's
+ * shared exponentials, past and short of each stall angle. */
+static void test_shaped_add(const bem_wing_shape *shape)
+{
+    enum { NSTALL = 4, NWAG = 7 };
+    const double stall_deg[NSTALL] = {20, 35, 50, 70};
+    const double mc = bem_wing_shape_mean_chord(shape);
+    uint64_t seed = 11;
+    int stalled = 0, unstalled = 0;
+    for (int trial = 0; trial < 40; trial++) {
+        test_wingbeat t;
+        test_random_wingbeat(&t, &seed);
+        const double s = test_uniform(&seed, 0.0, 1.0), r_hat = test_uniform(&seed, 0.05, 0.95);
+        double c_hat, xle_hat;
+        bem_wing_shape_at(shape, r_hat, &c_hat, &xle_hat);
+        for (int shared = 0; shared < 2; shared++) {
+            bem_element_state st;
+            element_at(&t.wb, mc, s, (bem_side)(trial % 2), r_hat, c_hat, xle_hat, 0.75, &st);
+            const double om[3] = {st.omega[0], st.omega[1], st.omega[2]};
+            const double ec[3] = {st.e_c[0], st.e_c[1], st.e_c[2]};
+            const double n[3] = {st.n[0], st.n[1], st.n[2]};
+            st.wagner = shared;
+            bem_element_state_element(&st, r_hat, c_hat, st.dr, om, ec, n, st.w_c, st.w_n, st.a_n);
+            bem_effect_shape sh[NSTALL + NWAG];
+            double k_step[NSTALL + NWAG], got[NSTALL + NWAG][3], want[NSTALL + NWAG][3];
+            int q[NSTALL + NWAG];
+            for (int i = 0; i < NSTALL + NWAG; i++) {
+                memset(&sh[i], 0, sizeof sh[i]);
+                sh[i].kind = i < NSTALL ? BEM_SHAPE_STALL : BEM_SHAPE_WAGNER;
+                sh[i].p[0] = i < NSTALL ? stall_deg[i] * BEM_PI / 180 : ldexp(1.0, i - NSTALL - 4);
+                int zero;
+                k_step[i] = bem_effect_shaped_step(&sh[i], &st, &zero);
+                q[i] = NSTALL + NWAG - 1 - i; /* any order of the sums */
+                for (int a = 0; a < 3; a++) got[i][a] = want[i][a] = test_uniform(&seed, -1e-3, 1e-3);
+            }
+            double kq[NSTALL + NWAG];
+            for (int i = 0; i < NSTALL + NWAG; i++) kq[q[i]] = k_step[i];
+            /* shape i's sum is row q[i], its step factor kq[q[i]] */
+            bem_effect_shaped_add(BEM_SHAPE_STALL, &st, NSTALL, q, kq, got);
+            bem_effect_shaped_add(BEM_SHAPE_WAGNER, &st, NWAG, q + NSTALL, kq, got);
+            for (int i = 0; i < NSTALL + NWAG; i++) {
+                double f[3];
+                bem_effect_shaped_at(&sh[i], &st, k_step[i], f);
+                for (int a = 0; a < 3; a++) want[q[i]][a] += f[a];
+                if (i < NSTALL) *(norm3(f) > 0.0 ? &stalled : &unstalled) += 1;
+            }
+            CHECK(!memcmp(got, want, sizeof got), "shaped_add is not bitwise the shapes one by one "
+                                                   "(trial %d, shared %d)", trial, shared);
+        }
+    }
+    CHECK(stalled > 10 && unstalled > 10, "stall past/short of its angle: %d/%d", stalled, unstalled);
+}
+
 /* The stroke sum (mN, lab) of n regressors, each the force f(q, st) of an
  * element, by a plain loop over 100 steps, both wings and 20 elements
  * through the reference point kinematics: what the engine must equal. */
@@ -505,6 +560,7 @@ int main(void)
     test_formulas();
     test_wingbeat_layer(&shape);
     test_wagner_shared(&shape);
+    test_shaped_add(&shape);
     test_engine(&shape);
     bem_wing_shape_free(&shape);
     return check_summary("test_effects");

@@ -281,19 +281,30 @@ static double wagner_log2(double k)
 /* Phi(tau / k) of the element, k = 2^m (docs/effects.md "Shapes"): from its
  * shared exponentials, as exp(-B tau / k) = exp(-B tau)^(2^-m), when it has
  * them and m is in range, else from tau itself. */
+static double wagner_phi_shared(const bem_element_state *st, int m)
+{
+    double e1 = st->wagner_e[0], e2 = st->wagner_e[1];
+    for (int i = m; i > 0; i--) e1 = sqrt(e1), e2 = sqrt(e2);
+    for (int i = m; i < 0; i++) e1 *= e1, e2 *= e2;
+    return jones_phi(e1, e2);
+}
+
 static double wagner_phi(const bem_element_state *st, double k, double m)
 {
     if (!st->wagner || !(m >= WAGNER_M_MIN && m <= WAGNER_M_MAX))
         return bem_wagner_phi(wagner_tau(st) / k);
-    double e1 = st->wagner_e[0], e2 = st->wagner_e[1];
-    for (int i = (int)m; i > 0; i--) e1 = sqrt(e1), e2 = sqrt(e2);
-    for (int i = (int)m; i < 0; i++) e1 *= e1, e2 *= e2;
-    return jones_phi(e1, e2);
+    return wagner_phi_shared(st, (int)m);
+}
+
+/* Wagner's factor of sigma_Pa, given Phi. */
+static double wagner_factor(double phi)
+{
+    return BEM_EFFECT_CPA_REF * (phi - 1.0);
 }
 
 void bem_effect_wagner(const bem_element_state *st, double f[3])
 {
-    scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (wagner_phi(st, 1.0, 0.0) - 1.0), f);
+    scaled(st->sigma_pa, wagner_factor(wagner_phi(st, 1.0, 0.0)), f);
 }
 
 /* docs/effects.md "Shapes": the factor common to a step's elements. */
@@ -318,6 +329,20 @@ double bem_effect_shaped_step(const bem_effect_shape *sh, const bem_element_stat
     return 0.0;
 }
 
+/* |w_n| = U sin(alpha): past the stall angle the force is 1/2 rho c dr U
+ * (|w_n| - U sin alpha_s) along sign(w_n) n; the gain 1/2 rho c dr U is
+ * the element's, common to every angle. */
+static double stall_gain(const bem_element_state *st)
+{
+    return 0.5 * st->rho * st->c * st->dr * st->U;
+}
+
+static double stall_factor(const bem_element_state *st, double gain, double sin_as)
+{
+    const double excess = fabs(st->w_n) - st->U * sin_as;
+    return excess > 0.0 ? gain * excess * (st->w_n < 0 ? -1.0 : 1.0) : 0.0;
+}
+
 /* docs/effects.md "Shapes". */
 void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *st, double k_step,
                           double f[3])
@@ -327,20 +352,31 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
         scaled(st->sigma_pa, k_step, f);
         return;
     case BEM_SHAPE_WAGNER:
-        scaled(st->sigma_pa, BEM_EFFECT_CPA_REF * (wagner_phi(st, sh->p[0], k_step) - 1.0), f);
+        scaled(st->sigma_pa, wagner_factor(wagner_phi(st, sh->p[0], k_step)), f);
         return;
-    case BEM_SHAPE_STALL: {
-        /* |w_n| = U sin(alpha): past the stall angle the force is
-         * 1/2 rho c dr U (|w_n| - U sin alpha_s) along sign(w_n) n. */
-        double k = 0.0;
-        const double excess = fabs(st->w_n) - st->U * k_step;
-        if (excess > 0.0) k = 0.5 * st->rho * st->c * st->dr * st->U * excess * (st->w_n < 0 ? -1.0 : 1.0);
-        scaled(st->n, k, f);
+    case BEM_SHAPE_STALL:
+        scaled(st->n, stall_factor(st, stall_gain(st), k_step), f);
         return;
-    }
     case BEM_SHAPE_NONE: break;
     }
     f[0] = f[1] = f[2] = 0.0;
+}
+
+void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int n, const int *q,
+                           const double *k_step, double (*acc)[3])
+{
+    const int stall = kind == BEM_SHAPE_STALL;
+    const double gain = stall ? stall_gain(st) : 0.0;
+    const double *v = stall ? st->n : st->sigma_pa;
+    for (int i = 0; i < n; i++) {
+        const double ks = k_step[q[i]];
+        /* A Wagner step factor is m of k = 2^m, within the range that the
+         * shared exponentials serve; without them, Phi comes from tau. */
+        const double k = stall        ? stall_factor(st, gain, ks)
+                         : st->wagner ? wagner_factor(wagner_phi_shared(st, (int)ks))
+                                      : wagner_factor(bem_wagner_phi(wagner_tau(st) / ldexp(1.0, (int)ks)));
+        for (int j = 0; j < 3; j++) acc[q[i]][j] += k * v[j];
+    }
 }
 
 int bem_effect_shape_scales_pa(const bem_effect_shape *sh) { return sh->kind == BEM_SHAPE_CLAPFLING; }

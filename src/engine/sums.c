@@ -167,10 +167,12 @@ typedef struct {
     double (*xe)[3];
     double *k_step;
     /* The terms whose force is not zero at every element of the step: from
-     * the front, n_live evaluated per element; from the back, n_pa whose
-     * force is the step factor times sigma_Pa (bem_term_scales_pa), summed
-     * as the factor times the step's sum of sigma_Pa. */
-    int *live, n_live, n_pa;
+     * the front, n_live evaluated per element, the first n_alone one by one
+     * and then n_stall stall shapes and the Wagner shapes, each kind in one
+     * bem_effect_shaped_add; from the back, n_pa whose force is the step
+     * factor times sigma_Pa (bem_term_scales_pa), summed as the factor
+     * times the step's sum of sigma_Pa. */
+    int *live, n_live, n_pa, n_alone, n_stall;
 } term_set;
 
 /* The element layer of st at element k of the chunk (index j = j0 + k). */
@@ -186,6 +188,14 @@ static void element_at(const bem_engine *e, const wing_step *ws, const wing_flow
                               fl->an[k]);
 }
 
+/* 1 when term q is among those evaluated per element at this step. */
+static int evaluated(const term_set *ts, int q)
+{
+    for (int l = 0; l < ts->n_live; l++)
+        if (ts->live[l] == q) return 1;
+    return 0;
+}
+
 /* The first element and live term of the chunk whose force is not finite,
  * into bad: the elements again, in effect_elements' order, only once a
  * term's sum has stopped being finite, so that the loop that sums them
@@ -196,8 +206,9 @@ static void locate_fault(const bem_engine *e, const term_set *ts, const wing_ste
 {
     for (size_t k = 0; k < m; k++) {
         element_at(e, ws, fl, k, j0 + k, dr, st);
-        for (int l = 0; l < ts->n_live; l++) {
-            const int q = ts->live[l];
+        /* In the order of the terms, whatever the order of ts->live. */
+        for (int q = 0; q < ts->n; q++) {
+            if (!evaluated(ts, q)) continue;
             double f[3];
             bem_term_element_at(&ts->t[q], st, ts->k_step[q], f);
             if (!all_finite(f, 3)) {
@@ -221,12 +232,17 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
         element_at(e, ws, fl, k, j0 + k, dr, st);
         if (ts->n_pa)
             for (int i = 0; i < 3; i++) sum_pa[i] += st->sigma_pa[i];
-        for (int l = 0; l < ts->n_live; l++) {
+        for (int l = 0; l < ts->n_alone; l++) {
             const int q = ts->live[l];
             double f[3];
             bem_term_element_at(&ts->t[q], st, ts->k_step[q], f);
             for (int i = 0; i < 3; i++) acc[q][i] += f[i];
         }
+        const int *shaped = ts->live + ts->n_alone;
+        const int n_wagner = ts->n_live - ts->n_alone - ts->n_stall;
+        if (ts->n_stall) bem_effect_shaped_add(BEM_SHAPE_STALL, st, ts->n_stall, shaped, ts->k_step, acc);
+        if (n_wagner)
+            bem_effect_shaped_add(BEM_SHAPE_WAGNER, st, n_wagner, shaped + ts->n_stall, ts->k_step, acc);
     }
     /* A force that is not finite leaves its term's sum so (inf and nan
      * stay); a sum that overflows from finite forces is check_sums'. */
@@ -331,6 +347,15 @@ static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const doub
  * regressors of the terms ts (zeroed here). With visit, at every step the
  * elements of both wings go to visit instead, at their leading edges, and of
  * the blade-element sums only Sigma_A is formed. */
+/* The terms evaluated as bem_effect_shaped_add's kind at this step, to
+ * the front of ts->live. */
+static void append_kind(term_set *ts, bem_shape_kind kind)
+{
+    for (int q = 0; q < ts->n; q++)
+        if (!bem_term_scales_pa(&ts->t[q]) && bem_term_batch_kind(&ts->t[q], ts->k_step[q]) == kind)
+            ts->live[ts->n_live++] = q;
+}
+
 static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit, void *ctx,
                         term_set *ts, bem_sums *out, term_fault *fault, bem_element_state *est,
                         bem_error *err)
@@ -369,8 +394,15 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
                 ts->k_step[q] = bem_term_step(&ts->t[q], est, &zero);
                 if (zero) continue;
                 if (bem_term_scales_pa(&ts->t[q])) ts->live[ts->n - 1 - ts->n_pa++] = q;
-                else ts->live[ts->n_live++] = q;
+                else if (bem_term_batch_kind(&ts->t[q], ts->k_step[q]) == BEM_SHAPE_NONE)
+                    ts->live[ts->n_live++] = q;
             }
+            /* Then the shapes evaluated together, stall, then Wagner: no
+             * term's sum depends on where in the list it is. */
+            ts->n_alone = ts->n_live;
+            append_kind(ts, BEM_SHAPE_STALL);
+            ts->n_stall = ts->n_live - ts->n_alone;
+            append_kind(ts, BEM_SHAPE_WAGNER);
         }
         for (int i = 0; i < 3; i++) {
             acc[i] += k.q[BEM_VAR_X + i][2];
@@ -430,7 +462,7 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
 {
     double extra[BEM_MAX_EXTRA][2][3], xe[BEM_MAX_EXTRA][3], k_step[BEM_MAX_EXTRA];
     int live[BEM_MAX_EXTRA];
-    term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0, 0};
+    term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0, 0, 0, 0};
     term_fault bad;
     bem_element_state est;
     bem_status st = sweep(e, wb, visit, ctx, &ts, out, &bad, &est, err);
@@ -443,7 +475,7 @@ bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_t
                               double *scratch, double *cols, bem_error *err)
 {
     term_set ts = {terms, n, 0, (double(*)[2][3])scratch, (double(*)[3])(scratch + 6 * (size_t)n),
-                   scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0, 0};
+                   scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0, 0, 0, 0};
     for (int q = 0; q < n; q++) ts.element |= !bem_term_is_wingbeat(&terms[q]);
     term_fault bad;
     bem_element_state est;

@@ -309,6 +309,13 @@ double bem_term_step(const bem_term *t, const bem_element_state *st, int *zero)
                                                             : 0.0;
 }
 
+bem_shape_kind bem_term_batch_kind(const bem_term *t, double k_step)
+{
+    if (t->catalogue) return BEM_SHAPE_NONE;
+    if (t->shape.kind == BEM_SHAPE_STALL) return BEM_SHAPE_STALL;
+    return t->shape.kind == BEM_SHAPE_WAGNER && !isnan(k_step) ? BEM_SHAPE_WAGNER : BEM_SHAPE_NONE;
+}
+
 int bem_term_scales_pa(const bem_term *t)
 {
     return !t->catalogue && bem_effect_shape_scales_pa(&t->shape);

@@ -85,6 +85,11 @@ void bem_term_element_at(const bem_term *t, const bem_element_state *st, double 
                          double f[3]);
 void bem_term_wingbeat(const bem_term *t, const bem_element_state *st, const bem_wingbeat *wb,
                        double f[3]);
+/* The kind of shape under which the term's element force, with step
+ * factor k_step, joins others of its kind in one bem_effect_shaped_add:
+ * stall, or Wagner when k_step is a number; BEM_SHAPE_NONE for a term that
+ * is evaluated by itself (bem_term_element_at). */
+bem_shape_kind bem_term_batch_kind(const bem_term *t, double k_step);
 /* 1 when the term's element force is its step factor times sigma_Pa
  * (bem_effect_shape_scales_pa): its step sum is the factor times the
  * step's sum of sigma_Pa, to rounding. */
