@@ -247,6 +247,33 @@ static void test_wingbeat_layer(const bem_wing_shape *shape)
  * duplicate column), k = 2^m to rounding, and the k the exponentials do not
  * serve (not a power of two, or 2^m beyond -4 <= m <= 2) the direct exp
  * itself. */
+/* One trial's draws: a random wingbeat, a phase and an element. */
+typedef struct {
+    test_wingbeat t;
+    double s, r_hat, c_hat, xle_hat;
+} element_draw;
+
+static void draw_element(const bem_wing_shape *shape, uint64_t *seed, element_draw *d)
+{
+    test_random_wingbeat(&d->t, seed);
+    d->s = test_uniform(seed, 0.0, 1.0);
+    d->r_hat = test_uniform(seed, 0.05, 0.95);
+    bem_wing_shape_at(shape, d->r_hat, &d->c_hat, &d->xle_hat);
+}
+
+/* The drawn element's state on side, its element layer formed again with
+ * (wagner 1) or without the shared Wagner exponentials. */
+static void drawn_state(const element_draw *d, double mc, bem_side side, int wagner,
+                        bem_element_state *st)
+{
+    element_at(&d->t.wb, mc, d->s, side, d->r_hat, d->c_hat, d->xle_hat, 0.75, st);
+    const double om[3] = {st->omega[0], st->omega[1], st->omega[2]};
+    const double ec[3] = {st->e_c[0], st->e_c[1], st->e_c[2]};
+    const double n[3] = {st->n[0], st->n[1], st->n[2]};
+    st->wagner = wagner;
+    bem_element_state_element(st, d->r_hat, d->c_hat, st->dr, om, ec, n, st->w_c, st->w_n, st->a_n);
+}
+
 static void test_wagner_shared(const bem_wing_shape *shape)
 {
     const double rounded_k[] = {1.0 / 16, 1.0 / 8, 0.25, 0.5, 2.0, 4.0};
@@ -257,25 +284,17 @@ static void test_wagner_shared(const bem_wing_shape *shape)
     uint64_t seed = 5;
     int rounded_apart = 0;
     for (int trial = 0; trial < 40; trial++) {
-        test_wingbeat t;
-        test_random_wingbeat(&t, &seed);
-        const double s = test_uniform(&seed, 0.0, 1.0), r_hat = test_uniform(&seed, 0.05, 0.95);
-        double c_hat, xle_hat;
-        bem_wing_shape_at(shape, r_hat, &c_hat, &xle_hat);
+        element_draw d;
+        draw_element(shape, &seed, &d);
         for (int side = 0; side < 2; side++) {
             bem_element_state st, direct;
-            element_at(&t.wb, mc, s, (bem_side)side, r_hat, c_hat, xle_hat, 0.75, &st);
-            const double om[3] = {st.omega[0], st.omega[1], st.omega[2]};
-            const double ec[3] = {st.e_c[0], st.e_c[1], st.e_c[2]};
-            const double n[3] = {st.n[0], st.n[1], st.n[2]};
-            st.wagner = 1;
-            bem_element_state_element(&st, r_hat, c_hat, st.dr, om, ec, n, st.w_c, st.w_n, st.a_n);
+            drawn_state(&d, mc, (bem_side)side, 1, &st);
             direct = st;
             direct.wagner = 0;
             double f[3], g[3];
             bem_effect_wagner(&st, f);
             bem_effect_wagner(&direct, g);
-            CHECK(norm3(g) > 0.0, "wagner is zero at s = %g", s);
+            CHECK(norm3(g) > 0.0, "wagner is zero at s = %g", d.s);
             CHECK(!memcmp(f, g, sizeof f), "shared wagner is not bitwise the direct one");
             for (int i = 0; i < n_rounded + n_exact; i++) {
                 const double k = i < n_rounded ? rounded_k[i] : exact_k[i - n_rounded];
@@ -307,19 +326,11 @@ static void test_shaped_add(const bem_wing_shape *shape)
     uint64_t seed = 11;
     int stalled = 0, unstalled = 0;
     for (int trial = 0; trial < 40; trial++) {
-        test_wingbeat t;
-        test_random_wingbeat(&t, &seed);
-        const double s = test_uniform(&seed, 0.0, 1.0), r_hat = test_uniform(&seed, 0.05, 0.95);
-        double c_hat, xle_hat;
-        bem_wing_shape_at(shape, r_hat, &c_hat, &xle_hat);
+        element_draw d;
+        draw_element(shape, &seed, &d);
         for (int shared = 0; shared < 2; shared++) {
             bem_element_state st;
-            element_at(&t.wb, mc, s, (bem_side)(trial % 2), r_hat, c_hat, xle_hat, 0.75, &st);
-            const double om[3] = {st.omega[0], st.omega[1], st.omega[2]};
-            const double ec[3] = {st.e_c[0], st.e_c[1], st.e_c[2]};
-            const double n[3] = {st.n[0], st.n[1], st.n[2]};
-            st.wagner = shared;
-            bem_element_state_element(&st, r_hat, c_hat, st.dr, om, ec, n, st.w_c, st.w_n, st.a_n);
+            drawn_state(&d, mc, (bem_side)(trial % 2), shared, &st);
             bem_effect_shape sh[NSTALL + NWAG];
             double k_step[NSTALL + NWAG], got[NSTALL + NWAG][3], want[NSTALL + NWAG][3];
             int q[NSTALL + NWAG];
