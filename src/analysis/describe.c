@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "bemfit/analysis/describe.h"
+#include "bemfit/analysis/hover.h"
 #include "bemfit/core/array.h"
 #include "bemfit/engine/blade.h"
 
@@ -36,38 +37,56 @@ void bem_wingbeat_describe(const bem_wingbeat *wb, int n_t, bem_wingbeat_stats *
 /* The four quantities of wingbeat wb at its N_t steps into v[q * n_t + t]:
  * phi, theta, omega_0 of the right wing from their series (MODEL.md §3),
  * alpha at mid-span from the engine's history (§6). */
-static bem_status kin_values(bem_engine *e, const bem_wingbeat *wb, bem_history_step *h, double *v,
-                             bem_error *err)
+static void kin_values(int n_t, const bem_wingbeat *wb, const bem_history_step *h, double *v)
 {
-    const int n_t = bem_engine_options(e)->n_t;
-    bem_status st = bem_engine_history(e, wb, 1.0, 0.0, 0, h, NULL, err);
-    if (st != BEM_OK) return st;
     static const bem_var var[3] = {BEM_VAR_PHI_R, BEM_VAR_THETA_R, BEM_VAR_OMEGA0_R};
     for (int t = 0; t < n_t; t++) {
         const double s = (double)t / n_t;
         for (int q = 0; q < 3; q++) bem_series_eval(&wb->q[var[q]], s, &v[q * n_t + t], NULL, NULL);
         v[BEM_DENS_ALPHA * n_t + t] = h[t].alpha_mid[0];
     }
-    return BEM_OK;
+}
+
+/* kin_values of wb[0..n) into v + i per, their histories at c_pa, c_d0 a
+ * batch at a time on the engine's threads; with alpha, their alpha
+ * distributions (one: room for a batch) added into it in wingbeat order. */
+static bem_status kin_values_all(bem_engine *e, size_t n, const bem_wingbeat *wb, double c_pa,
+                                 double c_d0, bem_history_step *h, bem_alpha_hist *one,
+                                 bem_alpha_hist *alpha, double *v, bem_error *err)
+{
+    const int n_t = bem_engine_options(e)->n_t;
+    const size_t per = (size_t)BEM_NDENS * (size_t)n_t;
+    bem_status st = BEM_OK;
+    for (size_t i0 = 0; i0 < n && st == BEM_OK; i0 += BEM_HISTORY_BATCH) {
+        const size_t m = n - i0 < BEM_HISTORY_BATCH ? n - i0 : BEM_HISTORY_BATCH;
+        st = bem_engine_history_batch(e, m, wb + i0, c_pa, c_d0, 0, h, alpha ? one : NULL, NULL, err);
+        for (size_t i = 0; st == BEM_OK && i < m; i++) {
+            kin_values(n_t, &wb[i0 + i], h + i * (size_t)n_t, v + (i0 + i) * per);
+            if (alpha) bem_alpha_hist_add(alpha, &one[i]);
+        }
+    }
+    return st;
 }
 
 bem_status bem_kin_density_run(bem_engine *e, size_t n, const bem_wingbeat *wb,
-                               const bem_wingbeat *ref, bem_kin_density *out, bem_error *err)
+                               const bem_wingbeat *ref, double c_pa, double c_d0,
+                               bem_alpha_hist *alpha, bem_kin_density *out, bem_error *err)
 {
     const int n_t = bem_engine_options(e)->n_t;
     const size_t per = (size_t)BEM_NDENS * (size_t)n_t;
     memset(out, 0, sizeof *out);
     out->n_t = n_t;
     double *v = malloc((n ? n : 1) * per * sizeof *v), *tmp = malloc((n ? n : 1) * (size_t)n_t * sizeof *tmp);
-    bem_history_step *h = malloc((size_t)n_t * sizeof *h);
+    bem_history_step *h = malloc(BEM_HISTORY_BATCH * (size_t)n_t * sizeof *h);
+    bem_alpha_hist *one = alpha ? malloc(BEM_HISTORY_BATCH * sizeof *one) : NULL;
     out->ref = ref ? malloc(per * sizeof *out->ref) : NULL;
     bem_status st = BEM_OK;
-    if (!v || !tmp || !h || (ref && !out->ref)) {
+    if (!v || !tmp || !h || (alpha && !one) || (ref && !out->ref)) {
         st = bem_error_set(err, BEM_ERR_NOMEM, "kinematics density: out of memory for %zu wingbeats", n);
         goto done;
     }
-    for (size_t i = 0; i < n && st == BEM_OK; i++) st = kin_values(e, &wb[i], h, v + i * per, err);
-    if (st == BEM_OK && ref) st = kin_values(e, ref, h, out->ref, err);
+    st = kin_values_all(e, n, wb, c_pa, c_d0, h, one, alpha, v, err);
+    if (st == BEM_OK && ref) st = kin_values_all(e, 1, ref, c_pa, c_d0, h, NULL, NULL, out->ref, err);
     if (st != BEM_OK) goto done;
     const size_t m = n * (size_t)n_t;
     for (int q = 0; q < BEM_NDENS; q++) {
@@ -88,7 +107,7 @@ bem_status bem_kin_density_run(bem_engine *e, size_t n, const bem_wingbeat *wb,
             }
     }
 done:
-    BEM_FREE(v, tmp, h);
+    BEM_FREE(v, tmp, h, one);
     if (st != BEM_OK) bem_kin_density_free(out);
     return st;
 }

@@ -99,25 +99,34 @@ void bem_alpha_hist_summary(const bem_alpha_hist *hist, double *below45, int *mo
     *below45 = hist->total > 0.0 ? below / hist->total : (double)NAN;
 }
 
+void bem_alpha_hist_add(bem_alpha_hist *to, const bem_alpha_hist *one)
+{
+    for (int b = 0; b < BEM_ALPHA_BINS; b++) {
+        to->weight[b] += one->weight[b];
+        to->steps[b] += one->steps[b];
+    }
+    to->total += one->total;
+    to->n_steps += one->n_steps;
+}
+
 bem_status bem_alpha_hist_set(bem_engine *e, size_t n, const bem_wingbeat *wb, double c_pa,
                               double c_d0, bem_alpha_hist *out, bem_error *err)
 {
     const int n_t = bem_engine_options(e)->n_t;
     memset(out, 0, sizeof *out);
-    bem_history_step *h = malloc((size_t)n_t * sizeof *h);
-    if (!h) return bem_error_set(err, BEM_ERR_NOMEM, "alpha distribution: out of memory for %d steps", n_t);
-    bem_alpha_hist one;
+    /* A batch at a time on the engine's threads, added in wingbeat order:
+     * the sums are bitwise those of one wingbeat after another. */
+    bem_history_step *h = malloc(BEM_HISTORY_BATCH * (size_t)n_t * sizeof *h);
+    bem_alpha_hist *one = malloc(BEM_HISTORY_BATCH * sizeof *one);
     bem_status st = BEM_OK;
-    for (size_t i = 0; i < n && st == BEM_OK; i++) {
-        st = bem_engine_history(e, &wb[i], c_pa, c_d0, 0, h, &one, err);
-        for (int b = 0; st == BEM_OK && b < BEM_ALPHA_BINS; b++) {
-            out->weight[b] += one.weight[b];
-            out->steps[b] += one.steps[b];
-        }
-        out->total += one.total;
-        out->n_steps += one.n_steps;
+    if (!h || !one)
+        st = bem_error_set(err, BEM_ERR_NOMEM, "alpha distribution: out of memory for %d steps", n_t);
+    for (size_t i0 = 0; i0 < n && st == BEM_OK; i0 += BEM_HISTORY_BATCH) {
+        const size_t m = n - i0 < BEM_HISTORY_BATCH ? n - i0 : BEM_HISTORY_BATCH;
+        st = bem_engine_history_batch(e, m, wb + i0, c_pa, c_d0, 0, h, one, NULL, err);
+        for (size_t i = 0; st == BEM_OK && i < m; i++) bem_alpha_hist_add(out, &one[i]);
     }
-    free(h);
+    BEM_FREE(h, one);
     return st;
 }
 

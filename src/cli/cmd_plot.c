@@ -74,7 +74,7 @@ int cmd_plot(char *cmd, cli_opts *o, void *arg)
         bem_engine *eng = NULL;
         int ok = bem_wingbeat_set_hover(&hover, &err) == BEM_OK &&
                  (eng = bem_engine_new(&s.mo.opt, &s.shape, &err)) != NULL &&
-                 bem_kin_density_run(eng, s.ds.n, s.set.wb, &hover.wb[0], &d, &err) == BEM_OK;
+                 bem_kin_density_run(eng, s.ds.n, s.set.wb, &hover.wb[0], 1.0, 0.0, NULL, &d, &err) == BEM_OK;
         if (!ok) cli_fail(cmd, &err);
         ok = ok && cli_write_figure(cmd, svg, fig_individuals(&s, &hover.wb[0])) &&
              cli_write_figure(cmd, svg, fig_kinematics(&d));

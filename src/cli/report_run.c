@@ -91,12 +91,13 @@ int report_run(const char *cmd, const char *data, const cli_model_opts *mo,
                                          r->sub.p == 2 ? r->sub.cov : NULL,
                                          BEM_HOVER_SPAN | BEM_HOVER_ANIMATION, &r->hd, &err);
     if (st == BEM_OK && kin) {
-        st = bem_alpha_hist_set(eng, r->s.ds.n, r->s.set.wb, r->fit.c_pa, r->fit.c_d0,
-                                &r->alpha_all, &err);
+        /* One pass of histories for both: the density's angles are those
+         * at any coefficients. */
+        r->alpha_all = (bem_alpha_hist){0};
+        st = bem_kin_density_run(eng, r->s.ds.n, r->s.set.wb, wb, r->fit.c_pa, r->fit.c_d0,
+                                 &r->alpha_all, &r->density, &err);
         bem_alpha_hist_summary(&r->alpha_all, &r->below45_all, &r->mode_all);
-        r->have_alpha_all = st == BEM_OK;
-        if (st == BEM_OK) st = bem_kin_density_run(eng, r->s.ds.n, r->s.set.wb, wb, &r->density, &err);
-        r->have_density = st == BEM_OK;
+        r->have_alpha_all = r->have_density = st == BEM_OK;
     }
     bem_engine_free(eng);
     if (st != BEM_OK) goto fail;

@@ -1,5 +1,6 @@
-/* Many wingbeats' sums on several threads (blade.h): helper engines copied
- * from the caller's, on core/parallel; results do not depend on the count. */
+/* Many wingbeats' sums, or force histories, on several threads (blade.h):
+ * helper engines copied from the caller's, on core/parallel; results do not
+ * depend on the count. */
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,11 +13,15 @@ static void batch_one(void *p, int worker, size_t i)
 {
     bem_engine *e = p;
     batch_slot *s = &e->slots[worker];
+    const history_batch *h = e->batch_history;
     int which = 0;
     const bem_status st =
-        e->batch_iv ? bem_eng_sums_pair(s->eng, &e->batch_wb[i], &e->batch_out[i],
-                                        &e->batch_iv[i], &which, &s->tmp)
-                    : bem_engine_sums(s->eng, &e->batch_wb[i], &e->batch_out[i], &s->tmp);
+        h ? bem_engine_history(s->eng, &e->batch_wb[i], h->c_pa, h->c_d0, h->body_axes,
+                               h->steps + i * (size_t)e->opt.n_t, h->hist ? &h->hist[i] : NULL,
+                               &s->tmp)
+        : e->batch_iv ? bem_eng_sums_pair(s->eng, &e->batch_wb[i], &e->batch_out[i],
+                                          &e->batch_iv[i], &which, &s->tmp)
+                      : bem_engine_sums(s->eng, &e->batch_wb[i], &e->batch_out[i], &s->tmp);
     const size_t at = e->batch_iv ? 2 * i + (size_t)which : i;
     if (st != BEM_OK && at < s->failed) {
         s->failed = at;
@@ -58,8 +63,10 @@ static bem_status batch_start(bem_engine *e, bem_error *err)
     return st;
 }
 
-bem_status bem_engine_sums_iv_start(bem_engine *e, size_t n, const bem_wingbeat *wb,
-                                    bem_sums *out, bem_sums *iv, bem_error *err)
+/* The batch handed to the threads: sums (with instruments when iv) or,
+ * when h, histories. */
+static bem_status batch_run(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
+                            bem_sums *iv, const history_batch *h, bem_error *err)
 {
     if (!e->workers) {
         bem_status st = batch_start(e, err);
@@ -69,8 +76,15 @@ bem_status bem_engine_sums_iv_start(bem_engine *e, size_t n, const bem_wingbeat 
     e->batch_wb = wb;
     e->batch_out = out;
     e->batch_iv = iv;
+    e->batch_history = h;
     bem_workers_start(e->workers, n, batch_one, e);
     return BEM_OK;
+}
+
+bem_status bem_engine_sums_iv_start(bem_engine *e, size_t n, const bem_wingbeat *wb,
+                                    bem_sums *out, bem_sums *iv, bem_error *err)
+{
+    return batch_run(e, n, wb, out, iv, NULL, err);
 }
 
 bem_status bem_engine_sums_start(bem_engine *e, size_t n, const bem_wingbeat *wb, bem_sums *out,
@@ -113,6 +127,21 @@ bem_status bem_engine_sums_iv_batch(bem_engine *e, size_t n, const bem_wingbeat 
         return st;
     }
     return bem_engine_sums_finish(e, failed, err);
+}
+
+bem_status bem_engine_history_batch(bem_engine *e, size_t n, const bem_wingbeat *wb, double c_pa,
+                                   double c_d0, int body_axes, bem_history_step *steps,
+                                   bem_alpha_hist *hist, size_t *failed, bem_error *err)
+{
+    const history_batch h = {c_pa, c_d0, body_axes, steps, hist};
+    bem_status st = batch_run(e, n, wb, NULL, NULL, &h, err);
+    if (st != BEM_OK) {
+        if (failed) *failed = 0;
+        return st;
+    }
+    st = bem_engine_sums_finish(e, failed, err);
+    e->batch_history = NULL; /* h is gone */
+    return st;
 }
 
 bem_status bem_engine_sums_frozen_batch(bem_engine *e, size_t n, const bem_wingbeat *wb,

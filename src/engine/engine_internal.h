@@ -42,6 +42,14 @@
 #define BEM_ENG_CLONES
 #endif
 
+/* The coefficients and outputs of a bem_engine_history_batch. */
+typedef struct {
+    double c_pa, c_d0;
+    int body_axes;
+    bem_history_step *steps; /* n_t per wingbeat */
+    bem_alpha_hist *hist;    /* one per wingbeat, or NULL */
+} history_batch;
+
 typedef struct {
     bem_engine *eng;
     size_t failed;  /* lowest failing wingbeat seen by this thread, or SIZE_MAX */
@@ -101,6 +109,7 @@ struct bem_engine {
     const bem_wingbeat *batch_wb; /* the batch in progress */
     bem_sums *batch_out;
     bem_sums *batch_iv;           /* with the instruments (bem_engine_sums_iv_start), or NULL */
+    const history_batch *batch_history; /* histories instead of sums, or NULL */
     /* extra regressors (terms.h), evaluated when n_effects > 0 */
     int n_effects;
     int element_effects;          /* some of them are per element (the rest per wingbeat) */

@@ -566,7 +566,7 @@ static void test_hover(void)
      * anywhere else. */
     const bem_wingbeat three[3] = {h.wb[0], h.wb[0], h.wb[0]};
     bem_kin_density kd;
-    CHECK(bem_kin_density_run(e, 3, three, &h.wb[0], &kd, &err) == BEM_OK, "density: %s", err.msg);
+    CHECK(bem_kin_density_run(e, 3, three, &h.wb[0], 1.0, 0.0, NULL, &kd, &err) == BEM_OK, "density: %s", err.msg);
     int in_cell = 1, multiple = 1;
     double counted = 0.0, inside = 0.0;
     for (int q = 0; q < BEM_NDENS; q++) {
@@ -585,6 +585,30 @@ static void test_hover(void)
     }
     CHECK(in_cell && multiple && counted == inside, "density of three copies: %g counted, %g in range",
           counted, inside);
+    /* The report's single pass: the density at the fit's coefficients is
+     * the density, and the alpha distribution it adds up is
+     * bem_alpha_hist_set's, bitwise, on the three different wingbeats. */
+    bem_kin_density kd2;
+    bem_alpha_hist with = {0};
+    CHECK(bem_alpha_hist_set(e, 3, two, cpa, cd0, &pool, &err) == BEM_OK, "alpha pool: %s", err.msg);
+    CHECK(bem_kin_density_run(e, 3, three, &h.wb[0], cpa, cd0, NULL, &kd2, &err) == BEM_OK &&
+              !memcmp(kd.count, kd2.count, sizeof kd.count) &&
+              !memcmp(kd.ref, kd2.ref, BEM_NDENS * (size_t)kd.n_t * sizeof *kd.ref),
+          "density at C_Pa, C_D0 is the density");
+    bem_kin_density_free(&kd2);
+    CHECK(bem_kin_density_run(e, 3, two, &h.wb[0], cpa, cd0, &with, &kd2, &err) == BEM_OK, "density: %s",
+          err.msg);
+    CHECK(!memcmp(&with, &pool, sizeof pool), "the density pass's alpha distribution is bem_alpha_hist_set's");
+    /* Its histories run on the engine's threads, wingbeat by wingbeat. */
+    bem_options o3 = o;
+    o3.threads = 3;
+    bem_engine *e3 = bem_engine_new(&o3, &shape, &err);
+    bem_alpha_hist pool3;
+    CHECK(e3 && bem_alpha_hist_set(e3, 3, two, cpa, cd0, &pool3, &err) == BEM_OK &&
+              !memcmp(&pool3, &pool, sizeof pool),
+          "alpha pool on 3 threads is bitwise the pool on %d", o.threads);
+    bem_engine_free(e3);
+    bem_kin_density_free(&kd2);
     bem_kin_density_free(&kd);
     CHECK(sum.vert[BEM_PART_TOTAL] > 0.5 * sum.weight && sum.vert[BEM_PART_TOTAL] < 2 * sum.weight,
           "hover supports roughly its weight (%.3f vs %.3f mN)", sum.vert[BEM_PART_TOTAL], sum.weight);

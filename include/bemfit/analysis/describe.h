@@ -37,10 +37,15 @@ typedef struct {
     double *ref;                         /* ref[q * n_t + t]: the reference wingbeat at s = t/n_t */
 } bem_kin_density;
 
-/* Density over the n wingbeats wb at engine e's N_t steps; ref (may be
- * NULL) is the wingbeat whose curves are kept. Free with bem_kin_density_free. */
+/* Density over the n wingbeats wb at engine e's N_t steps, their histories
+ * on e's threads; ref (may be NULL) is the wingbeat whose curves are kept.
+ * With alpha (may be NULL), the same histories at c_pa, c_d0 also give the
+ * wingbeats' alpha distribution, added into alpha bitwise as
+ * bem_alpha_hist_set would (the density does not depend on c_pa, c_d0).
+ * Free with bem_kin_density_free. */
 bem_status bem_kin_density_run(bem_engine *e, size_t n, const bem_wingbeat *wb,
-                               const bem_wingbeat *ref, bem_kin_density *out, bem_error *err);
+                               const bem_wingbeat *ref, double c_pa, double c_d0,
+                               bem_alpha_hist *alpha, bem_kin_density *out, bem_error *err);
 void bem_kin_density_free(bem_kin_density *d);
 
 #ifdef __cplusplus

@@ -41,9 +41,13 @@ bem_status bem_hover_run(bem_engine *e, const bem_wingbeat *wb, double c_pa, dou
                          const double cov[4], bem_hover_step *steps, bem_hover_summary *sum,
                          bem_error *err);
 
+/* One wingbeat's distribution (bem_engine_history's hist) added into to. */
+void bem_alpha_hist_add(bem_alpha_hist *to, const bem_alpha_hist *one);
+
 /* The |L + D|-weighted distribution of the angle of attack over n
  * wingbeats (the paper's fig. 12b pools all wingbeats): each wingbeat's
- * element-steps at c_pa, c_d0 added into out, every wingbeat N_t steps. */
+ * element-steps at c_pa, c_d0 added into out, every wingbeat N_t steps, in
+ * wingbeat order (bitwise the same on any number of the engine's threads). */
 bem_status bem_alpha_hist_set(bem_engine *e, size_t n, const bem_wingbeat *wb, double c_pa,
                               double c_d0, bem_alpha_hist *out, bem_error *err);
 

@@ -212,6 +212,18 @@ bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa
                               int body_axes, bem_history_step *steps, bem_alpha_hist *hist,
                               bem_error *err);
 
+/* Wingbeats an analysis hands bem_engine_history_batch at a time: work
+ * for every thread, 2.6 MB of steps at 100 steps. */
+#define BEM_HISTORY_BATCH 128
+
+/* bem_engine_history of wb[i], i < n, into steps + i n_t and hist[i] (hist
+ * may be NULL), on the engine's threads, as bem_engine_sums_batch: each
+ * wingbeat whole by one engine, so bitwise the same for any thread count;
+ * a failure is the first in input order, its index in *failed. */
+bem_status bem_engine_history_batch(bem_engine *e, size_t n, const bem_wingbeat *wb, double c_pa,
+                                   double c_d0, int body_axes, bem_history_step *steps,
+                                   bem_alpha_hist *hist, size_t *failed, bem_error *err);
+
 /* One blade element at one instant (MODEL.md §4, §6), lab axes: the terms
  * that the stroke averages sum, for spanwise distributions. */
 typedef struct {
