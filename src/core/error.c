@@ -31,7 +31,6 @@ bem_status bem_error_set(bem_error *err, bem_status code, const char *fmt, ...)
     return code;
 }
 
-
 /* s after the first *at characters of buf (cap bytes), cut where buf ends,
  * as one snprintf of the whole would cut it. */
 static void append(char *buf, size_t cap, size_t *at, const char *s)

@@ -278,9 +278,8 @@ static double wagner_log2(double k)
     return mant == 0.5 && m >= WAGNER_M_MIN && m <= WAGNER_M_MAX ? (double)m : (double)NAN;
 }
 
-/* Phi(tau / k) of the element, k = 2^m (docs/effects.md "Shapes"): from its
- * shared exponentials, as exp(-B tau / k) = exp(-B tau)^(2^-m), when it has
- * them and m is in range, else from tau itself. */
+/* Phi(tau / 2^m) from the element's shared exponentials, as exp(-B tau /
+ * 2^m) = exp(-B tau)^(2^-m): m square roots, or -m squarings, of each. */
 static double wagner_phi_shared(const bem_element_state *st, int m)
 {
     double e1 = st->wagner_e[0], e2 = st->wagner_e[1];
@@ -289,6 +288,9 @@ static double wagner_phi_shared(const bem_element_state *st, int m)
     return jones_phi(e1, e2);
 }
 
+/* Phi(tau / k) of the element, k = 2^m (docs/effects.md "Shapes"): from its
+ * shared exponentials when it has them and m is in range, else from tau
+ * itself. */
 static double wagner_phi(const bem_element_state *st, double k, double m)
 {
     if (!st->wagner || !(m >= WAGNER_M_MIN && m <= WAGNER_M_MAX))
@@ -371,10 +373,10 @@ void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int
     for (int i = 0; i < n; i++) {
         const double ks = k_step[q[i]];
         /* A Wagner step factor is m of k = 2^m, within the range that the
-         * shared exponentials serve; without them, Phi comes from tau. */
+         * shared exponentials serve; k itself is needed only without them. */
         const double k = stall        ? stall_factor(st, gain, ks)
                          : st->wagner ? wagner_factor(wagner_phi_shared(st, (int)ks))
-                                      : wagner_factor(bem_wagner_phi(wagner_tau(st) / ldexp(1.0, (int)ks)));
+                                      : wagner_factor(wagner_phi(st, ldexp(1.0, (int)ks), ks));
         for (int j = 0; j < 3; j++) acc[q[i]][j] += k * v[j];
     }
 }

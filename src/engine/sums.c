@@ -343,10 +343,6 @@ static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const doub
                          const double d0[2][3], const double am[2][3], const double acc[3],
                          const double att[3], bem_sums *out);
 
-/* The stroke averages of wb with the quasi-steady point at f_q and the
- * regressors of the terms ts (zeroed here). With visit, at every step the
- * elements of both wings go to visit instead, at their leading edges, and of
- * the blade-element sums only Sigma_A is formed. */
 /* The terms evaluated as bem_effect_shaped_add's kind at this step, to
  * the front of ts->live. */
 static void append_kind(term_set *ts, bem_shape_kind kind)
@@ -356,6 +352,10 @@ static void append_kind(term_set *ts, bem_shape_kind kind)
             ts->live[ts->n_live++] = q;
 }
 
+/* The stroke averages of wb with the quasi-steady point at f_q and the
+ * regressors of the terms ts (zeroed here). With visit, at every step the
+ * elements of both wings go to visit instead, at their leading edges, and of
+ * the blade-element sums only Sigma_A is formed. */
 static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit, void *ctx,
                         term_set *ts, bem_sums *out, term_fault *fault, bem_element_state *est,
                         bem_error *err)
