@@ -701,7 +701,7 @@ int cmd_report(char *cmd, cli_opts *o, void *arg)
             goto done;
         }
     }
-    if (!write_page(cmd, dir, data, &r, seq, o->p.argc - 1, o->p.argv + 1)) goto done;
+    if (!write_page(cmd, dir, data, &r, seq, o->p.argc, o->p.argv)) goto done;
     if (!quiet) cli_msg(cmd, "wrote %s/index.html", dir);
     rc = CLI_OK;
 done:

@@ -48,6 +48,8 @@ build)
     check "progress on standard error" grep -q "\[8/8\] writing the page" "$work/progress.log"
     check "the screen of candidate terms" grep -q "<section id=\"sec-diagnose\">" "$work/report/index.html"
     check "index.html" test -s "$work/report/index.html"
+    check "the footer gives the command that made the page" \
+        grep -qF "Made with <code>bemfit report $work/data.csv -o $work/report --draws 20000</code>" "$work/report/index.html"
     "$bemfit" report "$work/sums.csv" -o "$work/report-sums" --draws 20000 -q
     check "report of a sums table" test $? -eq 0
     check "sums table: chord scan marked unavailable" grep -q "needs their kinematics" "$work/report-sums/index.html"
