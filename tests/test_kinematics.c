@@ -63,6 +63,41 @@ static void test_series_derivatives(uint64_t *rng)
     bem_sampler_free(sm);
 }
 
+/* Series sampled a block of steps at a time equal bem_sampler_eval's step by
+ * step, bitwise: steps in and past the last, partial block of a grid that is
+ * not a multiple of the block, and orders beyond the block table's (24). */
+static void test_sampler_block(uint64_t *rng)
+{
+    enum { NQ = 5, ORDER_MAX = 24 };
+    double coef[NQ][2 * ORDER_MAX + 4];
+    bem_series q[NQ];
+    const int grids[3] = {100, 37, 7};
+    for (int trial = 0; trial < 12; trial++) {
+        const int n_t = grids[trial % 3], wide = trial % 4 == 3;
+        bem_sampler *sm = bem_sampler_new(n_t);
+        for (int i = 0; i < NQ; i++) {
+            q[i].order = (int)(test_rng_next(rng) % (wide ? ORDER_MAX + 1 : 8));
+            q[i].coef = coef[i];
+            for (int c = 0; c < bem_series_ncoef(q[i].order); c++) coef[i][c] = test_uniform(rng, -2, 2);
+        }
+        int mismatches = 0;
+        for (int t0 = 0; t0 < n_t; t0 += BEM_SAMPLER_BLOCK) {
+            const int m = n_t - t0 < BEM_SAMPLER_BLOCK ? n_t - t0 : BEM_SAMPLER_BLOCK;
+            double out[NQ][3][BEM_SAMPLER_BLOCK];
+            bem_sampler_eval_block(sm, q, NQ, t0, m, out);
+            for (int i = 0; i < NQ; i++)
+                for (int t = 0; t < m; t++) {
+                    double d[3];
+                    bem_sampler_eval(sm, &q[i], t0 + t, &d[0], &d[1], &d[2]);
+                    for (int k = 0; k < 3; k++) mismatches += memcmp(&d[k], &out[i][k][t], sizeof d[k]) != 0;
+                }
+        }
+        CHECK(mismatches == 0, "grid %d, orders up to %d: %d block values differ from bem_sampler_eval",
+              n_t, wide ? ORDER_MAX : 7, mismatches);
+        bem_sampler_free(sm);
+    }
+}
+
 static void test_rotation_derivatives(uint64_t *rng)
 {
     for (int trial = 0; trial < 50; trial++) {
@@ -177,6 +212,7 @@ int main(void)
 {
     uint64_t rng = 20261213;
     test_series_derivatives(&rng);
+    test_sampler_block(&rng);
     test_rotation_derivatives(&rng);
     test_point_derivatives(&rng);
     test_no_body_motion(&rng);

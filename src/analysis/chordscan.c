@@ -19,6 +19,7 @@
 #include "bemfit/core/array.h"
 #include "bemfit/core/error.h"
 #include "bemfit/core/parallel.h"
+#include "bemfit/core/simd.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/fit/normeq.h"
 #include "bemfit/io/dataset.h"
@@ -31,20 +32,6 @@
 /* Blocks handed to the workers between two progress reports. */
 #define ROUND 16
 
-/* The loop over chord points below is nearly the whole cost of a scan and
- * runs about four times faster with 512-bit vectors than with the x86-64
- * baseline's 128-bit ones, so it is compiled for three instruction sets and
- * the loader picks the best one the machine has (GNU ifunc). The library is
- * built with -ffp-contract=off and sqrt is correctly rounded everywhere, so
- * every version computes bitwise the same. */
-#if defined(__x86_64__) && defined(__GLIBC__) && defined(__has_attribute)
-#if __has_attribute(target_clones)
-#define SIMD_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
-#endif
-#endif
-#ifndef SIMD_CLONES
-#define SIMD_CLONES
-#endif
 
 enum { NQ = 6 }; /* normal-equation sums per f: A00 A01 A11 b0 b1 yy */
 enum { LANES = 8 }; /* doubles in the widest vector register (512 bits) */
@@ -76,8 +63,10 @@ typedef struct {
  * four sums at each f instead of six, p = sum q U w_n n and d = sum q U w_c
  * e_c (sigma_D0 = p + d), and the lab vectors are formed once. Innermost
  * over f: every f has its own accumulator, so the loop has no reduction and
- * vectorises without reassociation. */
-SIMD_CLONES static void wing_step_sums(size_t ne, const bem_chord_element *el,
+ * vectorises without reassociation. Nearly the whole cost of a scan, and
+ * about four times faster with 512-bit vectors than with the x86-64
+ * baseline's 128-bit ones: compiled for three instruction sets. */
+BEM_CLONES_AVX512 static void wing_step_sums(size_t ne, const bem_chord_element *el,
                                        const double u[2][3], size_t nf, const double *restrict f,
                                        double *restrict plane, double *restrict pa,
                                        double *restrict d0)

@@ -118,14 +118,14 @@ bem_status bem_covariates_eval(bem_covariates *cv, const bem_wingbeat *wb, doubl
     bem_element_state est;
     bem_element_state_wingbeat(&est, wb, cv->mean_chord_hat, n_t);
     double body_rate = 0, yaw_rate = 0, att[3] = {0};
+    bem_kin blk[BEM_SAMPLER_BLOCK];
     for (int tau = 0; tau < n_t; tau++) {
-        bem_kin k;
+        const bem_kin *k = bem_kin_step(wb, cv->sampler, tau, 0, BEM_NVAR, blk);
         bem_body_state b;
-        bem_kin_sample(wb, cv->sampler, tau, &k);
-        bem_body_state_from(&k, 0, &b);
+        bem_body_state_from(k, 0, &b);
         body_rate += angular_speed(&b.rb) / n_t;
-        yaw_rate += k.q[BEM_VAR_YAW][1] / n_t;
-        for (int i = 0; i < 3; i++) att[i] += k.q[BEM_VAR_YAW + i][0] / n_t;
+        yaw_rate += k->q[BEM_VAR_YAW][1] / n_t;
+        for (int i = 0; i < 3; i++) att[i] += k->q[BEM_VAR_YAW + i][0] / n_t;
     }
     /* deg, as every other covariate angle; J below wants radians */
     const double amp_r = bem_stroke_amplitude(wb, 0), amp_l = bem_stroke_amplitude(wb, 1);

@@ -11,6 +11,7 @@
 
 #include "bemfit/core/constants.h"
 #include "bemfit/core/parallel.h"
+#include "bemfit/core/simd.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/kin/kinematics.h"
 
@@ -27,20 +28,6 @@
  * depend on the chunking. */
 #define PITCH_ANCHOR 32
 
-/* The element loops of the fast kernel (kernel_fast.c) and of the sums
- * (sums.c) are compiled for AVX2 too, and the loader picks the version the
- * machine has (GNU ifunc). Their vectors run across elements, each lane
- * doing one element's operations of the plain loop in its order; the library
- * is built with -ffp-contract=off and sqrt is correctly rounded, so every
- * version computes bitwise the same. */
-#if defined(__x86_64__) && defined(__GLIBC__) && defined(__has_attribute)
-#if __has_attribute(target_clones)
-#define BEM_ENG_CLONES __attribute__((target_clones("avx2", "default")))
-#endif
-#endif
-#ifndef BEM_ENG_CLONES
-#define BEM_ENG_CLONES
-#endif
 
 /* The coefficients and outputs of a bem_engine_history_batch. */
 typedef struct {

@@ -219,13 +219,13 @@ bem_status bem_engine_moments(bem_engine *e, const bem_wingbeat *wb, bem_moment_
     if (e->n_effects) bem_element_state_wingbeat(&est, wb, mean_chord, n_t);
     memset(out, 0, sizeof *out);
     out->n_extra = e->n_effects;
+    bem_kin blk[BEM_SAMPLER_BLOCK];
     for (int tau = 0; tau < n_t; tau++) {
-        bem_kin k;
         bem_sums f;
         bem_moments m;
         const double s = (double)tau / n_t;
-        bem_kin_sample(wb, e->sampler, tau, &k);
-        instant(e, wb, &est, &k, s, about, &f, &m);
+        const bem_kin *k = bem_kin_step(wb, e->sampler, tau, 0, BEM_NVAR, blk);
+        instant(e, wb, &est, k, s, about, &f, &m);
         if ((st = check_instant(e, &f, &m, s, err)) != BEM_OK) return st;
         for (int side = 0; side < 2; side++)
             for (int i = 0; i < 3; i++) {

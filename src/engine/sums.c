@@ -36,7 +36,7 @@ static lane2 load2(const double *p)
 #define HI2(v) __builtin_shufflevector((v), (v), 2, 3)
 #endif
 
-BEM_ENG_CLONES static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
+BEM_CLONES_AVX2 static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
                        const double *restrict wc, const double *restrict wn,
                        const double *restrict an, const double *restrict cs,
                        const double *restrict sn, double x[3][3])
@@ -343,6 +343,7 @@ static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const doub
                          const double d0[2][3], const double am[2][3], const double acc[3],
                          const double att[3], bem_sums *out);
 
+
 /* The terms evaluated as bem_effect_shaped_add's kind at this step, to
  * the front of ts->live. */
 static void append_kind(term_set *ts, bem_shape_kind kind)
@@ -374,13 +375,13 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
          * sweep without them does not form them. */
         for (int q = 0; q < ts->n; q++) est->wagner |= bem_term_is_wagner(&ts->t[q]);
     }
+    bem_kin blk[BEM_SAMPLER_BLOCK];
     for (int tau = 0; tau < n_t; tau++) {
-        bem_kin k;
         bem_body_state b;
         body_step bs;
         double basis[2][2][3];
-        bem_kin_sample(wb, e->sampler, tau, &k);
-        bem_eng_body_prepare(e, &k, e->opt.kernel == BEM_KERNEL_REFERENCE || ts->element, &b, &bs);
+        const bem_kin *k = bem_kin_step(wb, e->sampler, tau, 0, BEM_NVAR, blk);
+        bem_eng_body_prepare(e, k, e->opt.kernel == BEM_KERNEL_REFERENCE || ts->element, &b, &bs);
         /* Each term's factor common to the step's elements (a shape's
          * envelope), once per step rather than per element. */
         if (ts->element) {
@@ -405,8 +406,8 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
             append_kind(ts, BEM_SHAPE_WAGNER);
         }
         for (int i = 0; i < 3; i++) {
-            acc[i] += k.q[BEM_VAR_X + i][2];
-            att[i] += k.q[BEM_VAR_YAW + i][0];
+            acc[i] += k->q[BEM_VAR_X + i][2];
+            att[i] += k->q[BEM_VAR_YAW + i][0];
         }
         for (int side = 0; side < 2; side++) {
             wing_step ws;
@@ -414,8 +415,8 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
             if (ts->n) memset(ts->xe, 0, (size_t)ts->n * sizeof *ts->xe); /* not in every step without them */
             bem_eng_side(e, (bem_side)side);
             const double *xq = visit ? e->x0 : e->xq;
-            bem_eng_step_prepare(e, wb, &k, &bs, (bem_side)side, &ws);
-            if (ts->element) bem_element_state_wing(est, &k, &b, (bem_side)side);
+            bem_eng_step_prepare(e, wb, k, &bs, (bem_side)side, &ws);
+            if (ts->element) bem_element_state_wing(est, k, &b, (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;
@@ -546,25 +547,24 @@ static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_win
     const int n_t = e->opt.n_t;
     double pa[2][2][3] = {{{0}}}, d0[2][2][3] = {{{0}}}, am[2][2][3] = {{{0}}};
     double acc[2][3] = {{0}}, att[2][3] = {{0}};
+    bem_kin blk[BEM_SAMPLER_BLOCK], blk_fz[BEM_SAMPLER_BLOCK]; /* of fz, the translation alone */
     for (int tau = 0; tau < n_t; tau++) {
-        bem_kin k[2];
         body_step bs[2];
-        bem_kin_sample(wb, e->sampler, tau, &k[0]);
-        k[1] = k[0];
-        bem_kin_sample_vars(fz, e->sampler, tau, BEM_VAR_X, 3, &k[1]);
-        bem_eng_body_prepare(e, &k[0], 0, NULL, &bs[0]);
+        const bem_kin *k = bem_kin_step(wb, e->sampler, tau, 0, BEM_NVAR, blk);
+        const bem_kin *kf = bem_kin_step(fz, e->sampler, tau, BEM_VAR_X, 3, blk_fz);
+        bem_eng_body_prepare(e, k, 0, NULL, &bs[0]);
         bs[1] = bs[0];
-        bem_eng_body_translation(e, &k[1], &bs[1]);
+        bem_eng_body_translation(e, kf, &bs[1]);
         for (int c = 0; c < 2; c++)
             for (int i = 0; i < 3; i++) {
-                acc[c][i] += k[c].q[BEM_VAR_X + i][2];
-                att[c][i] += k[c].q[BEM_VAR_YAW + i][0];
+                acc[c][i] += (c ? kf : k)->q[BEM_VAR_X + i][2];
+                att[c][i] += k->q[BEM_VAR_YAW + i][0]; /* fz's attitude is wb's */
             }
         for (int side = 0; side < 2; side++) {
             wing_step ws[2];
             double x[2][3][3] = {{{0}}};
             bem_eng_side(e, (bem_side)side);
-            bem_eng_step_prepare(e, wb, &k[0], &bs[0], (bem_side)side, &ws[0]);
+            bem_eng_step_prepare(e, wb, k, &bs[0], (bem_side)side, &ws[0]);
             ws[1] = ws[0];
             bem_eng_step_translation(fz, &bs[1], &ws[1]);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {

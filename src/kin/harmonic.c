@@ -5,6 +5,7 @@
 
 #include "bemfit/core/array.h"
 #include "bemfit/core/constants.h"
+#include "bemfit/core/simd.h"
 #include "bemfit/kin/harmonic.h"
 
 #define TWO_PI (2.0 * BEM_PI) /* exact: doubling only moves the exponent */
@@ -93,6 +94,8 @@ bem_sampler *bem_sampler_new(int n_t)
     return sm;
 }
 
+int bem_sampler_steps(const bem_sampler *sm) { return sm->n_t; }
+
 void bem_sampler_free(bem_sampler *sm)
 {
     if (!sm) return;
@@ -118,36 +121,50 @@ void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, doubl
     store(acc, val, d1, d2);
 }
 
-void bem_sampler_eval_many(const bem_sampler *sm, const bem_series *q, int nq, int tau,
-                           double (*out)[3])
+BEM_CLONES_AVX2 void bem_sampler_eval_block(const bem_sampler *sm, const bem_series *q, int nq, int t0, int m,
+                            double (*out)[3][BEM_SAMPLER_BLOCK])
 {
-    enum { KMAX = 64 };
+    enum { KMAX = 16 }; /* beyond it, step by step: the table would outgrow L1 */
     const int n = sm->n_t;
     int kmax = 0;
     for (int i = 0; i < nq; i++)
         if (q[i].order > kmax) kmax = q[i].order;
     if (kmax > KMAX) {
-        for (int i = 0; i < nq; i++)
-            bem_sampler_eval(sm, &q[i], tau, &out[i][0], &out[i][1], &out[i][2]);
+        for (int tau = t0; tau < t0 + m; tau++)
+            for (int i = 0; i < nq; i++)
+                bem_sampler_eval(sm, &q[i], tau, &out[i][0][tau - t0], &out[i][1][tau - t0],
+                                 &out[i][2][tau - t0]);
         return;
     }
-    double ck[KMAX + 1], sk[KMAX + 1];
-    const int step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
-    for (int k = 1, j = 0; k <= kmax; k++) {
-        j += step;
-        if (j >= n) j -= n;
-        ck[k] = sm->cos_tab[j];
-        sk[k] = sm->sin_tab[j];
+    /* The harmonics of the block's steps once for all series, so that the
+     * loops below run across the steps, each step's operations those of
+     * bem_sampler_eval in its order. */
+    double ck[KMAX + 1][BEM_SAMPLER_BLOCK], sk[KMAX + 1][BEM_SAMPLER_BLOCK], s[BEM_SAMPLER_BLOCK];
+    for (int t = 0; t < m; t++) {
+        const int tau = t0 + t, step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
+        s[t] = (double)tau / n;
+        for (int k = 1, j = 0; k <= kmax; k++) {
+            j += step;
+            if (j >= n) j -= n;
+            ck[k][t] = sm->cos_tab[j];
+            sk[k][t] = sm->sin_tab[j];
+        }
     }
-    const double s = (double)tau / n;
     for (int i = 0; i < nq; i++) {
-        const double *c = q[i].coef;
-        double v, a1, a2;
-        poly_eval(c + 1 + 2 * q[i].order, s, &v, &a1, &a2);
-        v += c[0];
-        out[i][0] = v;
-        out[i][1] = a1;
-        out[i][2] = a2;
-        for (int k = 1; k <= q[i].order; k++) fourier_add(c, k, ck[k], sk[k], out[i]);
+        const double *c = q[i].coef, *p = c + 1 + 2 * q[i].order;
+        double *restrict v = out[i][0], *restrict d1 = out[i][1], *restrict d2 = out[i][2];
+        for (int t = 0; t < m; t++) {
+            poly_eval(p, s[t], &v[t], &d1[t], &d2[t]);
+            v[t] += c[0];
+        }
+        for (int k = 1; k <= q[i].order; k++) {
+            const double w = TWO_PI * k, ak = c[2 * k - 1], bk = c[2 * k];
+            for (int t = 0; t < m; t++) { /* fourier_add across the steps */
+                const double f = ak * ck[k][t] + bk * sk[k][t];
+                v[t] += f;
+                d1[t] += w * (bk * ck[k][t] - ak * sk[k][t]);
+                d2[t] -= w * w * f;
+            }
+        }
     }
 }

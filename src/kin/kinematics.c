@@ -7,9 +7,10 @@
 
 
 /* d/dt = (1/T) d/ds (MODEL.md §3); angles are stored in degrees. */
-static void to_si(const bem_wingbeat *wb, int v, double val, double d1, double d2, double out[3])
+static double si_scale(int v) { return v >= BEM_VAR_YAW ? BEM_DEG : 1.0; }
+
+static void to_si(double scale, double rate, double val, double d1, double d2, double out[3])
 {
-    double scale = v >= BEM_VAR_YAW ? BEM_DEG : 1.0, rate = 1.0 / wb->period;
     out[0] = scale * val;
     out[1] = scale * d1 * rate;
     out[2] = scale * d2 * rate * rate;
@@ -20,22 +21,31 @@ void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k)
     for (int v = 0; v < BEM_NVAR; v++) {
         double val, d1, d2;
         bem_series_eval(&wb->q[v], s, &val, &d1, &d2);
-        to_si(wb, v, val, d1, d2, k->q[v]);
+        to_si(si_scale(v), 1.0 / wb->period, val, d1, d2, k->q[v]);
     }
 }
 
-void bem_kin_sample_vars(const bem_wingbeat *wb, const bem_sampler *sm, int tau, int v0, int nv,
-                         bem_kin *k)
+void bem_kin_sample_block(const bem_wingbeat *wb, const bem_sampler *sm, int t0, int m, int v0,
+                          int nv, bem_kin *k)
 {
-    double raw[BEM_NVAR][3];
-    bem_sampler_eval_many(sm, wb->q + v0, nv, tau, raw);
-    for (int v = 0; v < nv; v++)
-        to_si(wb, v0 + v, raw[v][0], raw[v][1], raw[v][2], k->q[v0 + v]);
+    double raw[BEM_NVAR][3][BEM_SAMPLER_BLOCK];
+    bem_sampler_eval_block(sm, wb->q + v0, nv, t0, m, raw);
+    const double rate = 1.0 / wb->period;
+    for (int v = 0; v < nv; v++) {
+        const double scale = si_scale(v0 + v);
+        for (int t = 0; t < m; t++)
+            to_si(scale, rate, raw[v][0][t], raw[v][1][t], raw[v][2][t], k[t].q[v0 + v]);
+    }
 }
 
-void bem_kin_sample(const bem_wingbeat *wb, const bem_sampler *sm, int tau, bem_kin *k)
+const bem_kin *bem_kin_step(const bem_wingbeat *wb, const bem_sampler *sm, int tau, int v0, int nv,
+                            bem_kin blk[BEM_SAMPLER_BLOCK])
 {
-    bem_kin_sample_vars(wb, sm, tau, 0, BEM_NVAR, k);
+    const int t = tau % BEM_SAMPLER_BLOCK, left = bem_sampler_steps(sm) - tau;
+    if (t == 0)
+        bem_kin_sample_block(wb, sm, tau, left < BEM_SAMPLER_BLOCK ? left : BEM_SAMPLER_BLOCK, v0, nv,
+                             blk);
+    return &blk[t];
 }
 
 void bem_body_state_from(const bem_kin *k, int no_body_motion, bem_body_state *b)

@@ -40,16 +40,19 @@ typedef struct bem_sampler bem_sampler;
 /* Allocate a sampler for n_t >= 1 steps; NULL if out of memory. */
 bem_sampler *bem_sampler_new(int n_t);
 void bem_sampler_free(bem_sampler *sm); /* accepts NULL */
+int bem_sampler_steps(const bem_sampler *sm); /* n_t */
 
 /* Value and derivatives of q with respect to s at step tau (0-based). */
 void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau,
                       double *val, double *d1, double *d2);
 
-/* The same for the nq series q[0..nq-1] at one step, out[i] = {value, d1, d2}
- * of q[i], bitwise as bem_sampler_eval, with the harmonics of the step looked
- * up once for all of them. */
-void bem_sampler_eval_many(const bem_sampler *sm, const bem_series *q, int nq, int tau,
-                           double (*out)[3]);
+/* The same for the nq series q[0..nq-1] at the m <= BEM_SAMPLER_BLOCK steps
+ * t0..t0+m-1: out[i][d][t] is the value (d = 0) or derivative d of q[i] at
+ * step t0 + t, bitwise as bem_sampler_eval, computed across the steps with
+ * their harmonics looked up once for all the series. */
+#define BEM_SAMPLER_BLOCK 16
+void bem_sampler_eval_block(const bem_sampler *sm, const bem_series *q, int nq, int t0, int m,
+                            double (*out)[3][BEM_SAMPLER_BLOCK]);
 
 #ifdef __cplusplus
 }

@@ -27,13 +27,16 @@ typedef struct {
 /* The kinematics of wb at normalised time s (any real s), MODEL.md §3. */
 void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k);
 
-/* The same at grid step tau of a sampler (s = tau / n_t), without trigonometry. */
-void bem_kin_sample(const bem_wingbeat *wb, const bem_sampler *sm, int tau, bem_kin *k);
-/* The same for the variables v0..v0+nv-1 only (the rest of k is left
- * alone), bitwise as bem_kin_sample gives them: e.g. the body translation of
- * a frozen-translation copy beside its original's other variables. */
-void bem_kin_sample_vars(const bem_wingbeat *wb, const bem_sampler *sm, int tau, int v0, int nv,
-                         bem_kin *k);
+/* The variables v0..v0+nv-1 of wb at the m <= BEM_SAMPLER_BLOCK grid steps
+ * t0..t0+m-1 of a sampler (s = tau / n_t) into k[0..m-1] (the rest of each
+ * k is left alone): bem_sampler_eval_block's values in the units of
+ * bem_kin_eval. */
+void bem_kin_sample_block(const bem_wingbeat *wb, const bem_sampler *sm, int t0, int m, int v0,
+                          int nv, bem_kin *k);
+/* The same at step tau, for a loop over the steps from 0 in order: sampled
+ * into blk a block of steps at a time, the block's k returned. */
+const bem_kin *bem_kin_step(const bem_wingbeat *wb, const bem_sampler *sm, int tau, int v0, int nv,
+                            bem_kin blk[BEM_SAMPLER_BLOCK]);
 
 typedef struct {
     double x[3], dx[3], ddx[3]; /* body centroid X_b and derivatives, lab, m */
