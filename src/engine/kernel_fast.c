@@ -180,21 +180,23 @@ void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem
 void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, wing_step *ws)
 {
     const double *B = ws->b, sy = ws->side == BEM_WING_R ? 1.0 : -1.0;
-    const double hs[3] = {wb->hinge[0], sy * wb->hinge[1], wb->hinge[2]}; /* S h_R */
-    double pv[3], pa[3], t1[3], t2[3], t3[3];
-    cross(bs->om, hs, t1);
-    cross(bs->dom, hs, t2);
-    cross(bs->om, t1, t3);
-    for (int i = 0; i < 3; i++) {
-        pv[i] = bs->vel[i] + t1[i];
-        pa[i] = bs->acc[i] + t2[i] + t3[i];
-    }
-    pv[1] *= sy;
-    pa[1] *= sy;
-    ws->vx0 = B[0] * pv[0] + B[3] * pv[1] + B[6] * pv[2];
-    ws->vz0 = B[2] * pv[0] + B[5] * pv[1] + B[8] * pv[2];
-    ws->ax0 = B[0] * pa[0] + B[3] * pa[1] + B[6] * pa[2];
-    ws->az0 = B[2] * pa[0] + B[5] * pa[1] + B[8] * pa[2];
+    const double hx = wb->hinge[0], hy = sy * wb->hinge[1], hz = wb->hinge[2]; /* S h_R */
+    const double *om = bs->om, *dom = bs->dom;
+    /* om x h, dom x h and om x (om x h) as scalars: stored to arrays, their
+     * halves were read back as pairs, stalling store forwarding. */
+    const double t1x = om[1] * hz - om[2] * hy, t1y = om[2] * hx - om[0] * hz,
+                 t1z = om[0] * hy - om[1] * hx;
+    const double t2x = dom[1] * hz - dom[2] * hy, t2y = dom[2] * hx - dom[0] * hz,
+                 t2z = dom[0] * hy - dom[1] * hx;
+    const double t3x = om[1] * t1z - om[2] * t1y, t3y = om[2] * t1x - om[0] * t1z,
+                 t3z = om[0] * t1y - om[1] * t1x;
+    const double pvx = bs->vel[0] + t1x, pvy = sy * (bs->vel[1] + t1y), pvz = bs->vel[2] + t1z;
+    const double pax = bs->acc[0] + t2x + t3x, pay = sy * (bs->acc[1] + t2y + t3y),
+                 paz = bs->acc[2] + t2z + t3z;
+    ws->vx0 = B[0] * pvx + B[3] * pvy + B[6] * pvz;
+    ws->vz0 = B[2] * pvx + B[5] * pvy + B[8] * pvz;
+    ws->ax0 = B[0] * pax + B[3] * pay + B[6] * paz;
+    ws->az0 = B[2] * pax + B[5] * pay + B[8] * paz;
 }
 
 /* cos and sin of omega(r_hat) = omega0 + omegar r_hat at elements j0..j0+m-1
