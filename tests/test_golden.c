@@ -192,11 +192,13 @@ static void golden_fit(void)
 }
 
 /*
- * --estimator ols is bitwise the fit bemfit made before the corrected
- * estimator existed: ols_pinned_*.json are `bemfit fit --json` of that
- * version (main at 4549266, before this change) on the golden wingbeats (golden wing) and on a
- * small simulated set whose C_D0 is held at its bound (AR 0.8 noise, built-in
- * wing), printed in the shortest form that reads back to the same double.
+ * --estimator ols is bitwise the fit pinned in ols_pinned_*.json: `bemfit
+ * fit --json` on the golden wingbeats (golden wing) and on a small simulated
+ * set whose C_D0 is held at its bound (AR 0.8 noise, built-in wing), printed
+ * in a form that reads back to the same double. First pinned from the fit
+ * before the corrected estimator existed (main at 4549266); re-pinned once,
+ * when the QR's column norms came from a sum of squares instead of a chain
+ * of hypot, which moved every value by at most 8.3e-15 relative.
  */
 static void pinned_ols(const char *data, const char *json, int golden_wing)
 {

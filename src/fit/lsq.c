@@ -11,6 +11,23 @@
 #include "bemfit/fit/lsq.h"
 #include "fit_internal.h"
 
+/* The column's 2-norm, 1 for a zero column: the scaled columns of the QR
+ * are of unit norm, for a rank test and a condition number that do not
+ * depend on the regressors' units. From the plain sum of squares, which
+ * vectorises, and by a chain of hypot only where the squares under- or
+ * overflow. */
+static double column_scale(const double *x, size_t n)
+{
+    double ss = 0.0;
+    for (size_t i = 0; i < n; i++) ss += x[i] * x[i];
+    double norm = sqrt(ss);
+    if (!(ss >= DBL_MIN && ss <= DBL_MAX)) {
+        norm = 0.0;
+        for (size_t i = 0; i < n; i++) norm = hypot(norm, x[i]);
+    }
+    return norm > 0.0 && isfinite(norm) ? norm : 1.0;
+}
+
 bem_status bem_lsq(size_t n, int p, const double *x, const double *y, double *beta,
                    double *xtx_inv, double *rss, bem_lsq_info *info, bem_error *err)
 {
@@ -28,10 +45,9 @@ bem_status bem_lsq(size_t n, int p, const double *x, const double *y, double *be
     if (!a) return bem_error_set(err, BEM_ERR_NOMEM, "least squares: out of memory");
     double scale[BEM_MAX_REG];
     for (int j = 0; j < p; j++) {
-        double s = 0.0;
-        for (size_t i = 0; i < n; i++) s = hypot(s, x[(size_t)j * n + i]);
-        scale[j] = s > 0.0 ? s : 1.0;
-        for (size_t i = 0; i < n; i++) a[(size_t)j * n + i] = x[(size_t)j * n + i] / scale[j];
+        const double *xj = x + (size_t)j * n;
+        scale[j] = column_scale(xj, n);
+        for (size_t i = 0; i < n; i++) a[(size_t)j * n + i] = xj[i] / scale[j];
     }
     memcpy(a + (size_t)p * n, y, n * sizeof *a);
 
