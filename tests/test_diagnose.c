@@ -149,6 +149,17 @@ static void check_found(study *s, const char *name, double strength, const char 
     m.term[0] = term_index(s, name);
     bem_fit f;
     CHECK(bem_fit_model(&s->d, &m, NULL, &f, &err) == BEM_OK, "fit: %s", err.msg);
+    /* The design's rotations, formed once (bem_design_rotations), give the
+     * fit that forms them per wingbeat, bitwise. */
+    bem_design dr = s->d;
+    double *rb = bem_design_rotations(&s->d);
+    dr.rb = rb;
+    bem_fit fr;
+    CHECK(rb && bem_fit_model(&dr, &m, NULL, &fr, &err) == BEM_OK, "fit: %s", err.msg);
+    CHECK(!memcmp(fr.beta, f.beta, sizeof f.beta) && !memcmp(fr.se_cluster, f.se_cluster, sizeof f.se_cluster) &&
+              !memcmp(fr.axis, f.axis, sizeof f.axis) && fr.rss == f.rss,
+          "%s: the fit with the design's rotations differs", name);
+    free(rb);
     const double se = f.se_term[0];
     CHECK(fabs(f.coef_term[0] - strength) <= 3 * se, "%s: strength %.4g +/- %.3g, truth %g", name,
           f.coef_term[0], se, strength);

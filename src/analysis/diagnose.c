@@ -539,6 +539,26 @@ static void sort_rows(bem_screen_row *rows, int n)
     qsort(rows, (size_t)n, sizeof *rows, screen_cmp);
 }
 
+/* The screen's design cur over d, with the body rotations that each of its
+ * fits would otherwise form again in *rb (caller frees; NULL when d has
+ * them or on failure), and the fit of m on it with its CV into f. */
+static bem_status screen_start(const bem_design *d, const bem_model *m, int folds, uint64_t seed,
+                               bem_design *cur, double **rb, bem_fit *f, bem_error *err)
+{
+    *cur = *d;
+    *rb = NULL;
+    if (!d->rb && !(*rb = bem_design_rotations(d)))
+        return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+    if (*rb) cur->rb = *rb;
+    bem_status st = bem_fit_model(cur, m, NULL, f, err);
+    if (st == BEM_OK) st = bem_fit_cross_validate(cur, m, folds, seed, f, err);
+    if (st != BEM_OK) {
+        free(*rb);
+        *rb = NULL;
+    }
+    return st;
+}
+
 bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int folds,
                                uint64_t seed, int max_steps, const bem_profile_spec *prof,
                                bem_workers *pool, bem_stepwise *out, bem_error *err)
@@ -556,11 +576,11 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     if (n_plain > BEM_MAX_EXTRA)
         return bem_error_set(err, BEM_ERR_RANGE, "screen: %d terms, at most %d", n_plain,
                              BEM_MAX_EXTRA);
-    bem_design cur = *d;
+    bem_design cur;
+    double *rb;
     bem_model m = *base;
     bem_fit f;
-    bem_status st = bem_fit_model(&cur, &m, NULL, &f, err);
-    if (st == BEM_OK) st = bem_fit_cross_validate(&cur, &m, folds, seed, &f, err);
+    bem_status st = screen_start(d, &m, folds, seed, &cur, &rb, &f, err);
     if (st != BEM_OK) return st;
     out->c_pa0 = f.c_pa, out->c_d00 = f.c_d0, out->mse0 = f.mse, out->cv_mse0 = f.cv_mse;
     int has_chord = 0;
@@ -569,8 +589,10 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
         has_chord |= prof->fam[fi].chord;
         if (prof->fam[fi].chord) max_jobs += (size_t)prof->fam[fi].n;
     }
-    if (has_chord && d->iv && !prof->chord_iv_sums)
+    if (has_chord && d->iv && !prof->chord_iv_sums) {
+        free(rb);
         return bem_error_set(err, BEM_ERR_RANGE, "stepwise: the chord family needs the instruments' sums");
+    }
     const int nw = pool ? bem_workers_count(pool) : 1;
     int *fold = n_fam ? bem_cv_assign_folds(d->n_clusters, f.cv_folds, seed) : NULL;
     /* Per worker a chord member's sums and instruments; chosen: those of the
@@ -652,7 +674,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     }
     out->selected = m;
 done:
-    BEM_FREE(fold, views, scratch, w, mask, job);
+    BEM_FREE(fold, views, scratch, w, mask, job, rb);
     return st;
 }
 

@@ -336,8 +336,8 @@ static bem_status fit_axes(const bem_design *d, const bem_model *m, const unsign
         if ((mask && !mask[i]) || (d->moment_row && d->moment_row[i])) continue;
         double pred[3];
         bem_fit_predict(d, m, out, i, pred);
-        double rb[9];
-        bem_body_rotation(d->sums[i].att_mean, rb);
+        double tmp[9];
+        const double *rb = bem_design_rotation(d, i, tmp);
         bem_mat3t_vec(rb, d->sums[i].fmeas, meas + 3 * r);
         bem_mat3t_vec(rb, pred, fit + 3 * r);
         r++;
@@ -465,6 +465,20 @@ bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int f
     free(fold);
     free(mask);
     return st;
+}
+
+double *bem_design_rotations(const bem_design *d)
+{
+    double *rb = malloc((d->n ? d->n : 1) * 9 * sizeof *rb);
+    for (size_t i = 0; rb && i < d->n; i++) bem_body_rotation(d->sums[i].att_mean, rb + 9 * i);
+    return rb;
+}
+
+const double *bem_design_rotation(const bem_design *d, size_t i, double tmp[9])
+{
+    if (d->rb) return d->rb + 9 * i;
+    bem_body_rotation(d->sums[i].att_mean, tmp);
+    return tmp;
 }
 
 const double *bem_design_term(const bem_design *d, size_t i, int t)

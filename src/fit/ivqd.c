@@ -105,8 +105,8 @@ bem_status bem_qd_data_build(const bem_design *d, const bem_model *m, const unsi
             bem_design_row_iv(d, m, i, ax, z[ax]);
         }
         /* R_b once per wingbeat for all its columns (bem_lab_to_body's, bitwise). */
-        double rb[9];
-        bem_body_rotation(d->sums[i].att_mean, rb);
+        double tmp[9];
+        const double *rb = bem_design_rotation(d, i, tmp);
         bem_mat3t_vec(rb, y, q->yb + 3 * r);
         for (int c = 0; c < p; c++) {
             const double xl[3] = {x[0][c], x[1][c], x[2][c]}, zl[3] = {z[0][c], z[1][c], z[2][c]};

@@ -44,6 +44,10 @@ typedef struct {
      * moment divided by a length; the body-axis goodness of fit is over the
      * force rows alone. NULL: every row is a force row. */
     const unsigned char *moment_row;
+    /* n x 9: R_b at each wingbeat's mean attitude (bem_body_rotation), for
+     * designs fitted many times (bem_design_rotations); NULL: each fit forms
+     * them. */
+    const double *rb;
 } bem_design;
 
 /* A design over a loaded data set: its sums, sequences as clusters, and the
@@ -53,6 +57,12 @@ typedef struct {
 bem_status bem_design_from_dataset(const bem_dataset *ds, int n_terms,
                                    const char *const *term_names, bem_design *d,
                                    double **terms_buf, bem_error *err);
+
+/* The rotations of d->rb for d's wingbeats, n x 9 (caller frees); NULL
+ * out of memory. */
+double *bem_design_rotations(const bem_design *d);
+/* R_b of wingbeat i: d->rb's, or formed into tmp. */
+const double *bem_design_rotation(const bem_design *d, size_t i, double tmp[9]);
 
 /* Sigma_T of term t at wingbeat i: 3 lab components, mN per unit strength. */
 const double *bem_design_term(const bem_design *d, size_t i, int t);
