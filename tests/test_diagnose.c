@@ -23,6 +23,7 @@
 #include "bemfit/analysis/covariates.h"
 #include "bemfit/analysis/diagnose.h"
 #include "bemfit/core/error.h"
+#include "bemfit/core/rng.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/engine/effects.h"
 #include "bemfit/engine/terms.h"
@@ -160,6 +161,37 @@ static void check_found(study *s, const char *name, double strength, const char 
               !memcmp(fr.axis, f.axis, sizeof f.axis) && fr.rss == f.rss,
           "%s: the fit with the design's rotations differs", name);
     free(rb);
+    /* Base columns through d.chord (a chord point's, diagnose) fit as the
+     * same values written into copies of the sums and the instruments. */
+    const size_t n = s->d.n, stride = 12; /* two points per wingbeat: the second */
+    double *chord = malloc(2 * n * stride * sizeof *chord);
+    bem_sums *cs = malloc(2 * n * sizeof *cs);
+    if (chord && cs) {
+        uint64_t h = 0x5eed;
+        bem_design dc = s->d, dv = s->d;
+        for (size_t i = 0; i < 2 * n * stride; i++)
+            chord[i] = 0.5 + (double)(bem_splitmix64(&h) >> 11) * 0x1p-53;
+        for (size_t i = 0; i < n; i++)
+            for (size_t w = 0; w < 2; w++) {
+                bem_sums *c = &cs[w * n + i];
+                const double *v = chord + (w * n + i) * stride + 6;
+                *c = (w ? s->d.iv : s->d.sums)[i];
+                for (int ax = 0; ax < 3; ax++) {
+                    c->pa[0][ax] = v[ax], c->pa[1][ax] = 0.0;
+                    c->d0[0][ax] = v[3 + ax], c->d0[1][ax] = 0.0;
+                }
+            }
+        dc.chord = chord + 6, dc.chord_iv = chord + n * stride + 6, dc.chord_stride = stride;
+        dv.sums = cs, dv.iv = cs + n;
+        bem_fit fc, fv;
+        CHECK(bem_fit_model(&dc, &m, NULL, &fc, &err) == BEM_OK && bem_fit_model(&dv, &m, NULL, &fv, &err) == BEM_OK,
+              "fit: %s", err.msg);
+        CHECK(!memcmp(fc.beta, fv.beta, sizeof fc.beta) && !memcmp(fc.se_cluster, fv.se_cluster, sizeof fc.se_cluster) &&
+                  !memcmp(fc.axis, fv.axis, sizeof fc.axis) && fc.rss == fv.rss && fc.beta[0] != f.beta[0],
+              "%s: the fit with d.chord's base columns differs from the one with them in the sums", name);
+    }
+    free(chord);
+    free(cs);
     const double se = f.se_term[0];
     CHECK(fabs(f.coef_term[0] - strength) <= 3 * se, "%s: strength %.4g +/- %.3g, truth %g", name,
           f.coef_term[0], se, strength);

@@ -45,8 +45,8 @@ static bem_status identifiability_col(const bem_design *d, const bem_model *base
     for (size_t i = 0; i < d->n; i++)
         for (int ax = 0; ax < 3; ax++) {
             size_t r = 3 * i + (size_t)ax;
-            x[r] = bem_lr_sum(d->sums[i].pa, ax);
-            if (p == 2) x[nr + r] = bem_lr_sum(d->sums[i].d0, ax);
+            x[r] = bem_design_pa(d, i, ax);
+            if (p == 2) x[nr + r] = bem_design_d0(d, i, ax);
             yy += y[r] * y[r];
         }
     double beta[2], rss;
@@ -225,39 +225,14 @@ bem_status bem_design_screen(const bem_design *d, const bem_model *base, int fol
     return bem_design_screen_model(d, base, folds, seed, rows, &n, err);
 }
 
-/* The sums of d with the base columns of chord member g (profile.h) into
- * out: Sigma_Pa^LR and Sigma_D0^LR on the right wing's entry, the rest as
- * d's; with instruments, theirs likewise into out_iv. */
-typedef struct {
-    bem_sums *sums, *iv; /* n each; iv NULL when the design has none */
-} chord_view;
-
-static void chord_sums_of(const bem_design *d, const bem_profile_spec *prof, const bem_family *fa,
-                          int g, const chord_view *out)
-{
-    for (int w = 0; w < (d->iv ? 2 : 1); w++) {
-        const bem_sums *src = w ? d->iv : d->sums;
-        const double *cs = w ? prof->chord_iv_sums : prof->chord_sums;
-        bem_sums *dst = w ? out->iv : out->sums;
-        for (size_t i = 0; i < d->n; i++) {
-            dst[i] = src[i];
-            const double *v = cs + (i * (size_t)fa->n + (size_t)g) * 6;
-            for (int ax = 0; ax < 3; ax++) {
-                dst[i].pa[0][ax] = v[ax], dst[i].pa[1][ax] = 0.0;
-                dst[i].d0[0][ax] = v[3 + ax], dst[i].d0[1][ax] = 0.0;
-            }
-        }
-    }
-}
-
-/* The design d viewed with chord member g's sums (out's storage). */
+/* The design d with the base columns of chord member g (profile.h). */
 static bem_design chord_design(const bem_design *d, const bem_profile_spec *prof, const bem_family *fa,
-                               int g, const chord_view *out)
+                               int g)
 {
-    chord_sums_of(d, prof, fa, g, out);
     bem_design v = *d;
-    v.sums = out->sums;
-    v.iv = d->iv ? out->iv : NULL;
+    v.chord = prof->chord_sums + (size_t)g * 6;
+    v.chord_iv = d->iv ? prof->chord_iv_sums + (size_t)g * 6 : NULL;
+    v.chord_stride = (size_t)fa->n * 6;
     return v;
 }
 
@@ -295,8 +270,8 @@ typedef struct {
  * clustered s.e. (CR1 by sequence, the estimator of m) that of f_q, the
  * linearised s.e. of a nonlinear parameter. NAN when it cannot be had. */
 static bem_status chord_se(const bem_design *cur, const bem_model *m, const bem_profile_spec *prof,
-                           const bem_family *fa, const bem_fit *fb, int b, const chord_view *cv,
-                           double *se, bem_error *err)
+                           const bem_family *fa, const bem_fit *fb, int b, double *se,
+                           bem_error *err)
 {
     *se = (double)NAN;
     if (fa->n < 2 || m->n_terms + 1 > BEM_MAX_REG) return BEM_OK;
@@ -325,7 +300,7 @@ static bem_status chord_se(const bem_design *cur, const bem_model *m, const bem_
                     (fb->c_pa * (vh[ax] - vl[ax]) + fb->c_d0 * (vh[3 + ax] - vl[3 + ax])) / df;
         }
     }
-    bem_design da = chord_design(cur, prof, fa, b, cv);
+    bem_design da = chord_design(cur, prof, fa, b);
     da.n_terms = (int)nt;
     da.term_names = names;
     da.terms = t;
@@ -345,8 +320,7 @@ static bem_status chord_se(const bem_design *cur, const bem_model *m, const bem_
  * coefficients, over model base. */
 static bem_status chord_row(const bem_design *cur, const bem_model *m, const bem_model *base,
                             const bem_profile_spec *prof, const bem_family *fa,
-                            const family_work *w, int b, const chord_view *cv, bem_screen_row *row,
-                            bem_error *err)
+                            const family_work *w, int b, bem_screen_row *row, bem_error *err)
 {
     const bem_fit *fb = &w->full[b];
     row->term = -1;
@@ -356,21 +330,21 @@ static bem_status chord_row(const bem_design *cur, const bem_model *m, const bem
         if (ym - 2.0 * y0 + yp > 0.0) {
             const double h = fa->param[b + 1][0] - fa->param[b][0];
             f += 0.5 * h * (ym - yp) / (ym - 2.0 * y0 + yp);
-            bem_status st = chord_se(cur, m, prof, fa, fb, b, cv, &se, err);
+            bem_status st = chord_se(cur, m, prof, fa, fb, b, &se, err);
             if (st != BEM_OK) return st;
         }
     }
     row->coef = f;
     row->se = se;
     row->t = isfinite(se) && se > 0.0 ? (f - prof->f_q) / se : 0.0;
-    bem_design moved = chord_design(cur, prof, fa, b, cv);
+    bem_design moved = chord_design(cur, prof, fa, b);
     double *y = malloc(3 * cur->n * sizeof *y);
     if (!y) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
     for (size_t i = 0; i < cur->n; i++)
         for (int ax = 0; ax < 3; ax++)
             y[3 * i + (size_t)ax] =
-                fb->c_pa * (bem_lr_sum(moved.sums[i].pa, ax) - bem_lr_sum(cur->sums[i].pa, ax)) +
-                fb->c_d0 * (bem_lr_sum(moved.sums[i].d0, ax) - bem_lr_sum(cur->sums[i].d0, ax));
+                fb->c_pa * (bem_design_pa(&moved, i, ax) - bem_design_pa(cur, i, ax)) +
+                fb->c_d0 * (bem_design_d0(&moved, i, ax) - bem_design_d0(cur, i, ax));
     const bem_status st = identifiability_col(cur, base, y, row, err);
     free(y);
     return st;
@@ -392,10 +366,10 @@ static void member_exclude(bem_profile_curve *pc, family_work *w, const bem_fit 
 
 /* Member g of family fi added to model m (fit f0 with its CV) on design
  * cur: its full fit, and per outer fold its training RSS and held-out SSE,
- * into w and pc. scratch: the chord view of this call; mask: cur->n. */
+ * into w and pc. mask: cur->n. */
 static bem_status member_fits(const bem_design *cur, const bem_model *m, const bem_fit *f0,
                               const int *fold, const bem_profile_spec *prof, int fi, int g,
-                              const chord_view *scratch, unsigned char *mask, family_work *w,
+                              unsigned char *mask, family_work *w,
                               bem_profile_curve *pc, bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
@@ -404,7 +378,7 @@ static bem_status member_fits(const bem_design *cur, const bem_model *m, const b
     bem_model mg = *m;
     bem_status st = BEM_OK;
     w->excluded[g] = 0;
-    if (fa->chord) dg = chord_design(cur, prof, fa, g, scratch);
+    if (fa->chord) dg = chord_design(cur, prof, fa, g);
     else st = bem_model_add(&mg, fa->first + g, 0, 0.0, err);
     if (st == BEM_OK) st = bem_fit_model(&dg, &mg, NULL, &w->full[g], err);
     if (st == BEM_ERR_RANK) {
@@ -438,8 +412,7 @@ static bem_status member_fits(const bem_design *cur, const bem_model *m, const b
  * When no member adds a column the model lacks, pc->n is 0, as for a
  * family not screened, and row is unset. */
 static bem_status family_row(const bem_design *cur, const bem_model *m, const bem_fit *f0,
-                             const bem_profile_spec *prof, int fi, const chord_view *scratch,
-                             const family_work *w, bem_screen_row *row, bem_profile_curve *pc,
+                             const bem_profile_spec *prof, int fi, const family_work *w, bem_screen_row *row, bem_profile_curve *pc,
                              bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
@@ -480,7 +453,7 @@ static bem_status family_row(const bem_design *cur, const bem_model *m, const be
     base.n_terms = 0;
     bem_status st;
     if (fa->chord) {
-        st = chord_row(cur, m, &base, prof, fa, w, b, scratch, row, err);
+        st = chord_row(cur, m, &base, prof, fa, w, b, row, err);
     } else {
         row->term = fa->first + b;
         row->coef = pc->coef[b];
@@ -517,7 +490,6 @@ typedef struct {
     screen_job *job;
     family_work *w;             /* per family */
     bem_profile_curve *pc;      /* per family: the screen's profiles */
-    const chord_view *scratch;  /* per worker */
     unsigned char *mask;        /* per worker, cur->n each */
 } screen_run;
 
@@ -530,7 +502,7 @@ static void screen_one(void *ctx, int worker, size_t j)
                            &jb->err);
     else
         jb->st = member_fits(r->cur, r->m, r->f0, r->fold, r->prof, jb->family, jb->index,
-                             &r->scratch[worker], r->mask + (size_t)worker * r->cur->n,
+                             r->mask + (size_t)worker * r->cur->n,
                              &r->w[jb->family], &r->pc[jb->family], &jb->err);
 }
 
@@ -595,22 +567,11 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     }
     const int nw = pool ? bem_workers_count(pool) : 1;
     int *fold = n_fam ? bem_cv_assign_folds(d->n_clusters, f.cv_folds, seed) : NULL;
-    /* Per worker a chord member's sums and instruments; chosen: those of the
-     * selected point. */
-    const size_t nv = d->iv ? 2 : 1;
-    bem_sums *views = has_chord ? malloc(((size_t)nw + 1) * nv * d->n * sizeof *views) : NULL;
-    chord_view *scratch = calloc((size_t)nw, sizeof *scratch);
-    for (int k = 0; views && scratch && k < nw; k++)
-        scratch[k] = (chord_view){views + (size_t)k * nv * d->n,
-                                  d->iv ? views + ((size_t)k * nv + 1) * d->n : NULL};
-    const chord_view chosen = {views ? views + (size_t)nw * nv * d->n : NULL,
-                               views && d->iv ? views + ((size_t)nw * nv + 1) * d->n : NULL};
     family_work *w = n_fam ? malloc((size_t)n_fam * sizeof *w) : NULL;
     unsigned char *mask = n_fam ? malloc((size_t)nw * (d->n ? d->n : 1)) : NULL;
     screen_job *job = malloc((max_jobs ? max_jobs : 1) * sizeof *job);
     int used[BEM_MAX_FAMILIES] = {0};
-    if (!scratch || !job ||
-        (n_fam && (!fold || (has_chord && !views) || !w || !mask))) {
+    if (!job || (n_fam && (!fold || !w || !mask))) {
         st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
         goto done;
     }
@@ -626,7 +587,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
                 job[nj++] = (screen_job){.family = fi, .index = g};
             fam_end[fi] = nj;
         }
-        screen_run run = {&cur, &m, &f, folds, seed, prof, fold, job, w, out->profile[k], scratch, mask};
+        screen_run run = {&cur, &m, &f, folds, seed, prof, fold, job, w, out->profile[k], mask};
         if (pool) bem_workers_run(pool, nj, screen_one, &run);
         else
             for (size_t j = 0; j < nj; j++) screen_one(&run, 0, j);
@@ -639,7 +600,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
             if (job[i].kept) rows[n++] = job[i].row;
         for (int fi = 0; fi < n_fam && st == BEM_OK && fam_end[fi] <= j; fi++) {
             if (used[fi]) continue;
-            st = family_row(&cur, &m, &f, prof, fi, &scratch[0], &w[fi], &rows[n],
+            st = family_row(&cur, &m, &f, prof, fi, &w[fi], &rows[n],
                             &out->profile[k][fi], err);
             n += out->profile[k][fi].n > 0;
         }
@@ -658,7 +619,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
         if (!best || k == max_steps) break;
         if (best->family >= 0) used[best->family] = 1;
         if (best->family >= 0 && prof->fam[best->family].chord) {
-            cur = chord_design(&cur, prof, &prof->fam[best->family], best->member, &chosen);
+            cur = chord_design(&cur, prof, &prof->fam[best->family], best->member);
             out->f_q = prof->fam[best->family].param[best->member][0];
         } else {
             st = bem_model_add(&m, best->term, 0, 0.0, err);
@@ -674,7 +635,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     }
     out->selected = m;
 done:
-    BEM_FREE(fold, views, scratch, w, mask, job, rb);
+    BEM_FREE(fold, w, mask, job, rb);
     return st;
 }
 

@@ -61,14 +61,15 @@ bem_status bem_design_from_dataset(const bem_dataset *ds, int n_terms,
 }
 
 
-/* A row from sums s and the wingbeat's term block t (n_terms x 3): the
- * response and regressors of MODEL.md §7 (§9 per step). */
-static int row_of(const bem_sums *s, const double *t, const bem_model *m, int ax, double *x,
-                  double *y)
+/* A row from sums s, with base columns pa and d0 on axis ax, and the
+ * wingbeat's term block t (n_terms x 3): the response and regressors of
+ * MODEL.md §7 (§9 per step). */
+static int row_of(const bem_sums *s, double pa, double d0, const double *t, const bem_model *m,
+                  int ax, double *x, double *y)
 {
     int c = 0;
-    x[c++] = bem_lr_sum(s->pa, ax);
-    if (!m->no_drag_offset) x[c++] = bem_lr_sum(s->d0, ax);
+    x[c++] = pa;
+    if (!m->no_drag_offset) x[c++] = d0;
     double v = s->fmeas[ax] - (m->no_added_mass ? 0.0 : bem_lr_sum(s->am, ax));
     for (int k = 0; k < m->n_terms; k++) {
         const double tk = t[(size_t)m->term[k] * 3 + (size_t)ax];
@@ -84,29 +85,45 @@ int bem_design_row_sums(const bem_sums *s, const bem_model *m, int ax, double *x
     double t[BEM_MAX_EXTRA * 3];
     for (int k = 0; k < s->n_extra; k++)
         for (int a = 0; a < 3; a++) t[k * 3 + a] = s->extra[k][0][a] + s->extra[k][1][a];
-    return row_of(s, t, m, ax, x, y);
+    return row_of(s, bem_lr_sum(s->pa, ax), bem_lr_sum(s->d0, ax), t, m, ax, x, y);
+}
+
+double bem_design_pa(const bem_design *d, size_t i, int ax)
+{
+    return d->chord ? d->chord[i * d->chord_stride + (size_t)ax] : bem_lr_sum(d->sums[i].pa, ax);
+}
+
+double bem_design_d0(const bem_design *d, size_t i, int ax)
+{
+    return d->chord ? d->chord[i * d->chord_stride + 3 + (size_t)ax] : bem_lr_sum(d->sums[i].d0, ax);
 }
 
 int bem_design_row(const bem_design *d, const bem_model *m, size_t i, int ax, double *x, double *y)
 {
     const double *t = m->n_terms ? bem_design_term(d, i, 0) : NULL;
-    return row_of(&d->sums[i], t, m, ax, x, y);
+    return row_of(&d->sums[i], bem_design_pa(d, i, ax), bem_design_d0(d, i, ax), t, m, ax, x, y);
 }
 
 int bem_design_row_iv(const bem_design *d, const bem_model *m, size_t i, int ax, double *z)
 {
     const double *t = m->n_terms ? d->iv_terms + i * (size_t)d->n_terms * 3 : NULL;
+    const double *c = d->chord_iv ? d->chord_iv + i * d->chord_stride : NULL;
+    const bem_sums *s = &d->iv[i];
     double unused;
-    return row_of(&d->iv[i], t, m, ax, z, &unused);
+    return row_of(s, c ? c[ax] : bem_lr_sum(s->pa, ax), c ? c[3 + ax] : bem_lr_sum(s->d0, ax), t, m,
+                  ax, z, &unused);
 }
 
 void bem_fit_predict(const bem_design *d, const bem_model *m, const bem_fit *f, size_t i,
                      double out[3])
 {
-    bem_model_force(&d->sums[i], f->c_pa, f->c_d0, !m->no_added_mass, out);
-    for (int ax = 0; ax < 3; ax++)
+    for (int ax = 0; ax < 3; ax++) {
+        out[ax] = bem_model_force_axis(f->c_pa, f->c_d0, bem_design_pa(d, i, ax),
+                                       bem_design_d0(d, i, ax), !m->no_added_mass,
+                                       bem_lr_sum(d->sums[i].am, ax));
         for (int k = 0; k < m->n_terms; k++)
             out[ax] += f->coef_term[k] * bem_design_term(d, i, m->term[k])[ax];
+    }
 }
 
 bem_status bem_fit_name_columns(int n_terms, const char *const *term_names, const bem_model *m,

@@ -29,10 +29,9 @@ int bem_estimator_lookup(const char *name)
 void bem_model_force(const bem_sums *s, double c_pa, double c_d0, int with_added_mass,
                      double f[3])
 {
-    for (int ax = 0; ax < 3; ax++) {
-        f[ax] = c_pa * (s->pa[0][ax] + s->pa[1][ax]) + c_d0 * (s->d0[0][ax] + s->d0[1][ax]);
-        if (with_added_mass) f[ax] += s->am[0][ax] + s->am[1][ax];
-    }
+    for (int ax = 0; ax < 3; ax++)
+        f[ax] = bem_model_force_axis(c_pa, c_d0, bem_lr_sum(s->pa, ax), bem_lr_sum(s->d0, ax),
+                                     with_added_mass, bem_lr_sum(s->am, ax));
 }
 
 double bem_coef_sd(const double cov[4], double g_pa, double g_d0)

@@ -48,6 +48,12 @@ typedef struct {
      * designs fitted many times (bem_design_rotations); NULL: each fit forms
      * them. */
     const double *rb;
+    /* Sigma_Pa^LR and Sigma_D0^LR in place of the sums' and the
+     * instruments' (a chord point's, diagnose): wingbeat i's six values,
+     * Pa x, y, z then D0 x, y, z, at chord + i chord_stride and chord_iv +
+     * i chord_stride; NULL: the sums'. */
+    const double *chord, *chord_iv;
+    size_t chord_stride;
 } bem_design;
 
 /* A design over a loaded data set: its sums, sequences as clusters, and the
@@ -63,6 +69,11 @@ bem_status bem_design_from_dataset(const bem_dataset *ds, int n_terms,
 double *bem_design_rotations(const bem_design *d);
 /* R_b of wingbeat i: d->rb's, or formed into tmp. */
 const double *bem_design_rotation(const bem_design *d, size_t i, double tmp[9]);
+
+/* Sigma_Pa^LR and Sigma_D0^LR of wingbeat i on lab axis ax, d->chord's
+ * where d has them. */
+double bem_design_pa(const bem_design *d, size_t i, int ax);
+double bem_design_d0(const bem_design *d, size_t i, int ax);
 
 /* Sigma_T of term t at wingbeat i: 3 lab components, mN per unit strength. */
 const double *bem_design_term(const bem_design *d, size_t i, int t);

@@ -91,6 +91,13 @@ enum { BEM_COEF_PA = 0, BEM_COEF_D0 = 1 }; /* columns of C_Pa and C_D0 in a fit 
  * no_added_mass) of one wingbeat, lab axes, mN. */
 void bem_model_force(const bem_sums *s, double c_pa, double c_d0, int with_added_mass,
                      double f[3]);
+/* Its component on one axis from that axis's sums of both wings. */
+static inline double bem_model_force_axis(double c_pa, double c_d0, double pa, double d0,
+                                          int with_added_mass, double am)
+{
+    const double f = c_pa * pa + c_d0 * d0;
+    return with_added_mass ? f + am : f;
+}
 
 /* Standard deviation of g_pa C_Pa + g_d0 C_D0 for the 2 x 2 covariance cov
  * (row-major, C_Pa then C_D0; NULL gives 0): sqrt(g^T cov g), exact because
