@@ -66,10 +66,10 @@ typedef struct {
  * vectorises without reassociation. Nearly the whole cost of a scan, and
  * about four times faster with 512-bit vectors than with the x86-64
  * baseline's 128-bit ones: compiled for three instruction sets. */
-BEM_CLONES_AVX512 static void wing_step_sums(size_t ne, const bem_chord_element *el,
-                                       const double u[2][3], size_t nf, const double *restrict f,
-                                       double *restrict plane, double *restrict pa,
-                                       double *restrict d0)
+BEM_CLONES_AVX512
+static void wing_step_sums(size_t ne, const bem_chord_element *el, const double u[2][3],
+                           size_t nf, const double *restrict f, double *restrict plane,
+                           double *restrict pa, double *restrict d0)
 {
     double *restrict p1 = plane, *restrict p2 = p1 + nf, *restrict d1 = p2 + nf,
            *restrict d2 = d1 + nf;

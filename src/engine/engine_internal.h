@@ -28,7 +28,6 @@
  * depend on the chunking. */
 #define PITCH_ANCHOR 32
 
-
 /* The coefficients and outputs of a bem_engine_history_batch. */
 typedef struct {
     double c_pa, c_d0;

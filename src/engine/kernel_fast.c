@@ -205,7 +205,8 @@ void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, wing_
  * the form that loses least to rounding when delta is small (Press et al.,
  * Numerical Recipes, §5.4), as four interleaved chains of steps 4 delta so
  * that the recurrence does not serialise the loop. */
-BEM_CLONES_AVX2 static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, double *restrict cs,
+BEM_CLONES_AVX2
+static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, double *restrict cs,
                           double *restrict sn)
 {
     const double om0 = ws->w.omega0[0], omr = ws->w.omegar[0];
@@ -228,7 +229,8 @@ BEM_CLONES_AVX2 static void pitch_cos_sin(const wing_step *ws, const double *rh,
 }
 
 /* w_c, w_n and a.n of MODEL.md §6 by the reduced forms above. */
-BEM_CLONES_AVX2 static void flow_fast_elements(const wing_step *ws, size_t m, const double *restrict cs,
+BEM_CLONES_AVX2
+static void flow_fast_elements(const wing_step *ws, size_t m, const double *restrict cs,
                                const double *restrict sn, const double *restrict rh,
                                const double *restrict r, const double *restrict xq,
                                const double *restrict xa, double *restrict wc,

@@ -36,7 +36,8 @@ static lane2 load2(const double *p)
 #define HI2(v) __builtin_shufflevector((v), (v), 2, 3)
 #endif
 
-BEM_CLONES_AVX2 static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
+BEM_CLONES_AVX2
+static void sum_planar(size_t m, const double *restrict kq, const double *restrict ka,
                        const double *restrict wc, const double *restrict wn,
                        const double *restrict an, const double *restrict cs,
                        const double *restrict sn, double x[3][3])
@@ -342,7 +343,6 @@ static bem_status check_sums(const bem_engine *e, const bem_term *terms, const b
 static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const double pa[2][3],
                          const double d0[2][3], const double am[2][3], const double acc[3],
                          const double att[3], bem_sums *out);
-
 
 /* The terms evaluated as bem_effect_shaped_add's kind at this step, to
  * the front of ts->live. */

@@ -24,16 +24,25 @@ static void poly_eval(const double *p, double s, double *v, double *d1, double *
     *d2 = 2.0 * p[1] + 6.0 * s * p[2];
 }
 
-/* Harmonic k of MODEL.md §3 at cos(2 pi k s) = ck, sin(2 pi k s) = sk added to
- * the value and its two s-derivatives in acc; one expression for the direct
- * evaluation and the sampled ones, so that they round alike. */
-static inline void fourier_add(const double *c, int k, double ck, double sk, double acc[3])
+/* Harmonic k of a series of MODEL.md §3: 2 pi k, a_k, b_k. */
+typedef struct {
+    double w, a, b;
+} harmonic;
+
+static inline harmonic harmonic_of(const double *c, int k)
 {
-    const double w = TWO_PI * k, ak = c[2 * k - 1], bk = c[2 * k];
-    const double f = ak * ck + bk * sk;
-    acc[0] += f;
-    acc[1] += w * (bk * ck - ak * sk);
-    acc[2] -= w * w * f;
+    return (harmonic){TWO_PI * k, c[2 * k - 1], c[2 * k]};
+}
+
+/* Harmonic h at cos(2 pi k s) = ck, sin(2 pi k s) = sk added to the value
+ * and its two s-derivatives; one expression for the direct evaluation and
+ * the sampled ones, so that they round alike. */
+static inline void fourier_add(harmonic h, double ck, double sk, double *v, double *d1, double *d2)
+{
+    const double f = h.a * ck + h.b * sk;
+    *v += f;
+    *d1 += h.w * (h.b * ck - h.a * sk);
+    *d2 -= h.w * h.w * f;
 }
 
 static void store(const double acc[3], double *val, double *d1, double *d2)
@@ -51,8 +60,8 @@ void bem_series_eval(const bem_series *q, double s, double *val, double *d1, dou
     v += c[0];
     double acc[3] = {v, a1, a2};
     for (int k = 1; k <= q->order; k++) {
-        const double w = TWO_PI * k;
-        fourier_add(c, k, cos(w * s), sin(w * s), acc);
+        const harmonic h = harmonic_of(c, k);
+        fourier_add(h, cos(h.w * s), sin(h.w * s), &acc[0], &acc[1], &acc[2]);
     }
     store(acc, val, d1, d2);
 }
@@ -116,12 +125,13 @@ void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, doubl
     for (int k = 1; k <= q->order; k++) {
         j += step;
         if (j >= n) j -= n;
-        fourier_add(c, k, sm->cos_tab[j], sm->sin_tab[j], acc);
+        fourier_add(harmonic_of(c, k), sm->cos_tab[j], sm->sin_tab[j], &acc[0], &acc[1], &acc[2]);
     }
     store(acc, val, d1, d2);
 }
 
-BEM_CLONES_AVX2 void bem_sampler_eval_block(const bem_sampler *sm, const bem_series *q, int nq, int t0, int m,
+BEM_CLONES_AVX2
+void bem_sampler_eval_block(const bem_sampler *sm, const bem_series *q, int nq, int t0, int m,
                             double (*out)[3][BEM_SAMPLER_BLOCK])
 {
     enum { KMAX = 16 }; /* beyond it, step by step: the table would outgrow L1 */
@@ -158,13 +168,8 @@ BEM_CLONES_AVX2 void bem_sampler_eval_block(const bem_sampler *sm, const bem_ser
             v[t] += c[0];
         }
         for (int k = 1; k <= q[i].order; k++) {
-            const double w = TWO_PI * k, ak = c[2 * k - 1], bk = c[2 * k];
-            for (int t = 0; t < m; t++) { /* fourier_add across the steps */
-                const double f = ak * ck[k][t] + bk * sk[k][t];
-                v[t] += f;
-                d1[t] += w * (bk * ck[k][t] - ak * sk[k][t]);
-                d2[t] -= w * w * f;
-            }
+            const harmonic h = harmonic_of(c, k); /* before the loop: out might alias c */
+            for (int t = 0; t < m; t++) fourier_add(h, ck[k][t], sk[k][t], &v[t], &d1[t], &d2[t]);
         }
     }
 }
