@@ -32,7 +32,6 @@
 /* Blocks handed to the workers between two progress reports. */
 #define ROUND 16
 
-
 enum { NQ = 6 }; /* normal-equation sums per f: A00 A01 A11 b0 b1 yy */
 enum { LANES = 8 }; /* doubles in the widest vector register (512 bits) */
 

@@ -226,8 +226,8 @@ bem_status bem_design_screen(const bem_design *d, const bem_model *base, int fol
 }
 
 /* The design d with the base columns of chord member g (profile.h). */
-static bem_design chord_design(const bem_design *d, const bem_profile_spec *prof, const bem_family *fa,
-                               int g)
+static bem_design chord_design(const bem_design *d, const bem_profile_spec *prof,
+                               const bem_family *fa, int g)
 {
     bem_design v = *d;
     v.chord = prof->chord_sums + (size_t)g * 6;
@@ -369,8 +369,8 @@ static void member_exclude(bem_profile_curve *pc, family_work *w, const bem_fit 
  * into w and pc. mask: cur->n. */
 static bem_status member_fits(const bem_design *cur, const bem_model *m, const bem_fit *f0,
                               const int *fold, const bem_profile_spec *prof, int fi, int g,
-                              unsigned char *mask, family_work *w,
-                              bem_profile_curve *pc, bem_error *err)
+                              unsigned char *mask, family_work *w, bem_profile_curve *pc,
+                              bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
     const int K = f0->cv_folds;
@@ -412,8 +412,8 @@ static bem_status member_fits(const bem_design *cur, const bem_model *m, const b
  * When no member adds a column the model lacks, pc->n is 0, as for a
  * family not screened, and row is unset. */
 static bem_status family_row(const bem_design *cur, const bem_model *m, const bem_fit *f0,
-                             const bem_profile_spec *prof, int fi, const family_work *w, bem_screen_row *row, bem_profile_curve *pc,
-                             bem_error *err)
+                             const bem_profile_spec *prof, int fi, const family_work *w,
+                             bem_screen_row *row, bem_profile_curve *pc, bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
     const int K = f0->cv_folds;
