@@ -130,9 +130,11 @@ void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, doubl
     store(acc, val, d1, d2);
 }
 
+/* bem_sampler_eval_block. The clones are of a static function: Clang (14)
+ * emits the dispatcher of an external one only where it is called. */
 BEM_CLONES_AVX2
-void bem_sampler_eval_block(const bem_sampler *sm, const bem_series *q, int nq, int t0, int m,
-                            double (*out)[3][BEM_SAMPLER_BLOCK])
+static void eval_block(const bem_sampler *sm, const bem_series *q, int nq, int t0, int m,
+                       double (*out)[3][BEM_SAMPLER_BLOCK])
 {
     enum { KMAX = 16 }; /* beyond it, step by step: the table would outgrow L1 */
     const int n = sm->n_t;
@@ -172,4 +174,10 @@ void bem_sampler_eval_block(const bem_sampler *sm, const bem_series *q, int nq, 
             for (int t = 0; t < m; t++) fourier_add(h, ck[k][t], sk[k][t], &v[t], &d1[t], &d2[t]);
         }
     }
+}
+
+void bem_sampler_eval_block(const bem_sampler *sm, const bem_series *q, int nq, int t0, int m,
+                            double (*out)[3][BEM_SAMPLER_BLOCK])
+{
+    eval_block(sm, q, nq, t0, m, out);
 }
