@@ -234,7 +234,7 @@ typedef struct {
 } bem_element;
 
 /* The n_e elements of each wing, out[side n_e + j], at the instant whose
- * kinematics are k (bem_kin_eval at any phase, bem_kin_sample on the grid),
+ * kinematics are k (bem_kin_eval at any phase, bem_kin_step on the grid),
  * evaluated by the engine's kernel. */
 bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
                            bem_element *out, bem_error *err);
