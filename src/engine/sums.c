@@ -345,7 +345,8 @@ static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const doub
                          const double att[3], bem_sums *out);
 
 /* The terms evaluated as bem_effect_shaped_add's kind at this step, to
- * the front of ts->live. */
+ * the front of ts->live. Every term is looked at again: the only ones a
+ * step skips as zero scale sigma_Pa (clap-and-fling), which no kind takes. */
 static void append_kind(term_set *ts, bem_shape_kind kind)
 {
     for (int q = 0; q < ts->n; q++)

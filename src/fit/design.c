@@ -88,14 +88,24 @@ int bem_design_row_sums(const bem_sums *s, const bem_model *m, int ax, double *x
     return row_of(s, bem_lr_sum(s->pa, ax), bem_lr_sum(s->d0, ax), t, m, ax, x, y);
 }
 
+/* Base column `col` (0: Sigma_Pa, 1: Sigma_D0) of wingbeat i on axis ax:
+ * from a chord point's table (bem_design.chord or .chord_iv), else from
+ * the sums s. */
+static double base_column(const double *chord, size_t stride, const bem_sums *s, size_t i, int col,
+                          int ax)
+{
+    if (chord) return chord[i * stride + 3 * (size_t)col + (size_t)ax];
+    return bem_lr_sum(col ? s[i].d0 : s[i].pa, ax);
+}
+
 double bem_design_pa(const bem_design *d, size_t i, int ax)
 {
-    return d->chord ? d->chord[i * d->chord_stride + (size_t)ax] : bem_lr_sum(d->sums[i].pa, ax);
+    return base_column(d->chord, d->chord_stride, d->sums, i, 0, ax);
 }
 
 double bem_design_d0(const bem_design *d, size_t i, int ax)
 {
-    return d->chord ? d->chord[i * d->chord_stride + 3 + (size_t)ax] : bem_lr_sum(d->sums[i].d0, ax);
+    return base_column(d->chord, d->chord_stride, d->sums, i, 1, ax);
 }
 
 int bem_design_row(const bem_design *d, const bem_model *m, size_t i, int ax, double *x, double *y)
@@ -107,11 +117,9 @@ int bem_design_row(const bem_design *d, const bem_model *m, size_t i, int ax, do
 int bem_design_row_iv(const bem_design *d, const bem_model *m, size_t i, int ax, double *z)
 {
     const double *t = m->n_terms ? d->iv_terms + i * (size_t)d->n_terms * 3 : NULL;
-    const double *c = d->chord_iv ? d->chord_iv + i * d->chord_stride : NULL;
-    const bem_sums *s = &d->iv[i];
     double unused;
-    return row_of(s, c ? c[ax] : bem_lr_sum(s->pa, ax), c ? c[3 + ax] : bem_lr_sum(s->d0, ax), t, m,
-                  ax, z, &unused);
+    return row_of(&d->iv[i], base_column(d->chord_iv, d->chord_stride, d->iv, i, 0, ax),
+                  base_column(d->chord_iv, d->chord_stride, d->iv, i, 1, ax), t, m, ax, z, &unused);
 }
 
 void bem_fit_predict(const bem_design *d, const bem_model *m, const bem_fit *f, size_t i,

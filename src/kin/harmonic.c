@@ -45,6 +45,13 @@ static inline void fourier_add(harmonic h, double ck, double sk, double *v, doub
     *d2 -= h.w * h.w * f;
 }
 
+/* tau mod n_t in [0, n_t): the grid step of any tau. */
+static int grid_step(int tau, int n) { return tau >= 0 && tau < n ? tau : (tau % n + n) % n; }
+
+/* (k tau) mod n_t from j = ((k - 1) tau) mod n_t and step = tau mod n_t,
+ * without a division. */
+static int next_index(int j, int step, int n) { return j + step >= n ? j + step - n : j + step; }
+
 static void store(const double acc[3], double *val, double *d1, double *d2)
 {
     if (val) *val = acc[0];
@@ -119,12 +126,10 @@ void bem_sampler_eval(const bem_sampler *sm, const bem_series *q, int tau, doubl
     double s = (double)tau / n, v, a1, a2;
     poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
     v += c[0];
-    const int step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
+    const int step = grid_step(tau, n);
     double acc[3] = {v, a1, a2};
-    int j = 0; /* (k tau) mod n, advanced incrementally without a division */
-    for (int k = 1; k <= q->order; k++) {
-        j += step;
-        if (j >= n) j -= n;
+    for (int k = 1, j = 0; k <= q->order; k++) {
+        j = next_index(j, step, n);
         fourier_add(harmonic_of(c, k), sm->cos_tab[j], sm->sin_tab[j], &acc[0], &acc[1], &acc[2]);
     }
     store(acc, val, d1, d2);
@@ -153,11 +158,10 @@ static void eval_block(const bem_sampler *sm, const bem_series *q, int nq, int t
      * bem_sampler_eval in its order. */
     double ck[KMAX + 1][BEM_SAMPLER_BLOCK], sk[KMAX + 1][BEM_SAMPLER_BLOCK], s[BEM_SAMPLER_BLOCK];
     for (int t = 0; t < m; t++) {
-        const int tau = t0 + t, step = tau >= 0 && tau < n ? tau : (tau % n + n) % n;
+        const int tau = t0 + t, step = grid_step(tau, n);
         s[t] = (double)tau / n;
         for (int k = 1, j = 0; k <= kmax; k++) {
-            j += step;
-            if (j >= n) j -= n;
+            j = next_index(j, step, n);
             ck[k][t] = sm->cos_tab[j];
             sk[k][t] = sm->sin_tab[j];
         }
