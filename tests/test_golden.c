@@ -196,9 +196,11 @@ static void golden_fit(void)
  * fit --json` on the golden wingbeats (golden wing) and on a small simulated
  * set whose C_D0 is held at its bound (AR 0.8 noise, built-in wing), printed
  * in a form that reads back to the same double. First pinned from the fit
- * before the corrected estimator existed (main at 4549266); re-pinned once,
- * when the QR's column norms came from a sum of squares instead of a chain
- * of hypot, which moved every value by at most 8.3e-15 relative.
+ * before the corrected estimator existed (main at 4549266); re-pinned when
+ * the QR's column norms came from a sum of squares instead of a chain of
+ * hypot (every value moved by at most 8.3e-15 relative), and when the fast
+ * kernel's sines and cosines came from core/trig.c instead of libm (at most
+ * 3.8e-15).
  */
 static void pinned_ols(const char *data, const char *json, int golden_wing)
 {

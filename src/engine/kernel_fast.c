@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "bemfit/core/trig.h"
 #include "engine_internal.h"
 
 /* R_b = F Rz(psi) Ry(chi) Rx(eta) (MODEL.md §1) from its angles, and the
@@ -16,8 +17,10 @@ void bem_eng_body_prepare(const bem_engine *e, const bem_kin *k, int full, bem_b
 {
     if (full) bem_body_state_from(k, e->opt.no_body_motion, b);
     const double *psi = k->q[BEM_VAR_YAW], *chi = k->q[BEM_VAR_PITCH], *eta = k->q[BEM_VAR_ROLL];
-    const double sp = sin(psi[0]), cp = cos(psi[0]), sc = sin(chi[0]), cc = cos(chi[0]);
-    const double se = sin(eta[0]), ce = cos(eta[0]);
+    double sp, cp, sc, cc, se, ce;
+    bem_kin_sincos(k, BEM_VAR_YAW, &sp, &cp);
+    bem_kin_sincos(k, BEM_VAR_PITCH, &sc, &cc);
+    bem_kin_sincos(k, BEM_VAR_ROLL, &se, &ce);
     const double r[9] = {cp * cc, -sp * ce + cp * sc * se, sp * se + cp * sc * ce,
                          -(sp * cc), -(cp * ce + sp * sc * se), -(-cp * se + sp * sc * ce),
                          sc, -(cc * se), -(cc * ce)};
@@ -75,8 +78,7 @@ static void twist_steps(double delta, double alpha[5], double beta[5])
         sh = x * (1.0 - x2 * (1.0 / 6) * s2);
         ch = 1.0 - x2 * 0.5 * c2;
     } else {
-        sh = sin(x);
-        ch = cos(x);
+        bem_sincos(x, &sh, &ch);
     }
     alpha[0] = beta[0] = 0.0;
     alpha[1] = 2.0 * sh * sh;
@@ -139,7 +141,9 @@ void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem
         ws->w.omegar[i] = omr[i];
     }
     const double sy = right ? 1.0 : -1.0; /* S = diag(1, sy, 1) */
-    const double sf = sin(phi[0]), cf = cos(phi[0]), st = sin(theta[0]), ct = cos(theta[0]);
+    double sf, cf, st, ct;
+    bem_kin_sincos(k, right ? BEM_VAR_PHI_R : BEM_VAR_PHI_L, &sf, &cf);
+    bem_kin_sincos(k, right ? BEM_VAR_THETA_R : BEM_VAR_THETA_L, &st, &ct);
     const double B[9] = {cf, sf * ct, sf * st, -sf, cf * ct, cf * st, 0.0, -st, ct};
     for (int i = 0; i < 3; i++) /* G = R_b S B */
         for (int j = 0; j < 3; j++)
@@ -213,7 +217,8 @@ static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, doubl
     const double a4 = ws->alpha[4], b4 = ws->beta[4];
     for (size_t a = 0; a < m; a += PITCH_ANCHOR) {
         const size_t end = m - a < PITCH_ANCHOR ? m : a + PITCH_ANCHOR;
-        const double om = om0 + omr * rh[a], c = cos(om), s = sin(om);
+        double s, c;
+        bem_sincos(om0 + omr * rh[a], &s, &c);
         cs[a] = c;
         sn[a] = s;
         for (size_t q = 1; q < 4 && a + q < end; q++) {

@@ -4,6 +4,7 @@
 
 #include "bemfit/kin/kinematics.h"
 #include "bemfit/core/constants.h"
+#include "bemfit/core/trig.h"
 
 
 /* d/dt = (1/T) d/ds (MODEL.md §3); angles are stored in degrees. */
@@ -23,6 +24,8 @@ void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k)
         bem_series_eval(&wb->q[v], s, &val, &d1, &d2);
         to_si(si_scale(v), 1.0 / wb->period, val, d1, d2, k->q[v]);
     }
+    for (int i = 0; i < BEM_KIN_NTRIG; i++)
+        bem_sincos(k->q[BEM_KIN_TRIG_FIRST + i][0], &k->sn[i], &k->cs[i]);
 }
 
 void bem_kin_sample_block(const bem_wingbeat *wb, const bem_sampler *sm, int t0, int m, int v0,
@@ -36,6 +39,21 @@ void bem_kin_sample_block(const bem_wingbeat *wb, const bem_sampler *sm, int t0,
         for (int t = 0; t < m; t++)
             to_si(scale, rate, raw[v][0][t], raw[v][1][t], raw[v][2][t], k[t].q[v0 + v]);
     }
+    /* The block's angles in one call, which runs across them. */
+    const int a0 = v0 > BEM_KIN_TRIG_FIRST ? v0 : BEM_KIN_TRIG_FIRST;
+    const int a1 = v0 + nv < BEM_KIN_TRIG_FIRST + BEM_KIN_NTRIG ? v0 + nv : BEM_KIN_TRIG_FIRST + BEM_KIN_NTRIG;
+    if (a1 <= a0) return;
+    double ang[BEM_KIN_NTRIG * BEM_SAMPLER_BLOCK], sn[BEM_KIN_NTRIG * BEM_SAMPLER_BLOCK],
+        cs[BEM_KIN_NTRIG * BEM_SAMPLER_BLOCK];
+    const size_t na = (size_t)(a1 - a0) * (size_t)m;
+    for (int v = a0; v < a1; v++)
+        for (int t = 0; t < m; t++) ang[(v - a0) * m + t] = k[t].q[v][0];
+    bem_sincos_n(ang, na, sn, cs);
+    for (int v = a0; v < a1; v++)
+        for (int t = 0; t < m; t++) {
+            k[t].sn[v - BEM_KIN_TRIG_FIRST] = sn[(v - a0) * m + t];
+            k[t].cs[v - BEM_KIN_TRIG_FIRST] = cs[(v - a0) * m + t];
+        }
 }
 
 const bem_kin *bem_kin_step(const bem_wingbeat *wb, const bem_sampler *sm, int tau, int v0, int nv,

@@ -19,10 +19,23 @@
 extern "C" {
 #endif
 
-/* q[v][0..2]: value, d/dt, d2/dt2 of variable v; m, m/s, m/s^2 or rad, rad/s, rad/s^2. */
+/* The angles whose sine and cosine an instant carries, for the rotations
+ * of the fast kernel: body attitude and both wings' stroke angles. */
+#define BEM_KIN_TRIG_FIRST BEM_VAR_YAW
+#define BEM_KIN_NTRIG (BEM_VAR_THETA_L - BEM_VAR_YAW + 1)
+
+/* q[v][0..2]: value, d/dt, d2/dt2 of variable v; m, m/s, m/s^2 or rad, rad/s,
+ * rad/s^2. sn[i], cs[i]: bem_sincos of q[BEM_KIN_TRIG_FIRST + i][0]. */
 typedef struct {
     double q[BEM_NVAR][3];
+    double sn[BEM_KIN_NTRIG], cs[BEM_KIN_NTRIG];
 } bem_kin;
+
+static inline void bem_kin_sincos(const bem_kin *k, int v, double *s, double *c)
+{
+    *s = k->sn[v - BEM_KIN_TRIG_FIRST];
+    *c = k->cs[v - BEM_KIN_TRIG_FIRST];
+}
 
 /* The kinematics of wb at normalised time s (any real s), MODEL.md §3. */
 void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k);
@@ -30,7 +43,7 @@ void bem_kin_eval(const bem_wingbeat *wb, double s, bem_kin *k);
 /* The variables v0..v0+nv-1 of wb at the m <= BEM_SAMPLER_BLOCK grid steps
  * t0..t0+m-1 of a sampler (s = tau / n_t) into k[0..m-1] (the rest of each
  * k is left alone): bem_sampler_eval_block's values in the units of
- * bem_kin_eval. */
+ * bem_kin_eval, with the sines and cosines of the angles among them. */
 void bem_kin_sample_block(const bem_wingbeat *wb, const bem_sampler *sm, int t0, int m, int v0,
                           int nv, bem_kin *k);
 /* The same at step tau, for a loop over the steps from 0 in order: sampled

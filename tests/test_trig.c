@@ -1,0 +1,144 @@
+/* bem_sincos (core/trig.h): its error against long double sinl and cosl,
+ * measured where the reduction by pi/2 is easy and where it is hardest;
+ * bitwise agreement of the block and scalar versions; the symmetries it
+ * must keep exactly; and libm's values where it hands over. */
+#include <float.h>
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "bemfit/core/constants.h"
+#include "bemfit/core/trig.h"
+#include "check.h"
+
+#define BLOCK 512
+
+/* Error of got in units in the last place of the true value ref. */
+static double ulp_error(double got, long double ref)
+{
+    int ex;
+    frexpl(ref, &ex);
+    const long double ulp = ldexpl(1.0L, (ex - 53 < -1074 ? -1074 : ex - 53));
+    return (double)(fabsl((long double)got - ref) / ulp);
+}
+
+static uint64_t next_random(uint64_t *st)
+{
+    *st ^= *st << 13;
+    *st ^= *st >> 7;
+    *st ^= *st << 17;
+    return *st;
+}
+
+static int same_bits(double a, double b) { return memcmp(&a, &b, sizeof a) == 0; }
+
+/* The angles of one class: 0 moderate, 1 large, 2 small, 3 within a few
+ * ulp of a multiple of pi/2 (the reduction's hardest case: the result is
+ * the small difference of two large numbers). */
+static double angle(int cls, uint64_t *st)
+{
+    const double u = (double)(next_random(st) >> 11) * 0x1p-53;
+    switch (cls) {
+    case 0: return (u - 0.5) * 16.0;
+    case 1: return (u - 0.5) * 4e5;
+    case 2: return ldexp(u, -(int)(next_random(st) % 60)) * (u < 0.5 ? -1.0 : 1.0);
+    default: {
+        const double n = (double)((int64_t)(next_random(st) % (1u << 19)) - (1 << 18));
+        double x = n * (BEM_PI / 2.0);
+        for (int k = (int)(next_random(st) % 7) - 3; k != 0; k += k > 0 ? -1 : 1)
+            x = nextafter(x, k > 0 ? INFINITY : -INFINITY);
+        return x;
+    }
+    }
+}
+
+static void accuracy(void)
+{
+    static const char *name[4] = {"|x| < 8", "|x| < 2e5", "small", "near n pi/2"};
+    uint64_t st = 0x9E3779B97F4A7C15u;
+    double x[BLOCK], s[BLOCK], c[BLOCK];
+    for (int cls = 0; cls < 4; cls++) {
+        double worst = 0.0;
+        for (int b = 0; b < 200; b++) {
+            for (int i = 0; i < BLOCK; i++) x[i] = angle(cls, &st);
+            bem_sincos_n(x, BLOCK, s, c);
+            for (int i = 0; i < BLOCK; i++) {
+                const double es = ulp_error(s[i], sinl(x[i])), ec = ulp_error(c[i], cosl(x[i]));
+                if (es > worst) worst = es;
+                if (ec > worst) worst = ec;
+            }
+        }
+        /* fdlibm's kernels are below 1 ulp; 2e7 angles of these classes
+         * gave at most 0.79. A reduction that drops a rounding error of its
+         * second part gave 1.48. */
+        printf("  %-12s worst %.3f ulp over %d angles\n", name[cls], worst, 200 * BLOCK);
+        CHECK(worst < 0.9, "%s: error %.3f ulp", name[cls], worst);
+    }
+}
+
+static void block_is_scalar(void)
+{
+    uint64_t st = 7;
+    double x[37], s[37], c[37];
+    int bad = 0;
+    for (size_t n = 1; n <= 37; n++) {
+        for (size_t i = 0; i < n; i++) x[i] = angle((int)(i % 4), &st);
+        bem_sincos_n(x, n, s, c);
+        for (size_t i = 0; i < n; i++) {
+            double s1, c1;
+            bem_sincos(x[i], &s1, &c1);
+            bad += !same_bits(s1, s[i]) || !same_bits(c1, c[i]);
+        }
+    }
+    CHECK(bad == 0, "%d block values differ from the scalar call", bad);
+}
+
+static void symmetry(void)
+{
+    uint64_t st = 11;
+    int bad = 0;
+    for (int i = 0; i < 100000; i++) {
+        const double x = angle(i % 4, &st);
+        double s, c, sm, cm;
+        bem_sincos(x, &s, &c);
+        bem_sincos(-x, &sm, &cm);
+        bad += !same_bits(sm, -s) || !same_bits(cm, c);
+    }
+    CHECK(bad == 0, "%d angles break sin(-x) = -sin x or cos(-x) = cos x bitwise", bad);
+}
+
+static void edges(void)
+{
+    double s, c;
+    bem_sincos(0.0, &s, &c);
+    CHECK(same_bits(s, 0.0) && c == 1.0, "sincos(0) = %a, %a", s, c);
+    bem_sincos(-0.0, &s, &c);
+    CHECK(same_bits(s, -0.0) && c == 1.0, "sincos(-0) = %a, %a", s, c);
+    bem_sincos(0x1p-30, &s, &c);
+    CHECK(s == 0x1p-30 && c == 1.0, "sincos(2^-30) = %a, %a", s, c);
+    bem_sincos(DBL_TRUE_MIN, &s, &c);
+    CHECK(s == DBL_TRUE_MIN && c == 1.0, "sincos(denormal) = %a, %a", s, c);
+    const double past[] = {nextafter(BEM_TRIG_FAST_MAX, INFINITY), -1e300, 1e22};
+    for (size_t i = 0; i < sizeof past / sizeof *past; i++) {
+        bem_sincos(past[i], &s, &c);
+        CHECK(same_bits(s, sin(past[i])) && same_bits(c, cos(past[i])),
+              "beyond the bound, %g is not libm's", past[i]);
+    }
+    bem_sincos(BEM_TRIG_FAST_MAX, &s, &c);
+    CHECK(ulp_error(s, sinl(BEM_TRIG_FAST_MAX)) < 0.9 && ulp_error(c, cosl(BEM_TRIG_FAST_MAX)) < 0.9,
+          "at the bound: %a %a", s, c);
+    const double bad[] = {NAN, INFINITY, -INFINITY};
+    double xs[3], ss[3], cs[3];
+    memcpy(xs, bad, sizeof xs);
+    bem_sincos_n(xs, 3, ss, cs);
+    for (int i = 0; i < 3; i++) CHECK(isnan(ss[i]) && isnan(cs[i]), "sincos(%g) not NaN", bad[i]);
+}
+
+int main(void)
+{
+    accuracy();
+    block_is_scalar();
+    symmetry();
+    edges();
+    return check_summary("test_trig");
+}
