@@ -80,6 +80,11 @@ struct bem_engine {
     double *ka;      /* -(pi/4) rho c^2 dr: sigma_A = ka (a.n) n */
     /* per element of the current chunk, step and wing */
     double *cs, *sn;              /* cos and sin of the local pitch */
+    /* cos and sin of each wing's pitch at the anchors of the first chunk,
+     * for the steps of the block being swept (bem_eng_kin_step):
+     * anchor_cs[t][side][a], anchor_sn likewise */
+    double anchor_cs[BEM_SAMPLER_BLOCK][2][CHUNK / PITCH_ANCHOR];
+    double anchor_sn[BEM_SAMPLER_BLOCK][2][CHUNK / PITCH_ANCHOR];
     double *wc, *wn, *an;         /* w.e_c, w.n (m/s) and a(f_a).n (m/s^2) */
     double *wc2, *wn2, *an2;      /* the same of the frozen-translation copy (sums.c) */
     /* the frozen-translation copy of the current wingbeat (bem_eng_sums_pair) */
@@ -143,6 +148,7 @@ typedef struct {
     double ax0, axr, az0, azr;           /* the same for the acceleration */
     double hxx, hxz, hzx;                /* H_xx - H_zz, H_xz, H_zx */
     double alpha[5], beta[5]; /* twist recurrence, q = 1..4: 1 - cos(q delta), sin(q delta) */
+    const double *anchor_cs, *anchor_sn; /* the first chunk's, from the engine's block, or NULL */
 } wing_step;
 
 typedef struct {
@@ -181,12 +187,18 @@ static inline int all_finite(const double *x, size_t n)
     return 1;
 }
 
-/* kernel_fast.c: the body's part of a step, the wing's part (the full state
- * b is formed only when full: reference kernel, hidden effects), and the
- * flow of elements j0..j0+m-1 at chord offsets xq. */
+/* kernel_fast.c: a sweep's kinematics at step tau, sampled with the block
+ * of steps it starts (bem_kin_step) and, for the fast kernel, the pitch at
+ * the block's anchors (e->anchor_cs, anchor_sn). */
+const bem_kin *bem_eng_kin_step(bem_engine *e, const bem_wingbeat *wb, int tau,
+                                bem_kin blk[BEM_SAMPLER_BLOCK]);
+/* The body's part of a step, the wing's part (the full state b is formed
+ * only when full: reference kernel, hidden effects), and the flow of
+ * elements j0..j0+m-1 at chord offsets xq. tau: the step of k in a sweep by
+ * bem_eng_kin_step, or -1 for kinematics from elsewhere. */
 void bem_eng_body_prepare(const bem_engine *e, const bem_kin *k, int full, bem_body_state *b,
                           body_step *bs);
-void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
+void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, int tau,
                           const body_step *bs, bem_side side, wing_step *ws);
 /* The parts of bs and ws that the body translation enters, again for the
  * translation of k (fast kernel; the rest as prepared). */

@@ -69,7 +69,7 @@ bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa
         bem_history_step *st = &steps[tau];
         bem_body_state b;
         body_step bs;
-        const bem_kin *k = bem_kin_step(wb, e->sampler, tau, 0, BEM_NVAR, blk);
+        const bem_kin *k = bem_eng_kin_step(e, wb, tau, blk);
         bem_eng_body_prepare(e, k, e->opt.kernel == BEM_KERNEL_REFERENCE, &b, &bs);
         st->s = (double)tau / n_t;
         st->t = st->s * wb->period;
@@ -78,7 +78,7 @@ bem_status bem_engine_history(bem_engine *e, const bem_wingbeat *wb, double c_pa
             wing_step ws;
             double x[3][3] = {{0}}, lift[3] = {0}, drag[3] = {0}, am[3] = {0};
             bem_eng_side(e, (bem_side)side);
-            bem_eng_step_prepare(e, wb, k, &bs, (bem_side)side, &ws);
+            bem_eng_step_prepare(e, wb, k, tau, &bs, (bem_side)side, &ws);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;

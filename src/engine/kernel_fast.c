@@ -7,6 +7,37 @@
 #include "bemfit/core/trig.h"
 #include "engine_internal.h"
 
+const bem_kin *bem_eng_kin_step(bem_engine *e, const bem_wingbeat *wb, int tau,
+                                bem_kin blk[BEM_SAMPLER_BLOCK])
+{
+    const bem_kin *k = bem_kin_step(wb, e->sampler, tau, 0, BEM_NVAR, blk);
+    if (tau % BEM_SAMPLER_BLOCK || e->opt.kernel == BEM_KERNEL_REFERENCE) return k;
+    /* Each anchor's pitch as pitch_cos_sin forms it, all of the block's in
+     * one call. */
+    enum { NA = CHUNK / PITCH_ANCHOR };
+    const int left = bem_sampler_steps(e->sampler) - tau;
+    const int m = left < BEM_SAMPLER_BLOCK ? left : BEM_SAMPLER_BLOCK;
+    const size_t first = e->n < CHUNK ? e->n : CHUNK, na = (first + PITCH_ANCHOR - 1) / PITCH_ANCHOR;
+    double om[BEM_SAMPLER_BLOCK * 2 * NA], cs[BEM_SAMPLER_BLOCK * 2 * NA],
+        sn[BEM_SAMPLER_BLOCK * 2 * NA];
+    size_t i = 0;
+    for (int t = 0; t < m; t++)
+        for (int side = 0; side < 2; side++) {
+            const double *om0 = blk[t].q[side == BEM_WING_R ? BEM_VAR_OMEGA0_R : BEM_VAR_OMEGA0_L];
+            const double *omr = blk[t].q[side == BEM_WING_R ? BEM_VAR_OMEGAR_R : BEM_VAR_OMEGAR_L];
+            for (size_t a = 0; a < na; a++) om[i++] = om0[0] + omr[0] * e->rh[a * PITCH_ANCHOR];
+        }
+    bem_sincos_n(om, i, sn, cs);
+    i = 0;
+    for (int t = 0; t < m; t++)
+        for (int side = 0; side < 2; side++)
+            for (size_t a = 0; a < na; a++, i++) {
+                e->anchor_cs[t][side][a] = cs[i];
+                e->anchor_sn[t][side][a] = sn[i];
+            }
+    return k;
+}
+
 /* R_b = F Rz(psi) Ry(chi) Rx(eta) (MODEL.md §1) from its angles, and the
  * body-axis angular velocity R_b^T dR_b/dt = [om]x of the Euler rates,
  *   om = (eta' - s_chi psi', c_eta chi' + s_eta c_chi psi', c_eta c_chi psi' - s_eta chi'),
@@ -122,10 +153,12 @@ static void twist_steps(double delta, double alpha[5], double beta[5])
  *   G^T V_h = B^T S (R_b^T dX_b/dt + om x S h_R),
  *   G^T A_h = B^T S (R_b^T d2X_b/dt2 + om' x S h_R + om x (om x S h_R)).
  */
-void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k,
-                         const body_step *bs, bem_side side, wing_step *ws)
+void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, int tau,
+                          const body_step *bs, bem_side side, wing_step *ws)
 {
     ws->side = side;
+    ws->anchor_cs = tau < 0 ? NULL : e->anchor_cs[tau % BEM_SAMPLER_BLOCK][side];
+    ws->anchor_sn = tau < 0 ? NULL : e->anchor_sn[tau % BEM_SAMPLER_BLOCK][side];
     if (e->opt.kernel == BEM_KERNEL_REFERENCE) {
         bem_wing_state_from(k, side, &ws->w);
         for (int m = 0; m < 9; m++) ws->frame[m] = m % 4 == 0 ? 1.0 : 0.0;
@@ -204,21 +237,27 @@ void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, wing_
 }
 
 /* cos and sin of omega(r_hat) = omega0 + omegar r_hat at elements j0..j0+m-1
- * (j0 a multiple of PITCH_ANCHOR). Exact at each anchor; in between,
+ * (j0 a multiple of PITCH_ANCHOR). Exact at each anchor (given in acs, asn,
+ * or formed here when they are NULL); in between,
  * cos/sin(x + q delta) = cos/sin x - (alpha_q cos/sin x -/+ beta_q sin/cos x),
  * the form that loses least to rounding when delta is small (Press et al.,
  * Numerical Recipes, §5.4), as four interleaved chains of steps 4 delta so
  * that the recurrence does not serialise the loop. */
 BEM_CLONES_AVX2
-static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, double *restrict cs,
-                          double *restrict sn)
+static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, const double *acs,
+                          const double *asn, double *restrict cs, double *restrict sn)
 {
     const double om0 = ws->w.omega0[0], omr = ws->w.omegar[0];
     const double a4 = ws->alpha[4], b4 = ws->beta[4];
     for (size_t a = 0; a < m; a += PITCH_ANCHOR) {
         const size_t end = m - a < PITCH_ANCHOR ? m : a + PITCH_ANCHOR;
         double s, c;
-        bem_sincos(om0 + omr * rh[a], &s, &c);
+        if (acs) {
+            c = acs[a / PITCH_ANCHOR];
+            s = asn[a / PITCH_ANCHOR];
+        } else {
+            bem_sincos(om0 + omr * rh[a], &s, &c);
+        }
         cs[a] = c;
         sn[a] = s;
         for (size_t q = 1; q < 4 && a + q < end; q++) {
@@ -268,7 +307,8 @@ double bem_eng_flow_fast_dwn(const wing_step *ws, double rh, double dx)
 void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
                       wing_flow *fl)
 {
-    pitch_cos_sin(ws, e->rh + j0, m, e->cs, e->sn);
+    pitch_cos_sin(ws, e->rh + j0, m, j0 ? NULL : ws->anchor_cs, j0 ? NULL : ws->anchor_sn, e->cs,
+                  e->sn);
     flow_fast_elements(ws, m, e->cs, e->sn, e->rh + j0, e->r + j0, xq + j0, e->xa + j0, e->wc,
                        e->wn, e->an);
     *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};

@@ -18,7 +18,7 @@ bem_status bem_engine_span(bem_engine *e, const bem_wingbeat *wb, const bem_kin 
     for (int side = 0; side < 2; side++) {
         wing_step ws;
         bem_eng_side(e, (bem_side)side);
-        bem_eng_step_prepare(e, wb, k, &bs, (bem_side)side, &ws);
+        bem_eng_step_prepare(e, wb, k, -1, &bs, (bem_side)side, &ws);
         for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
             const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
             wing_flow fl;

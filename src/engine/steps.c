@@ -94,9 +94,10 @@ static void instant_elements(const bem_engine *e, const wing_step *ws, const win
     }
 }
 
-/* One instant with kinematics k at phase s: out (and mom unless NULL). */
+/* One instant with kinematics k at phase s (step tau of a sweep by
+ * bem_eng_kin_step, or -1): out (and mom unless NULL). */
 static void instant(bem_engine *e, const bem_wingbeat *wb, bem_element_state *est,
-                    const bem_kin *k, double s, bem_moment_about about, bem_sums *out,
+                    const bem_kin *k, int tau, double s, bem_moment_about about, bem_sums *out,
                     bem_moments *mom)
 {
     const double dr = wb->length / e->opt.n_e;
@@ -112,7 +113,7 @@ static void instant(bem_engine *e, const bem_wingbeat *wb, bem_element_state *es
         wing_instant w;
         memset(&w, 0, sizeof w);
         bem_eng_side(e, (bem_side)side);
-        bem_eng_step_prepare(e, wb, k, &bs, (bem_side)side, &ws);
+        bem_eng_step_prepare(e, wb, k, tau, &bs, (bem_side)side, &ws);
         if (e->element_effects) bem_element_state_wing(est, k, &b, (bem_side)side);
         for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
             const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
@@ -202,7 +203,7 @@ bem_status bem_engine_instants(bem_engine *e, const bem_wingbeat *wb, size_t n, 
     for (size_t i = 0; i < n; i++) {
         bem_kin k;
         bem_kin_eval(wb, s[i], &k);
-        instant(e, wb, &est, &k, s[i], about, &out[i], mom ? &mom[i] : NULL);
+        instant(e, wb, &est, &k, -1, s[i], about, &out[i], mom ? &mom[i] : NULL);
         if ((st = check_instant(e, &out[i], mom ? &mom[i] : NULL, s[i], err)) != BEM_OK) return st;
     }
     return BEM_OK;
@@ -224,8 +225,8 @@ bem_status bem_engine_moments(bem_engine *e, const bem_wingbeat *wb, bem_moment_
         bem_sums f;
         bem_moments m;
         const double s = (double)tau / n_t;
-        const bem_kin *k = bem_kin_step(wb, e->sampler, tau, 0, BEM_NVAR, blk);
-        instant(e, wb, &est, k, s, about, &f, &m);
+        const bem_kin *k = bem_eng_kin_step(e, wb, tau, blk);
+        instant(e, wb, &est, k, tau, s, about, &f, &m);
         if ((st = check_instant(e, &f, &m, s, err)) != BEM_OK) return st;
         for (int side = 0; side < 2; side++)
             for (int i = 0; i < 3; i++) {

@@ -381,7 +381,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
         bem_body_state b;
         body_step bs;
         double basis[2][2][3];
-        const bem_kin *k = bem_kin_step(wb, e->sampler, tau, 0, BEM_NVAR, blk);
+        const bem_kin *k = bem_eng_kin_step(e, wb, tau, blk);
         bem_eng_body_prepare(e, k, e->opt.kernel == BEM_KERNEL_REFERENCE || ts->element, &b, &bs);
         /* Each term's factor common to the step's elements (a shape's
          * envelope), once per step rather than per element. */
@@ -416,7 +416,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
             if (ts->n) memset(ts->xe, 0, (size_t)ts->n * sizeof *ts->xe); /* not in every step without them */
             bem_eng_side(e, (bem_side)side);
             const double *xq = visit ? e->x0 : e->xq;
-            bem_eng_step_prepare(e, wb, k, &bs, (bem_side)side, &ws);
+            bem_eng_step_prepare(e, wb, k, tau, &bs, (bem_side)side, &ws);
             if (ts->element) bem_element_state_wing(est, k, &b, (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
@@ -551,7 +551,7 @@ static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_win
     bem_kin blk[BEM_SAMPLER_BLOCK], blk_fz[BEM_SAMPLER_BLOCK]; /* of fz, the translation alone */
     for (int tau = 0; tau < n_t; tau++) {
         body_step bs[2];
-        const bem_kin *k = bem_kin_step(wb, e->sampler, tau, 0, BEM_NVAR, blk);
+        const bem_kin *k = bem_eng_kin_step(e, wb, tau, blk);
         const bem_kin *kf = bem_kin_step(fz, e->sampler, tau, BEM_VAR_X, 3, blk_fz);
         bem_eng_body_prepare(e, k, 0, NULL, &bs[0]);
         bs[1] = bs[0];
@@ -565,7 +565,7 @@ static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_win
             wing_step ws[2];
             double x[2][3][3] = {{{0}}};
             bem_eng_side(e, (bem_side)side);
-            bem_eng_step_prepare(e, wb, k, &bs[0], (bem_side)side, &ws[0]);
+            bem_eng_step_prepare(e, wb, k, tau, &bs[0], (bem_side)side, &ws[0]);
             ws[1] = ws[0];
             bem_eng_step_translation(fz, &bs[1], &ws[1]);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
