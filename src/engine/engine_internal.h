@@ -138,14 +138,22 @@ typedef struct {
     double vel[3], acc[3];
 } body_step;
 
+/* The hinge's velocity and acceleration in the pitch frame, x and z rows
+ * (fast kernel, step_prepare): the only part of a wing step that the body
+ * translation enters. */
+typedef struct {
+    double vx0, vz0, ax0, az0;
+} wing_hinge;
+
 typedef struct {
     bem_side side;
     bem_wing_state w;   /* reference kernel: all of it; fast kernel: the pitch only */
     double frame[9];
     /* fast kernel: see step_prepare */
     double b[9];                         /* B = Rz(-phi) Rx(-theta) */
-    double vx0, vxr, vz0, vzr, rate;     /* hinge-and-span velocity terms, pitch-axis rate */
-    double ax0, axr, az0, azr;           /* the same for the acceleration */
+    wing_hinge h;
+    double vxr, vzr, rate;               /* span velocity terms, pitch-axis rate */
+    double axr, azr;                     /* the same for the acceleration */
     double hxx, hxz, hzx;                /* H_xx - H_zz, H_xz, H_zx */
     double alpha[5], beta[5]; /* twist recurrence, q = 1..4: 1 - cos(q delta), sin(q delta) */
     const double *anchor_cs, *anchor_sn; /* the first chunk's, from the engine's block, or NULL */
@@ -201,13 +209,16 @@ void bem_eng_body_prepare(const bem_engine *e, const bem_kin *k, int full, bem_b
 void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, int tau,
                           const body_step *bs, bem_side side, wing_step *ws);
 /* The parts of bs and ws that the body translation enters, again for the
- * translation of k (fast kernel; the rest as prepared). */
+ * translation of k (fast kernel; the rest as prepared): the body's in bs,
+ * the hinge of wing step ws into h. */
 void bem_eng_body_translation(const bem_engine *e, const bem_kin *k, body_step *bs);
-void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, wing_step *ws);
+void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, const wing_step *ws,
+                              wing_hinge *h);
 /* The flow at the reference points f_q of a step ws and of its frozen-
- * translation copy wsf (the same step but for bem_eng_step_translation),
- * sharing the pitch; each bitwise as bem_eng_flow_fast gives it. */
-void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_step *wsf, size_t j0,
+ * translation copy (the same step but for the hinge hf of
+ * bem_eng_step_translation), sharing the pitch; each bitwise as
+ * bem_eng_flow_fast gives it. */
+void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_hinge *hf, size_t j0,
                             size_t m, wing_flow *fl, wing_flow *flf);
 void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
                        wing_flow *fl);

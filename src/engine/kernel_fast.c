@@ -198,7 +198,7 @@ void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem
         dw[i] = bdu[i] - t[i] + dob[i];
     }
     memcpy(ws->b, B, sizeof B);
-    bem_eng_step_translation(wb, bs, ws);
+    bem_eng_step_translation(wb, bs, ws, &ws->h);
     ws->vxr = -w[2];
     ws->vzr = w[0];
     ws->rate = w[1];
@@ -214,7 +214,8 @@ void bem_eng_step_prepare(const bem_engine *e, const bem_wingbeat *wb, const bem
  * the only part of a step of the fast kernel that the body translation
  * enters, so that a frozen-translation copy of the step (the instruments,
  * docs/statistics.md §2) shares the rest. */
-void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, wing_step *ws)
+void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, const wing_step *ws,
+                              wing_hinge *h)
 {
     const double *B = ws->b, sy = ws->side == BEM_WING_R ? 1.0 : -1.0;
     const double hx = wb->hinge[0], hy = sy * wb->hinge[1], hz = wb->hinge[2]; /* S h_R */
@@ -230,10 +231,10 @@ void bem_eng_step_translation(const bem_wingbeat *wb, const body_step *bs, wing_
     const double pvx = bs->vel[0] + t1x, pvy = sy * (bs->vel[1] + t1y), pvz = bs->vel[2] + t1z;
     const double pax = bs->acc[0] + t2x + t3x, pay = sy * (bs->acc[1] + t2y + t3y),
                  paz = bs->acc[2] + t2z + t3z;
-    ws->vx0 = B[0] * pvx + B[3] * pvy + B[6] * pvz;
-    ws->vz0 = B[2] * pvx + B[5] * pvy + B[8] * pvz;
-    ws->ax0 = B[0] * pax + B[3] * pay + B[6] * paz;
-    ws->az0 = B[2] * pax + B[5] * pay + B[8] * paz;
+    h->vx0 = B[0] * pvx + B[3] * pvy + B[6] * pvz;
+    h->vz0 = B[2] * pvx + B[5] * pvy + B[8] * pvz;
+    h->ax0 = B[0] * pax + B[3] * pay + B[6] * paz;
+    h->az0 = B[2] * pax + B[5] * pay + B[8] * paz;
 }
 
 /* cos and sin of omega(r_hat) = omega0 + omegar r_hat at elements j0..j0+m-1
@@ -272,16 +273,18 @@ static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, const
     }
 }
 
-/* w_c, w_n and a.n of MODEL.md §6 by the reduced forms above. */
+/* w_c, w_n and a.n of MODEL.md §6 by the reduced forms above, the hinge's
+ * share from h. */
 BEM_CLONES_AVX2
-static void flow_fast_elements(const wing_step *ws, size_t m, const double *restrict cs,
+static void flow_fast_elements(const wing_step *ws, const wing_hinge *h, size_t m,
+                               const double *restrict cs,
                                const double *restrict sn, const double *restrict rh,
                                const double *restrict r, const double *restrict xq,
                                const double *restrict xa, double *restrict wc,
                                double *restrict wn, double *restrict an)
 {
-    const double vx0 = ws->vx0, vxr = ws->vxr, vz0 = ws->vz0, vzr = ws->vzr, rate = ws->rate;
-    const double ax0 = ws->ax0, axr = ws->axr, az0 = ws->az0, azr = ws->azr;
+    const double vx0 = h->vx0, vxr = ws->vxr, vz0 = h->vz0, vzr = ws->vzr, rate = ws->rate;
+    const double ax0 = h->ax0, axr = ws->axr, az0 = h->az0, azr = ws->azr;
     const double hxx = ws->hxx, hxz = ws->hxz, hzx = ws->hzx;
     const double d1_0 = ws->w.omega0[1], d1_r = ws->w.omegar[1];
     const double d2_0 = ws->w.omega0[2], d2_r = ws->w.omegar[2];
@@ -309,16 +312,16 @@ void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, siz
 {
     pitch_cos_sin(ws, e->rh + j0, m, j0 ? NULL : ws->anchor_cs, j0 ? NULL : ws->anchor_sn, e->cs,
                   e->sn);
-    flow_fast_elements(ws, m, e->cs, e->sn, e->rh + j0, e->r + j0, xq + j0, e->xa + j0, e->wc,
-                       e->wn, e->an);
+    flow_fast_elements(ws, &ws->h, m, e->cs, e->sn, e->rh + j0, e->r + j0, xq + j0, e->xa + j0,
+                       e->wc, e->wn, e->an);
     *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};
 }
 
-void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_step *wsf, size_t j0,
+void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_hinge *hf, size_t j0,
                             size_t m, wing_flow *fl, wing_flow *flf)
 {
     bem_eng_flow_fast(e, ws, e->xq, j0, m, fl);
-    flow_fast_elements(wsf, m, e->cs, e->sn, e->rh + j0, e->r + j0, e->xq + j0, e->xa + j0,
+    flow_fast_elements(ws, hf, m, e->cs, e->sn, e->rh + j0, e->r + j0, e->xq + j0, e->xa + j0,
                        e->wc2, e->wn2, e->an2);
     *flf = (wing_flow){
         .planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc2, .wn = e->wn2, .an = e->an2};

@@ -562,20 +562,20 @@ static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_win
                 att[c][i] += k->q[BEM_VAR_YAW + i][0]; /* fz's attitude is wb's */
             }
         for (int side = 0; side < 2; side++) {
-            wing_step ws[2];
+            wing_step ws;
+            wing_hinge hf; /* of fz */
             double x[2][3][3] = {{{0}}};
             bem_eng_side(e, (bem_side)side);
-            bem_eng_step_prepare(e, wb, k, tau, &bs[0], (bem_side)side, &ws[0]);
-            ws[1] = ws[0];
-            bem_eng_step_translation(fz, &bs[1], &ws[1]);
+            bem_eng_step_prepare(e, wb, k, tau, &bs[0], (bem_side)side, &ws);
+            bem_eng_step_translation(fz, &bs[1], &ws, &hf);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl[2];
-                bem_eng_flow_fast_pair(e, &ws[0], &ws[1], j0, m, &fl[0], &fl[1]);
+                bem_eng_flow_fast_pair(e, &ws, &hf, j0, m, &fl[0], &fl[1]);
                 for (int c = 0; c < 2; c++) sum_elements(e, &fl[c], j0, m, x[c]);
             }
             for (int c = 0; c < 2; c++)
-                frame_add(ws[c].frame, x[c], (double *[3]){pa[c][side], d0[c][side], am[c][side]});
+                frame_add(ws.frame, x[c], (double *[3]){pa[c][side], d0[c][side], am[c][side]});
         }
     }
     sweep_finish(e, wb, (const double(*)[3])pa[0], (const double(*)[3])d0[0],
