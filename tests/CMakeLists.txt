@@ -14,7 +14,7 @@ endfunction()
 bemfit_unit_test(test_golden ${BEMFIT_TEST_DATA})
 bemfit_unit_test(test_kinematics)
 # The fast kernel's sine and cosine against long double, and its symmetries.
-bemfit_unit_test(test_trig)
+bemfit_unit_test(test_vecmath)
 bemfit_unit_test(test_model)
 bemfit_unit_test(test_model_spec)
 bemfit_unit_test(test_table)

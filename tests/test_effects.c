@@ -27,6 +27,17 @@ static double dot3(const double a[3], const double b[3])
 
 static double norm3(const double a[3]) { return sqrt(dot3(a, a)); }
 
+/* The element layer as the engine forms it: the Wagner exponentials first
+ * (when st->wagner), then the rest. */
+static void element_layer(bem_element_state *st, double r_hat, double c_hat, double dr,
+                          const double omega[3], const double e_c[3], const double n[3],
+                          double w_c, double w_n, double a_n)
+{
+    double x[2], e[2] = {0.0, 0.0};
+    bem_element_state_wagner(st, &r_hat, &c_hat, 1, x, e);
+    bem_element_state_element(st, r_hat, c_hat, dr, omega, e_c, n, w_c, w_n, a_n, e);
+}
+
 /* A state of one element at one step, built from a wingbeat through the
  * public point kinematics (the reference path of MODEL.md §5). */
 static void element_at(const bem_wingbeat *wb, double mean_chord_hat, double s, bem_side side,
@@ -48,7 +59,7 @@ static void element_at(const bem_wingbeat *wb, double mean_chord_hat, double s, 
                          ec, n);
     bem_point_kinematics(&b, &w, side, wb->hinge, r_hat * R, xle - 0.5 * c, omega, NULL, NULL, a,
                          NULL, NULL);
-    bem_element_state_element(st, r_hat, c_hat, R / 20.0, omega, ec, n, -dot3(v, ec), -dot3(v, n),
+    element_layer(st, r_hat, c_hat, R / 20.0, omega, ec, n, -dot3(v, ec), -dot3(v, n),
                               dot3(a, n));
 }
 
@@ -111,13 +122,13 @@ static void test_formulas(void)
     double f[3];
 
     /* LEV: zero at alpha 0 and 90 deg; sin^2 cos at 45 deg, along the normal flow. */
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, 4.0, 0.0, 0.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, om, ec, n, 4.0, 0.0, 0.0);
     bem_effect_lev(&st, f);
     CHECK(norm3(f) == 0.0, "lev at alpha 0: %g", norm3(f));
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, 0.0, 4.0, 0.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, om, ec, n, 0.0, 4.0, 0.0);
     bem_effect_lev(&st, f);
     CHECK(norm3(f) == 0.0, "lev at alpha 90: %g", norm3(f));
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, -3.0, 0.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, -3.0, 0.0);
     bem_effect_lev(&st, f);
     const double U = sqrt(18.0), q = 0.5 * 1.2 * st.c * st.dr * U * U;
     CHECK_CLOSE(f[2], -q * 0.5 * sqrt(0.5), 1e-14, 0, "lev at alpha 45");
@@ -126,11 +137,11 @@ static void test_formulas(void)
     /* Rotational: zero without pitch rate, -rho U Omega c^2 dr n otherwise. */
     st.spin = 0.0;
     double still[3] = {0.5, 0.0, 0.0};
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, still, ec, n, -3.0, 1.0, 0.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, still, ec, n, -3.0, 1.0, 0.0);
     bem_effect_rotational(&st, f);
     CHECK(norm3(f) == 0.0, "rotational with zero pitch rate: %g", norm3(f));
     double turning[3] = {0.5, 100.0, 0.0};
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, turning, ec, n, -3.0, 1.0, 0.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, turning, ec, n, -3.0, 1.0, 0.0);
     bem_effect_rotational(&st, f);
     CHECK_CLOSE(f[2], -1.2 * sqrt(10.0) * 100.0 * st.c * st.c * st.dr, 1e-14, 0, "rotational");
 
@@ -141,7 +152,7 @@ static void test_formulas(void)
     st.phi_rev[0][0] = 0.0;
     st.phi[0] = 0.0;
     st.downstroke = 1;
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
     bem_effect_wagner(&st, f);
     CHECK_CLOSE(f[2], BEM_EFFECT_CPA_REF * -0.5 * st.sigma_pa[2], 1e-14, 0, "wagner at reversal");
     st.phi[0] = 3.0e3; /* a stroke arc of 30 000 semichords: long after */
@@ -151,7 +162,7 @@ static void test_formulas(void)
      * and tau = 0 on an element without chord. */
     st.phi[0] = 0.0;
     st.wagner = 1;
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
     for (double k = 0.25; k <= 4.0; k *= 2.0) {
         const bem_effect_shape wag = {BEM_SHAPE_WAGNER, {k, 0, 0}};
         bem_effect_shaped(&wag, &st, f);
@@ -159,7 +170,7 @@ static void test_formulas(void)
               "shared wagner k = %g at reversal: %.17g", k, f[2]);
     }
     st.phi[0] = 1.0;
-    bem_element_state_element(&st, 0.5, 0.0, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
+    element_layer(&st, 0.5, 0.0, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
     CHECK(st.wagner_e[0] == 1.0 && st.wagner_e[1] == 1.0,
           "wagner exponentials without chord: %g %g", st.wagner_e[0], st.wagner_e[1]);
     st.wagner = 0;
@@ -171,7 +182,7 @@ static void test_formulas(void)
     for (int i = 0; i < 9; i++) b.rb.r[i] = i % 4 == 0 ? 1.0 : 0.0;
     st.tip_sep[0] = 0.0;
     bem_element_state_step(&st, &b, 0.0);
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 0.0);
     bem_effect_clapfling(&st, f);
     CHECK_CLOSE(f[2], BEM_EFFECT_CPA_REF / BEM_CLAPFLING_NORM * st.sigma_pa[2], 1e-14, 0,
                 "clapfling at zero separation");
@@ -185,7 +196,7 @@ static void test_formulas(void)
     CHECK(norm3(f) == 0.0, "clapfling in the upstroke: %g", norm3(f));
 
     /* Added mass: sigma_A = -(pi/4) rho c^2 dr a_n n. */
-    bem_element_state_element(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 250.0);
+    element_layer(&st, 0.5, 0.3, 0.5e-3, om, ec, n, -3.0, 1.0, 250.0);
     bem_effect_amscale(&st, f);
     CHECK_CLOSE(f[2], -(PI / 4) * 1.2 * st.c * st.c * st.dr * 250.0, 1e-14, 0, "amscale");
 
@@ -271,7 +282,7 @@ static void drawn_state(const element_draw *d, double mc, bem_side side, int wag
     const double ec[3] = {st->e_c[0], st->e_c[1], st->e_c[2]};
     const double n[3] = {st->n[0], st->n[1], st->n[2]};
     st->wagner = wagner;
-    bem_element_state_element(st, d->r_hat, d->c_hat, st->dr, om, ec, n, st->w_c, st->w_n, st->a_n);
+    element_layer(st, d->r_hat, d->c_hat, st->dr, om, ec, n, st->w_c, st->w_n, st->a_n);
 }
 
 static void test_wagner_shared(const bem_wing_shape *shape)

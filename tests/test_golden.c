@@ -199,7 +199,7 @@ static void golden_fit(void)
  * before the corrected estimator existed (main at 4549266); re-pinned when
  * the QR's column norms came from a sum of squares instead of a chain of
  * hypot (every value moved by at most 8.3e-15 relative), and when the fast
- * kernel's sines and cosines came from core/trig.c instead of libm (at most
+ * kernel's sines and cosines came from core/vecmath.c instead of libm (at most
  * 3.8e-15).
  */
 static void pinned_ols(const char *data, const char *json, int golden_wing)

@@ -4,6 +4,7 @@
 
 #include "bemfit/engine/effects.h"
 #include "bemfit/core/constants.h"
+#include "bemfit/core/vecmath.h"
 
 
 static const bem_effect_info catalogue[BEM_EFFECT_COUNT] = {
@@ -184,17 +185,34 @@ void bem_element_state_wing(bem_element_state *st, const bem_kin *k, const bem_b
     st->spin = st->phi[1] * sin(st->theta[0]) + sgn * dot3(st->omega_body, st->e_s);
 }
 
-/* Distance travelled since the reversal in semichords: the stroke-angle arc
- * at radius r, exact while phi is monotonic within the half-stroke. */
-static double wagner_tau(const bem_element_state *st)
+/* Distance travelled since the reversal in semichords by an element at
+ * span r with chord c: the stroke-angle arc at radius r, exact while phi is
+ * monotonic within the half-stroke. */
+static double wagner_tau_at(const bem_element_state *st, double r, double c)
 {
     const double phi_rev = st->phi_rev[st->side][st->downstroke ? 0 : 1];
-    return st->c > 0.0 ? 2.0 * st->r * fabs(st->phi[0] - phi_rev) / st->c : 0.0;
+    return c > 0.0 ? 2.0 * r * fabs(st->phi[0] - phi_rev) / c : 0.0;
+}
+
+static double wagner_tau(const bem_element_state *st) { return wagner_tau_at(st, st->r, st->c); }
+
+void bem_element_state_wagner(const bem_element_state *st, const double *r_hat,
+                              const double *c_hat, size_t m, double *restrict x,
+                              double *restrict e)
+{
+    if (!st->wagner) return;
+    for (size_t k = 0; k < m; k++) {
+        /* r and c as bem_element_state_element forms them */
+        const double tau = wagner_tau_at(st, r_hat[k] * st->length, c_hat[k] * st->length);
+        x[2 * k] = -BEM_WAGNER_B1 * tau;
+        x[2 * k + 1] = -BEM_WAGNER_B2 * tau;
+    }
+    bem_exp_n(x, 2 * m, e);
 }
 
 void bem_element_state_element(bem_element_state *st, double r_hat, double c_hat, double dr,
                                const double omega[3], const double e_c[3], const double n[3],
-                               double w_c, double w_n, double a_n)
+                               double w_c, double w_n, double a_n, const double wagner_e[2])
 {
     st->r_hat = r_hat;
     st->r = r_hat * st->length;
@@ -214,9 +232,8 @@ void bem_element_state_element(bem_element_state *st, double r_hat, double c_hat
     const double q = 0.5 * st->rho * st->c * dr * st->U;
     for (int i = 0; i < 3; i++) st->sigma_pa[i] = q * w_n * n[i];
     if (st->wagner) {
-        const double tau = wagner_tau(st);
-        st->wagner_e[0] = exp(-BEM_WAGNER_B1 * tau);
-        st->wagner_e[1] = exp(-BEM_WAGNER_B2 * tau);
+        st->wagner_e[0] = wagner_e[0];
+        st->wagner_e[1] = wagner_e[1];
     }
 }
 
@@ -261,7 +278,12 @@ static double jones_phi(double e1, double e2)
 
 double bem_wagner_phi(double tau)
 {
-    return jones_phi(exp(-BEM_WAGNER_B1 * tau), exp(-BEM_WAGNER_B2 * tau));
+    /* The exponentials of bem_element_state_wagner: a state's shared ones
+     * give this value bitwise. */
+    const double x[2] = {-BEM_WAGNER_B1 * tau, -BEM_WAGNER_B2 * tau};
+    double e[2];
+    bem_exp_n(x, 2, e);
+    return jones_phi(e[0], e[1]);
 }
 
 /* k = 2^m, -4 <= m <= 2: each squaring doubles the relative error (16 ulp

@@ -4,7 +4,7 @@
 #include <math.h>
 #include <string.h>
 
-#include "bemfit/core/trig.h"
+#include "bemfit/core/vecmath.h"
 #include "engine_internal.h"
 
 const bem_kin *bem_eng_kin_step(bem_engine *e, const bem_wingbeat *wb, int tau,

@@ -61,6 +61,8 @@ static void instant_elements(const bem_engine *e, const wing_step *ws, const win
                              wing_instant *w)
 {
     const double sy = fl->planar || ws->side == BEM_WING_R ? 1.0 : -1.0;
+    double wx[2 * CHUNK], we[2 * CHUNK];
+    if (e->element_effects) bem_element_state_wagner(st, e->r_hat + j0, e->c_hat + j0, m, wx, we);
     for (size_t k = 0; k < m; k++) {
         const size_t j = j0 + k;
         const double w_c = fl->wc[k], w_n = fl->wn[k];
@@ -86,7 +88,7 @@ static void instant_elements(const bem_engine *e, const wing_step *ws, const win
         double omega[3];
         for (int i = 0; i < 3; i++) omega[i] = ws->w.omega0[i] + ws->w.omegar[i] * e->rh[j];
         bem_element_state_element(st, e->r_hat[j], e->c_hat[j], dr, omega, ec, n, w_c, w_n,
-                                  fl->an[k]);
+                                  fl->an[k], we + 2 * k);
         for (int t = 0; t < e->n_effects; t++) {
             bem_term_element(&e->terms[t], st, g);
             add_at(w, N_BASE + t, pq, g);

@@ -176,9 +176,10 @@ typedef struct {
     int *live, n_live, n_pa, n_alone, n_stall;
 } term_set;
 
-/* The element layer of st at element k of the chunk (index j = j0 + k). */
+/* The element layer of st at element k of the chunk (index j = j0 + k),
+ * we the chunk's Wagner exponentials (bem_element_state_wagner). */
 static void element_at(const bem_engine *e, const wing_step *ws, const wing_flow *fl, size_t k,
-                       size_t j, double dr, bem_element_state *st)
+                       size_t j, double dr, const double *we, bem_element_state *st)
 {
     double ec_f[3], n_f[3], ec[3], n[3], omega[3];
     flow_axes(fl, k, ec_f, n_f);
@@ -186,7 +187,7 @@ static void element_at(const bem_engine *e, const wing_step *ws, const wing_flow
     bem_mat3_vec(ws->frame, n_f, n);
     for (int i = 0; i < 3; i++) omega[i] = ws->w.omega0[i] + ws->w.omegar[i] * e->rh[j];
     bem_element_state_element(st, e->r_hat[j], e->c_hat[j], dr, omega, ec, n, fl->wc[k], fl->wn[k],
-                              fl->an[k]);
+                              fl->an[k], we + 2 * k);
 }
 
 /* 1 when term q is among those evaluated per element at this step. */
@@ -202,11 +203,11 @@ static int evaluated(const term_set *ts, int q)
  * term's sum has stopped being finite, so that the loop that sums them
  * carries no test per element and term. */
 static void locate_fault(const bem_engine *e, const term_set *ts, const wing_step *ws,
-                         const wing_flow *fl, size_t j0, size_t m, double dr,
+                         const wing_flow *fl, size_t j0, size_t m, double dr, const double *we,
                          bem_element_state *st, term_fault *bad, int tau, int side)
 {
     for (size_t k = 0; k < m; k++) {
-        element_at(e, ws, fl, k, j0 + k, dr, st);
+        element_at(e, ws, fl, k, j0 + k, dr, we, st);
         /* In the order of the terms, whatever the order of ts->live. */
         for (int q = 0; q < ts->n; q++) {
             if (!evaluated(ts, q)) continue;
@@ -229,8 +230,10 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
                             double sum_pa[3])
 {
     double(*acc)[3] = ts->xe;
+    double wx[2 * CHUNK], we[2 * CHUNK];
+    bem_element_state_wagner(st, e->r_hat + j0, e->c_hat + j0, m, wx, we);
     for (size_t k = 0; k < m; k++) {
-        element_at(e, ws, fl, k, j0 + k, dr, st);
+        element_at(e, ws, fl, k, j0 + k, dr, we, st);
         if (ts->n_pa)
             for (int i = 0; i < 3; i++) sum_pa[i] += st->sigma_pa[i];
         for (int l = 0; l < ts->n_alone; l++) {
@@ -249,7 +252,7 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
      * stay); a sum that overflows from finite forces is check_sums'. */
     for (int l = 0; bad->q < 0 && l < ts->n_live; l++)
         if (!all_finite(acc[ts->live[l]], 3)) {
-            locate_fault(e, ts, ws, fl, j0, m, dr, st, bad, tau, side);
+            locate_fault(e, ts, ws, fl, j0, m, dr, we, st, bad, tau, side);
             break;
         }
 }

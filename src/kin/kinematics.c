@@ -4,7 +4,7 @@
 
 #include "bemfit/kin/kinematics.h"
 #include "bemfit/core/constants.h"
-#include "bemfit/core/trig.h"
+#include "bemfit/core/vecmath.h"
 
 
 /* d/dt = (1/T) d/ds (MODEL.md §3); angles are stored in degrees. */

@@ -152,10 +152,18 @@ void bem_element_state_step(bem_element_state *st, const bem_body_state *b, doub
 /* Wing layer: the wing's stroke and deviation angles and its span axis. */
 void bem_element_state_wing(bem_element_state *st, const bem_kin *k, const bem_body_state *b,
                             bem_side side);
+/* The Wagner exponentials of elements k < m at span coordinates r_hat[k]
+ * and chords / R c_hat[k], of the wing and step that st holds, all in one
+ * call (bem_exp_n): exp(-B1 tau) and exp(-B2 tau) of element k at e[2 k]
+ * and e[2 k + 1], x being 2 m of scratch. Nothing without st->wagner. */
+void bem_element_state_wagner(const bem_element_state *st, const double *r_hat,
+                              const double *c_hat, size_t m, double *restrict x,
+                              double *restrict e);
 /* Element layer from what a blade-element kernel computes: span coordinate,
  * chord / R, width, local pitch with derivatives, axes (lab), w_c, w_n and
- * the normal acceleration a(f_a).n. Forms u, U, sigma_Pa, with wagner set
- * wagner_e, and the pitch rate
+ * the normal acceleration a(f_a).n, and with wagner set the element's two
+ * exponentials from bem_element_state_wagner. Forms u, U, sigma_Pa and the
+ * pitch rate
  *
  *   Omega = d omega/dt + (d phi/dt) sin theta + S omega_body . e_s,
  *
@@ -166,7 +174,7 @@ void bem_element_state_wing(bem_element_state *st, const bem_kin *k, const bem_b
  * own e_s. */
 void bem_element_state_element(bem_element_state *st, double r_hat, double c_hat, double dr,
                                const double omega[3], const double e_c[3], const double n[3],
-                               double w_c, double w_n, double a_n);
+                               double w_c, double w_n, double a_n, const double wagner_e[2]);
 /* Angle of attack atan2(|w_n|, |w_c|) of the element, rad, 0..pi/2 (MODEL.md
  * §6). Not stored in the state: no regressor of the catalogue needs it, and
  * the arctangent would be a third of the cost of filling the element layer. */

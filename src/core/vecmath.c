@@ -1,14 +1,13 @@
-/* Sine and cosine of blocks of angles (trig.h): Cody and Waite's reduction
- * by pi/2 in three parts, then the polynomials of fdlibm's kernels on
- * [-pi/4, pi/4] (Sun Microsystems 1993, as in FreeBSD's k_sin.c and
- * k_cos.c), with the tail of the reduced angle. No branch on the value, so
- * that a block of lanes runs together. */
+/* Sine, cosine and exponential of blocks of values (vecmath.h), each by
+ * Cody and Waite's reduction and the polynomials of fdlibm (Sun
+ * Microsystems 1993, as in FreeBSD's msun: k_sin.c, k_cos.c, e_exp.c). No
+ * branch on the value, so that a block of lanes runs together. */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
 
 #include "bemfit/core/simd.h"
-#include "bemfit/core/trig.h"
+#include "bemfit/core/vecmath.h"
 
 /* 2/pi, and pi/2 as 33 + 33 + 33 + 53 bits (fdlibm's e_rem_pio2.c): the
  * products of a quadrant count below 2^20 with the first three are exact,
@@ -69,7 +68,7 @@ static inline double of_bits(uint64_t b)
     return x;
 }
 
-/* For |x| <= BEM_TRIG_FAST_MAX. x = n pi/2 + y: sin x is +-sin y or +-cos
+/* For |x| <= BEM_SINCOS_FAST_MAX. x = n pi/2 + y: sin x is +-sin y or +-cos
  * y by n mod 4, the sign going into the sign bit. */
 static inline void sincos_reduced(double x, double *s, double *c)
 {
@@ -88,7 +87,7 @@ static inline void sincos_reduced(double x, double *s, double *c)
 
 void bem_sincos(double x, double *s, double *c)
 {
-    if (fabs(x) <= BEM_TRIG_FAST_MAX) {
+    if (fabs(x) <= BEM_SINCOS_FAST_MAX) {
         sincos_reduced(x, s, c);
     } else {
         *s = sin(x);
@@ -107,8 +106,43 @@ void bem_sincos_n(const double *x, size_t n, double *restrict s, double *restric
 {
     sincos_block(x, n, s, c);
     for (size_t i = 0; i < n; i++)
-        if (!(fabs(x[i]) <= BEM_TRIG_FAST_MAX)) {
+        if (!(fabs(x[i]) <= BEM_SINCOS_FAST_MAX)) {
             s[i] = sin(x[i]);
             c[i] = cos(x[i]);
         }
+}
+
+/* ln 2 as 32 + 53 bits (the product of the first with an exponent below
+ * 2^21 is exact), and the minimax coefficients of the rational form of
+ * exp on [-ln2/2, ln2/2], error below 2^-59 (fdlibm's e_exp.c). */
+#define INVLN2 0x1.71547652b82fep+0
+#define LN2_HI 0x1.62e42feep-1
+#define LN2_LO 0x1.a39ef35793c76p-33
+static const double P1 = 1.66666666666666019037e-01, P2 = -2.77777777770155933842e-03,
+                    P3 = 6.61375632143793436117e-05, P4 = -1.65339022054652515390e-06,
+                    P5 = 4.13813679705723846039e-08;
+
+/* For |x| <= BEM_EXP_FAST_MAX: x = k ln2 + r, exp r by fdlibm's
+ * 1 - ((lo - r c / (2 - c)) - hi), then times 2^k built from its bits. */
+static inline double exp_reduced(double x)
+{
+    const double big = x * INVLN2 + ROUNDER, kf = big - ROUNDER;
+    const uint64_t k = bits_of(big) - bits_of(ROUNDER); /* two's complement */
+    const double hi = x - kf * LN2_HI, lo = kf * LN2_LO, r = hi - lo;
+    const double t = r * r, c = r - t * (P1 + t * (P2 + t * (P3 + t * (P4 + t * P5))));
+    const double y = 1.0 - ((lo - (r * c) / (2.0 - c)) - hi);
+    return y * of_bits((k + 1023) << 52);
+}
+
+BEM_CLONES_AVX512
+static void exp_block(const double *x, size_t n, double *restrict y)
+{
+    for (size_t i = 0; i < n; i++) y[i] = exp_reduced(x[i]);
+}
+
+void bem_exp_n(const double *x, size_t n, double *restrict y)
+{
+    exp_block(x, n, y);
+    for (size_t i = 0; i < n; i++)
+        if (!(fabs(x[i]) <= BEM_EXP_FAST_MAX)) y[i] = exp(x[i]);
 }
