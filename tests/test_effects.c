@@ -342,27 +342,24 @@ static void test_shaped_add(const bem_wing_shape *shape)
         for (int shared = 0; shared < 2; shared++) {
             bem_element_state st;
             drawn_state(&d, mc, (bem_side)(trial % 2), shared, &st);
-            bem_effect_shape sh[NSTALL + NWAG];
-            double k_step[NSTALL + NWAG], got[NSTALL + NWAG][3], want[NSTALL + NWAG][3];
-            int q[NSTALL + NWAG];
-            for (int i = 0; i < NSTALL + NWAG; i++) {
+            enum { N = NSTALL + NWAG };
+            bem_effect_shape sh[N];
+            double k_step[N], got[3][N], want[3][N]; /* sums by axis, of shape i at [.][i] */
+            for (int i = 0; i < N; i++) {
                 memset(&sh[i], 0, sizeof sh[i]);
                 sh[i].kind = i < NSTALL ? BEM_SHAPE_STALL : BEM_SHAPE_WAGNER;
                 sh[i].p[0] = i < NSTALL ? stall_deg[i] * BEM_PI / 180 : ldexp(1.0, i - NSTALL - 4);
                 int zero;
                 k_step[i] = bem_effect_shaped_step(&sh[i], &st, &zero);
-                q[i] = NSTALL + NWAG - 1 - i; /* any order of the sums */
-                for (int a = 0; a < 3; a++) got[i][a] = want[i][a] = test_uniform(&seed, -1e-3, 1e-3);
+                for (int a = 0; a < 3; a++) got[a][i] = want[a][i] = test_uniform(&seed, -1e-3, 1e-3);
             }
-            double kq[NSTALL + NWAG];
-            for (int i = 0; i < NSTALL + NWAG; i++) kq[q[i]] = k_step[i];
-            /* shape i's sum is row q[i], its step factor kq[q[i]] */
-            bem_effect_shaped_add(BEM_SHAPE_STALL, &st, NSTALL, q, kq, got);
-            bem_effect_shaped_add(BEM_SHAPE_WAGNER, &st, NWAG, q + NSTALL, kq, got);
-            for (int i = 0; i < NSTALL + NWAG; i++) {
+            bem_effect_shaped_add(BEM_SHAPE_STALL, &st, NSTALL, k_step, got[0], got[1], got[2]);
+            bem_effect_shaped_add(BEM_SHAPE_WAGNER, &st, NWAG, k_step + NSTALL, got[0] + NSTALL,
+                                  got[1] + NSTALL, got[2] + NSTALL);
+            for (int i = 0; i < N; i++) {
                 double f[3];
                 bem_effect_shaped_at(&sh[i], &st, k_step[i], f);
-                for (int a = 0; a < 3; a++) want[q[i]][a] += f[a];
+                for (int a = 0; a < 3; a++) want[a][i] += f[a];
                 if (i < NSTALL) *(norm3(f) > 0.0 ? &stalled : &unstalled) += 1;
             }
             CHECK(!memcmp(got, want, sizeof got), "shaped_add is not bitwise the shapes one by one "

@@ -4,6 +4,7 @@
 
 #include "bemfit/engine/effects.h"
 #include "bemfit/core/constants.h"
+#include "bemfit/core/simd.h"
 #include "bemfit/core/vecmath.h"
 
 
@@ -386,21 +387,58 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
     f[0] = f[1] = f[2] = 0.0;
 }
 
-void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int n, const int *q,
-                           const double *k_step, double (*acc)[3])
+/* f[j][i] += k_i v[j] for the stall angles' sines ks[i]: stall_factor's
+ * operations, in lanes across the shapes. */
+BEM_CLONES_AVX2
+static void stall_add(const bem_element_state *st, int n, const double *restrict ks,
+                      double *restrict fx, double *restrict fy, double *restrict fz)
 {
-    const int stall = kind == BEM_SHAPE_STALL;
-    const double gain = stall ? stall_gain(st) : 0.0;
-    const double *v = stall ? st->n : st->sigma_pa;
+    const double gain = stall_gain(st), aw = fabs(st->w_n), u = st->U;
+    const double sgn = st->w_n < 0 ? -1.0 : 1.0, vx = st->n[0], vy = st->n[1], vz = st->n[2];
     for (int i = 0; i < n; i++) {
-        const double ks = k_step[q[i]];
-        /* A Wagner step factor is m of k = 2^m, within the range that the
-         * shared exponentials serve; k itself is needed only without them. */
-        const double k = stall        ? stall_factor(st, gain, ks)
-                         : st->wagner ? wagner_factor(wagner_phi_shared(st, (int)ks))
-                                      : wagner_factor(wagner_phi(st, ldexp(1.0, (int)ks), ks));
-        for (int j = 0; j < 3; j++) acc[q[i]][j] += k * v[j];
+        const double excess = aw - u * ks[i], k = excess > 0.0 ? gain * excess * sgn : 0.0;
+        fx[i] += k * vx;
+        fy[i] += k * vy;
+        fz[i] += k * vz;
     }
+}
+
+/* The same for Wagner shapes k = 2^m, m = ks[i]: every m's Phi from one
+ * table of the shared exponentials' powers, each entry formed by the
+ * square roots or squarings of wagner_phi_shared, in its order. */
+static void wagner_add(const bem_element_state *st, int n, const double *restrict ks,
+                       double *restrict fx, double *restrict fy, double *restrict fz)
+{
+    const double *v = st->sigma_pa;
+    if (!st->wagner) { /* no shared exponentials: k itself */
+        for (int i = 0; i < n; i++) {
+            const double k = wagner_factor(wagner_phi(st, ldexp(1.0, (int)ks[i]), ks[i]));
+            fx[i] += k * v[0];
+            fy[i] += k * v[1];
+            fz[i] += k * v[2];
+        }
+        return;
+    }
+    enum { M0 = -WAGNER_M_MIN, NM = WAGNER_M_MAX - WAGNER_M_MIN + 1 };
+    double p1[NM], p2[NM];
+    p1[M0] = st->wagner_e[0], p2[M0] = st->wagner_e[1];
+    for (int m = M0 + 1; m < NM; m++) p1[m] = sqrt(p1[m - 1]), p2[m] = sqrt(p2[m - 1]);
+    for (int m = M0 - 1; m >= 0; m--) p1[m] = p1[m + 1] * p1[m + 1], p2[m] = p2[m + 1] * p2[m + 1];
+    for (int i = 0; i < n; i++) {
+        const int m = (int)ks[i] + M0;
+        const double k = wagner_factor(jones_phi(p1[m], p2[m]));
+        fx[i] += k * v[0];
+        fy[i] += k * v[1];
+        fz[i] += k * v[2];
+    }
+}
+
+void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int n,
+                           const double *ks, double *restrict fx, double *restrict fy,
+                           double *restrict fz)
+{
+    if (kind == BEM_SHAPE_STALL) stall_add(st, n, ks, fx, fy, fz);
+    else wagner_add(st, n, ks, fx, fy, fz);
 }
 
 int bem_effect_shape_scales_pa(const bem_effect_shape *sh) { return sh->kind == BEM_SHAPE_CLAPFLING; }

@@ -174,6 +174,9 @@ typedef struct {
      * factor times sigma_Pa (bem_term_scales_pa), summed as the factor
      * times the step's sum of sigma_Pa. */
     int *live, n_live, n_pa, n_alone, n_stall;
+    /* The shapes live[n_alone..n_live-1]: their step factors, and their
+     * step-side sums by axis (shaped_f[a * n + i]), which become their xe. */
+    double *shaped_k, *shaped_f;
 } term_set;
 
 /* The element layer of st at element k of the chunk (index j = j0 + k),
@@ -242,19 +245,22 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
             bem_term_element_at(&ts->t[q], st, ts->k_step[q], f);
             for (int i = 0; i < 3; i++) acc[q][i] += f[i];
         }
-        const int *shaped = ts->live + ts->n_alone;
-        const int n_wagner = ts->n_live - ts->n_alone - ts->n_stall;
-        if (ts->n_stall) bem_effect_shaped_add(BEM_SHAPE_STALL, st, ts->n_stall, shaped, ts->k_step, acc);
+        const int n_wagner = ts->n_live - ts->n_alone - ts->n_stall, n = ts->n;
+        double *f = ts->shaped_f;
+        if (ts->n_stall)
+            bem_effect_shaped_add(BEM_SHAPE_STALL, st, ts->n_stall, ts->shaped_k, f, f + n, f + 2 * n);
         if (n_wagner)
-            bem_effect_shaped_add(BEM_SHAPE_WAGNER, st, n_wagner, shaped + ts->n_stall, ts->k_step, acc);
+            bem_effect_shaped_add(BEM_SHAPE_WAGNER, st, n_wagner, ts->shaped_k + ts->n_stall,
+                                  f + ts->n_stall, f + n + ts->n_stall, f + 2 * n + ts->n_stall);
     }
     /* A force that is not finite leaves its term's sum so (inf and nan
      * stay); a sum that overflows from finite forces is check_sums'. */
-    for (int l = 0; bad->q < 0 && l < ts->n_live; l++)
-        if (!all_finite(acc[ts->live[l]], 3)) {
-            locate_fault(e, ts, ws, fl, j0, m, dr, we, st, bad, tau, side);
-            break;
-        }
+    if (bad->q >= 0) return;
+    int finite = 1;
+    for (int l = 0; l < ts->n_alone; l++) finite &= all_finite(acc[ts->live[l]], 3);
+    for (int a = 0; a < 3; a++)
+        finite &= all_finite(ts->shaped_f + a * ts->n, (size_t)(ts->n_live - ts->n_alone));
+    if (!finite) locate_fault(e, ts, ws, fl, j0, m, dr, we, st, bad, tau, side);
 }
 
 /* Stroke averages of the regressors into out (mN); wingbeat-level effects
@@ -408,6 +414,8 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
             append_kind(ts, BEM_SHAPE_STALL);
             ts->n_stall = ts->n_live - ts->n_alone;
             append_kind(ts, BEM_SHAPE_WAGNER);
+            for (int l = ts->n_alone; l < ts->n_live; l++)
+                ts->shaped_k[l - ts->n_alone] = ts->k_step[ts->live[l]];
         }
         for (int i = 0; i < 3; i++) {
             acc[i] += k->q[BEM_VAR_X + i][2];
@@ -417,6 +425,9 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
             wing_step ws;
             double x[3][3] = {{0}}, u[2][3], sum_pa[3] = {0.0, 0.0, 0.0};
             if (ts->n) memset(ts->xe, 0, (size_t)ts->n * sizeof *ts->xe); /* not in every step without them */
+            for (int a = 0; a < 3; a++)
+                memset(ts->shaped_f + a * ts->n, 0,
+                       (size_t)(ts->n_live - ts->n_alone) * sizeof *ts->shaped_f);
             bem_eng_side(e, (bem_side)side);
             const double *xq = visit ? e->x0 : e->xq;
             bem_eng_step_prepare(e, wb, k, tau, &bs, (bem_side)side, &ws);
@@ -444,6 +455,9 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
                 bem_eng_chord_elements(e, wb, &b, &ws, (const double(*)[3])u, j0, m, &fl,
                                e->chord + (size_t)side * e->n + j0);
             }
+            for (int l = ts->n_alone; ts->element && l < ts->n_live; l++)
+                for (int a = 0; a < 3; a++)
+                    ts->xe[ts->live[l]][a] = ts->shaped_f[a * ts->n + l - ts->n_alone];
             for (int l = 0; ts->element && l < ts->n_pa; l++) {
                 const int q = ts->live[ts->n - 1 - l];
                 for (int i = 0; i < 3; i++) ts->xe[q][i] = ts->k_step[q] * sum_pa[i];
@@ -466,8 +480,10 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
                          void *ctx, bem_sums *out, bem_error *err)
 {
     double extra[BEM_MAX_EXTRA][2][3], xe[BEM_MAX_EXTRA][3], k_step[BEM_MAX_EXTRA];
+    double shaped_k[BEM_MAX_EXTRA], shaped_f[3 * BEM_MAX_EXTRA];
     int live[BEM_MAX_EXTRA];
-    term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0, 0, 0, 0};
+    term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0, 0, 0, 0,
+                   shaped_k, shaped_f};
     term_fault bad;
     bem_element_state est;
     bem_status st = sweep(e, wb, visit, ctx, &ts, out, &bad, &est, err);
@@ -480,7 +496,8 @@ bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_t
                               double *scratch, double *cols, bem_error *err)
 {
     term_set ts = {terms, n, 0, (double(*)[2][3])scratch, (double(*)[3])(scratch + 6 * (size_t)n),
-                   scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0, 0, 0, 0};
+                   scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0, 0, 0, 0,
+                   scratch + 11 * (size_t)n, scratch + 12 * (size_t)n};
     for (int q = 0; q < n; q++) ts.element |= !bem_term_is_wingbeat(&terms[q]);
     term_fault bad;
     bem_element_state est;

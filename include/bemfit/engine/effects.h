@@ -243,11 +243,12 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
                           double f[3]);
 /* The element regressors of n shapes of one kind, stall or Wagner (each
  * with a step factor that is a number), shape i having the step factor
- * k_step[q[i]], added to acc[q[i]]: bitwise n calls of bem_effect_shaped_at
- * summed, with the element's common factors formed once and no dispatch
- * per shape. */
-void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int n, const int *q,
-                           const double *k_step, double (*acc)[3]);
+ * ks[i], added to (fx[i], fy[i], fz[i]): bitwise n calls of
+ * bem_effect_shaped_at summed, with the element's common factors formed
+ * once, no dispatch per shape, and the stall shapes in vector lanes. */
+void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int n,
+                           const double *ks, double *restrict fx, double *restrict fy,
+                           double *restrict fz);
 /* 1 when the shape's element regressor is its step factor times sigma_Pa
  * (clap-and-fling), so that a step's sum over the elements is the factor
  * times the step's sum of sigma_Pa: one product instead of one per element. */
