@@ -46,11 +46,12 @@ static double dot3(const double a[3], const double b[3])
 }
 
 /* Span axis of a wing in its own frame (MODEL.md §2): W (0, 1, 0). */
-static void span_axis(double phi, double theta, double e[3])
+/* From the sines and cosines of the stroke and deviation angles. */
+static void span_axis(double sp, double cp, double st, double ct, double e[3])
 {
-    e[0] = sin(phi) * cos(theta);
-    e[1] = cos(phi) * cos(theta);
-    e[2] = -sin(theta);
+    e[0] = sp * ct;
+    e[1] = cp * ct;
+    e[2] = -st;
 }
 
 /* Mean stroke angle of the two wings and its s-derivatives, deg. */
@@ -101,10 +102,12 @@ static double tip_separation(const bem_wingbeat *wb, double s)
     for (int side = 0; side < 2; side++) {
         const bem_var vp = side == 0 ? BEM_VAR_PHI_R : BEM_VAR_PHI_L;
         const bem_var vt = side == 0 ? BEM_VAR_THETA_R : BEM_VAR_THETA_L;
-        double phi, theta, e[3];
+        double phi, theta, sp, cp, s_t, c_t, e[3];
         bem_series_eval(&wb->q[vp], s, &phi, NULL, NULL);
         bem_series_eval(&wb->q[vt], s, &theta, NULL, NULL);
-        span_axis(phi * BEM_DEG, theta * BEM_DEG, e);
+        bem_sincos(phi * BEM_DEG, &sp, &cp);
+        bem_sincos(theta * BEM_DEG, &s_t, &c_t);
+        span_axis(sp, cp, s_t, c_t, e);
         for (int i = 0; i < 3; i++) tip[side][i] = wb->hinge[i] + wb->length * e[i];
         if (side == 1) tip[side][1] = -tip[side][1];
     }
@@ -178,12 +181,14 @@ void bem_element_state_wing(bem_element_state *st, const bem_kin *k, const bem_b
         st->phi[i] = k->q[vp][i];
         st->theta[i] = k->q[vt][i];
     }
-    double e[3];
-    span_axis(st->phi[0], st->theta[0], e);
+    double e[3], sp, cp, s_t, c_t; /* the instant's own, as the fast kernel's */
+    bem_kin_sincos(k, vp, &sp, &cp);
+    bem_kin_sincos(k, vt, &s_t, &c_t);
+    span_axis(sp, cp, s_t, c_t, e);
     if (side == BEM_WING_L) e[1] = -e[1]; /* S = M for the left wing (MODEL.md §1) */
     bem_mat3_vec(b->rb.r, e, st->e_s);
     const double sgn = side == BEM_WING_R ? 1.0 : -1.0;
-    st->spin = st->phi[1] * sin(st->theta[0]) + sgn * dot3(st->omega_body, st->e_s);
+    st->spin = st->phi[1] * s_t + sgn * dot3(st->omega_body, st->e_s);
 }
 
 /* Distance travelled since the reversal in semichords by an element at

@@ -73,7 +73,9 @@ void bem_body_state_from(const bem_kin *k, int no_body_motion, bem_body_state *b
         b->dx[i] = no_body_motion ? 0.0 : k->q[BEM_VAR_X + i][1];
         b->ddx[i] = no_body_motion ? 0.0 : k->q[BEM_VAR_X + i][2];
     }
-    bem_rot_body(k->q[BEM_VAR_YAW], k->q[BEM_VAR_PITCH], k->q[BEM_VAR_ROLL], &b->rb);
+    double c[3], s[3]; /* the instant's own, as the fast kernel's */
+    for (int i = 0; i < 3; i++) bem_kin_sincos(k, BEM_VAR_YAW + i, &s[i], &c[i]);
+    bem_rot_body_cs(k->q[BEM_VAR_YAW], k->q[BEM_VAR_PITCH], k->q[BEM_VAR_ROLL], c, s, &b->rb);
     if (no_body_motion)
         for (int m = 0; m < 9; m++) b->rb.d1[m] = b->rb.d2[m] = 0.0;
 }

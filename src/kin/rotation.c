@@ -68,7 +68,12 @@ void bem_rot_mul(const bem_rot *a, const bem_rot *b, bem_rot *out)
 void bem_rot_mul_axis(const bem_rot *a, bem_axis axis, double angle, double rate, double accel,
                       bem_rot *out)
 {
-    const double c = cos(angle), s = sin(angle);
+    bem_rot_mul_axis_cs(a, axis, cos(angle), sin(angle), rate, accel, out);
+}
+
+void bem_rot_mul_axis_cs(const bem_rot *a, bem_axis axis, double c, double s, double rate,
+                         double accel, bem_rot *out)
+{
     const int i = (int)axis, j = (i + 1) % 3, k = (i + 2) % 3;
     for (int row = 0; row < 3; row++) {
         const int ri = 3 * row + i, rj = 3 * row + j, rk = 3 * row + k;
@@ -112,11 +117,19 @@ void bem_rot_body_matrix(double psi, double chi, double eta, double r[9])
 
 void bem_rot_body(const double psi[3], const double chi[3], const double eta[3], bem_rot *out)
 {
+    const double c[3] = {cos(psi[0]), cos(chi[0]), cos(eta[0])};
+    const double s[3] = {sin(psi[0]), sin(chi[0]), sin(eta[0])};
+    bem_rot_body_cs(psi, chi, eta, c, s, out);
+}
+
+void bem_rot_body_cs(const double psi[3], const double chi[3], const double eta[3],
+                     const double c[3], const double s[3], bem_rot *out)
+{
     /* F = diag(1, -1, -1): the body's z axis is ventral, the lab's Z is up. */
     bem_rot f = {{1, 0, 0, 0, -1, 0, 0, 0, -1}, {0}, {0}};
-    bem_rot_mul_axis(&f, BEM_AXIS_Z, psi[0], psi[1], psi[2], out);
-    bem_rot_mul_axis(out, BEM_AXIS_Y, chi[0], chi[1], chi[2], out);
-    bem_rot_mul_axis(out, BEM_AXIS_X, eta[0], eta[1], eta[2], out);
+    bem_rot_mul_axis_cs(&f, BEM_AXIS_Z, c[0], s[0], psi[1], psi[2], out);
+    bem_rot_mul_axis_cs(out, BEM_AXIS_Y, c[1], s[1], chi[1], chi[2], out);
+    bem_rot_mul_axis_cs(out, BEM_AXIS_X, c[2], s[2], eta[1], eta[2], out);
 }
 
 void bem_rot_stroke(const double phi[3], const double theta[3], bem_rot *out)

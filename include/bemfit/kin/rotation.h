@@ -32,10 +32,16 @@ void bem_rot_mul(const bem_rot *a, const bem_rot *b, bem_rot *out);
  * an axis rotation mixes only two columns. out may alias A. */
 void bem_rot_mul_axis(const bem_rot *a, bem_axis axis, double angle, double rate, double accel,
                       bem_rot *out);
+/* The same with the angle given by its cosine c and sine s. */
+void bem_rot_mul_axis_cs(const bem_rot *a, bem_axis axis, double c, double s, double rate,
+                         double accel, bem_rot *out);
 
 /* Body to lab, R_b = F Rz(psi) Ry(chi) Rx(eta), F = diag(1,-1,-1) (MODEL.md §1).
  * Angles in rad, each with its first and second time derivative. */
 void bem_rot_body(const double psi[3], const double chi[3], const double eta[3], bem_rot *out);
+/* The same with the cosines c and sines s of psi, chi and eta given. */
+void bem_rot_body_cs(const double psi[3], const double chi[3], const double eta[3],
+                     const double c[3], const double s[3], bem_rot *out);
 /* R_b alone from the angles (rad), bitwise bem_rot_body's r: for the many
  * callers that rotate a wingbeat's forces and need no rates. */
 void bem_rot_body_matrix(double psi, double chi, double eta, double r[9]);
