@@ -187,8 +187,10 @@ bem_status bem_qd_moments_build(const bem_qd_data *q, const double phi[3], int u
                 zt[u] = q->zb[row + u] - lag;
             }
             for (size_t u = 0; u < p; u++) {
-                for (size_t v = 0; v < p; v++) {
-                    a[u * p + v] += zt[u] * xt[v];
+                for (size_t v = 0; v < p; v++) a[u * p + v] += zt[u] * xt[v];
+                /* xx and zz are symmetric: the upper triangle, mirrored
+                 * below (the same products, so the same sums). */
+                for (size_t v = u; v < p; v++) {
                     mo->xx[u * p + v] += xt[u] * xt[v];
                     mo->zz[u * p + v] += zt[u] * zt[v];
                 }
@@ -199,6 +201,11 @@ bem_status bem_qd_moments_build(const bem_qd_data *q, const double phi[3], int u
         }
         mo->rows[g] += 3;
     }
+    for (size_t u = 0; u < p; u++)
+        for (size_t v = 0; v < u; v++) {
+            mo->xx[u * p + v] = mo->xx[v * p + u];
+            mo->zz[u * p + v] = mo->zz[v * p + u];
+        }
     return BEM_OK;
 }
 
