@@ -45,8 +45,8 @@ static double dot3(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-/* Span axis of a wing in its own frame (MODEL.md §2): W (0, 1, 0). */
-/* From the sines and cosines of the stroke and deviation angles. */
+/* Span axis of a wing in its own frame (MODEL.md §2): W (0, 1, 0), from the
+ * sines and cosines of the stroke and deviation angles. */
 static void span_axis(double sp, double cp, double st, double ct, double e[3])
 {
     e[0] = sp * ct;

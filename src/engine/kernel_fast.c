@@ -7,6 +7,10 @@
 #include "bemfit/core/vecmath.h"
 #include "engine_internal.h"
 
+/* The local pitch at an anchor, omega0 + omegar r_hat: one expression for
+ * the block's anchors and pitch_cos_sin's own, so that they agree bitwise. */
+static inline double anchor_angle(double om0, double omr, double rh) { return om0 + omr * rh; }
+
 const bem_kin *bem_eng_kin_step(bem_engine *e, const bem_wingbeat *wb, int tau,
                                 bem_kin blk[BEM_SAMPLER_BLOCK])
 {
@@ -25,7 +29,8 @@ const bem_kin *bem_eng_kin_step(bem_engine *e, const bem_wingbeat *wb, int tau,
         for (int side = 0; side < 2; side++) {
             const double *om0 = blk[t].q[side == BEM_WING_R ? BEM_VAR_OMEGA0_R : BEM_VAR_OMEGA0_L];
             const double *omr = blk[t].q[side == BEM_WING_R ? BEM_VAR_OMEGAR_R : BEM_VAR_OMEGAR_L];
-            for (size_t a = 0; a < na; a++) om[i++] = om0[0] + omr[0] * e->rh[a * PITCH_ANCHOR];
+            for (size_t a = 0; a < na; a++)
+                om[i++] = anchor_angle(om0[0], omr[0], e->rh[a * PITCH_ANCHOR]);
         }
     bem_sincos_n(om, i, sn, cs);
     i = 0;
@@ -257,7 +262,7 @@ static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, const
             c = acs[a / PITCH_ANCHOR];
             s = asn[a / PITCH_ANCHOR];
         } else {
-            bem_sincos(om0 + omr * rh[a], &s, &c);
+            bem_sincos(anchor_angle(om0, omr, rh[a]), &s, &c);
         }
         cs[a] = c;
         sn[a] = s;

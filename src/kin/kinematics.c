@@ -40,8 +40,8 @@ void bem_kin_sample_block(const bem_wingbeat *wb, const bem_sampler *sm, int t0,
             to_si(scale, rate, raw[v][0][t], raw[v][1][t], raw[v][2][t], k[t].q[v0 + v]);
     }
     /* The block's angles in one call, which runs across them. */
-    const int a0 = v0 > BEM_KIN_TRIG_FIRST ? v0 : BEM_KIN_TRIG_FIRST;
-    const int a1 = v0 + nv < BEM_KIN_TRIG_FIRST + BEM_KIN_NTRIG ? v0 + nv : BEM_KIN_TRIG_FIRST + BEM_KIN_NTRIG;
+    const int first = BEM_KIN_TRIG_FIRST, end = BEM_KIN_TRIG_FIRST + BEM_KIN_NTRIG;
+    const int a0 = v0 > first ? v0 : first, a1 = v0 + nv < end ? v0 + nv : end;
     if (a1 <= a0) return;
     double ang[BEM_KIN_NTRIG * BEM_SAMPLER_BLOCK], sn[BEM_KIN_NTRIG * BEM_SAMPLER_BLOCK],
         cs[BEM_KIN_NTRIG * BEM_SAMPLER_BLOCK];
