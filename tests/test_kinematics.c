@@ -63,6 +63,46 @@ static void test_series_derivatives(uint64_t *rng)
     bem_sampler_free(sm);
 }
 
+/* The range of a series over a grid of phases against that of the direct
+ * sums at the same phases: grids of one phase, within one block of sines,
+ * across blocks and the stroke amplitude's; and a pure harmonic's peak to
+ * peak, 2 A cos(pi/n) <= range <= 2 A on any grid of n phases (n even). */
+static void test_series_range(uint64_t *rng)
+{
+    test_wingbeat t;
+    static const int grid[] = {1, 7, 64, 65, 720};
+    for (int trial = 0; trial < 10; trial++) {
+        test_random_wingbeat(&t, rng);
+        for (int v = 0; v < BEM_NVAR; v++) {
+            const bem_series *q = &t.wb.q[v];
+            for (size_t g = 0; g < sizeof grid / sizeof *grid; g++) {
+                const int n = grid[g];
+                double lo = INFINITY, hi = -INFINITY, rlo, rhi;
+                for (int i = 0; i < n; i++) {
+                    const double s = (double)i / n, *p = q->coef + 2 * q->order + 1;
+                    double direct = q->coef[0] + p[0] * s + p[1] * s * s + p[2] * s * s * s;
+                    for (int k = 1; k <= q->order; k++)
+                        direct += q->coef[2 * k - 1] * cos(TWO_PI_ * k * s) + q->coef[2 * k] * sin(TWO_PI_ * k * s);
+                    lo = fmin(lo, direct);
+                    hi = fmax(hi, direct);
+                }
+                bem_series_range(q, n, &rlo, &rhi);
+                CHECK(fabs(rlo - lo) <= 1e-12 * (1 + fabs(lo)) && fabs(rhi - hi) <= 1e-12 * (1 + fabs(hi)),
+                      "series %d on %d phases: range %.17g..%.17g, direct %.17g..%.17g", v, n, rlo, rhi,
+                      lo, hi);
+            }
+        }
+    }
+    double coef[6] = {0.3, 0.6, -0.8}; /* bem_series_ncoef(1) */
+    const bem_series one = {1, coef};
+    for (int n = 2; n <= 720; n += 2) {
+        double lo, hi;
+        bem_series_range(&one, n, &lo, &hi);
+        CHECK(hi - lo <= 2.0 + 1e-14 && hi - lo >= 2.0 * cos(TWO_PI_ / 2 / n) - 1e-14,
+              "peak to peak of a unit harmonic on %d phases: %.17g", n, hi - lo);
+    }
+}
+
 /* Series sampled a block of steps at a time equal bem_sampler_eval's step by
  * step, bitwise: steps in and past the last, partial block of a grid that is
  * not a multiple of the block, and orders beyond the block table's (24). */
@@ -212,6 +252,7 @@ int main(void)
 {
     uint64_t rng = 20261213;
     test_series_derivatives(&rng);
+    test_series_range(&rng);
     test_sampler_block(&rng);
     test_rotation_derivatives(&rng);
     test_point_derivatives(&rng);

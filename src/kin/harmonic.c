@@ -6,6 +6,7 @@
 #include "bemfit/core/array.h"
 #include "bemfit/core/constants.h"
 #include "bemfit/core/simd.h"
+#include "bemfit/core/vecmath.h"
 #include "bemfit/kin/harmonic.h"
 
 #define TWO_PI (2.0 * BEM_PI) /* exact: doubling only moves the exponent */
@@ -73,13 +74,14 @@ void bem_series_eval(const bem_series *q, double s, double *val, double *d1, dou
     store(acc, val, d1, d2);
 }
 
-double bem_series_value(const bem_series *q, double s)
+/* The value at s from c1 = cos 2 pi s, s1 = sin 2 pi s, the harmonics of
+ * k > 1 by angle addition. */
+static double value_turn(const bem_series *q, double s, double c1, double s1)
 {
     const double *c = q->coef;
     double v, a1, a2;
     poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
     v += c[0];
-    const double c1 = cos(TWO_PI * s), s1 = sin(TWO_PI * s);
     double ck = c1, sk = s1;
     for (int k = 1; k <= q->order; k++) {
         v += c[2 * k - 1] * ck + c[2 * k] * sk;
@@ -88,6 +90,30 @@ double bem_series_value(const bem_series *q, double s)
         ck = cn;
     }
     return v;
+}
+
+double bem_series_value(const bem_series *q, double s)
+{
+    return value_turn(q, s, cos(TWO_PI * s), sin(TWO_PI * s));
+}
+
+void bem_series_range(const bem_series *q, int n, double *lo, double *hi)
+{
+    enum { CHUNK = 64 }; /* phases whose sines are taken as one block */
+    double x[CHUNK], sn[CHUNK], cs[CHUNK], l = INFINITY, h = -INFINITY;
+    for (int i0 = 0; i0 < n; i0 += CHUNK) {
+        const int m = n - i0 < CHUNK ? n - i0 : CHUNK;
+        for (int i = 0; i < m; i++) x[i] = TWO_PI * ((double)(i0 + i) / n);
+        bem_sincos_n(x, (size_t)m, sn, cs);
+        for (int i = 0; i < m; i++) {
+            const double v = value_turn(q, (double)(i0 + i) / n, cs[i], sn[i]);
+            /* fmin and fmax without their calls: NaN values are skipped alike. */
+            l = v < l ? v : l;
+            h = v > h ? v : h;
+        }
+    }
+    *lo = l;
+    *hi = h;
 }
 
 bem_sampler *bem_sampler_new(int n_t)

@@ -110,12 +110,7 @@ void bem_wingbeat_batch_free(bem_wingbeat_batch *b)
 
 double bem_stroke_amplitude(const bem_wingbeat *wb, int side)
 {
-    const bem_series *phi = &wb->q[side ? BEM_VAR_PHI_L : BEM_VAR_PHI_R];
-    double lo = INFINITY, hi = -INFINITY;
-    for (int i = 0; i < BEM_AMPLITUDE_PHASES; i++) {
-        const double v = bem_series_value(phi, (double)i / BEM_AMPLITUDE_PHASES);
-        lo = fmin(lo, v);
-        hi = fmax(hi, v);
-    }
+    double lo, hi;
+    bem_series_range(&wb->q[side ? BEM_VAR_PHI_L : BEM_VAR_PHI_R], BEM_AMPLITUDE_PHASES, &lo, &hi);
     return hi - lo;
 }

@@ -28,6 +28,11 @@ void bem_series_eval(const bem_series *q, double s, double *val, double *d1, dou
  * by angle addition: one sine and cosine whatever the order, for loops over
  * many phases; equal to bem_series_eval's value to a few ulp per harmonic. */
 double bem_series_value(const bem_series *q, double s);
+/* The least and the greatest value of q at the n phases s = i / n, i < n
+ * (n >= 1), each as bem_series_value's from a block sine (core/vecmath.h):
+ * to the last bit of a sine, bem_series_value's. NaN values are skipped;
+ * *lo = +inf and *hi = -inf when every value is NaN. */
+void bem_series_range(const bem_series *q, int n, double *lo, double *hi);
 
 /*
  * Sampling table for evaluating many series at s_tau = tau / n_t,
