@@ -13,6 +13,8 @@ endfunction()
 
 bemfit_unit_test(test_golden ${BEMFIT_TEST_DATA})
 bemfit_unit_test(test_kinematics)
+# The selection of order statistics against qsort.
+bemfit_unit_test(test_array)
 # The fast kernel's sine and cosine against long double, and its symmetries.
 bemfit_unit_test(test_vecmath)
 bemfit_unit_test(test_model)

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "bemfit/kin/wingbeat.h"
+#include "test_rng.h"
 
 #define TEST_MAX_ORDER 7
 
@@ -15,14 +16,6 @@ typedef struct {
     bem_wingbeat wb;
 } test_wingbeat;
 
-static uint64_t test_rng_next(uint64_t *s)
-{
-    /* splitmix64: small, fast, and good enough for test inputs */
-    uint64_t z = (*s += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-}
 
 /* Uniform in [lo, hi). */
 static double test_uniform(uint64_t *s, double lo, double hi)

@@ -93,9 +93,10 @@ bem_status bem_kin_density_run(bem_engine *e, size_t n, const bem_wingbeat *wb,
         /* The 0.5-99.5 % range, so that a few odd wingbeats do not squeeze
          * the bulk into a few bins. */
         for (size_t i = 0; i < n; i++) memcpy(tmp + i * (size_t)n_t, v + i * per + (size_t)q * (size_t)n_t, (size_t)n_t * sizeof *tmp);
-        qsort(tmp, m, sizeof *tmp, bem_cmp_double);
-        out->lo[q] = m ? tmp[(size_t)(0.005 * (double)(m - 1))] : 0.0;
-        out->hi[q] = m ? tmp[(size_t)(0.995 * (double)(m - 1))] : 1.0;
+        const size_t k_lo = m ? (size_t)(0.005 * (double)(m - 1)) : 0;
+        const size_t k_hi = m ? (size_t)(0.995 * (double)(m - 1)) : 0;
+        out->lo[q] = m ? bem_select_double(tmp, m, k_lo) : 0.0;
+        out->hi[q] = m ? bem_select_double(tmp + k_lo, m - k_lo, k_hi - k_lo) : 1.0;
         if (!(out->hi[q] > out->lo[q])) out->hi[q] = out->lo[q] + 1.0;
         const double w = (out->hi[q] - out->lo[q]) / BEM_DENS_VALUE_BINS;
         for (size_t i = 0; i < n; i++)

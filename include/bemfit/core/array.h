@@ -29,6 +29,13 @@ void bem_free_blocks(void *const *blocks, size_t n);
 /* qsort order of doubles: ascending, equal values tie. */
 int bem_cmp_double(const void *a, const void *b);
 
+/* The k-th smallest (0-based) of v[0..n), k < n: the value v[k] would have
+ * after qsort with bem_cmp_double, in expected O(n) time instead of
+ * O(n log n). v is reordered so that it holds that value at k, none greater
+ * before it and none smaller after it (so a larger k is then selected in
+ * v + k). v must hold no NaN. */
+double bem_select_double(double *v, size_t n, size_t k);
+
 #ifdef __cplusplus
 }
 #endif
