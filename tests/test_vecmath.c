@@ -1,6 +1,7 @@
 /* core/vecmath.h: the errors of bem_sincos against long double sinl and
  * cosl, measured where the reduction by pi/2 is easy and where it is
- * hardest, and of bem_exp_n against expl; bitwise agreement of the block
+ * hardest, of bem_exp_n against expl and of bem_atan2_abs_n against
+ * atan2l, near its reduction's cuts too; bitwise agreement of the block
  * and scalar versions; the symmetries they must keep exactly; and libm's
  * values where they hand over. */
 #include <float.h>
@@ -194,6 +195,91 @@ static void exp_edges(void)
         CHECK(same_bits(out[i], exp(in[i])), "exp(%g) = %a, libm %a", in[i], out[i], exp(in[i]));
 }
 
+/* Pairs (y, x) of five classes: 0 both in (-1, 1), so every quotient; 1
+ * quotients within a few ulp of the reduction's thresholds 7/16, 11/16,
+ * 19/16, 39/16; 2 small quotients down to 2^-1000; 3 large ones up to the
+ * bound; 4 w_n, w_c of wings (|w| to 10 m/s, either sign). */
+static void ratio_pair(int cls, uint64_t *st, double *y, double *x)
+{
+    const double u = (double)(next_random(st) >> 11) * 0x1p-53;
+    const double v = (double)(next_random(st) >> 11) * 0x1p-53;
+    static const double edge[4] = {0.4375, 0.6875, 1.1875, 2.4375};
+    switch (cls) {
+    case 0: *y = 2.0 * u - 1.0, *x = 2.0 * v - 1.0; break;
+    case 1: {
+        double t = edge[next_random(st) % 4];
+        for (int k = (int)(next_random(st) % 9) - 4; k != 0; k += k > 0 ? -1 : 1)
+            t = nextafter(t, k > 0 ? INFINITY : -INFINITY);
+        *x = 0.5 + v, *y = t * *x; /* the quotient rounds to within an ulp of t */
+        break;
+    }
+    case 2: *x = 1.0 + v, *y = ldexp(0.5 + u, -(int)(next_random(st) % 1000)); break;
+    case 3: *y = 1.0 + u, *x = ldexp(0.5 + v, -(int)(next_random(st) % 60)); break;
+    default: *y = 20.0 * u - 10.0, *x = 20.0 * v - 10.0; break;
+    }
+}
+
+static void atan_accuracy(void)
+{
+    static const char *name[5] = {"any quotient", "near the cuts", "small", "large", "wing flows"};
+    uint64_t st = 0x94D049BB133111EBu;
+    double y[BLOCK], x[BLOCK], a[BLOCK];
+    for (int cls = 0; cls < 5; cls++) {
+        double worst = 0.0, worst_q = 0.0;
+        for (int b = 0; b < 200; b++) {
+            for (int i = 0; i < BLOCK; i++) ratio_pair(cls, &st, &y[i], &x[i]);
+            bem_atan2_abs_n(y, x, BLOCK, a);
+            for (int i = 0; i < BLOCK; i++) {
+                const long double ay = fabsl((long double)y[i]), ax = fabsl((long double)x[i]);
+                const double e = ulp_error(a[i], atan2l(ay, ax));
+                const double q = fabs(y[i]) / fabs(x[i]); /* the rounded quotient's own arctangent */
+                const double eq = ulp_error(a[i], atanl((long double)q));
+                if (e > worst) worst = e;
+                if (eq > worst_q) worst_q = eq;
+            }
+        }
+        /* fdlibm's atan is below 1 ulp of its argument's (0.85 at most over
+         * 2e7 pairs of these classes); the quotient's rounding can add up
+         * to 1 ulp of the angle (at most 1.50 in all over those pairs). */
+        printf("  atan2 %-13s worst %.3f ulp (%.3f of the rounded quotient's) over %d pairs\n",
+               name[cls], worst, worst_q, 200 * BLOCK);
+        CHECK(worst_q < 1.0 && worst < 2.0, "atan2 %s: error %.3f ulp, %.3f of the quotient's",
+              name[cls], worst, worst_q);
+    }
+}
+
+static void atan_edges(void)
+{
+    /* One pair at a time against the block, and the scalar call. */
+    uint64_t st = 5;
+    double y[37], x[37], a[37];
+    int bad = 0;
+    for (int i = 0; i < 37; i++) ratio_pair(i % 5, &st, &y[i], &x[i]);
+    bem_atan2_abs_n(y, x, 37, a);
+    for (int i = 0; i < 37; i++) {
+        double one;
+        bem_atan2_abs_n(&y[i], &x[i], 1, &one);
+        bad += !same_bits(one, a[i]) || !same_bits(bem_atan2_abs(y[i], x[i]), a[i]);
+        /* The signs do not matter: atan2(|y|, |x|). */
+        bad += !same_bits(bem_atan2_abs(-y[i], x[i]), a[i]) || !same_bits(bem_atan2_abs(y[i], -x[i]), a[i]);
+    }
+    CHECK(bad == 0, "%d arctangents differ between block, one-pair and scalar calls or by sign", bad);
+    CHECK(same_bits(bem_atan2_abs(0.0, 3.0), 0.0) && same_bits(bem_atan2_abs(-0.0, -3.0), 0.0),
+          "atan2 of a zero w_n is +0");
+    CHECK(bem_atan2_abs(1.0, 1.0) == BEM_PI / 4.0, "atan2(1, 1) = %a", bem_atan2_abs(1.0, 1.0));
+    /* Past the fast path: libm's bits. */
+    const double py[] = {2.0, 0.0, 1.0, INFINITY, 1.0, NAN, 1.0, 0x1p-1070, 1e300};
+    const double px[] = {0.0, 0.0, 0x1p-70, 1.0, INFINITY, 1.0, NAN, 1.0, 1e-300};
+    enum { N = sizeof py / sizeof *py };
+    double out[N];
+    bem_atan2_abs_n(py, px, N, out);
+    for (int i = 0; i < N; i++) {
+        const double want = atan2(fabs(py[i]), fabs(px[i]));
+        CHECK(same_bits(out[i], want) || (isnan(out[i]) && isnan(want)), "atan2(|%g|, |%g|) = %a, libm %a",
+              py[i], px[i], out[i], want);
+    }
+}
+
 int main(void)
 {
     accuracy();
@@ -202,5 +288,7 @@ int main(void)
     edges();
     exp_accuracy();
     exp_edges();
+    atan_accuracy();
+    atan_edges();
     return check_summary("test_vecmath");
 }

@@ -8,6 +8,7 @@
 #include "bemfit/core/array.h"
 #include "bemfit/fit/model.h"
 #include "bemfit/core/constants.h"
+#include "bemfit/core/vecmath.h"
 
 
 bem_status bem_hover_run(bem_engine *e, const bem_wingbeat *wb, double c_pa, double c_d0,
@@ -191,7 +192,7 @@ bem_status bem_span_run(bem_engine *e, const bem_wingbeat *wb, double s, bem_sid
         for (int p = 0; p < BEM_NPART; p++) bem_mat3t_vec(b.rb.r, lab[p], o->f[p]);
         o->r_hat = x->r / wb->length;
         o->speed = sqrt(U2);
-        o->alpha = atan2(fabs(x->w_n), fabs(x->w_c)) / BEM_DEG;
+        o->alpha = bem_atan2_abs(x->w_n, x->w_c) / BEM_DEG;
     }
     free(el);
     return st;

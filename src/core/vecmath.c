@@ -1,7 +1,8 @@
-/* Sine, cosine and exponential of blocks of values (vecmath.h), each by
- * Cody and Waite's reduction and the polynomials of fdlibm (Sun
- * Microsystems 1993, as in FreeBSD's msun: k_sin.c, k_cos.c, e_exp.c). No
- * branch on the value, so that a block of lanes runs together. */
+/* Sine, cosine, exponential and first-quadrant arctangent of blocks of
+ * values (vecmath.h), each by Cody and Waite's reduction or fdlibm's and
+ * the polynomials of fdlibm (Sun Microsystems 1993, as in FreeBSD's msun:
+ * k_sin.c, k_cos.c, e_exp.c, s_atan.c). No branch on the value, so that a
+ * block of lanes runs together. */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -145,4 +146,80 @@ void bem_exp_n(const double *x, size_t n, double *restrict y)
     exp_block(x, n, y);
     for (size_t i = 0; i < n; i++)
         if (!(fabs(x[i]) <= BEM_EXP_FAST_MAX)) y[i] = exp(x[i]);
+}
+
+/* atan of 1/2, 1, 3/2 and infinity, each as a double and the rest below
+ * it, and the minimax coefficients of (atan t - t) / t on [-7/16, 7/16]
+ * in t^2, error below 2^-61 (fdlibm's s_atan.c). */
+#define ATAN_HALF_HI 4.63647609000806093515e-01
+#define ATAN_HALF_LO 2.26987774529616870924e-17
+#define ATAN_ONE_HI 7.85398163397448278999e-01
+#define ATAN_ONE_LO 3.06161699786838301793e-17
+#define ATAN_3HALF_HI 9.82793723247329054082e-01
+#define ATAN_3HALF_LO 1.39033110312309984516e-17
+#define ATAN_INF_HI 1.57079632679489655800e+00
+#define ATAN_INF_LO 6.12323399573676603587e-17
+static const double AT0 = 3.33333333333329318027e-01, AT1 = -1.99999999998764832476e-01,
+                    AT2 = 1.42857142725034663711e-01, AT3 = -1.11111104054623557880e-01,
+                    AT4 = 9.09088713343650656196e-02, AT5 = -7.69187620504482999495e-02,
+                    AT6 = 6.66107313738753120669e-02, AT7 = -5.83357013379057348645e-02,
+                    AT8 = 4.97687799461593236017e-02, AT9 = -3.65315727442169155270e-02,
+                    AT10 = 1.62858201153657823623e-02;
+
+/* m ? a : b by the bits. GCC if-converts a chain of more than a few
+ * conditional expressions into branches, and then the loop stays scalar. */
+static inline double pick(int m, double a, double b)
+{
+    const uint64_t k = -(uint64_t)m;
+    return of_bits((bits_of(a) & k) | (bits_of(b) & ~k));
+}
+
+/* atan t for 0 <= t <= BEM_ATAN_FAST_MAX: t moved next to c = 0, 1/2, 1,
+ * 3/2 or infinity, u = (t - c) / (1 + c t) (or -1/t), atan t = atan c +
+ * atan u. Each candidate is formed and then chosen, with no branch. Near 0
+ * u = t / 1 exactly and atan 0 = 0 + 0 adds nothing; near 1/2, fdlibm's
+ * (2t - 1) / (2 + t) is the same quotient scaled by 2, so the same bits. */
+static inline double atan_reduced(double t)
+{
+    const int a = t >= 0.4375, b = t >= 0.6875, c = t >= 1.1875, d = t >= 2.4375;
+    const double k = pick(c, 1.5, pick(b, 1.0, pick(a, 0.5, 0.0)));
+    const double num = pick(d, -1.0, t - k), den = pick(d, t, 1.0 + k * t);
+    const double hi = pick(d, ATAN_INF_HI, pick(c, ATAN_3HALF_HI, pick(b, ATAN_ONE_HI, pick(a, ATAN_HALF_HI, 0.0))));
+    const double lo = pick(d, ATAN_INF_LO, pick(c, ATAN_3HALF_LO, pick(b, ATAN_ONE_LO, pick(a, ATAN_HALF_LO, 0.0))));
+    const double u = num / den, z = u * u, w = z * z;
+    const double s1 = z * (AT0 + w * (AT2 + w * (AT4 + w * (AT6 + w * (AT8 + w * AT10)))));
+    const double s2 = w * (AT1 + w * (AT3 + w * (AT5 + w * (AT7 + w * AT9))));
+    return hi - ((u * (s1 + s2) - lo) - u);
+}
+
+/* The ratio of the fast path: |y| / |x| when it is 0 or a normal double up
+ * to BEM_ATAN_FAST_MAX, else NaN (zero x, an underflow, NaN, infinities). */
+static inline double atan_ratio(double y, double x)
+{
+    const double t = fabs(y) / fabs(x);
+    return pick((t == 0.0) | ((t >= 0x1p-1022) & (t <= BEM_ATAN_FAST_MAX)), t, (double)NAN);
+}
+
+double bem_atan2_abs(double y, double x)
+{
+    const double t = atan_ratio(y, x);
+    return t == t ? atan_reduced(t) : atan2(fabs(y), fabs(x));
+}
+
+BEM_CLONES_AVX512
+static void atan2_abs_block(const double *y, const double *x, size_t n, double *restrict a)
+{
+    for (size_t i = 0; i < n; i++) {
+        const double t = atan_ratio(y[i], x[i]);
+        a[i] = atan_reduced(pick(t == t, t, 0.0));
+    }
+}
+
+void bem_atan2_abs_n(const double *y, const double *x, size_t n, double *restrict a)
+{
+    atan2_abs_block(y, x, n, a);
+    for (size_t i = 0; i < n; i++) {
+        const double t = atan_ratio(y[i], x[i]);
+        if (t != t) a[i] = atan2(fabs(y[i]), fabs(x[i]));
+    }
 }

@@ -245,7 +245,7 @@ void bem_element_state_element(bem_element_state *st, double r_hat, double c_hat
 
 double bem_element_state_alpha(const bem_element_state *st)
 {
-    return atan2(fabs(st->w_n), fabs(st->w_c));
+    return bem_atan2_abs(st->w_n, st->w_c);
 }
 
 /* ---- regressors ---- */

@@ -4,6 +4,7 @@
 #include <math.h>
 #include <string.h>
 
+#include "bemfit/core/vecmath.h"
 #include "engine_internal.h"
 
 typedef struct {
@@ -17,10 +18,12 @@ typedef struct {
 static void history_elements(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
                              history_ctx *h, double x[3][3])
 {
+    double alpha_of[CHUNK];
+    bem_atan2_abs_n(fl->wn, fl->wc, m, alpha_of);
     for (size_t k = 0; k < m; k++) {
         const double wc = fl->wc[k], wn = fl->wn[k];
         const double U = sqrt(wc * wc + wn * wn), q = e->kq[j0 + k] * U;
-        const double alpha = atan2(fabs(wn), fabs(wc));
+        const double alpha = alpha_of[k];
         double ec[3], n[3], pa[3], u[3], d0[3], amv[3], qs[3];
         flow_axes(fl, k, ec, n);
         for (int i = 0; i < 3; i++) {
