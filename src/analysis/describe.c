@@ -9,19 +9,19 @@
 #include "bemfit/core/array.h"
 #include "bemfit/engine/blade.h"
 
-void bem_wingbeat_describe(const bem_wingbeat *wb, int n_t, bem_wingbeat_stats *out)
+void bem_wingbeat_describe(const bem_sampler *sm, const bem_wingbeat *wb, bem_wingbeat_stats *out)
 {
     /* The measured force of MODEL.md §7 uses the discrete mean at the N_t
      * steps; the acceleration shown beside it (fig. 3) uses the same mean. */
     const double T = wb->period;
+    const int n_t = bem_sampler_steps(sm);
     double acc[3] = {0}, att[3] = {0}, speed = 0.0;
     for (int t = 0; t < n_t; t++) {
-        const double s = (double)t / n_t;
         double v[3];
         for (int i = 0; i < 3; i++) {
             double d1, d2, a;
-            bem_series_eval(&wb->q[BEM_VAR_X + i], s, NULL, &d1, &d2);
-            bem_series_eval(&wb->q[BEM_VAR_YAW + i], s, &a, NULL, NULL);
+            bem_sampler_eval(sm, &wb->q[BEM_VAR_X + i], t, NULL, &d1, &d2);
+            bem_sampler_eval(sm, &wb->q[BEM_VAR_YAW + i], t, &a, NULL, NULL);
             v[i] = d1 / T;
             acc[i] += d2 / (T * T) / n_t;
             att[i] += a / n_t;
@@ -37,12 +37,13 @@ void bem_wingbeat_describe(const bem_wingbeat *wb, int n_t, bem_wingbeat_stats *
 /* The four quantities of wingbeat wb at its N_t steps into v[q * n_t + t]:
  * phi, theta, omega_0 of the right wing from their series (MODEL.md §3),
  * alpha at mid-span from the engine's history (§6). */
-static void kin_values(int n_t, const bem_wingbeat *wb, const bem_history_step *h, double *v)
+static void kin_values(const bem_sampler *sm, const bem_wingbeat *wb, const bem_history_step *h,
+                       double *v)
 {
     static const bem_var var[3] = {BEM_VAR_PHI_R, BEM_VAR_THETA_R, BEM_VAR_OMEGA0_R};
+    const int n_t = bem_sampler_steps(sm);
     for (int t = 0; t < n_t; t++) {
-        const double s = (double)t / n_t;
-        for (int q = 0; q < 3; q++) bem_series_eval(&wb->q[var[q]], s, &v[q * n_t + t], NULL, NULL);
+        for (int q = 0; q < 3; q++) bem_sampler_eval(sm, &wb->q[var[q]], t, &v[q * n_t + t], NULL, NULL);
         v[BEM_DENS_ALPHA * n_t + t] = h[t].alpha_mid[0];
     }
 }
@@ -50,18 +51,19 @@ static void kin_values(int n_t, const bem_wingbeat *wb, const bem_history_step *
 /* kin_values of wb[0..n) into v + i per, their histories at c_pa, c_d0 a
  * batch at a time on the engine's threads; with alpha, their alpha
  * distributions (one: room for a batch) added into it in wingbeat order. */
-static bem_status kin_values_all(bem_engine *e, size_t n, const bem_wingbeat *wb, double c_pa,
-                                 double c_d0, bem_history_step *h, bem_alpha_hist *one,
-                                 bem_alpha_hist *alpha, double *v, bem_error *err)
+static bem_status kin_values_all(bem_engine *e, const bem_sampler *sm, size_t n,
+                                 const bem_wingbeat *wb, double c_pa, double c_d0,
+                                 bem_history_step *h, bem_alpha_hist *one, bem_alpha_hist *alpha,
+                                 double *v, bem_error *err)
 {
-    const int n_t = bem_engine_options(e)->n_t;
+    const int n_t = bem_sampler_steps(sm);
     const size_t per = (size_t)BEM_NDENS * (size_t)n_t;
     bem_status st = BEM_OK;
     for (size_t i0 = 0; i0 < n && st == BEM_OK; i0 += BEM_HISTORY_BATCH) {
         const size_t m = n - i0 < BEM_HISTORY_BATCH ? n - i0 : BEM_HISTORY_BATCH;
         st = bem_engine_history_batch(e, m, wb + i0, c_pa, c_d0, 0, h, alpha ? one : NULL, NULL, err);
         for (size_t i = 0; st == BEM_OK && i < m; i++) {
-            kin_values(n_t, &wb[i0 + i], h + i * (size_t)n_t, v + (i0 + i) * per);
+            kin_values(sm, &wb[i0 + i], h + i * (size_t)n_t, v + (i0 + i) * per);
             if (alpha) bem_alpha_hist_add(alpha, &one[i]);
         }
     }
@@ -80,13 +82,14 @@ bem_status bem_kin_density_run(bem_engine *e, size_t n, const bem_wingbeat *wb,
     bem_history_step *h = malloc(BEM_HISTORY_BATCH * (size_t)n_t * sizeof *h);
     bem_alpha_hist *one = alpha ? malloc(BEM_HISTORY_BATCH * sizeof *one) : NULL;
     out->ref = ref ? malloc(per * sizeof *out->ref) : NULL;
+    bem_sampler *sm = bem_sampler_new(n_t);
     bem_status st = BEM_OK;
-    if (!v || !tmp || !h || (alpha && !one) || (ref && !out->ref)) {
+    if (!v || !tmp || !h || (alpha && !one) || (ref && !out->ref) || !sm) {
         st = bem_error_set(err, BEM_ERR_NOMEM, "kinematics density: out of memory for %zu wingbeats", n);
         goto done;
     }
-    st = kin_values_all(e, n, wb, c_pa, c_d0, h, one, alpha, v, err);
-    if (st == BEM_OK && ref) st = kin_values_all(e, 1, ref, c_pa, c_d0, h, NULL, NULL, out->ref, err);
+    st = kin_values_all(e, sm, n, wb, c_pa, c_d0, h, one, alpha, v, err);
+    if (st == BEM_OK && ref) st = kin_values_all(e, sm, 1, ref, c_pa, c_d0, h, NULL, NULL, out->ref, err);
     if (st != BEM_OK) goto done;
     const size_t m = n * (size_t)n_t;
     for (int q = 0; q < BEM_NDENS; q++) {
@@ -109,6 +112,7 @@ bem_status bem_kin_density_run(bem_engine *e, size_t n, const bem_wingbeat *wb,
     }
 done:
     BEM_FREE(v, tmp, h, one);
+    bem_sampler_free(sm);
     if (st != BEM_OK) bem_kin_density_free(out);
     return st;
 }

@@ -26,10 +26,16 @@ bem_plot *fig_forces(const cli_study *s)
         bem_plot_panel(p, ax, t, xl, "Wingbeats");
         hist_panel(p, ax, "measured force", ds->n, v + ax, 3, BEM_C_BLUE, "mN", 2);
     }
+    bem_sampler *sm = kin ? bem_sampler_new(s->mo.opt.n_t) : NULL;
+    if (kin && !sm) {
+        bem_plot_free(p);
+        free(v);
+        return NULL;
+    }
     if (kin) {
         for (size_t i = 0; i < ds->n; i++) {
             bem_wingbeat_stats w;
-            bem_wingbeat_describe(&s->set.wb[i], s->mo.opt.n_t, &w);
+            bem_wingbeat_describe(sm, &s->set.wb[i], &w);
             memcpy(&v[3 * i], w.acc_body, sizeof w.acc_body);
         }
         for (int ax = 0; ax < 3; ax++) {
@@ -40,6 +46,7 @@ bem_plot *fig_forces(const cli_study *s)
                        "m s^{\xe2\x88\x92" "2}", 2);
         }
     }
+    bem_sampler_free(sm);
     free(v);
     return p;
 }
@@ -72,21 +79,22 @@ bem_plot *fig_individuals(const cli_study *s, const bem_wingbeat *hover)
     double *v = malloc(2 * n * sizeof *v), *tmp = malloc(n * sizeof *tmp);
     indiv *iv = malloc(ni * sizeof *iv);
     double *x = malloc(4 * ni * sizeof *x);
-    if (!p || !v || !tmp || !iv || !x) {
+    bem_sampler *sm = bem_sampler_new(s->mo.opt.n_t);
+    if (!p || !v || !tmp || !iv || !x || !sm) {
         bem_plot_free(p);
         p = NULL;
         goto done;
     }
     for (size_t i = 0; i < n; i++) {
         bem_wingbeat_stats w;
-        bem_wingbeat_describe(&s->set.wb[i], s->mo.opt.n_t, &w);
+        bem_wingbeat_describe(sm, &s->set.wb[i], &w);
         v[2 * i] = w.freq;
         v[2 * i + 1] = 0.5 * (w.amplitude[0] + w.amplitude[1]);
     }
     double ref[2] = {(double)NAN, (double)NAN};
     if (hover) {
         bem_wingbeat_stats w;
-        bem_wingbeat_describe(hover, s->mo.opt.n_t, &w);
+        bem_wingbeat_describe(sm, hover, &w);
         ref[0] = w.freq;
         ref[1] = 0.5 * (w.amplitude[0] + w.amplitude[1]);
     }
@@ -137,6 +145,7 @@ bem_plot *fig_individuals(const cli_study *s, const bem_wingbeat *hover)
     }
 done:
     BEM_FREE(v, tmp, iv, x);
+    bem_sampler_free(sm);
     return p;
 }
 

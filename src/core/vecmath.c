@@ -206,20 +206,21 @@ double bem_atan2_abs(double y, double x)
     return t == t ? atan_reduced(t) : atan2(fabs(y), fabs(x));
 }
 
+/* NaN marks the pairs that are not on the fast path, for libm: no fast
+ * pair gives it. */
 BEM_CLONES_AVX512
 static void atan2_abs_block(const double *y, const double *x, size_t n, double *restrict a)
 {
     for (size_t i = 0; i < n; i++) {
         const double t = atan_ratio(y[i], x[i]);
-        a[i] = atan_reduced(pick(t == t, t, 0.0));
+        const int fast = t == t;
+        a[i] = pick(fast, atan_reduced(pick(fast, t, 0.0)), (double)NAN);
     }
 }
 
 void bem_atan2_abs_n(const double *y, const double *x, size_t n, double *restrict a)
 {
     atan2_abs_block(y, x, n, a);
-    for (size_t i = 0; i < n; i++) {
-        const double t = atan_ratio(y[i], x[i]);
-        if (t != t) a[i] = atan2(fabs(y[i]), fabs(x[i]));
-    }
+    for (size_t i = 0; i < n; i++)
+        if (a[i] != a[i]) a[i] = atan2(fabs(y[i]), fabs(x[i]));
 }

@@ -5,6 +5,7 @@
 #define BEMFIT_ANALYSIS_DESCRIBE_H
 
 #include "bemfit/engine/blade.h"
+#include "bemfit/kin/harmonic.h"
 #include "bemfit/kin/wingbeat.h"
 
 #ifdef __cplusplus
@@ -19,7 +20,9 @@ typedef struct {
     double speed;           /* mean body speed |dX_b/dt|, m/s */
 } bem_wingbeat_stats;
 
-void bem_wingbeat_describe(const bem_wingbeat *wb, int n_t, bem_wingbeat_stats *out);
+/* The stats of wb from its series at the sampler's N_t steps, as the
+ * engine samples them (MODEL.md §3). */
+void bem_wingbeat_describe(const bem_sampler *sm, const bem_wingbeat *wb, bem_wingbeat_stats *out);
 
 /* The paper's fig. 5: how often each value of the right wing's stroke
  * angle phi, deviation theta, root pitch omega_0 and mid-span angle of
