@@ -309,12 +309,15 @@ static bem_status take_ivqd(const bem_design *d, const bem_model *m, const unsig
     bem_status st = bem_qd_data_build(d, m, mask, d->cluster ? cl : NULL, d->cluster ? n_cl : 1,
                                       p, &q, err);
     if (st != BEM_OK) return st;
+    bem_qd_blocks bl = {0};
     bem_qd_fit f;
     bem_error e2 = {0};
     if (q.n_pairs < (size_t)p) {
         out->fallback = "too few wingbeats follow another of their sequence (by wingbeat "
                         "number) for the corrected fit: coefficients by OLS";
-    } else if ((st = bem_qd_fit_data(&q, nonneg, &f, &e2)) == BEM_ERR_RANK) {
+    } else if ((st = bem_qd_blocks_build(&q, &bl, err)) != BEM_OK) {
+        /* out of memory, said */
+    } else if ((st = bem_qd_fit_blocks(&bl, NULL, nonneg, &f, &e2)) == BEM_ERR_RANK) {
         out->fallback = "the instruments do not identify the coefficients: coefficients by OLS";
         st = BEM_OK;
     } else if (st != BEM_OK) {
@@ -341,6 +344,7 @@ static bem_status take_ivqd(const bem_design *d, const bem_model *m, const unsig
             if (se > 0.0) out->ols_shift = fmax(out->ols_shift, fabs(out->beta[j] - out->ols.beta[j]) / se);
         }
     }
+    bem_qd_blocks_free(&bl);
     bem_qd_data_free(&q);
     return st;
 }

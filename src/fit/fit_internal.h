@@ -45,8 +45,33 @@ typedef struct {
 bem_status bem_qd_data_build(const bem_design *d, const bem_model *m, const unsigned char *mask,
                              const int *cl, size_t n_cl, int p, bem_qd_data *q, bem_error *err);
 void bem_qd_data_free(bem_qd_data *q);
-/* AR(1) per body axis of the residuals of coefficients b (p). */
-void bem_qd_phi(const bem_qd_data *q, const double *b, double phi[3]);
+/* The rows' products per sequence (cluster) and body axis, from which the
+ * quasi-differenced equations at any phi, and the residuals' AR(1)
+ * coefficients at any b, follow in O(sequences): each fit of the phi
+ * iteration, and each cross-validation fold (whole sequences), without
+ * another pass over the wingbeats. Per cluster and axis the sum of u u'
+ * over the wingbeats with a predecessor, u = (x - x_j, z - x_j, y - y_j,
+ * x_j, y_j) (x_j, y_j: the predecessor's), and of w w', w = (x, z, y), over
+ * the first ones; packed upper triangles of order 3p + 2 and 2p + 1. In
+ * differences from the predecessor, the products lose no more to rounding
+ * than the differenced rows themselves as phi nears 1, where the rows of
+ * strongly correlated noise are small differences of large ones. */
+typedef struct {
+    int p;
+    size_t n_cl;
+    size_t tp, tf;          /* entries of a pair and of a first block */
+    double *pair, *first;   /* (g * 3 + axis) * tp, (g * 3 + axis) * tf */
+    size_t *n_pair, *n_first;
+    int within;             /* every predecessor is in its wingbeat's cluster */
+} bem_qd_blocks;
+
+bem_status bem_qd_blocks_build(const bem_qd_data *q, bem_qd_blocks *bl, bem_error *err);
+void bem_qd_blocks_free(bem_qd_blocks *bl);
+/* Wingbeats with a predecessor in the clusters kept (keep[g], NULL: all). */
+size_t bem_qd_blocks_pairs(const bem_qd_blocks *bl, const unsigned char *keep);
+/* AR(1) per body axis of the residuals of coefficients b (p), over the
+ * clusters kept. */
+void bem_qd_phi(const bem_qd_blocks *bl, const unsigned char *keep, const double *b, double phi[3]);
 
 /* Per-cluster blocks of the quasi-differenced equations at phi: A_g =
  * Z~_g'X~_g (p x p, not symmetric), c_g = Z~_g'y~_g, and the totals the
@@ -60,8 +85,11 @@ typedef struct {
     double xx[BEM_MAX_REG * BEM_MAX_REG], zz[BEM_MAX_REG * BEM_MAX_REG], xy[BEM_MAX_REG], yy;
 } bem_qd_moments;
 
-bem_status bem_qd_moments_build(const bem_qd_data *q, const double phi[3], int undifferenced,
-                          bem_qd_moments *mo, bem_error *err);
+/* The moments of the clusters kept (keep[g], NULL: all), numbered in
+ * order among themselves. */
+bem_status bem_qd_moments_build(const bem_qd_blocks *bl, const unsigned char *keep,
+                                const double phi[3], int undifferenced, bem_qd_moments *mo,
+                                bem_error *err);
 void bem_qd_moments_free(bem_qd_moments *mo);
 
 typedef struct {
@@ -87,8 +115,8 @@ bem_status bem_qd_solve(const bem_qd_moments *mo, const int *nonneg, bem_qd_fit 
                         bem_error *err);
 /* Naive and clustered (jackknife by sequence) errors of a solution. */
 bem_status bem_qd_errors(const bem_qd_moments *mo, bem_qd_fit *f, bem_error *err);
-/* The whole estimator on built rows: phi iteration, solution, errors. */
-bem_status bem_qd_fit_data(const bem_qd_data *q, const int *nonneg, bem_qd_fit *out,
-                           bem_error *err);
+/* The whole estimator on the clusters kept: phi iteration, solution, errors. */
+bem_status bem_qd_fit_blocks(const bem_qd_blocks *bl, const unsigned char *keep, const int *nonneg,
+                             bem_qd_fit *out, bem_error *err);
 
 #endif

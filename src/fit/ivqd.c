@@ -132,74 +132,165 @@ bem_status bem_qd_data_build(const bem_design *d, const bem_model *m, const unsi
     return BEM_OK;
 }
 
-/* Body-axis residuals of coefficients b along each sequence: the AR(1)
- * coefficient per axis, sum e_n e_{n-1} / sum e_{n-1}^2 over consecutive
- * pairs, kept inside [-0.95, 0.95] so that the differencing never removes
- * the signal. */
-void bem_qd_phi(const bem_qd_data *q, const double *b, double phi[3])
+/* The pair vector of a wingbeat r with a predecessor j, per axis:
+ * u = (x_r - x_j, z_r - x_j, y_r - y_j, x_j, y_j), so that at lambda =
+ * 1 - phi the differenced row is x~ = dx + lambda x_j, z~ = dz + lambda x_j,
+ * y~ = dy + lambda y_j. Its offsets in u: */
+enum { QD_DX = 0 };
+#define QD_DZ(p) (p)
+#define QD_DY(p) (2 * (p))
+#define QD_XJ(p) (2 * (p) + 1)
+#define QD_YJ(p) (3 * (p) + 1)
+/* and a first wingbeat's w = (x, z, y): x at 0, z at p, y at 2p. */
+
+/* Entry (i, j) of a packed upper triangle of order m. */
+static inline double tri(const double *t, size_t m, size_t i, size_t j)
 {
-    double num[3] = {0}, den[3] = {0};
-    const size_t p = (size_t)q->p;
-    for (size_t r = 0; r < q->n; r++) {
-        const long j = q->prev[r];
-        if (j < 0) continue;
-        for (size_t k = 0; k < 3; k++) {
-            double e = q->yb[3 * r + k], ep = q->yb[3 * (size_t)j + k];
-            for (size_t c = 0; c < p; c++) {
-                e -= q->xb[(3 * r + k) * p + c] * b[c];
-                ep -= q->xb[(3 * (size_t)j + k) * p + c] * b[c];
-            }
-            num[k] += e * ep;
-            den[k] += ep * ep;
-        }
+    if (i > j) {
+        const size_t k = i;
+        i = j;
+        j = k;
     }
-    for (int k = 0; k < 3; k++)
-        phi[k] = den[k] > 0.0 ? fmax(-0.95, fmin(0.95, num[k] / den[k])) : 0.0;
+    return t[i * (2 * m - i - 1) / 2 + j];
 }
 
-bem_status bem_qd_moments_build(const bem_qd_data *q, const double phi[3], int undifferenced,
-                          bem_qd_moments *mo, bem_error *err)
+/* v v' added to the packed upper triangle t of order m. */
+static void tri_add(double *t, size_t m, const double *v)
 {
-    const size_t p = (size_t)q->p, pp = p * p, G = q->n_cl ? q->n_cl : 1;
+    for (size_t i = 0, k = 0; i < m; i++)
+        for (size_t j = i; j < m; j++) t[k++] += v[i] * v[j];
+}
+
+void bem_qd_blocks_free(bem_qd_blocks *bl)
+{
+    if (!bl) return;
+    BEM_FREE(bl->pair, bl->first, bl->n_pair, bl->n_first);
+    memset(bl, 0, sizeof *bl);
+}
+
+bem_status bem_qd_blocks_build(const bem_qd_data *q, bem_qd_blocks *bl, bem_error *err)
+{
+    const size_t p = (size_t)q->p, m = 3 * p + 2, f = 2 * p + 1, G = q->n_cl ? q->n_cl : 1;
+    memset(bl, 0, sizeof *bl);
+    bl->p = q->p;
+    bl->n_cl = G;
+    bl->tp = m * (m + 1) / 2;
+    bl->tf = f * (f + 1) / 2;
+    bl->pair = calloc(G * 3 * bl->tp, sizeof *bl->pair);
+    bl->first = calloc(G * 3 * bl->tf, sizeof *bl->first);
+    bl->n_pair = calloc(G, sizeof *bl->n_pair);
+    bl->n_first = calloc(G, sizeof *bl->n_first);
+    if (!bl->pair || !bl->first || !bl->n_pair || !bl->n_first) {
+        bem_qd_blocks_free(bl);
+        return bem_error_set(err, BEM_ERR_NOMEM, "out of memory for the corrected fit");
+    }
+    bl->within = 1;
+    for (size_t r = 0; r < q->n; r++) {
+        const long j = q->prev[r];
+        const size_t g = q->cl ? (size_t)q->cl[r] : 0;
+        if (j >= 0 && q->cl && q->cl[j] != q->cl[r]) bl->within = 0;
+        for (size_t k = 0; k < 3; k++) {
+            const double *x = q->xb + (3 * r + k) * p, *z = q->zb + (3 * r + k) * p;
+            const double y = q->yb[3 * r + k];
+            double v[3 * BEM_MAX_REG + 2];
+            if (j >= 0) {
+                const double *xj = q->xb + (3 * (size_t)j + k) * p, yj = q->yb[3 * (size_t)j + k];
+                for (size_t c = 0; c < p; c++) {
+                    v[QD_DX + c] = x[c] - xj[c];
+                    v[QD_DZ(p) + c] = z[c] - xj[c];
+                    v[QD_XJ(p) + c] = xj[c];
+                }
+                v[QD_DY(p)] = y - yj;
+                v[QD_YJ(p)] = yj;
+                tri_add(bl->pair + (g * 3 + k) * bl->tp, m, v);
+            } else {
+                for (size_t c = 0; c < p; c++) v[c] = x[c], v[p + c] = z[c];
+                v[2 * p] = y;
+                tri_add(bl->first + (g * 3 + k) * bl->tf, f, v);
+            }
+        }
+        if (j >= 0) bl->n_pair[g]++;
+        else bl->n_first[g]++;
+    }
+    return BEM_OK;
+}
+
+size_t bem_qd_blocks_pairs(const bem_qd_blocks *bl, const unsigned char *keep)
+{
+    size_t n = 0;
+    for (size_t g = 0; g < bl->n_cl; g++) n += !keep || keep[g] ? bl->n_pair[g] : 0;
+    return n;
+}
+
+/* sum a' + lambda (b' + c') + lambda^2 d' of the differenced products, the
+ * entries of the pair block t of order m. */
+static inline double lagged(const double *t, size_t m, double lam, size_t a1, size_t a2, size_t b1,
+                            size_t b2, size_t c1, size_t c2, size_t d1, size_t d2)
+{
+    return tri(t, m, a1, a2) + lam * (tri(t, m, b1, b2) + tri(t, m, c1, c2)) +
+           lam * lam * tri(t, m, d1, d2);
+}
+
+/* The differenced products of one cluster and axis at lambda = 1 - phi into
+ * its blocks and the totals: (z~ x~', z~ y~) and (x~ x~', z~ z~', x~ y~, y~^2). */
+static void add_pairs(const double *t, size_t p, double lam, double *a, double *c, bem_qd_moments *mo)
+{
+    const size_t m = 3 * p + 2, dz = QD_DZ(p), dy = QD_DY(p), xj = QD_XJ(p), yj = QD_YJ(p);
+    for (size_t u = 0; u < p; u++) {
+        for (size_t v = 0; v < p; v++)
+            a[u * p + v] += lagged(t, m, lam, dz + u, v, dz + u, xj + v, xj + u, v, xj + u, xj + v);
+        for (size_t v = u; v < p; v++) {
+            mo->xx[u * p + v] += lagged(t, m, lam, u, v, u, xj + v, xj + u, v, xj + u, xj + v);
+            mo->zz[u * p + v] +=
+                lagged(t, m, lam, dz + u, dz + v, dz + u, xj + v, xj + u, dz + v, xj + u, xj + v);
+        }
+        c[u] += lagged(t, m, lam, dz + u, dy, dz + u, yj, xj + u, dy, xj + u, yj);
+        mo->xy[u] += lagged(t, m, lam, u, dy, u, yj, xj + u, dy, xj + u, yj);
+    }
+    mo->yy += lagged(t, m, lam, dy, dy, dy, yj, yj, dy, yj, yj);
+}
+
+/* The first wingbeats' products of one cluster and axis, as they are. */
+static void add_firsts(const double *t, size_t p, double *a, double *c, bem_qd_moments *mo)
+{
+    const size_t f = 2 * p + 1;
+    for (size_t u = 0; u < p; u++) {
+        for (size_t v = 0; v < p; v++) a[u * p + v] += tri(t, f, p + u, v);
+        for (size_t v = u; v < p; v++) {
+            mo->xx[u * p + v] += tri(t, f, u, v);
+            mo->zz[u * p + v] += tri(t, f, p + u, p + v);
+        }
+        c[u] += tri(t, f, p + u, 2 * p);
+        mo->xy[u] += tri(t, f, u, 2 * p);
+    }
+    mo->yy += tri(t, f, 2 * p, 2 * p);
+}
+
+bem_status bem_qd_moments_build(const bem_qd_blocks *bl, const unsigned char *keep,
+                                const double phi[3], int undifferenced, bem_qd_moments *mo,
+                                bem_error *err)
+{
+    const size_t p = (size_t)bl->p, pp = p * p;
+    size_t G = 0;
+    for (size_t g = 0; g < bl->n_cl; g++) G += !keep || keep[g];
     memset(mo, 0, sizeof *mo);
-    mo->p = q->p;
+    mo->p = bl->p;
     mo->n_cl = G;
-    mo->a = calloc(G * pp, sizeof *mo->a);
-    mo->c = calloc(G * p, sizeof *mo->c);
-    mo->rows = calloc(G, sizeof *mo->rows);
+    mo->a = calloc((G ? G : 1) * pp, sizeof *mo->a);
+    mo->c = calloc((G ? G : 1) * p, sizeof *mo->c);
+    mo->rows = calloc(G ? G : 1, sizeof *mo->rows);
     if (!mo->a || !mo->c || !mo->rows) {
         bem_qd_moments_free(mo);
         return bem_error_set(err, BEM_ERR_NOMEM, "out of memory for the corrected fit");
     }
-    for (size_t r = 0; r < q->n; r++) {
-        const long j = q->prev[r];
-        if (j < 0 && !undifferenced) continue;
-        const size_t g = q->cl ? (size_t)q->cl[r] : 0;
-        double *a = mo->a + g * pp, *c = mo->c + g * p;
+    for (size_t g = 0, o = 0; g < bl->n_cl; g++) {
+        if (keep && !keep[g]) continue;
+        double *a = mo->a + o * pp, *c = mo->c + o * p;
         for (size_t k = 0; k < 3; k++) {
-            const double f = j >= 0 ? phi[k] : 0.0;
-            const size_t row = (3 * r + k) * p, rj = j >= 0 ? (3 * (size_t)j + k) * p : 0;
-            double xt[BEM_MAX_REG], zt[BEM_MAX_REG];
-            const double yt = q->yb[3 * r + k] - (j >= 0 ? f * q->yb[3 * (size_t)j + k] : 0.0);
-            for (size_t u = 0; u < p; u++) {
-                const double lag = j >= 0 ? f * q->xb[rj + u] : 0.0;
-                xt[u] = q->xb[row + u] - lag;
-                zt[u] = q->zb[row + u] - lag;
-            }
-            for (size_t u = 0; u < p; u++) {
-                for (size_t v = 0; v < p; v++) a[u * p + v] += zt[u] * xt[v];
-                /* xx and zz are symmetric: the upper triangle, mirrored
-                 * below (the same products, so the same sums). */
-                for (size_t v = u; v < p; v++) {
-                    mo->xx[u * p + v] += xt[u] * xt[v];
-                    mo->zz[u * p + v] += zt[u] * zt[v];
-                }
-                c[u] += zt[u] * yt;
-                mo->xy[u] += xt[u] * yt;
-            }
-            mo->yy += yt * yt;
+            add_pairs(bl->pair + (g * 3 + k) * bl->tp, p, undifferenced ? 1.0 : 1.0 - phi[k], a, c, mo);
+            if (undifferenced) add_firsts(bl->first + (g * 3 + k) * bl->tf, p, a, c, mo);
         }
-        mo->rows[g] += 3;
+        mo->rows[o++] = 3 * (bl->n_pair[g] + (undifferenced ? bl->n_first[g] : 0));
     }
     for (size_t u = 0; u < p; u++)
         for (size_t v = 0; v < u; v++) {
@@ -207,6 +298,35 @@ bem_status bem_qd_moments_build(const bem_qd_data *q, const double phi[3], int u
             mo->zz[u * p + v] = mo->zz[v * p + u];
         }
     return BEM_OK;
+}
+
+/* Body-axis residuals e = y - X b along each sequence: the AR(1)
+ * coefficient per axis, sum e_r e_j / sum e_j^2 over consecutive pairs
+ * (e_r = e_j + h, h = dy - dx b, from the pair blocks), kept inside
+ * [-0.95, 0.95] so that the differencing never removes the signal. */
+void bem_qd_phi(const bem_qd_blocks *bl, const unsigned char *keep, const double *b, double phi[3])
+{
+    const size_t p = (size_t)bl->p, m = 3 * p + 2, dy = QD_DY(p), xj = QD_XJ(p), yj = QD_YJ(p);
+    double num[3] = {0}, den[3] = {0};
+    for (size_t g = 0; g < bl->n_cl; g++) {
+        if (keep && !keep[g]) continue;
+        for (size_t k = 0; k < 3; k++) {
+            const double *t = bl->pair + (g * 3 + k) * bl->tp;
+            double ee = tri(t, m, yj, yj), he = tri(t, m, dy, yj);
+            for (size_t u = 0; u < p; u++) {
+                ee -= 2.0 * b[u] * tri(t, m, xj + u, yj);
+                he -= b[u] * (tri(t, m, u, yj) + tri(t, m, dy, xj + u));
+                for (size_t v = 0; v < p; v++) {
+                    ee += b[u] * b[v] * tri(t, m, xj + u, xj + v);
+                    he += b[u] * b[v] * tri(t, m, u, xj + v);
+                }
+            }
+            den[k] += ee;
+            num[k] += ee + he;
+        }
+    }
+    for (int k = 0; k < 3; k++)
+        phi[k] = den[k] > 0.0 ? fmax(-0.95, fmin(0.95, num[k] / den[k])) : 0.0;
 }
 
 void bem_qd_moments_free(bem_qd_moments *mo)
@@ -369,15 +489,15 @@ bem_status bem_qd_errors(const bem_qd_moments *mo, bem_qd_fit *f, bem_error *err
     return BEM_OK;
 }
 
-bem_status bem_qd_fit_data(const bem_qd_data *q, const int *nonneg, bem_qd_fit *out,
-                           bem_error *err)
+bem_status bem_qd_fit_blocks(const bem_qd_blocks *bl, const unsigned char *keep, const int *nonneg,
+                             bem_qd_fit *out, bem_error *err)
 {
     /* phi from the undifferenced IV (ivf), then three rounds of
      * differencing with phi from the previous round's unconstrained
      * residuals (docs/statistics.md §2). */
     bem_qd_moments mo;
     double phi[3] = {0, 0, 0};
-    bem_status st = bem_qd_moments_build(q, phi, 1, &mo, err);
+    bem_status st = bem_qd_moments_build(bl, keep, phi, 1, &mo, err);
     for (int it = 0; st == BEM_OK && it <= 3; it++) {
         st = bem_qd_solve(&mo, nonneg, out, err);
         if (st != BEM_OK) break;
@@ -385,9 +505,9 @@ bem_status bem_qd_fit_data(const bem_qd_data *q, const int *nonneg, bem_qd_fit *
             st = bem_qd_errors(&mo, out, err);
             break;
         }
-        bem_qd_phi(q, out->beta_u, phi);
+        bem_qd_phi(bl, keep, out->beta_u, phi);
         bem_qd_moments_free(&mo);
-        st = bem_qd_moments_build(q, phi, 0, &mo, err);
+        st = bem_qd_moments_build(bl, keep, phi, 0, &mo, err);
     }
     bem_qd_moments_free(&mo);
     memcpy(out->phi, phi, sizeof out->phi);

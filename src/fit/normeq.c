@@ -80,16 +80,19 @@ static bem_status iv_blocks(const bem_design *d, const bem_model *m, bem_normeq 
         bem_normeq_free(ne);
         return st;
     }
+    bem_qd_blocks bl = {0};
     bem_qd_fit f;
     bem_qd_moments mo = {0};
-    if (q.n_pairs >= (size_t)ne->p && bem_qd_fit_data(&q, ne->nonneg, &f, NULL) == BEM_OK)
-        st = bem_qd_moments_build(&q, f.phi, 0, &mo, err);
+    if (q.n_pairs >= (size_t)ne->p && (st = bem_qd_blocks_build(&q, &bl, err)) == BEM_OK &&
+        bem_qd_fit_blocks(&bl, NULL, ne->nonneg, &f, NULL) == BEM_OK)
+        st = bem_qd_moments_build(&bl, NULL, f.phi, 0, &mo, err);
     if (st == BEM_OK && mo.a) {
         memcpy(ne->phi, f.phi, sizeof ne->phi);
         ne->ztx = mo.a;
         ne->zty = mo.c;
         free(mo.rows);
     }
+    bem_qd_blocks_free(&bl);
     bem_qd_data_free(&q);
     if (st != BEM_OK) bem_normeq_free(ne);
     return st;
