@@ -366,10 +366,10 @@ static void member_exclude(bem_profile_curve *pc, family_work *w, const bem_fit 
 
 /* Member g of family fi added to model m (fit f0 with its CV) on design
  * cur: its full fit, and per outer fold its training RSS and held-out SSE,
- * into w and pc. mask: cur->n. */
+ * into w and pc. */
 static bem_status member_fits(const bem_design *cur, const bem_model *m, const bem_fit *f0,
                               const int *fold, const bem_profile_spec *prof, int fi, int g,
-                              unsigned char *mask, family_work *w, bem_profile_curve *pc,
+                              family_work *w, bem_profile_curve *pc,
                               bem_error *err)
 {
     const bem_family *fa = &prof->fam[fi];
@@ -385,14 +385,14 @@ static bem_status member_fits(const bem_design *cur, const bem_model *m, const b
         member_exclude(pc, w, f0, g);
         return BEM_OK;
     }
+    bem_fit *tr = st == BEM_OK ? malloc((size_t)K * sizeof *tr) : NULL;
+    if (st == BEM_OK && !tr) st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+    if (st == BEM_OK) st = bem_fit_folds(&dg, &mg, fold, K, tr, err);
     for (int k = 0; k < K && st == BEM_OK; k++) {
-        for (size_t i = 0; i < cur->n; i++) mask[i] = fold[cur->cluster[i]] != k;
-        bem_fit tr;
-        st = bem_fit_model(&dg, &mg, mask, &tr, err);
-        if (st != BEM_OK) break;
-        w->train[g][k] = tr.rss;
-        w->held[g][k] = fold_sse(&dg, &mg, &tr, fold, k);
+        w->train[g][k] = tr[k].rss;
+        w->held[g][k] = fold_sse(&dg, &mg, &tr[k], fold, k);
     }
+    free(tr);
     if (st != BEM_OK) return bem_error_prefix(err, st, "family '%s'", fa->name);
     double cv = 0.0;
     for (int k = 0; k < K; k++) cv += w->held[g][k];
@@ -490,11 +490,11 @@ typedef struct {
     screen_job *job;
     family_work *w;             /* per family */
     bem_profile_curve *pc;      /* per family: the screen's profiles */
-    unsigned char *mask;        /* per worker, cur->n each */
 } screen_run;
 
 static void screen_one(void *ctx, int worker, size_t j)
 {
+    (void)worker; /* each job is whole: nothing per thread */
     const screen_run *r = ctx;
     screen_job *jb = &r->job[j];
     if (jb->family < 0)
@@ -502,7 +502,6 @@ static void screen_one(void *ctx, int worker, size_t j)
                            &jb->err);
     else
         jb->st = member_fits(r->cur, r->m, r->f0, r->fold, r->prof, jb->family, jb->index,
-                             r->mask + (size_t)worker * r->cur->n,
                              &r->w[jb->family], &r->pc[jb->family], &jb->err);
 }
 
@@ -565,13 +564,11 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
         free(rb);
         return bem_error_set(err, BEM_ERR_RANGE, "stepwise: the chord family needs the instruments' sums");
     }
-    const int nw = pool ? bem_workers_count(pool) : 1;
     int *fold = n_fam ? bem_cv_assign_folds(d->n_clusters, f.cv_folds, seed) : NULL;
     family_work *w = n_fam ? malloc((size_t)n_fam * sizeof *w) : NULL;
-    unsigned char *mask = n_fam ? malloc((size_t)nw * (d->n ? d->n : 1)) : NULL;
     screen_job *job = malloc((max_jobs ? max_jobs : 1) * sizeof *job);
     int used[BEM_MAX_FAMILIES] = {0};
-    if (!job || (n_fam && (!fold || !w || !mask))) {
+    if (!job || (n_fam && (!fold || !w))) {
         st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
         goto done;
     }
@@ -587,7 +584,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
                 job[nj++] = (screen_job){.family = fi, .index = g};
             fam_end[fi] = nj;
         }
-        screen_run run = {&cur, &m, &f, folds, seed, prof, fold, job, w, out->profile[k], mask};
+        screen_run run = {&cur, &m, &f, folds, seed, prof, fold, job, w, out->profile[k]};
         if (pool) bem_workers_run(pool, nj, screen_one, &run);
         else
             for (size_t j = 0; j < nj; j++) screen_one(&run, 0, j);
@@ -635,7 +632,7 @@ bem_status bem_design_stepwise(const bem_design *d, const bem_model *base, int f
     }
     out->selected = m;
 done:
-    BEM_FREE(fold, w, mask, job, rb);
+    BEM_FREE(fold, w, job, rb);
     return st;
 }
 

@@ -290,6 +290,28 @@ static bem_status take_solution(const bem_model *m, const bem_fit_problem *pb,
     return BEM_OK;
 }
 
+/* The corrected fit f as the headline, with its RSS and MSE on the fit's
+ * lab rows x, y (n_obs x p). */
+static void take_qd(bem_fit *out, const bem_qd_fit *f, const double *x, const double *y)
+{
+    set_solution(out, f->beta, f->se, f->se_cluster, f->cov, f->cov_cluster, f->clamped, f->p_free);
+    memcpy(out->beta_u, f->beta_u, sizeof out->beta_u);
+    memcpy(out->se_u, f->se_u, sizeof out->se_u);
+    memcpy(out->cov_u, f->cov_u, sizeof out->cov_u);
+    memcpy(out->cov_cluster_u, f->cov_cluster_u, sizeof out->cov_cluster_u);
+    memcpy(out->phi, f->phi, sizeof out->phi);
+    const size_t p = (size_t)out->p;
+    double rss = 0.0;
+    for (size_t i = 0; i < out->n_obs; i++) {
+        double e = y[i];
+        for (size_t j = 0; j < p; j++) e -= x[i * p + j] * out->beta[j];
+        rss += e * e;
+    }
+    out->rss = rss;
+    out->mse = rss / (double)out->n_obs;
+    out->estimator = BEM_EST_IVQD;
+}
+
 /* The corrected fit (ivqd.c) as the headline, over the OLS one; without
  * instruments or consecutive wingbeats the OLS fit stays, and
  * out->fallback says why. x, y: the lab rows of the fit (for the MSE). */
@@ -323,21 +345,7 @@ static bem_status take_ivqd(const bem_design *d, const bem_model *m, const unsig
     } else if (st != BEM_OK) {
         *err = e2;
     } else {
-        set_solution(out, f.beta, f.se, f.se_cluster, f.cov, f.cov_cluster, f.clamped, f.p_free);
-        memcpy(out->beta_u, f.beta_u, sizeof out->beta_u);
-        memcpy(out->se_u, f.se_u, sizeof out->se_u);
-        memcpy(out->cov_u, f.cov_u, sizeof out->cov_u);
-        memcpy(out->cov_cluster_u, f.cov_cluster_u, sizeof out->cov_cluster_u);
-        memcpy(out->phi, f.phi, sizeof out->phi);
-        double rss = 0.0;
-        for (size_t i = 0; i < out->n_obs; i++) {
-            double e = y[i];
-            for (int j = 0; j < p; j++) e -= x[i * (size_t)p + (size_t)j] * out->beta[j];
-            rss += e * e;
-        }
-        out->rss = rss;
-        out->mse = rss / (double)out->n_obs;
-        out->estimator = BEM_EST_IVQD;
+        take_qd(out, &f, x, y);
         finish_solution(m, col_term, nonneg, clustered, out);
         for (int j = 0; j < p; j++) {
             const double se = out->clamped[j] ? out->se_u[j] : clustered ? out->se_cluster[j] : out->se[j];
@@ -453,6 +461,117 @@ int *bem_cv_assign_folds(size_t n_clusters, int folds, uint64_t seed)
     return fold;
 }
 
+/* What the folds of one model share: the rows of every wingbeat, lab axes
+ * (fill_rows' numbering), and the corrected fit's per-sequence blocks;
+ * usable when the model is fitted by ivqd and every predecessor lies in its
+ * wingbeat's sequence, so that a fold's training set is whole blocks. */
+typedef struct {
+    int usable, p;
+    double *x, *y, *xt, *yt; /* all rows; a fold's training rows */
+    int *cl, *remap;
+    unsigned char *keep;     /* per block cluster: in the fold's training set */
+    bem_qd_data q;
+    bem_qd_blocks bl;
+} fold_share;
+
+static void fold_share_free(fold_share *sh)
+{
+    BEM_FREE(sh->x, sh->y, sh->xt, sh->yt, sh->cl, sh->remap, sh->keep);
+    bem_qd_blocks_free(&sh->bl);
+    bem_qd_data_free(&sh->q);
+}
+
+/* Out of memory leaves the share unusable: every fold then fits alone, and
+ * says so itself. */
+static void fold_share_build(const bem_design *d, const bem_model *m, fold_share *sh)
+{
+    memset(sh, 0, sizeof *sh);
+    bem_fit names;
+    int col_term[BEM_MAX_REG];
+    bem_error ignored = {0};
+    if (m->estimator != BEM_EST_IVQD || !d->iv || !d->cluster ||
+        bem_fit_name_columns(d->n_terms, d->term_names, m, &names, col_term, &ignored) != BEM_OK)
+        return;
+    const size_t n = d->n, p = (size_t)names.p;
+    sh->p = names.p;
+    sh->x = malloc(3 * (n ? n : 1) * p * sizeof *sh->x);
+    sh->y = malloc(3 * (n ? n : 1) * sizeof *sh->y);
+    sh->xt = malloc(3 * (n ? n : 1) * p * sizeof *sh->xt);
+    sh->yt = malloc(3 * (n ? n : 1) * sizeof *sh->yt);
+    sh->cl = malloc((n ? n : 1) * sizeof *sh->cl);
+    sh->remap = malloc((d->n_clusters + 1) * sizeof *sh->remap);
+    sh->keep = malloc(d->n_clusters + 1);
+    if (!sh->x || !sh->y || !sh->xt || !sh->yt || !sh->cl || !sh->remap || !sh->keep) return;
+    const size_t n_cl = fill_rows(d, m, NULL, names.p, sh->x, sh->y, sh->cl, sh->remap);
+    if (bem_qd_data_build(d, m, NULL, sh->cl, n_cl, names.p, &sh->q, &ignored) != BEM_OK ||
+        bem_qd_blocks_build(&sh->q, &sh->bl, &ignored) != BEM_OK)
+        return;
+    sh->usable = sh->bl.within;
+}
+
+/* The corrected fit of the wingbeats of mask (whole sequences, those of
+ * sh->keep) from the shared blocks, bitwise bem_fit_model's headline (the
+ * same rows and sequences, summed in the same order); *done 0 when it
+ * needs bem_fit_model itself: too few wingbeats or pairs, rows that do not
+ * vary, instruments that do not identify, or any error, each of which
+ * bem_fit_model reports or answers with OLS. */
+static void fold_fit_shared(const bem_design *d, const bem_model *m, const unsigned char *mask,
+                            fold_share *sh, bem_fit *out, int *done)
+{
+    *done = 0;
+    memset(out, 0, sizeof *out);
+    out->model = *m;
+    out->cv_mse = (double)NAN;
+    int col_term[BEM_MAX_REG];
+    bem_error ignored = {0};
+    if (bem_fit_name_columns(d->n_terms, d->term_names, m, out, col_term, &ignored) != BEM_OK) return;
+    const size_t p = (size_t)out->p;
+    size_t n = 0, n_cl = 0;
+    for (size_t i = 0; i < d->n; i++) {
+        if (!mask[i]) continue;
+        memcpy(sh->xt + 3 * n * p, sh->x + 3 * i * p, 3 * p * sizeof *sh->xt);
+        memcpy(sh->yt + 3 * n, sh->y + 3 * i, 3 * sizeof *sh->yt);
+        n++;
+    }
+    for (size_t g = 0; g < sh->bl.n_cl; g++) n_cl += sh->keep[g];
+    if (n < p || check_rows_vary(n, out->p, sh->xt, &ignored) != BEM_OK ||
+        bem_qd_blocks_pairs(&sh->bl, sh->keep) < p)
+        return;
+    int nonneg[BEM_MAX_REG] = {0};
+    if (!m->no_drag_offset) nonneg[BEM_COEF_D0] = 1; /* C_D0 >= 0 (MODEL.md §7) */
+    bem_qd_fit f;
+    if (bem_qd_fit_blocks(&sh->bl, sh->keep, nonneg, &f, &ignored) != BEM_OK) return;
+    out->n = n;
+    out->n_clusters = n_cl;
+    out->n_obs = 3 * n;
+    take_qd(out, &f, sh->xt, sh->yt);
+    finish_solution(m, col_term, nonneg, n_cl > 1, out);
+    *done = 1;
+}
+
+bem_status bem_fit_folds(const bem_design *d, const bem_model *m, const int *fold, int folds,
+                         bem_fit *train, bem_error *err)
+{
+    unsigned char *mask = malloc(d->n ? d->n : 1);
+    if (!mask) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+    fold_share sh;
+    fold_share_build(d, m, &sh);
+    bem_status st = BEM_OK;
+    for (int k = 0; k < folds && st == BEM_OK; k++) {
+        int done = 0;
+        for (size_t i = 0; i < d->n; i++) mask[i] = fold[d->cluster[i]] != k;
+        if (sh.usable) {
+            for (size_t g = 0; g < d->n_clusters; g++)
+                if (sh.remap[g] >= 0) sh.keep[sh.remap[g]] = fold[g] != k;
+            fold_fit_shared(d, m, mask, &sh, &train[k], &done);
+        }
+        if (!done) st = bem_fit_model(d, m, mask, &train[k], err);
+    }
+    fold_share_free(&sh);
+    free(mask);
+    return st;
+}
+
 bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int folds,
                                   uint64_t seed, bem_fit *out, bem_error *err)
 {
@@ -463,24 +582,20 @@ bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int f
     if (folds > BEM_MAX_FOLDS) folds = BEM_MAX_FOLDS;
     if (folds < 2) folds = 2;
     int *fold = bem_cv_assign_folds(d->n_clusters, folds, seed);
-    unsigned char *mask = malloc(d->n);
-    if (!fold || !mask) {
+    bem_fit *train = malloc((size_t)folds * sizeof *train);
+    if (!fold || !train) {
         free(fold);
-        free(mask);
+        free(train);
         return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
     }
-    bem_status st = BEM_OK;
+    bem_status st = bem_fit_folds(d, m, fold, folds, train, err);
     double sse_total = 0.0;
     for (int k = 0; k < folds && st == BEM_OK; k++) {
-        for (size_t i = 0; i < d->n; i++) mask[i] = fold[d->cluster[i]] != k;
-        bem_fit train;
-        st = bem_fit_model(d, m, mask, &train, err);
-        if (st != BEM_OK) break;
         double sse = 0.0;
         for (size_t i = 0; i < d->n; i++) {
-            if (mask[i]) continue;
+            if (fold[d->cluster[i]] != k) continue; /* held out */
             double pred[3];
-            bem_fit_predict(d, m, &train, i, pred);
+            bem_fit_predict(d, m, &train[k], i, pred);
             for (int ax = 0; ax < 3; ax++) {
                 double e = d->sums[i].fmeas[ax] - pred[ax];
                 sse += e * e;
@@ -492,7 +607,7 @@ bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int f
     out->cv_folds = folds;
     out->cv_mse = sse_total / (3.0 * (double)d->n);
     free(fold);
-    free(mask);
+    free(train);
     return st;
 }
 

@@ -173,6 +173,16 @@ void bem_fit_predict(const bem_design *d, const bem_model *m, const bem_fit *f, 
  * (the nested profiles of diagnose). Caller frees; NULL when out of memory. */
 int *bem_cv_assign_folds(size_t n_clusters, int folds, uint64_t seed);
 
+/* The training fit of each fold k < folds, fold[g] the fold of sequence g
+ * (bem_cv_assign_folds): train[k] is bem_fit_model(d, m, mask_k) with
+ * mask_k the wingbeats of the other folds, except that the OLS record,
+ * ols_shift and the body-axis lines need not be formed. The corrected fits
+ * of the folds share one set of per-sequence blocks, so that each refit
+ * costs O(sequences), not O(wingbeats), and gives bem_fit_model's numbers
+ * bitwise; a fold they cannot fit gets bem_fit_model itself. */
+bem_status bem_fit_folds(const bem_design *d, const bem_model *m, const int *fold, int folds,
+                         bem_fit *train, bem_error *err);
+
 /* K-fold cross-validation with whole flight sequences held out together,
  * folds assigned by a seeded shuffle of the sequences. Fills out->cv_*. */
 bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int folds,
