@@ -325,6 +325,62 @@ static void test_wagner_shared(const bem_wing_shape *shape)
     CHECK(rounded_apart > 0, "the state's shared exponentials were never used");
 }
 
+/* bem_effect_factor_block, the chunk-at-once evaluation the engine uses when
+ * every term is from the catalogue, against bem_effect_element on a state
+ * filled per element: bitwise, with and without the shared Wagner
+ * exponentials, on elements of drawn wingbeats, phases and spans (U = 0
+ * among them for lev), in blocks of one and of several elements. */
+static void test_factor_block(const bem_wing_shape *shape)
+{
+    enum { M = 7 };
+    const double mc = bem_wing_shape_mean_chord(shape);
+    uint64_t seed = 23;
+    int bad = 0, checked = 0;
+    for (int trial = 0; trial < 30; trial++) {
+        for (int side = 0; side < 2; side++)
+            for (int wagner = 0; wagner < 2; wagner++) {
+                bem_element_state st[M];
+                double r[M], c[M], U[M], wn[M], wc[M], an[M], pr[M], we[2 * M];
+                for (int k = 0; k < M; k++) {
+                    element_draw d;
+                    draw_element(shape, &seed, &d);
+                    drawn_state(&d, mc, (bem_side)side, wagner, &st[k]);
+                    if (k > 0) { /* the block shares the first element's step and wing layers */
+                        bem_element_state one = st[0];
+                        const double om[3] = {st[k].omega[0], st[k].omega[1], st[k].omega[2]};
+                        const double ec[3] = {st[k].e_c[0], st[k].e_c[1], st[k].e_c[2]};
+                        const double n[3] = {st[k].n[0], st[k].n[1], st[k].n[2]};
+                        const double w_n = k == M - 1 ? 0.0 : st[k].w_n, w_c = k == M - 1 ? 0.0 : st[k].w_c;
+                        bem_element_state_element(&one, st[k].r_hat, st[k].c / one.length, one.dr, om, ec, n,
+                                                  w_c, w_n, st[k].a_n, st[k].wagner_e);
+                        st[k] = one;
+                    }
+                    r[k] = st[k].r, c[k] = st[k].c, U[k] = st[k].U, wn[k] = st[k].w_n, wc[k] = st[k].w_c;
+                    an[k] = st[k].a_n, pr[k] = st[k].pitch_rate;
+                    we[2 * k] = st[k].wagner_e[0], we[2 * k + 1] = st[k].wagner_e[1];
+                }
+                const bem_element_block b = {st[0].dr, r, c, U, wn, wc, an, pr, we};
+                for (int id = 0; id < BEM_EFFECT_COUNT; id++) {
+                    if (!bem_effect_has_block((bem_effect_id)id)) continue;
+                    double fac[M];
+                    for (int len = 1; len <= M; len += M - 1) {
+                        bem_effect_factor_block((bem_effect_id)id, &st[0], (size_t)len, &b, fac);
+                        for (int k = 0; k < len; k++) {
+                            double want[3], got[3];
+                            bem_effect_element((bem_effect_id)id, &st[k], want);
+                            const double *v = bem_effect_on_sigma_pa((bem_effect_id)id) ? st[k].sigma_pa : st[k].n;
+                            for (int i = 0; i < 3; i++) got[i] = fac[k] * v[i];
+                            bad += memcmp(got, want, sizeof got) != 0;
+                            checked++;
+                        }
+                    }
+                }
+            }
+    }
+    CHECK(bad == 0, "%d of %d block forces differ from bem_effect_element", bad, checked);
+    CHECK(!bem_effect_has_block(BEM_EFFECT_BODYDRAG), "body drag has no force per element");
+}
+
 /* bem_effect_shaped_add, the kind-at-once evaluation the engine uses for
  * diagnose's stall and Wagner members, against one bem_effect_shaped_at per
  * shape added to the same sums: bitwise, with and without the state's
@@ -580,6 +636,7 @@ int main(void)
     test_wingbeat_layer(&shape);
     test_wagner_shared(&shape);
     test_shaped_add(&shape);
+    test_factor_block(&shape);
     test_engine(&shape);
     bem_wing_shape_free(&shape);
     return check_summary("test_effects");

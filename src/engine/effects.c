@@ -255,23 +255,46 @@ static void scaled(const double v[3], double k, double f[3])
     for (int i = 0; i < 3; i++) f[i] = k * v[i];
 }
 
+/* Each effect's factor of n or sigma_Pa from the element's fields, the one
+ * expression of the scalar call and the block (bem_effect_factor_block). */
+static inline double clapfling_factor(const bem_element_state *st)
+{
+    return BEM_EFFECT_CPA_REF / BEM_CLAPFLING_NORM * st->fling;
+}
+
+static inline double rotational_factor(double rho, double U, double pitch_rate, double c, double dr)
+{
+    return -rho * U * pitch_rate * c * c * dr;
+}
+
+/* U^2 sin^2(alpha) cos(alpha) sign(w_n) = |w_n| w_n |w_c| / U. The quotient
+ * is formed even at U = 0 and dropped, so that the block has no branch. */
+static inline double lev_factor(double rho, double c, double dr, double w_n, double w_c, double U)
+{
+    const double k = 0.5 * rho * c * dr * fabs(w_n) * w_n * fabs(w_c) / U;
+    return U > 0.0 ? k : 0.0;
+}
+
+/* The product in the order of the engine's sigma_A (MODEL.md §6). */
+static inline double amscale_factor(double rho, double c, double dr, double a_n)
+{
+    const double ka = -(BEM_PI / 4.0) * rho * c * c * dr;
+    return ka * a_n;
+}
+
 void bem_effect_clapfling(const bem_element_state *st, double f[3])
 {
-    scaled(st->sigma_pa, BEM_EFFECT_CPA_REF / BEM_CLAPFLING_NORM * st->fling, f);
+    scaled(st->sigma_pa, clapfling_factor(st), f);
 }
 
 void bem_effect_rotational(const bem_element_state *st, double f[3])
 {
-    scaled(st->n, -st->rho * st->U * st->pitch_rate * st->c * st->c * st->dr, f);
+    scaled(st->n, rotational_factor(st->rho, st->U, st->pitch_rate, st->c, st->dr), f);
 }
 
 void bem_effect_lev(const bem_element_state *st, double f[3])
 {
-    /* U^2 sin^2(alpha) cos(alpha) sign(w_n) = |w_n| w_n |w_c| / U. */
-    double k = 0.0;
-    if (st->U > 0.0)
-        k = 0.5 * st->rho * st->c * st->dr * fabs(st->w_n) * st->w_n * fabs(st->w_c) / st->U;
-    scaled(st->n, k, f);
+    scaled(st->n, lev_factor(st->rho, st->c, st->dr, st->w_n, st->w_c, st->U), f);
 }
 
 /* Jones' Phi from its two exponentials (docs/effects.md "wagner"), in one
@@ -456,9 +479,7 @@ void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, 
 
 void bem_effect_amscale(const bem_element_state *st, double f[3])
 {
-    /* The product in the order of the engine's sigma_A (MODEL.md §6). */
-    const double ka = -(BEM_PI / 4.0) * st->rho * st->c * st->c * st->dr;
-    scaled(st->n, ka * st->a_n, f);
+    scaled(st->n, amscale_factor(st->rho, st->c, st->dr, st->a_n), f);
 }
 
 void bem_effect_bodydrag(const double v_body[3], double f[3])
@@ -478,6 +499,58 @@ void bem_effect_element(bem_effect_id id, const bem_element_state *st, double f[
     case BEM_EFFECT_COUNT: break;
     }
     f[0] = f[1] = f[2] = 0.0;
+}
+
+int bem_effect_on_sigma_pa(bem_effect_id id)
+{
+    return id == BEM_EFFECT_CLAPFLING || id == BEM_EFFECT_WAGNER;
+}
+
+int bem_effect_has_block(bem_effect_id id)
+{
+    return catalogue[id].level == BEM_EFFECT_ELEMENT;
+}
+
+BEM_CLONES_AVX2
+static void rotational_block(double rho, double dr, size_t m, const double *restrict c,
+                             const double *restrict U, const double *restrict pitch_rate,
+                             double *restrict fac)
+{
+    for (size_t k = 0; k < m; k++) fac[k] = rotational_factor(rho, U[k], pitch_rate[k], c[k], dr);
+}
+
+BEM_CLONES_AVX2
+static void lev_block(double rho, double dr, size_t m, const double *restrict c,
+                      const double *restrict w_n, const double *restrict w_c,
+                      const double *restrict U, double *restrict fac)
+{
+    for (size_t k = 0; k < m; k++) fac[k] = lev_factor(rho, c[k], dr, w_n[k], w_c[k], U[k]);
+}
+
+void bem_effect_factor_block(bem_effect_id id, const bem_element_state *st, size_t m,
+                             const bem_element_block *b, double *restrict fac)
+{
+    const double rho = st->rho, dr = b->dr;
+    switch (id) {
+    case BEM_EFFECT_CLAPFLING: {
+        const double k = clapfling_factor(st);
+        for (size_t j = 0; j < m; j++) fac[j] = k;
+        return;
+    }
+    case BEM_EFFECT_ROTATIONAL: rotational_block(rho, dr, m, b->c, b->U, b->pitch_rate, fac); return;
+    case BEM_EFFECT_LEV: lev_block(rho, dr, m, b->c, b->w_n, b->w_c, b->U, fac); return;
+    case BEM_EFFECT_WAGNER:
+        for (size_t j = 0; j < m; j++)
+            fac[j] = wagner_factor(st->wagner ? jones_phi(b->wagner_e[2 * j], b->wagner_e[2 * j + 1])
+                                              : bem_wagner_phi(wagner_tau_at(st, b->r[j], b->c[j])));
+        return;
+    case BEM_EFFECT_AMSCALE:
+        for (size_t j = 0; j < m; j++) fac[j] = amscale_factor(rho, b->c[j], dr, b->a_n[j]);
+        return;
+    case BEM_EFFECT_BODYDRAG:
+    case BEM_EFFECT_COUNT: break;
+    }
+    for (size_t j = 0; j < m; j++) fac[j] = 0.0;
 }
 
 void bem_effect_wingbeat(bem_effect_id id, const bem_element_state *st, double f[3])

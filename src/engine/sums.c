@@ -224,6 +224,64 @@ static void locate_fault(const bem_engine *e, const term_set *ts, const wing_ste
     }
 }
 
+/* Catalogue terms per chunk at most: each effect once, and room to spare. */
+#define BLOCK_TERMS 8
+
+/* 1 when the step's live terms are all from the catalogue, which
+ * catalogue_elements evaluates a chunk at a time (a wingbeat-level one,
+ * body drag, has no force per element: its sum stays the +0 it starts at). */
+static int catalogue_only(const term_set *ts)
+{
+    if (ts->n_live != ts->n_alone || ts->n_alone > BLOCK_TERMS) return 0;
+    for (int l = 0; l < ts->n_alone; l++)
+        if (!ts->t[ts->live[l]].catalogue) return 0;
+    return 1;
+}
+
+/* effect_elements for catalogue_only terms: the element fields and each
+ * term's factor in arrays (bem_effect_factor_block), then the forces added
+ * element by element in effect_elements' order, so that the sums are its
+ * own bitwise without a state filled per element. */
+static void catalogue_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
+                               const wing_flow *fl, size_t j0, size_t m, double dr,
+                               const double *we, const bem_element_state *st, double sum_pa[3])
+{
+    double n[3][CHUNK], sg[3][CHUNK], r[CHUNK], c[CHUNK], U[CHUNK], pr[CHUNK];
+    double fac[BLOCK_TERMS][CHUNK];
+    const double *F = ws->frame;
+    for (size_t k = 0; k < m; k++) {
+        const size_t j = j0 + k;
+        double ec_f[3], n_f[3];
+        flow_axes(fl, k, ec_f, n_f);
+        /* bem_mat3_vec's products, bem_element_state_element's fields */
+        for (int i = 0; i < 3; i++) n[i][k] = F[3 * i] * n_f[0] + F[3 * i + 1] * n_f[1] + F[3 * i + 2] * n_f[2];
+        r[k] = e->r_hat[j] * st->length;
+        c[k] = e->c_hat[j] * st->length;
+        U[k] = sqrt(fl->wc[k] * fl->wc[k] + fl->wn[k] * fl->wn[k]);
+        pr[k] = (ws->w.omega0[1] + ws->w.omegar[1] * e->rh[j]) + st->spin;
+        const double q = 0.5 * st->rho * c[k] * dr * U[k], qn = q * fl->wn[k];
+        for (int i = 0; i < 3; i++) sg[i][k] = qn * n[i][k];
+    }
+    const bem_element_block b = {dr, r, c, U, fl->wn, fl->wc, fl->an, pr, we};
+    int on_pa[BLOCK_TERMS], q[BLOCK_TERMS], nq = 0;
+    for (int l = 0; l < ts->n_alone; l++) {
+        const bem_effect_id id = ts->t[ts->live[l]].effect;
+        if (!bem_effect_has_block(id)) continue;
+        bem_effect_factor_block(id, st, m, &b, fac[nq]);
+        on_pa[nq] = bem_effect_on_sigma_pa(id);
+        q[nq++] = ts->live[l];
+    }
+    double(*acc)[3] = ts->xe;
+    for (size_t k = 0; k < m; k++) {
+        if (ts->n_pa)
+            for (int i = 0; i < 3; i++) sum_pa[i] += sg[i][k];
+        for (int l = 0; l < nq; l++) {
+            double(*v)[CHUNK] = on_pa[l] ? sg : n;
+            for (int i = 0; i < 3; i++) acc[q[l]][i] += fac[l][k] * v[i][k];
+        }
+    }
+}
+
 /* Regressors of elements j0..j0+m-1, added to ts->xe[term][axis] in lab axes
  * (N): the element layer of the state is formed from what the kernel
  * computed, so the effects cost no second pass over the kinematics. */
@@ -235,7 +293,9 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
     double(*acc)[3] = ts->xe;
     double wx[2 * CHUNK], we[2 * CHUNK];
     bem_element_state_wagner(st, e->r_hat + j0, e->c_hat + j0, m, wx, we);
-    for (size_t k = 0; k < m; k++) {
+    const int by_block = catalogue_only(ts);
+    if (by_block) catalogue_elements(e, ts, ws, fl, j0, m, dr, we, st, sum_pa);
+    for (size_t k = 0; k < m && !by_block; k++) {
         element_at(e, ws, fl, k, j0 + k, dr, we, st);
         if (ts->n_pa)
             for (int i = 0; i < 3; i++) sum_pa[i] += st->sigma_pa[i];

@@ -203,6 +203,22 @@ void bem_effect_lev(const bem_element_state *st, double f[3]);
 void bem_effect_wagner(const bem_element_state *st, double f[3]);
 /* Added mass: sigma_A itself, -(pi/4) rho c^2 dr a_n n; strength = scale - 1. */
 void bem_effect_amscale(const bem_element_state *st, double f[3]);
+/* The element effects of the catalogue a chunk of elements at a time:
+ * every one is a factor times the element's normal n (lab) or its
+ * sigma_Pa (bem_effect_on_sigma_pa). b holds the fields the element layer
+ * would, per element k < m (r, c in m; wagner_e at 2k, 2k + 1 with
+ * st->wagner); st the wingbeat, step and wing layers. fac[k] n, or fac[k]
+ * sigma_Pa, is then bem_effect_element's force at element k bitwise:
+ * each factor is the scalar call's expression. */
+typedef struct {
+    double dr;
+    const double *r, *c, *U, *w_n, *w_c, *a_n, *pitch_rate, *wagner_e;
+} bem_element_block;
+/* 1 for the effects bem_effect_factor_block evaluates (the element ones). */
+int bem_effect_has_block(bem_effect_id id);
+int bem_effect_on_sigma_pa(bem_effect_id id);
+void bem_effect_factor_block(bem_effect_id id, const bem_element_state *st, size_t m,
+                             const bem_element_block *b, double *restrict fac);
 /* Body drag from the mean body velocity V of the wingbeat:
  *   F = -1e-3 |V| V  (N for V in m/s);  strength k in mN/(m/s)^2. */
 void bem_effect_bodydrag(const double v_body[3], double f[3]);
