@@ -224,60 +224,79 @@ static void locate_fault(const bem_engine *e, const term_set *ts, const wing_ste
     }
 }
 
-/* Catalogue terms per chunk at most: each effect once, and room to spare. */
-#define BLOCK_TERMS 8
-
 /* 1 when the step's live terms are all from the catalogue, which
  * catalogue_elements evaluates a chunk at a time (a wingbeat-level one,
  * body drag, has no force per element: its sum stays the +0 it starts at). */
 static int catalogue_only(const term_set *ts)
 {
-    if (ts->n_live != ts->n_alone || ts->n_alone > BLOCK_TERMS) return 0;
+    if (ts->n_live != ts->n_alone) return 0;
     for (int l = 0; l < ts->n_alone; l++)
         if (!ts->t[ts->live[l]].catalogue) return 0;
     return 1;
 }
 
+/* The element fields catalogue_elements needs, for elements j0..j0+m-1:
+ * the lab normal n (bem_mat3_vec's products of the frame normal nf, whose
+ * y component is 0 when planar, with its product kept for the same bits),
+ * sigma_Pa (sg), r, c, U and the pitch rate, as bem_element_state_element
+ * forms them. */
+BEM_CLONES_AVX2
+static void catalogue_fields(const bem_engine *e, const wing_step *ws, const wing_flow *fl,
+                             const bem_element_state *st, size_t j0, size_t m, double dr,
+                             double (*restrict n)[CHUNK], double (*restrict sg)[CHUNK],
+                             double *restrict r, double *restrict c, double *restrict U,
+                             double *restrict pr)
+{
+    const double *F = ws->frame, L = st->length, rho = st->rho, spin = st->spin;
+    const double om0 = ws->w.omega0[1], omr = ws->w.omegar[1];
+    /* A planar normal's zero y component read from zeros: a select of the
+     * load would be a masked load from NULL, which the CPU assists slowly. */
+    static const double no_y[CHUNK];
+    const double *nf0 = fl->planar ? fl->sn : fl->n[0], *nf2 = fl->planar ? fl->cs : fl->n[2];
+    const double *nf1 = fl->planar ? no_y : fl->n[1];
+    for (size_t k = 0; k < m; k++) {
+        const size_t j = j0 + k;
+        const double a = nf0[k], b = nf1[k], d = nf2[k];
+        const double wc = fl->wc[k], wn = fl->wn[k];
+        r[k] = e->r_hat[j] * L;
+        c[k] = e->c_hat[j] * L;
+        U[k] = sqrt(wc * wc + wn * wn);
+        pr[k] = (om0 + omr * e->rh[j]) + spin;
+        const double qn = 0.5 * rho * c[k] * dr * U[k] * wn;
+        for (int i = 0; i < 3; i++) {
+            n[i][k] = F[3 * i] * a + F[3 * i + 1] * b + F[3 * i + 2] * d;
+            sg[i][k] = qn * n[i][k];
+        }
+    }
+}
+
 /* effect_elements for catalogue_only terms: the element fields and each
- * term's factor in arrays (bem_effect_factor_block), then the forces added
- * element by element in effect_elements' order, so that the sums are its
- * own bitwise without a state filled per element. */
+ * term's factor in arrays (bem_effect_factor_block), then each sum over the
+ * elements in their order, so that the sums are effect_elements' own
+ * bitwise without a state filled per element. */
 static void catalogue_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
                                const wing_flow *fl, size_t j0, size_t m, double dr,
                                const double *we, const bem_element_state *st, double sum_pa[3])
 {
     double n[3][CHUNK], sg[3][CHUNK], r[CHUNK], c[CHUNK], U[CHUNK], pr[CHUNK];
-    double fac[BLOCK_TERMS][CHUNK];
-    const double *F = ws->frame;
-    for (size_t k = 0; k < m; k++) {
-        const size_t j = j0 + k;
-        double ec_f[3], n_f[3];
-        flow_axes(fl, k, ec_f, n_f);
-        /* bem_mat3_vec's products, bem_element_state_element's fields */
-        for (int i = 0; i < 3; i++) n[i][k] = F[3 * i] * n_f[0] + F[3 * i + 1] * n_f[1] + F[3 * i + 2] * n_f[2];
-        r[k] = e->r_hat[j] * st->length;
-        c[k] = e->c_hat[j] * st->length;
-        U[k] = sqrt(fl->wc[k] * fl->wc[k] + fl->wn[k] * fl->wn[k]);
-        pr[k] = (ws->w.omega0[1] + ws->w.omegar[1] * e->rh[j]) + st->spin;
-        const double q = 0.5 * st->rho * c[k] * dr * U[k], qn = q * fl->wn[k];
-        for (int i = 0; i < 3; i++) sg[i][k] = qn * n[i][k];
+    double fac[CHUNK];
+    catalogue_fields(e, ws, fl, st, j0, m, dr, n, sg, r, c, U, pr);
+    for (int i = 0; ts->n_pa && i < 3; i++) {
+        double a = sum_pa[i];
+        for (size_t k = 0; k < m; k++) a += sg[i][k];
+        sum_pa[i] = a;
     }
     const bem_element_block b = {dr, r, c, U, fl->wn, fl->wc, fl->an, pr, we};
-    int on_pa[BLOCK_TERMS], q[BLOCK_TERMS], nq = 0;
     for (int l = 0; l < ts->n_alone; l++) {
-        const bem_effect_id id = ts->t[ts->live[l]].effect;
+        const int q = ts->live[l];
+        const bem_effect_id id = ts->t[q].effect;
         if (!bem_effect_has_block(id)) continue;
-        bem_effect_factor_block(id, st, m, &b, fac[nq]);
-        on_pa[nq] = bem_effect_on_sigma_pa(id);
-        q[nq++] = ts->live[l];
-    }
-    double(*acc)[3] = ts->xe;
-    for (size_t k = 0; k < m; k++) {
-        if (ts->n_pa)
-            for (int i = 0; i < 3; i++) sum_pa[i] += sg[i][k];
-        for (int l = 0; l < nq; l++) {
-            double(*v)[CHUNK] = on_pa[l] ? sg : n;
-            for (int i = 0; i < 3; i++) acc[q[l]][i] += fac[l][k] * v[i][k];
+        bem_effect_factor_block(id, st, m, &b, fac);
+        double(*v)[CHUNK] = bem_effect_on_sigma_pa(id) ? sg : n;
+        for (int i = 0; i < 3; i++) {
+            double a = ts->xe[q][i];
+            for (size_t k = 0; k < m; k++) a += fac[k] * v[i][k];
+            ts->xe[q][i] = a;
         }
     }
 }
