@@ -471,6 +471,9 @@ void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int
 
 int bem_effect_shape_scales_pa(const bem_effect_shape *sh) { return sh->kind == BEM_SHAPE_CLAPFLING; }
 
+/* The envelope in s / s_up; the other kinds' factors are their constants. */
+int bem_effect_shape_step_varies(const bem_effect_shape *sh) { return sh->kind == BEM_SHAPE_CLAPFLING; }
+
 void bem_effect_shaped(const bem_effect_shape *sh, const bem_element_state *st, double f[3])
 {
     int zero;

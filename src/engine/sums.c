@@ -177,7 +177,25 @@ typedef struct {
     /* The shapes live[n_alone..n_live-1]: their step factors, and their
      * step-side sums by axis (shaped_f[a * n + i]), which become their xe. */
     double *shaped_k, *shaped_f;
+    /* Per term its term_class, or TERM_VARIES when its step factor depends
+     * on the step (classify_terms), and the factor of the others. */
+    int *cls;
+    double *k_fixed;
 } term_set;
+
+/* How a step evaluates a term: by itself, as its factor times sigma_Pa, or
+ * with the other shapes of its kind. */
+enum { TERM_ALONE, TERM_PA, TERM_STALL, TERM_WAGNER, TERM_VARIES };
+
+static int term_class(const bem_term *t, double k_step)
+{
+    if (bem_term_scales_pa(t)) return TERM_PA;
+    switch (bem_term_batch_kind(t, k_step)) {
+    case BEM_SHAPE_STALL: return TERM_STALL;
+    case BEM_SHAPE_WAGNER: return TERM_WAGNER;
+    default: return TERM_ALONE;
+    }
+}
 
 /* The element layer of st at element k of the chunk (index j = j0 + k),
  * we the chunk's Wagner exponentials (bem_element_state_wagner). */
@@ -432,14 +450,51 @@ static void sweep_finish(const bem_engine *e, const bem_wingbeat *wb, const doub
                          const double d0[2][3], const double am[2][3], const double acc[3],
                          const double att[3], bem_sums *out);
 
-/* The terms evaluated as bem_effect_shaped_add's kind at this step, to
- * the front of ts->live. Every term is looked at again: the only ones a
- * step skips as zero scale sigma_Pa (clap-and-fling), which no kind takes. */
-static void append_kind(term_set *ts, bem_shape_kind kind)
+/* Each term's class and, unless it varies from step to step, its step
+ * factor, once per sweep: the same at every step (a stall angle's sine, a
+ * Wagner scale's exponent), so not formed and classified a hundred times. */
+static void classify_terms(term_set *ts, const bem_element_state *est)
 {
-    for (int q = 0; q < ts->n; q++)
-        if (!bem_term_scales_pa(&ts->t[q]) && bem_term_batch_kind(&ts->t[q], ts->k_step[q]) == kind)
-            ts->live[ts->n_live++] = q;
+    for (int q = 0; q < ts->n; q++) {
+        const bem_term *t = &ts->t[q];
+        int zero;
+        ts->cls[q] = TERM_VARIES;
+        if (bem_term_step_varies(t)) continue;
+        ts->k_fixed[q] = bem_term_step(t, est, &zero);
+        ts->cls[q] = term_class(t, ts->k_fixed[q]);
+    }
+}
+
+/* The terms live at this step into ts->live (term_set): a term that is
+ * zero at every element of the step (clap-and-fling outside its envelope)
+ * is skipped, since adding its zeros would leave the sums as they are,
+ * bitwise; then the shapes evaluated together, stall, then Wagner (no
+ * term's sum depends on where in the list it is). Only the skipped ones
+ * scale sigma_Pa, which no kind takes. */
+static void live_terms(term_set *ts, const bem_element_state *est)
+{
+    ts->n_live = ts->n_pa = 0;
+    for (int q = 0; q < ts->n; q++) {
+        int zero = 0, c = ts->cls[q];
+        if (c == TERM_VARIES) {
+            ts->k_step[q] = bem_term_step(&ts->t[q], est, &zero);
+            c = term_class(&ts->t[q], ts->k_step[q]);
+        } else {
+            ts->k_step[q] = ts->k_fixed[q];
+        }
+        if (zero) continue;
+        if (c == TERM_PA) ts->live[ts->n - 1 - ts->n_pa++] = q;
+        else if (c == TERM_ALONE) ts->live[ts->n_live++] = q;
+    }
+    ts->n_alone = ts->n_live;
+    for (int kind = TERM_STALL; kind <= TERM_WAGNER; kind++) {
+        if (kind == TERM_WAGNER) ts->n_stall = ts->n_live - ts->n_alone;
+        for (int q = 0; q < ts->n; q++) {
+            const int c = ts->cls[q] == TERM_VARIES ? term_class(&ts->t[q], ts->k_step[q]) : ts->cls[q];
+            if (c == kind) ts->live[ts->n_live++] = q;
+        }
+    }
+    for (int l = ts->n_alone; l < ts->n_live; l++) ts->shaped_k[l - ts->n_alone] = ts->k_step[ts->live[l]];
 }
 
 /* The stroke averages of wb with the quasi-steady point at f_q and the
@@ -463,6 +518,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
         /* The Wagner terms of an element share its two exponentials; a
          * sweep without them does not form them. */
         for (int q = 0; q < ts->n; q++) est->wagner |= bem_term_is_wagner(&ts->t[q]);
+        classify_terms(ts, est);
     }
     bem_kin blk[BEM_SAMPLER_BLOCK];
     for (int tau = 0; tau < n_t; tau++) {
@@ -475,26 +531,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
          * envelope), once per step rather than per element. */
         if (ts->element) {
             bem_element_state_step(est, &b, (double)tau / n_t);
-            /* A term that is zero at every element of the step (clap-and-fling
-             * outside its envelope) is skipped: adding its zeros would leave
-             * the sums as they are, bitwise. */
-            ts->n_live = ts->n_pa = 0;
-            for (int q = 0; q < ts->n; q++) {
-                int zero;
-                ts->k_step[q] = bem_term_step(&ts->t[q], est, &zero);
-                if (zero) continue;
-                if (bem_term_scales_pa(&ts->t[q])) ts->live[ts->n - 1 - ts->n_pa++] = q;
-                else if (bem_term_batch_kind(&ts->t[q], ts->k_step[q]) == BEM_SHAPE_NONE)
-                    ts->live[ts->n_live++] = q;
-            }
-            /* Then the shapes evaluated together, stall, then Wagner: no
-             * term's sum depends on where in the list it is. */
-            ts->n_alone = ts->n_live;
-            append_kind(ts, BEM_SHAPE_STALL);
-            ts->n_stall = ts->n_live - ts->n_alone;
-            append_kind(ts, BEM_SHAPE_WAGNER);
-            for (int l = ts->n_alone; l < ts->n_live; l++)
-                ts->shaped_k[l - ts->n_alone] = ts->k_step[ts->live[l]];
+            live_terms(ts, est);
         }
         for (int i = 0; i < 3; i++) {
             acc[i] += k->q[BEM_VAR_X + i][2];
@@ -559,10 +596,10 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
                          void *ctx, bem_sums *out, bem_error *err)
 {
     double extra[BEM_MAX_EXTRA][2][3], xe[BEM_MAX_EXTRA][3], k_step[BEM_MAX_EXTRA];
-    double shaped_k[BEM_MAX_EXTRA], shaped_f[3 * BEM_MAX_EXTRA];
-    int live[BEM_MAX_EXTRA];
+    double shaped_k[BEM_MAX_EXTRA], shaped_f[3 * BEM_MAX_EXTRA], k_fixed[BEM_MAX_EXTRA];
+    int live[BEM_MAX_EXTRA], cls[BEM_MAX_EXTRA];
     term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0, 0, 0, 0,
-                   shaped_k, shaped_f};
+                   shaped_k, shaped_f, cls, k_fixed};
     term_fault bad;
     bem_element_state est;
     bem_status st = sweep(e, wb, visit, ctx, &ts, out, &bad, &est, err);
@@ -576,7 +613,8 @@ bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_t
 {
     term_set ts = {terms, n, 0, (double(*)[2][3])scratch, (double(*)[3])(scratch + 6 * (size_t)n),
                    scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0, 0, 0, 0,
-                   scratch + 11 * (size_t)n, scratch + 12 * (size_t)n};
+                   scratch + 11 * (size_t)n, scratch + 12 * (size_t)n, (int *)(scratch + 15 * (size_t)n),
+                   scratch + 16 * (size_t)n};
     for (int q = 0; q < n; q++) ts.element |= !bem_term_is_wingbeat(&terms[q]);
     term_fault bad;
     bem_element_state est;

@@ -309,6 +309,11 @@ double bem_term_step(const bem_term *t, const bem_element_state *st, int *zero)
                                                             : 0.0;
 }
 
+int bem_term_step_varies(const bem_term *t)
+{
+    return !t->catalogue && bem_effect_shape_step_varies(&t->shape);
+}
+
 bem_shape_kind bem_term_batch_kind(const bem_term *t, double k_step)
 {
     if (t->catalogue) return BEM_SHAPE_NONE;

@@ -269,6 +269,9 @@ void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int
  * (clap-and-fling), so that a step's sum over the elements is the factor
  * times the step's sum of sigma_Pa: one product instead of one per element. */
 int bem_effect_shape_scales_pa(const bem_effect_shape *sh);
+/* 1 when the shape's step factor depends on the step (clap-and-fling's
+ * envelope); the others' are constants of the shape. */
+int bem_effect_shape_step_varies(const bem_effect_shape *sh);
 
 /* Jones' Wagner function Phi(tau), tau >= 0 in semichords. */
 double bem_wagner_phi(double tau);

@@ -81,6 +81,9 @@ void bem_term_element(const bem_term *t, const bem_element_state *st, double f[3
  * 0), formed once per step, and the element's force given it. *zero is set
  * to 1 when the force is zero at every element of the step. */
 double bem_term_step(const bem_term *t, const bem_element_state *st, int *zero);
+/* 0 when bem_term_step gives the same factor at every step and wingbeat and
+ * never sets *zero (all but a clap-and-fling shape's envelope). */
+int bem_term_step_varies(const bem_term *t);
 void bem_term_element_at(const bem_term *t, const bem_element_state *st, double k_step,
                          double f[3]);
 void bem_term_wingbeat(const bem_term *t, const bem_element_state *st, const bem_wingbeat *wb,
