@@ -33,7 +33,16 @@ done
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/bemfit-cli.XXXXXX") || exit 2
 # 0755 so that the unreadable-file case can run bemfit as an unprivileged user.
 chmod 755 "$WORK"
-trap 'chmod -R u+rwX "$WORK" 2>/dev/null; rm -rf "$WORK"' EXIT
+# A failed run keeps it, so that the files of the failing check can be read.
+cleanup() {
+    chmod -R u+rwX "$WORK" 2>/dev/null
+    if [ "${N_FAIL:-0}" -gt 0 ]; then
+        echo "$0: $N_FAIL checks failed; their work directory is kept: $WORK" >&2
+    else
+        rm -rf "$WORK"
+    fi
+}
+trap cleanup EXIT
 cd "$WORK" || exit 2
 umask 022
 
