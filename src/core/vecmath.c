@@ -166,14 +166,6 @@ static const double AT0 = 3.33333333333329318027e-01, AT1 = -1.99999999998764832
                     AT8 = 4.97687799461593236017e-02, AT9 = -3.65315727442169155270e-02,
                     AT10 = 1.62858201153657823623e-02;
 
-/* m ? a : b by the bits. GCC if-converts a chain of more than a few
- * conditional expressions into branches, and then the loop stays scalar. */
-static inline double pick(int m, double a, double b)
-{
-    const uint64_t k = -(uint64_t)m;
-    return of_bits((bits_of(a) & k) | (bits_of(b) & ~k));
-}
-
 /* atan t for 0 <= t <= BEM_ATAN_FAST_MAX: t moved next to c = 0, 1/2, 1,
  * 3/2 or infinity, u = (t - c) / (1 + c t) (or -1/t), atan t = atan c +
  * atan u. Each candidate is formed and then chosen, with no branch. Near 0
@@ -182,10 +174,14 @@ static inline double pick(int m, double a, double b)
 static inline double atan_reduced(double t)
 {
     const int a = t >= 0.4375, b = t >= 0.6875, c = t >= 1.1875, d = t >= 2.4375;
-    const double k = pick(c, 1.5, pick(b, 1.0, pick(a, 0.5, 0.0)));
-    const double num = pick(d, -1.0, t - k), den = pick(d, t, 1.0 + k * t);
-    const double hi = pick(d, ATAN_INF_HI, pick(c, ATAN_3HALF_HI, pick(b, ATAN_ONE_HI, pick(a, ATAN_HALF_HI, 0.0))));
-    const double lo = pick(d, ATAN_INF_LO, pick(c, ATAN_3HALF_LO, pick(b, ATAN_ONE_LO, pick(a, ATAN_HALF_LO, 0.0))));
+    const double k = bem_select(c, 1.5, bem_select(b, 1.0, bem_select(a, 0.5, 0.0)));
+    const double num = bem_select(d, -1.0, t - k), den = bem_select(d, t, 1.0 + k * t);
+    const double hi = bem_select(d, ATAN_INF_HI,
+                                 bem_select(c, ATAN_3HALF_HI,
+                                            bem_select(b, ATAN_ONE_HI, bem_select(a, ATAN_HALF_HI, 0.0))));
+    const double lo = bem_select(d, ATAN_INF_LO,
+                                 bem_select(c, ATAN_3HALF_LO,
+                                            bem_select(b, ATAN_ONE_LO, bem_select(a, ATAN_HALF_LO, 0.0))));
     const double u = num / den, z = u * u, w = z * z;
     const double s1 = z * (AT0 + w * (AT2 + w * (AT4 + w * (AT6 + w * (AT8 + w * AT10)))));
     const double s2 = w * (AT1 + w * (AT3 + w * (AT5 + w * (AT7 + w * AT9))));
@@ -197,7 +193,7 @@ static inline double atan_reduced(double t)
 static inline double atan_ratio(double y, double x)
 {
     const double t = fabs(y) / fabs(x);
-    return pick((t == 0.0) | ((t >= 0x1p-1022) & (t <= BEM_ATAN_FAST_MAX)), t, (double)NAN);
+    return bem_select((t == 0.0) | ((t >= 0x1p-1022) & (t <= BEM_ATAN_FAST_MAX)), t, (double)NAN);
 }
 
 double bem_atan2_abs(double y, double x)
@@ -214,7 +210,7 @@ static void atan2_abs_block(const double *y, const double *x, size_t n, double *
     for (size_t i = 0; i < n; i++) {
         const double t = atan_ratio(y[i], x[i]);
         const int fast = t == t;
-        a[i] = pick(fast, atan_reduced(pick(fast, t, 0.0)), (double)NAN);
+        a[i] = bem_select(fast, atan_reduced(bem_select(fast, t, 0.0)), (double)NAN);
     }
 }
 

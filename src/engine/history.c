@@ -14,44 +14,71 @@ typedef struct {
     bem_alpha_hist *hist;
 } history_ctx;
 
-/* Lift, drag and added mass over elements j0..j0+m-1, frame axes, N. */
-static void history_elements(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
-                             history_ctx *h, double x[3][3])
+/* Each element's lift, drag and added-mass terms (frame axes, N), its
+ * angle of attack and histogram weight, in arrays: the operations of the element loop
+ * this replaced, in their order, so the same bits, in a loop that
+ * vectorises. A planar flow's zero y components are read from zeros. */
+typedef struct {
+    double lift[3][CHUNK], drag[3][CHUNK], am[3][CHUNK], wgt[CHUNK], alpha[CHUNK];
+} history_terms;
+
+BEM_CLONES_AVX2
+static void history_terms_of(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
+                             double c_pa, double c_d0, history_terms *restrict o)
 {
-    double alpha_of[CHUNK];
-    bem_atan2_abs_n(fl->wn, fl->wc, m, alpha_of);
+    static const double zero[CHUNK];
+    const double *n0 = fl->planar ? fl->sn : fl->n[0], *n1 = fl->planar ? zero : fl->n[1];
+    const double *n2 = fl->planar ? fl->cs : fl->n[2];
+    const double *e0 = fl->planar ? fl->cs : fl->ec[0], *e1 = fl->planar ? zero : fl->ec[1];
+    /* planar e_c = (c, 0, -s): its z component the sine times -1, exactly */
+    const double *e2 = fl->planar ? fl->sn : fl->ec[2], e2_sign = fl->planar ? -1.0 : 1.0;
     for (size_t k = 0; k < m; k++) {
         const double wc = fl->wc[k], wn = fl->wn[k];
         const double U = sqrt(wc * wc + wn * wn), q = e->kq[j0 + k] * U;
-        const double alpha = alpha_of[k];
-        double ec[3], n[3], pa[3], u[3], d0[3], amv[3], qs[3];
-        flow_axes(fl, k, ec, n);
+        const double ec[3] = {e0[k], e1[k], e2_sign * e2[k]};
+        const double n[3] = {n0[k], n1[k], n2[k]};
+        double pa[3], u[3], d0[3], qs[3];
         for (int i = 0; i < 3; i++) {
             u[i] = wc * ec[i] + wn * n[i];
             pa[i] = q * wn * n[i];
             d0[i] = q * u[i];
-            amv[i] = e->ka[j0 + k] * fl->an[k] * n[i];
+            o->am[i][k] = e->ka[j0 + k] * fl->an[k] * n[i];
         }
         /* The pressure term splits along u^ = u / U (u^ = 0 where U = 0). */
-        double kd = 0.0;
-        if (U > 0.0) kd = (pa[0] * u[0] + pa[1] * u[1] + pa[2] * u[2]) / (U * U);
+        const double kd_u = (pa[0] * u[0] + pa[1] * u[1] + pa[2] * u[2]) / (U * U);
+        const double kd = bem_select(U > 0.0, kd_u, 0.0);
         for (int i = 0; i < 3; i++) {
             const double d_p = kd * u[i], l_p = pa[i] - d_p;
-            x[0][i] += h->c_pa * l_p;
-            x[1][i] += h->c_pa * d_p + h->c_d0 * d0[i];
-            x[2][i] += amv[i];
-            qs[i] = h->c_pa * pa[i] + h->c_d0 * d0[i];
+            o->lift[i][k] = c_pa * l_p;
+            o->drag[i][k] = c_pa * d_p + c_d0 * d0[i];
+            qs[i] = c_pa * pa[i] + c_d0 * d0[i];
         }
-        if (j0 + k == h->j_mid) h->alpha_mid = alpha / BEM_DEG;
-        if (h->hist) {
-            const double wgt = sqrt(qs[0] * qs[0] + qs[1] * qs[1] + qs[2] * qs[2]) * MN;
-            int bin = (int)floor(alpha / BEM_DEG);
-            if (bin >= BEM_ALPHA_BINS) bin = BEM_ALPHA_BINS - 1;
-            h->hist->weight[bin] += wgt;
-            h->hist->total += wgt;
-            h->hist->steps[bin] += 1.0;
-            h->hist->n_steps += 1.0;
-        }
+        o->wgt[k] = sqrt(qs[0] * qs[0] + qs[1] * qs[1] + qs[2] * qs[2]) * MN;
+    }
+}
+
+/* Lift, drag and added mass over elements j0..j0+m-1 added to x (frame
+ * axes, N), each sum over the elements in their order, and the histogram. */
+static void history_elements(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
+                             history_ctx *h, double x[3][3])
+{
+    history_terms t;
+    bem_atan2_abs_n(fl->wn, fl->wc, m, t.alpha);
+    history_terms_of(e, fl, j0, m, h->c_pa, h->c_d0, &t);
+    for (int i = 0; i < 3; i++) {
+        double l = x[0][i], d = x[1][i], a = x[2][i];
+        for (size_t k = 0; k < m; k++) l += t.lift[i][k], d += t.drag[i][k], a += t.am[i][k];
+        x[0][i] = l, x[1][i] = d, x[2][i] = a;
+    }
+    if (h->j_mid >= j0 && h->j_mid < j0 + m) h->alpha_mid = t.alpha[h->j_mid - j0] / BEM_DEG;
+    if (!h->hist) return;
+    for (size_t k = 0; k < m; k++) {
+        int bin = (int)floor(t.alpha[k] / BEM_DEG);
+        if (bin >= BEM_ALPHA_BINS) bin = BEM_ALPHA_BINS - 1;
+        h->hist->weight[bin] += t.wgt[k];
+        h->hist->total += t.wgt[k];
+        h->hist->steps[bin] += 1.0;
+        h->hist->n_steps += 1.0;
     }
 }
 

@@ -21,4 +21,22 @@
 #define BEM_CLONES_AVX512
 #endif
 
+#include <stdint.h>
+#include <string.h>
+
+/* m ? a : b by the bits, for a cloned loop: GCC keeps an ordered comparison
+ * that selects (it may raise a flag) and a chain of more than a few
+ * conditional expressions as branches, and the loop then stays scalar. */
+static inline double bem_select(int m, double a, double b)
+{
+    const uint64_t k = -(uint64_t)m;
+    uint64_t ua, ub;
+    memcpy(&ua, &a, sizeof ua);
+    memcpy(&ub, &b, sizeof ub);
+    const uint64_t r = (ua & k) | (ub & ~k);
+    double out;
+    memcpy(&out, &r, sizeof out);
+    return out;
+}
+
 #endif
