@@ -112,7 +112,7 @@ int cmd_ablate(char *cmd, cli_opts *o, void *arg)
     const int json = o->out.json, quiet = o->p.quiet;
 
     cli_study s;
-    if (cli_study_load(cmd, data, &o->mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o->mo, CLI_LOAD_BOTH, quiet, &s) != CLI_OK) return CLI_DATA;
     ao->base = s.mo.opt;
     ao->shape = &s.shape;
     bem_error err = {0};

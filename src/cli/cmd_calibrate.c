@@ -223,7 +223,7 @@ int cmd_calibrate(char *cmd, cli_opts *o, void *arg)
     spec.estimator = o->est;
     const double t0 = now();
     cli_study s;
-    if (cli_study_load(cmd, o->p.data, &o->mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, o->p.data, &o->mo, CLI_LOAD_BOTH, quiet, &s) != CLI_OK) return CLI_DATA;
     int rc = CLI_DATA;
     bem_error err = {0};
     bem_calibrate_result r;

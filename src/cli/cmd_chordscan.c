@@ -104,7 +104,7 @@ int cmd_chordscan(char *cmd, cli_opts *o, void *arg)
         return cli_usage_error(cmd, "--chord has no meaning here: the scan varies the reference point");
 
     cli_study s;
-    if (cli_study_load(cmd, data, &o->mo, 1, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o->mo, CLI_LOAD_KINEMATICS, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
     int rc = CLI_DATA;
     bem_chordscan_result r = {0};

@@ -153,7 +153,7 @@ static int build(const char *cmd, const cli_opts *o, const hover_own *own)
 {
     if (!o->p.data) return cli_usage_error(cmd, "--build needs a DATA wingbeat table");
     cli_study s;
-    if (cli_study_load(cmd, o->p.data, &o->mo, 1, o->p.quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, o->p.data, &o->mo, CLI_LOAD_KINEMATICS, o->p.quiet, &s) != CLI_OK) return CLI_DATA;
     bem_hover_build_result r;
     bem_error err = {0};
     int rc = CLI_DATA;

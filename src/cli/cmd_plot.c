@@ -49,7 +49,7 @@ int cmd_plot(char *cmd, cli_opts *o, void *arg)
     if (!svg) return cli_usage_error(cmd, "missing --svg DIR (where the figures go)");
 
     cli_study s;
-    if (cli_study_load(cmd, data, &o->mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, &o->mo, CLI_LOAD_BOTH, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
     const bem_model spec = {.estimator = o->est};
     bem_fit m;

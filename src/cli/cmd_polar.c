@@ -46,7 +46,7 @@ int cmd_polar(char *cmd, cli_opts *o, void *arg)
     if (svg && o->p.data) {
         cli_study s;
         bem_error err = {0};
-        if (cli_study_load(cmd, o->p.data, &o->mo, 0, 1, &s) != CLI_OK) goto done;
+        if (cli_study_load(cmd, o->p.data, &o->mo, CLI_LOAD_BOTH, 1, &s) != CLI_OK) goto done;
         bem_status st = BEM_OK;
         if (cli_study_has_kinematics(&s)) {
             st = bem_alpha_hist_set(h.eng, s.ds.n, s.set.wb, co.c_pa, co.c_d0, &all, &err);

@@ -47,7 +47,7 @@ int report_run(const char *cmd, const char *data, const cli_model_opts *mo,
     cli_progress_init(&pr, cmd, quiet);
     const int N = 8;
     stage(&pr, 1, N, "reading the data", 0);
-    if (cli_study_load(cmd, data, mo, 0, quiet, &r->s) != CLI_OK) return 0;
+    if (cli_study_load(cmd, data, mo, CLI_LOAD_BOTH, quiet, &r->s) != CLI_OK) return 0;
     if (r->steps &&
         cli_study_load_steps(cmd, data, r->steps, mo, quiet, &r->trs, &r->tr) != CLI_OK)
         return 0;

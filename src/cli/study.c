@@ -62,9 +62,10 @@ void cli_study_free(cli_study *s)
     bem_wing_shape_free(&s->shape);
 }
 
-int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, int need_kin,
+int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, cli_load what,
                    int quiet, cli_study *s)
 {
+    const int need_kin = what == CLI_LOAD_KINEMATICS;
     memset(s, 0, sizeof *s);
     s->data = data;
     s->mo = *mo;
@@ -72,7 +73,7 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     char *spooled = NULL;
     const char *path = data;
     /* Only the two readings below need a file that can be read twice. */
-    if (!need_kin && !cli_regular_file(data)) {
+    if (what == CLI_LOAD_BOTH && !cli_regular_file(data)) {
         if (!(spooled = spool(cmd, data))) return CLI_DATA;
         path = spooled;
     }
@@ -94,8 +95,11 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     cli_progress pr;
     cli_progress_init(&pr, cmd, quiet);
     cli_progress_begin(&pr, "reading wingbeats", 0);
-    bem_status st = bem_study_load(path, eng, quiet ? NULL : cli_warn, name, cli_progress_cb, &pr,
-                                   &s->ds, &s->set, &err);
+    bem_status st = what == CLI_LOAD_SUMS
+                        ? bem_dataset_load(path, eng, quiet ? NULL : cli_warn, name, cli_progress_cb,
+                                           &pr, &s->ds, &err)
+                        : bem_study_load(path, eng, quiet ? NULL : cli_warn, name, cli_progress_cb,
+                                         &pr, &s->ds, &s->set, &err);
     cli_progress_done(&pr);
     bem_engine_free(eng);
     if (st != BEM_OK) {
@@ -195,7 +199,7 @@ int cli_coef_resolve(const char *cmd, const char *data, const cli_model_opts *mo
         return CLI_OK;
     }
     cli_study s;
-    if (cli_study_load(cmd, data, mo, 0, quiet, &s) != CLI_OK) return CLI_DATA;
+    if (cli_study_load(cmd, data, mo, CLI_LOAD_SUMS, quiet, &s) != CLI_OK) return CLI_DATA;
     bem_error err = {0};
     const bem_model spec = {0};
     bem_fit m;

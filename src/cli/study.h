@@ -27,11 +27,15 @@ typedef struct {
     bem_wingbeat_set set;
 } cli_study;
 
-/* Load DATA with the model options. need_kin: the kinematics alone, for an
- * analysis that computes its own sums: a sums table is an error and ds.sums
- * is NULL. quiet: no warnings. Prints its own errors; returns CLI_OK or
- * CLI_DATA. */
-int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, int need_kin,
+/* What cli_study_load reads: the sums and the kinematics of the same rows
+ * (two readings, standard input spooled to a file), the kinematics alone
+ * (for an analysis that computes its own sums: a sums table is an error and
+ * ds.sums is NULL), or the sums alone (one reading; set stays empty). */
+typedef enum { CLI_LOAD_BOTH, CLI_LOAD_KINEMATICS, CLI_LOAD_SUMS } cli_load;
+
+/* Load DATA with the model options. quiet: no warnings. Prints its own
+ * errors; returns CLI_OK or CLI_DATA. */
+int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, cli_load what,
                    int quiet, cli_study *s);
 void cli_study_free(cli_study *s);
 int cli_study_has_kinematics(const cli_study *s);
