@@ -179,6 +179,21 @@ static inline void flow_axes(const wing_flow *fl, size_t k, double ec[3], double
     }
 }
 
+/* flow_axes for a loop over the chunk that vectorises: the components of
+ * n and e_c as arrays. A planar flow's y components are read from zeros (a
+ * select of the load would be a masked load from NULL, which the CPU
+ * assists slowly), and the z of its e_c is its sine times *ec_z_sign = -1,
+ * exactly flow_axes' -s; otherwise the sign is 1. */
+static inline void flow_axis_arrays(const wing_flow *fl, const double *n[3], const double *ec[3],
+                                    double *ec_z_sign)
+{
+    static const double zeros[CHUNK];
+    const int p = fl->planar;
+    n[0] = p ? fl->sn : fl->n[0], n[1] = p ? zeros : fl->n[1], n[2] = p ? fl->cs : fl->n[2];
+    ec[0] = p ? fl->cs : fl->ec[0], ec[1] = p ? zeros : fl->ec[1], ec[2] = p ? fl->sn : fl->ec[2];
+    *ec_z_sign = p ? -1.0 : 1.0;
+}
+
 /* acc[i] += frame x[i] for the three vectors x given in frame components. */
 static inline void frame_add(const double frame[9], double x[3][3], double *acc[3])
 {

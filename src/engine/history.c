@@ -15,9 +15,9 @@ typedef struct {
 } history_ctx;
 
 /* Each element's lift, drag and added-mass terms (frame axes, N), its
- * angle of attack and histogram weight, in arrays: the operations of the element loop
- * this replaced, in their order, so the same bits, in a loop that
- * vectorises. A planar flow's zero y components are read from zeros. */
+ * angle of attack and histogram weight, in arrays: the operations of the
+ * element loop this replaced, in their order, so the same bits, in a loop
+ * that vectorises (flow_axis_arrays). */
 typedef struct {
     double lift[3][CHUNK], drag[3][CHUNK], am[3][CHUNK], wgt[CHUNK], alpha[CHUNK];
 } history_terms;
@@ -26,17 +26,14 @@ BEM_CLONES_AVX2
 static void history_terms_of(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
                              double c_pa, double c_d0, history_terms *restrict o)
 {
-    static const double zero[CHUNK];
-    const double *n0 = fl->planar ? fl->sn : fl->n[0], *n1 = fl->planar ? zero : fl->n[1];
-    const double *n2 = fl->planar ? fl->cs : fl->n[2];
-    const double *e0 = fl->planar ? fl->cs : fl->ec[0], *e1 = fl->planar ? zero : fl->ec[1];
-    /* planar e_c = (c, 0, -s): its z component the sine times -1, exactly */
-    const double *e2 = fl->planar ? fl->sn : fl->ec[2], e2_sign = fl->planar ? -1.0 : 1.0;
+    const double *na[3], *eca[3];
+    double ec_z_sign;
+    flow_axis_arrays(fl, na, eca, &ec_z_sign);
     for (size_t k = 0; k < m; k++) {
         const double wc = fl->wc[k], wn = fl->wn[k];
         const double U = sqrt(wc * wc + wn * wn), q = e->kq[j0 + k] * U;
-        const double ec[3] = {e0[k], e1[k], e2_sign * e2[k]};
-        const double n[3] = {n0[k], n1[k], n2[k]};
+        const double ec[3] = {eca[0][k], eca[1][k], ec_z_sign * eca[2][k]};
+        const double n[3] = {na[0][k], na[1][k], na[2][k]};
         double pa[3], u[3], d0[3], qs[3];
         for (int i = 0; i < 3; i++) {
             u[i] = wc * ec[i] + wn * n[i];

@@ -254,8 +254,8 @@ static int catalogue_only(const term_set *ts)
 }
 
 /* The element fields catalogue_elements needs, for elements j0..j0+m-1:
- * the lab normal n (bem_mat3_vec's products of the frame normal nf, whose
- * y component is 0 when planar, with its product kept for the same bits),
+ * the lab normal n (bem_mat3_vec's products of the frame normal nf, a
+ * planar one's zero y component's product kept for the same bits),
  * sigma_Pa (sg), r, c, U and the pitch rate, as bem_element_state_element
  * forms them. */
 BEM_CLONES_AVX2
@@ -267,14 +267,12 @@ static void catalogue_fields(const bem_engine *e, const wing_step *ws, const win
 {
     const double *F = ws->frame, L = st->length, rho = st->rho, spin = st->spin;
     const double om0 = ws->w.omega0[1], omr = ws->w.omegar[1];
-    /* A planar normal's zero y component read from zeros: a select of the
-     * load would be a masked load from NULL, which the CPU assists slowly. */
-    static const double no_y[CHUNK];
-    const double *nf0 = fl->planar ? fl->sn : fl->n[0], *nf2 = fl->planar ? fl->cs : fl->n[2];
-    const double *nf1 = fl->planar ? no_y : fl->n[1];
+    const double *nf[3], *ecf[3];
+    double ec_z_sign;
+    flow_axis_arrays(fl, nf, ecf, &ec_z_sign);
     for (size_t k = 0; k < m; k++) {
         const size_t j = j0 + k;
-        const double a = nf0[k], b = nf1[k], d = nf2[k];
+        const double a = nf[0][k], b = nf[1][k], d = nf[2][k];
         const double wc = fl->wc[k], wn = fl->wn[k];
         r[k] = e->r_hat[j] * L;
         c[k] = e->c_hat[j] * L;
