@@ -567,6 +567,37 @@ static void test_engine(const bem_wing_shape *shape)
         }
     }
 
+    /* The catalogue's chunk path (every live term from the catalogue) against
+     * the element-by-element path the same terms take beside a shape: the
+     * same columns, bitwise, on the fast and the reference kernels. */
+    {
+        enum { NC = 5 };
+        const bem_effect_id ids[NC] = {BEM_EFFECT_CLAPFLING, BEM_EFFECT_ROTATIONAL, BEM_EFFECT_LEV,
+                                       BEM_EFFECT_WAGNER, BEM_EFFECT_AMSCALE};
+        bem_term terms[NC + 1];
+        memset(terms, 0, sizeof terms);
+        for (int q = 0; q < NC; q++) terms[q].catalogue = 1, terms[q].effect = ids[q];
+        terms[NC].shape.kind = BEM_SHAPE_STALL;
+        terms[NC].shape.p[0] = 0.3;
+        bem_options ro;
+        bem_options_default(&ro);
+        ro.kernel = BEM_KERNEL_REFERENCE;
+        bem_engine *ref = bem_engine_new(&ro, shape, &err);
+        CHECK(ref != NULL, "reference engine: %s", err.msg);
+        for (int kern = 0; ref && kern < 2; kern++)
+            for (int i = 0; i < N; i++) {
+                bem_engine *en = kern ? ref : plain;
+                double scratch[BEM_COLUMNS_SCRATCH(NC + 1)], alone[3 * NC], beside[3 * (NC + 1)];
+                CHECK(bem_engine_columns(en, &wbs[i], terms, NC, scratch, alone, &err) == BEM_OK &&
+                          bem_engine_columns(en, &wbs[i], terms, NC + 1, scratch, beside, &err) == BEM_OK,
+                      "columns: %s", err.msg);
+                CHECK(!memcmp(alone, beside, sizeof alone),
+                      "%s kernel, wingbeat %d: the catalogue's chunk path is not bitwise its element path",
+                      kern ? "reference" : "fast", i);
+            }
+        bem_engine_free(ref);
+    }
+
     /* The Wagner terms of a sweep share the element's exponentials at k = 1:
      * each k = 2^m against k one ulp above it, which takes the direct exp
      * (tau / k moves by an ulp, far below the tolerance), and k = 1 bitwise
