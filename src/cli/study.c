@@ -53,6 +53,40 @@ static char *spool(const char *cmd, const char *data)
     return path;
 }
 
+/* What the readings of a spooled copy say names the data as the user gave
+ * it, "<stdin>" as every reader of standard input does, not the copy. */
+typedef struct {
+    char cmd[64];            /* cli_warn's context */
+    const char *path, *name; /* the copy's path and the data's name; path NULL: not spooled */
+} spool_names;
+
+static void spool_rename(const spool_names *sn, char *msg, size_t size)
+{
+    if (!sn->path) return;
+    const size_t lp = strlen(sn->path), ln = strlen(sn->name);
+    char out[BEM_ERROR_MSG_MAX];
+    size_t o = 0;
+    for (const char *m = msg; *m && o + 1 < sizeof out;) {
+        if (strncmp(m, sn->path, lp) == 0 && o + ln < sizeof out) {
+            memcpy(out + o, sn->name, ln);
+            o += ln, m += lp;
+        } else {
+            out[o++] = *m++;
+        }
+    }
+    out[o] = '\0';
+    snprintf(msg, size, "%s", out);
+}
+
+static void spool_warn(void *ctx, const char *msg)
+{
+    spool_names *sn = ctx;
+    char buf[BEM_ERROR_MSG_MAX];
+    snprintf(buf, sizeof buf, "%s", msg);
+    spool_rename(sn, buf, sizeof buf);
+    cli_warn(sn->cmd, buf);
+}
+
 int cli_study_has_kinematics(const cli_study *s) { return s->set.n > 0; }
 
 void cli_study_free(cli_study *s)
@@ -78,11 +112,11 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
         path = spooled;
     }
     int rc = CLI_DATA;
-    char name[64]; /* the warning callback's context */
-    snprintf(name, sizeof name, "%s", cmd);
+    spool_names sn = {.path = spooled, .name = strcmp(data, "-") == 0 ? "<stdin>" : data};
+    snprintf(sn.cmd, sizeof sn.cmd, "%s", cmd);
     if (need_kin) { /* one reading, no engine: the analysis computes its own sums */
         if (!cli_wing_shape(cmd, mo, &s->shape)) goto done;
-        if (bem_dataset_load_kinematics(path, quiet ? NULL : cli_warn, name, &s->ds, &s->set,
+        if (bem_dataset_load_kinematics(path, quiet ? NULL : spool_warn, &sn, &s->ds, &s->set,
                                         &err) != BEM_OK) {
             cli_fail(cmd, &err);
             goto done;
@@ -96,18 +130,19 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     cli_progress_init(&pr, cmd, quiet);
     cli_progress_begin(&pr, "reading wingbeats", 0);
     bem_status st = what == CLI_LOAD_SUMS
-                        ? bem_dataset_load(path, eng, quiet ? NULL : cli_warn, name, cli_progress_cb,
+                        ? bem_dataset_load(path, eng, quiet ? NULL : spool_warn, &sn, cli_progress_cb,
                                            &pr, &s->ds, &err)
-                        : bem_study_load(path, eng, quiet ? NULL : cli_warn, name, cli_progress_cb,
+                        : bem_study_load(path, eng, quiet ? NULL : spool_warn, &sn, cli_progress_cb,
                                          &pr, &s->ds, &s->set, &err);
     cli_progress_done(&pr);
     bem_engine_free(eng);
     if (st != BEM_OK) {
+        spool_rename(&sn, err.msg, sizeof err.msg);
         cli_fail(cmd, &err);
         goto done;
     }
     if (s->ds.kind == BEM_INPUT_SUMS && mo->any && !quiet)
-        cli_warn(name, "model options (--steps, --chord, ...) have no effect on a sums "
+        spool_warn(&sn, "model options (--steps, --chord, ...) have no effect on a sums "
                        "table: its sums were computed when it was written");
     rc = CLI_OK;
 done:

@@ -6,6 +6,12 @@ non-numeric field | ^bemfit fit: nonnum\.csv:3:[0-9]+: column 'mass_mg': expecte
 empty required field | ^bemfit fit: empty_mass\.csv:3:[0-9]+: column 'mass_mg': expected a number.*, got an empty field$ | fit empty_mass.csv
 empty c0 | ^bemfit fit: empty_c0\.csv:3:[0-9]+: column 'phiR_c0': expected a number, got an empty field$ | fit empty_c0.csv
 EOF
+# Commands that read their data twice copy standard input to a temporary
+# file; what they say of it names standard input, never the copy.
+check "read twice from stdin: report" 1 "^bemfit report: <stdin>:3:[0-9]+: column 'mass_mg': expected a number, got \"abc\"$" \
+    --stdout-empty --stdin nonnum.csv -- report - -q -o rep_stdin
+check "read twice from stdin: ablate" 1 "^bemfit ablate: <stdin>:3:[0-9]+: column 'mass_mg': expected a number, got \"abc\"$" \
+    --stdout-empty --stdin nonnum.csv -- ablate - -q
 check "empty harmonic coefficient is zero" 0 "" --accepted -- fit empty_b4.csv
 check_table 1 --stdout-empty <<'EOF'
 nan | ^bemfit fit: nan\.csv:3:[0-9]+: column 'phiR_a1': expected a number, got "nan"$ | fit nan.csv
