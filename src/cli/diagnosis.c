@@ -76,7 +76,8 @@ static int widen_design(const char *cmd, cli_diagnosis *dg)
 
 /* The second pass evaluates rows COV_BATCH at a time on the engine's
  * threads, each row whole by one thread's evaluators and written to its own
- * place, so that the results do not depend on the thread count. */
+ * place, so that the results do not depend on the thread count; the calling
+ * thread reads the next batch meanwhile. */
 #define COV_BATCH 256
 
 typedef struct {
@@ -113,6 +114,40 @@ static void cov_one(void *ctx, int worker, size_t j)
     }
 }
 
+/* A batch of rows read for the second pass: each row and its frozen-
+ * translation copy, and its line. */
+typedef struct {
+    bem_wingbeat_batch b;
+    long line[COV_BATCH];
+    int end; /* the table ended with (or, beyond row n, before) this batch */
+} cov_batch;
+
+/* The rows of DATA from row i on (at most COV_BATCH) into cb; a row beyond
+ * the n of the first pass, or too few, mean the table changed. */
+static bem_status cov_read(const char *data, bem_input *in, size_t i, size_t n, cov_batch *cb,
+                           bem_error *err)
+{
+    cb->b.n = 0;
+    cb->end = 0;
+    while (cb->b.n < 2 * COV_BATCH) {
+        bem_row row;
+        int got;
+        bem_status st = bem_input_next(in, &row, &got, err);
+        if (st != BEM_OK) return st;
+        if (!got) {
+            cb->end = 1;
+            break;
+        }
+        if (i + cb->b.n / 2 >= n) break;
+        cb->line[cb->b.n / 2] = row.line;
+        if (!bem_wingbeat_batch_push(&cb->b, &row.wb) || !bem_wingbeat_batch_push_frozen(&cb->b, &row.wb))
+            return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+    }
+    if (cb->end ? i + cb->b.n / 2 != n : i + cb->b.n / 2 >= n && cb->b.n < 2 * COV_BATCH)
+        return bem_error_set(err, BEM_ERR_FORMAT, "%s changed while it was read", data);
+    return BEM_OK;
+}
+
 /* Second pass over DATA: the covariates of every wingbeat, in row order, and
  * the regressors of the shape families' members. */
 static int compute_covariates(const char *cmd, const char *data, const cli_model_opts *mo, double c_pa,
@@ -136,10 +171,9 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
     one.threads = 1;
     cov_worker *w = calloc((size_t)nth, sizeof *w);
     bem_workers *pool = rc == CLI_OK && w ? bem_workers_new(nth, &err) : NULL;
-    bem_wingbeat_batch b = {.cap = 2 * COV_BATCH};
-    long *line = malloc(COV_BATCH * sizeof *line);
+    cov_batch *cb = calloc(2, sizeof *cb);
     bem_input *in = NULL;
-    if (rc == CLI_OK && (!w || !line)) rc = (cli_msg(cmd, "out of memory"), CLI_DATA);
+    if (rc == CLI_OK && (!w || !cb)) rc = (cli_msg(cmd, "out of memory"), CLI_DATA);
     else if (rc == CLI_OK && !pool) rc = cli_fail(cmd, &err);
     for (int k = 0; rc == CLI_OK && k < nth; k++) {
         w[k].failed = SIZE_MAX;
@@ -149,49 +183,33 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
         if (!w[k].cv) rc = cli_fail(cmd, &err);
     }
     if (rc == CLI_OK && !(in = bem_input_open(data, NULL, NULL, &err))) rc = cli_fail(cmd, &err);
-    cov_job job = {w, &b, 0, n, (size_t)dg->d.n_terms, t0, chord ? (size_t)chord->n * 6 : 0,
+    cov_job job = {w, NULL, 0, n, (size_t)dg->d.n_terms, t0, chord ? (size_t)chord->n * 6 : 0,
                    fam != NULL, dg->d.iv != NULL, c_pa, c_d0, cov, dg->all_terms, dg->chord_sums};
-    for (size_t i = 0; rc == CLI_OK;) {
-        /* A batch of rows (and their frozen copies), then all of it at once. */
-        b.n = 0;
-        int got = 1, more = 1;
-        while (b.n < 2 * COV_BATCH) {
-            bem_row row;
-            if (bem_input_next(in, &row, &got, &err) != BEM_OK) {
-                rc = cli_fail(cmd, &err);
-                break;
-            }
-            if (!got) break;
-            if (i + b.n / 2 >= n) {
-                more = 0;
-                break;
-            }
-            line[b.n / 2] = row.line;
-            if (!bem_wingbeat_batch_push(&b, &row.wb) || !bem_wingbeat_batch_push_frozen(&b, &row.wb)) {
-                rc = (cli_msg(cmd, "out of memory"), CLI_DATA);
-                break;
-            }
-        }
-        if (rc != CLI_OK) break;
+    for (int k = 0; cb && k < 2; k++) cb[k].b.cap = 2 * COV_BATCH;
+    if (rc == CLI_OK && cov_read(data, in, 0, n, &cb[0], &err) != BEM_OK) rc = cli_fail(cmd, &err);
+    for (size_t i = 0, cur = 0; rc == CLI_OK && cb[cur].b.n;) {
+        /* This batch on the workers while the next one is read; a row that
+         * fails in it comes before anything wrong in the next. */
+        const size_t rows = cb[cur].b.n / 2;
+        job.b = &cb[cur].b;
         job.base = i;
-        bem_workers_run(pool, b.n / 2, cov_one, &job);
+        bem_workers_start(pool, rows, cov_one, &job);
+        bem_status next = BEM_OK;
+        cb[1 - cur].b.n = 0;
+        if (!cb[cur].end) next = cov_read(data, in, i + rows, n, &cb[1 - cur], &err);
+        bem_workers_wait(pool);
         int bad = -1;
         for (int k = 0; k < nth; k++)
             if (w[k].failed != SIZE_MAX && (bad < 0 || w[k].failed < w[bad].failed)) bad = k;
         if (bad >= 0) {
-            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), line[w[bad].failed - i], w[bad].err.msg);
+            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), cb[cur].line[w[bad].failed - i], w[bad].err.msg);
             rc = CLI_DATA;
-            break;
+        } else if (next != BEM_OK) {
+            rc = cli_fail(cmd, &err);
         }
-        i += b.n / 2;
+        i += rows;
         cli_progress_cb(pr, i);
-        if (!got || !more) {
-            if (got || i != n) {
-                cli_msg(cmd, "%s changed while it was read", data);
-                rc = CLI_DATA;
-            }
-            break;
-        }
+        cur = 1 - cur;
     }
     for (int k = 0; w && k < nth; k++) {
         bem_profile_eval_free(w[k].pe);
@@ -199,8 +217,8 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
         if (k) bem_engine_free(w[k].eng);
     }
     bem_workers_free(pool);
-    bem_wingbeat_batch_free(&b);
-    BEM_FREE(w, line);
+    for (int k = 0; cb && k < 2; k++) bem_wingbeat_batch_free(&cb[k].b);
+    BEM_FREE(w, cb);
     bem_input_close(in);
     bem_engine_free(eng);
     bem_wing_shape_free(&shape);
