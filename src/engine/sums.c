@@ -178,9 +178,11 @@ typedef struct {
      * step-side sums by axis (shaped_f[a * n + i]), which become their xe. */
     double *shaped_k, *shaped_f;
     /* Per term its term_class, or TERM_VARIES when its step factor depends
-     * on the step (classify_terms), and the factor of the others. */
+     * on the step (classify_terms), and the factor of the others; its class
+     * at the current step, -1 when it is skipped there (live_terms). */
     int *cls;
     double *k_fixed;
+    int *cls_step;
 } term_set;
 
 /* How a step evaluates a term: by itself, as its factor times sigma_Pa, or
@@ -471,7 +473,7 @@ static void classify_terms(term_set *ts, const bem_element_state *est)
  * scale sigma_Pa, which no kind takes. */
 static void live_terms(term_set *ts, const bem_element_state *est)
 {
-    ts->n_live = ts->n_pa = 0;
+    int n_kind[TERM_VARIES] = {0};
     for (int q = 0; q < ts->n; q++) {
         int zero = 0, c = ts->cls[q];
         if (c == TERM_VARIES) {
@@ -480,18 +482,26 @@ static void live_terms(term_set *ts, const bem_element_state *est)
         } else {
             ts->k_step[q] = ts->k_fixed[q];
         }
-        if (zero) continue;
-        if (c == TERM_PA) ts->live[ts->n - 1 - ts->n_pa++] = q;
-        else if (c == TERM_ALONE) ts->live[ts->n_live++] = q;
+        if (zero && (c == TERM_PA || c == TERM_ALONE)) c = -1;
+        ts->cls_step[q] = c;
+        if (c >= 0) n_kind[c]++;
     }
-    ts->n_alone = ts->n_live;
-    for (int kind = TERM_STALL; kind <= TERM_WAGNER; kind++) {
-        if (kind == TERM_WAGNER) ts->n_stall = ts->n_live - ts->n_alone;
-        for (int q = 0; q < ts->n; q++) {
-            const int c = ts->cls[q] == TERM_VARIES ? term_class(&ts->t[q], ts->k_step[q]) : ts->cls[q];
-            if (c == kind) ts->live[ts->n_live++] = q;
-        }
+    /* Each kind's place in live, the terms of a kind in their order; those
+     * that scale sigma_Pa from the back. */
+    int at[TERM_VARIES];
+    at[TERM_ALONE] = 0;
+    at[TERM_STALL] = n_kind[TERM_ALONE];
+    at[TERM_WAGNER] = at[TERM_STALL] + n_kind[TERM_STALL];
+    at[TERM_PA] = ts->n - 1;
+    for (int q = 0; q < ts->n; q++) {
+        const int c = ts->cls_step[q];
+        if (c == TERM_PA) ts->live[at[TERM_PA]--] = q;
+        else if (c >= 0) ts->live[at[c]++] = q;
     }
+    ts->n_alone = n_kind[TERM_ALONE];
+    ts->n_stall = n_kind[TERM_STALL];
+    ts->n_live = ts->n_alone + ts->n_stall + n_kind[TERM_WAGNER];
+    ts->n_pa = n_kind[TERM_PA];
     for (int l = ts->n_alone; l < ts->n_live; l++) ts->shaped_k[l - ts->n_alone] = ts->k_step[ts->live[l]];
 }
 
@@ -595,9 +605,9 @@ bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_
 {
     double extra[BEM_MAX_EXTRA][2][3], xe[BEM_MAX_EXTRA][3], k_step[BEM_MAX_EXTRA];
     double shaped_k[BEM_MAX_EXTRA], shaped_f[3 * BEM_MAX_EXTRA], k_fixed[BEM_MAX_EXTRA];
-    int live[BEM_MAX_EXTRA], cls[BEM_MAX_EXTRA];
+    int live[BEM_MAX_EXTRA], cls[BEM_MAX_EXTRA], cls_step[BEM_MAX_EXTRA];
     term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0, 0, 0, 0,
-                   shaped_k, shaped_f, cls, k_fixed};
+                   shaped_k, shaped_f, cls, k_fixed, cls_step};
     term_fault bad;
     bem_element_state est;
     bem_status st = sweep(e, wb, visit, ctx, &ts, out, &bad, &est, err);
@@ -612,7 +622,7 @@ bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_t
     term_set ts = {terms, n, 0, (double(*)[2][3])scratch, (double(*)[3])(scratch + 6 * (size_t)n),
                    scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0, 0, 0, 0,
                    scratch + 11 * (size_t)n, scratch + 12 * (size_t)n, (int *)(scratch + 15 * (size_t)n),
-                   scratch + 16 * (size_t)n};
+                   scratch + 16 * (size_t)n, (int *)(scratch + 17 * (size_t)n)};
     for (int q = 0; q < n; q++) ts.element |= !bem_term_is_wingbeat(&terms[q]);
     term_fault bad;
     bem_element_state est;

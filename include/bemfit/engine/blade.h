@@ -137,7 +137,7 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
  * members of diagnose's shape families). The engine's own terms are not
  * evaluated. scratch: BEM_COLUMNS_SCRATCH(n) doubles. BEM_ERR_NUMERIC if
  * anything is not finite. */
-#define BEM_COLUMNS_SCRATCH(n) ((size_t)(n) * 17)
+#define BEM_COLUMNS_SCRATCH(n) ((size_t)(n) * 18)
 bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_term *terms, int n,
                               double *scratch, double *cols, bem_error *err);
 
