@@ -10,6 +10,7 @@
 #include "bemfit/core/error.h"
 #include "bemfit/engine/blade.h"
 #include "bemfit/engine/effects.h"
+#include "bemfit/engine/terms.h"
 #include "bemfit/io/shipped.h"
 #include "bemfit/kin/kinematics.h"
 #include "bemfit/kin/wing.h"
@@ -596,6 +597,61 @@ static void test_engine(const bem_wing_shape *shape)
                       kern ? "reference" : "fast", i);
             }
         bem_engine_free(ref);
+    }
+
+    /* The columns of a wingbeat and of its frozen-translation copy in one
+     * pass (bem_engine_columns_iv) against bem_engine_columns of each,
+     * bitwise: every catalogue term, body drag's wingbeat-level one among
+     * them, shapes of the three kinds and two user terms (one per element
+     * on the acceleration and the flow, one per wingbeat on the body's
+     * velocity), on the fast kernel (with and without body motion) and the
+     * reference one. */
+    {
+        enum { NT = BEM_EFFECT_COUNT + 5 };
+        bem_term terms[NT];
+        memset(terms, 0, sizeof terms);
+        CHECK(bem_term_parse("acc = rho * c * dr * a_n * U @ normal", &terms[NT - 2], &err) == BEM_OK &&
+                  bem_term_parse("vel = speed * V @ wingbeat", &terms[NT - 1], &err) == BEM_OK,
+              "user terms: %s", err.msg);
+        for (int q = 0; q < BEM_EFFECT_COUNT; q++) terms[q].catalogue = 1, terms[q].effect = (bem_effect_id)q;
+        const bem_shape_kind kinds[3] = {BEM_SHAPE_CLAPFLING, BEM_SHAPE_WAGNER, BEM_SHAPE_STALL};
+        const double p0[3] = {1, 0.5, 0.6}, p1[3] = {0.3, 0, 0}, p2[3] = {1.0, 0, 0};
+        for (int k = 0; k < 3; k++) {
+            bem_term *sh = &terms[BEM_EFFECT_COUNT + k];
+            sh->shape.kind = kinds[k];
+            sh->shape.p[0] = p0[k], sh->shape.p[1] = p1[k], sh->shape.p[2] = p2[k];
+        }
+        for (int kern = 0; kern < 3; kern++) {
+            bem_options po;
+            bem_options_default(&po);
+            po.kernel = kern == 2 ? BEM_KERNEL_REFERENCE : BEM_KERNEL_FAST;
+            po.no_body_motion = kern == 1;
+            bem_engine *en = bem_engine_new(&po, shape, &err);
+            CHECK(en != NULL, "engine: %s", err.msg);
+            for (int i = 0; en && i < N; i++) {
+                static double fcoef[4096];
+                bem_wingbeat fz;
+                CHECK(bem_wingbeat_ncoef(&wbs[i]) <= 4096, "wingbeat %d: too many coefficients", i);
+                bem_wingbeat_frozen(&fz, fcoef, &wbs[i]);
+                double scratch[2 * BEM_COLUMNS_SCRATCH(NT)], want[3 * NT], want_iv[3 * NT];
+                double got[3 * NT], got_iv[3 * NT];
+                int which = -1;
+                CHECK(bem_engine_columns(en, &wbs[i], terms, NT, scratch, want, &err) == BEM_OK &&
+                          bem_engine_columns(en, &fz, terms, NT, scratch, want_iv, &err) == BEM_OK &&
+                          bem_engine_columns_iv(en, &wbs[i], terms, NT, scratch, got, got_iv, &which,
+                                                &err) == BEM_OK,
+                      "columns: %s", err.msg);
+                CHECK(!memcmp(got, want, sizeof got) && !memcmp(got_iv, want_iv, sizeof got_iv),
+                      "kernel %d, wingbeat %d: the paired columns are not bitwise each sweep's", kern, i);
+                /* Teeth: the copy's columns are its own (not with the hinge held still,
+                 * where only body drag and the translation's share differ). */
+                CHECK(kern == 1 || memcmp(want, want_iv, sizeof want) != 0,
+                      "kernel %d, wingbeat %d: the frozen copy's columns equal the wingbeat's", kern, i);
+            }
+            bem_engine_free(en);
+        }
+        bem_term_clear(&terms[NT - 2]);
+        bem_term_clear(&terms[NT - 1]);
     }
 
     /* The Wagner terms of a sweep share the element's exponentials at k = 1:

@@ -203,18 +203,19 @@ static void batches_identical(void)
 
 /* bem_engine_sums_iv_batch against bem_engine_sums of each wingbeat and of
  * its frozen-translation copy, bitwise, on 1, 2 and 5 threads: the fused
- * sweep of the fast kernel, and the two sweeps it keeps for terms and the
- * reference kernel; options o. */
+ * sweep of the fast kernel, with and without terms (every catalogue
+ * effect), and the two sweeps of the reference kernel; options o. */
 static void pairs_identical(const char *what, bem_options o, int with_term)
 {
     enum { N = 60 };
     bem_wingbeat *w = many(N), fz[N];
     static double fcoef[N][512];
     bem_sums want[N], want_iv[N], got[N], got_iv[N];
-    const bem_effect_id lev = BEM_EFFECT_LEV;
+    bem_effect_id all[BEM_EFFECT_COUNT];
+    for (int q = 0; q < BEM_EFFECT_COUNT; q++) all[q] = (bem_effect_id)q;
     bem_error err = {0};
     bem_engine *one = engine(&o);
-    if (with_term) bem_engine_set_effects(one, &lev, 1, &err);
+    if (with_term) bem_engine_set_effects(one, all, BEM_EFFECT_COUNT, &err);
     memset(want, 0, sizeof want);
     memset(want_iv, 0, sizeof want_iv);
     for (size_t i = 0; i < N; i++) {
@@ -231,7 +232,7 @@ static void pairs_identical(const char *what, bem_options o, int with_term)
     for (int nt = 1; nt <= 5; nt += nt == 1 ? 1 : 3) {
         o.threads = nt;
         bem_engine *e = engine(&o);
-        if (with_term) bem_engine_set_effects(e, &lev, 1, &err);
+        if (with_term) bem_engine_set_effects(e, all, BEM_EFFECT_COUNT, &err);
         memset(got, 0, sizeof got);
         memset(got_iv, 0, sizeof got_iv);
         size_t failed = 99;
@@ -315,12 +316,14 @@ int main(int argc, char **argv)
     histories_agree(1e-12);
     bem_options_default(&o);
     pairs_identical("sums and instruments", o, 0);
-    pairs_identical("with a term", o, 1);
+    pairs_identical("with every catalogue term", o, 1);
     o.no_body_motion = 1;
     pairs_identical("no body motion", o, 0);
+    pairs_identical("no body motion, with every catalogue term", o, 1);
     bem_options_default(&o);
     o.kernel = BEM_KERNEL_REFERENCE;
     pairs_identical("reference kernel", o, 0);
+    pairs_identical("reference kernel, with every catalogue term", o, 1);
     bem_options_default(&o);
     o.n_e = 300;
     o.n_t = 17;

@@ -276,7 +276,7 @@ struct bem_profile_eval {
     int n;
     const bem_term *members; /* the caller's, n of them */
     bem_engine *eng;         /* all members in one pass (bem_engine_columns) */
-    double *col_scratch;
+    double *col_scratch;     /* for two sweeps' terms (bem_engine_columns_iv) */
     bem_engine *chord_eng;  /* NULL without the chord family */
     size_t n_chord;
     double chord_f[BEM_FAMILY_MAX];
@@ -307,7 +307,7 @@ bem_profile_eval *bem_profile_eval_new(const bem_options *o, const bem_wing_shap
     if (n > 0) {
         pe->eng = bem_engine_new(&one, shape, err);
         if (!pe->eng) goto fail;
-        pe->col_scratch = malloc(BEM_COLUMNS_SCRATCH(n) * sizeof *pe->col_scratch);
+        pe->col_scratch = malloc(2 * BEM_COLUMNS_SCRATCH(n) * sizeof *pe->col_scratch);
         if (!pe->col_scratch) goto nomem;
     }
     if (chord) {
@@ -338,10 +338,10 @@ bem_status bem_profile_eval_wingbeat(bem_profile_eval *pe, const bem_wingbeat *w
     return BEM_OK;
 }
 
-bem_status bem_profile_eval_frozen(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
-                                   double *chord_sums, bem_error *err)
+/* wb's frozen-translation copy into pe->frozen; its storage grows to the
+ * longest wingbeat seen, then is reused. */
+static bem_status freeze_copy(bem_profile_eval *pe, const bem_wingbeat *wb, bem_error *err)
 {
-    /* The copy's storage grows to the longest wingbeat seen, then is reused. */
     const size_t nc = bem_wingbeat_ncoef(wb);
     if (nc > pe->coef_cap) {
         double *c = realloc(pe->coef, nc * sizeof *c);
@@ -349,5 +349,31 @@ bem_status bem_profile_eval_frozen(bem_profile_eval *pe, const bem_wingbeat *wb,
         pe->coef = c, pe->coef_cap = nc;
     }
     bem_wingbeat_frozen(&pe->frozen, pe->coef, wb);
-    return bem_profile_eval_wingbeat(pe, &pe->frozen, cols, chord_sums, err);
+    return BEM_OK;
+}
+
+bem_status bem_profile_eval_frozen(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
+                                   double *chord_sums, bem_error *err)
+{
+    bem_status st = freeze_copy(pe, wb, err);
+    return st == BEM_OK ? bem_profile_eval_wingbeat(pe, &pe->frozen, cols, chord_sums, err) : st;
+}
+
+bem_status bem_profile_eval_pair(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
+                                 double *chord_sums, double *cols_iv, double *chord_iv,
+                                 bem_error *err)
+{
+    bem_status st = BEM_OK;
+    if (pe->eng) {
+        int which;
+        st = bem_engine_columns_iv(pe->eng, wb, pe->members, pe->n, pe->col_scratch, cols, cols_iv,
+                                   &which, err);
+    }
+    if (st != BEM_OK || !pe->chord_eng) return st;
+    st = bem_chord_sums(pe->chord_eng, wb, pe->n_chord, pe->chord_f, pe->scratch, chord_sums, err);
+    if (st == BEM_OK) st = freeze_copy(pe, wb, err);
+    if (st == BEM_OK)
+        st = bem_chord_sums(pe->chord_eng, &pe->frozen, pe->n_chord, pe->chord_f, pe->scratch,
+                            chord_iv, err);
+    return st;
 }

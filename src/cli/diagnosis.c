@@ -90,7 +90,7 @@ typedef struct {
 
 typedef struct {
     cov_worker *w;
-    const bem_wingbeat_batch *b; /* each row, then its frozen-translation copy */
+    const bem_wingbeat_batch *b;
     size_t base, n, nt, t0, nc;
     int fam, iv;
     double c_pa, c_d0;
@@ -102,20 +102,20 @@ static void cov_one(void *ctx, int worker, size_t j)
     const cov_job *job = ctx;
     cov_worker *w = &job->w[worker];
     const size_t i = job->base + j, n = job->n;
-    const bem_wingbeat *wb = &job->b->wb[2 * j], *fz = &job->b->wb[2 * j + 1];
+    const bem_wingbeat *wb = &job->b->wb[j];
     bem_error err = {0};
-    if (bem_covariates_eval(w->cv, wb, job->c_pa, job->c_d0, job->cov + i * BEM_NCOV, &err) != BEM_OK ||
-        (job->fam && bem_profile_eval_wingbeat(w->pe, wb, job->terms + (i * job->nt + job->t0) * 3,
-                                               job->nc ? job->chord_sums + i * job->nc : NULL, &err) != BEM_OK) ||
-        (job->fam && job->iv &&
-         bem_profile_eval_wingbeat(w->pe, fz, job->terms + (n * job->nt + i * job->nt + job->t0) * 3,
-                                   job->nc ? job->chord_sums + (n + i) * job->nc : NULL, &err) != BEM_OK)) {
-        if (i < w->failed) w->failed = i, w->err = err;
-    }
+    double *cols = job->terms + (i * job->nt + job->t0) * 3;
+    double *chord = job->nc ? job->chord_sums + i * job->nc : NULL;
+    bem_status st = bem_covariates_eval(w->cv, wb, job->c_pa, job->c_d0, job->cov + i * BEM_NCOV, &err);
+    if (st == BEM_OK && job->fam && job->iv) /* with the frozen copy's, the instruments */
+        st = bem_profile_eval_pair(w->pe, wb, cols, chord, cols + n * job->nt * 3,
+                                   chord ? chord + n * job->nc : NULL, &err);
+    else if (st == BEM_OK && job->fam)
+        st = bem_profile_eval_wingbeat(w->pe, wb, cols, chord, &err);
+    if (st != BEM_OK && i < w->failed) w->failed = i, w->err = err;
 }
 
-/* A batch of rows read for the second pass: each row and its frozen-
- * translation copy, and its line. */
+/* A batch of rows read for the second pass, and their lines. */
 typedef struct {
     bem_wingbeat_batch b;
     long line[COV_BATCH];
@@ -129,7 +129,7 @@ static bem_status cov_read(const char *data, bem_input *in, size_t i, size_t n, 
 {
     cb->b.n = 0;
     cb->end = 0;
-    while (cb->b.n < 2 * COV_BATCH) {
+    while (cb->b.n < COV_BATCH) {
         bem_row row;
         int got;
         bem_status st = bem_input_next(in, &row, &got, err);
@@ -138,12 +138,11 @@ static bem_status cov_read(const char *data, bem_input *in, size_t i, size_t n, 
             cb->end = 1;
             break;
         }
-        if (i + cb->b.n / 2 >= n) break;
-        cb->line[cb->b.n / 2] = row.line;
-        if (!bem_wingbeat_batch_push(&cb->b, &row.wb) || !bem_wingbeat_batch_push_frozen(&cb->b, &row.wb))
-            return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
+        if (i + cb->b.n >= n) break;
+        cb->line[cb->b.n] = row.line;
+        if (!bem_wingbeat_batch_push(&cb->b, &row.wb)) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
     }
-    if (cb->end ? i + cb->b.n / 2 != n : i + cb->b.n / 2 >= n && cb->b.n < 2 * COV_BATCH)
+    if (cb->end ? i + cb->b.n != n : i + cb->b.n >= n && cb->b.n < COV_BATCH)
         return bem_error_set(err, BEM_ERR_FORMAT, "%s changed while it was read", data);
     return BEM_OK;
 }
@@ -185,12 +184,12 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
     if (rc == CLI_OK && !(in = bem_input_open(data, NULL, NULL, &err))) rc = cli_fail(cmd, &err);
     cov_job job = {w, NULL, 0, n, (size_t)dg->d.n_terms, t0, chord ? (size_t)chord->n * 6 : 0,
                    fam != NULL, dg->d.iv != NULL, c_pa, c_d0, cov, dg->all_terms, dg->chord_sums};
-    for (int k = 0; cb && k < 2; k++) cb[k].b.cap = 2 * COV_BATCH;
+    for (int k = 0; cb && k < 2; k++) cb[k].b.cap = COV_BATCH;
     if (rc == CLI_OK && cov_read(data, in, 0, n, &cb[0], &err) != BEM_OK) rc = cli_fail(cmd, &err);
     for (size_t i = 0, cur = 0; rc == CLI_OK && cb[cur].b.n;) {
         /* This batch on the workers while the next one is read; a row that
          * fails in it comes before anything wrong in the next. */
-        const size_t rows = cb[cur].b.n / 2;
+        const size_t rows = cb[cur].b.n;
         job.b = &cb[cur].b;
         job.base = i;
         bem_workers_start(pool, rows, cov_one, &job);

@@ -505,6 +505,53 @@ static void live_terms(term_set *ts, const bem_element_state *est)
     for (int l = ts->n_alone; l < ts->n_live; l++) ts->shaped_k[l - ts->n_alone] = ts->k_step[ts->live[l]];
 }
 
+/* A sweep's terms before its first step: their sums zeroed, the
+ * wingbeat's layer of the element state, each term's class. */
+static void terms_begin(term_set *ts, bem_element_state *est, const bem_wingbeat *wb,
+                        double mean_chord, int n_t)
+{
+    if (!ts->n) return;
+    memset(ts->extra, 0, (size_t)ts->n * sizeof *ts->extra);
+    bem_element_state_wingbeat(est, wb, mean_chord, n_t);
+    /* The Wagner terms of an element share its two exponentials; a sweep
+     * without them does not form them. */
+    for (int q = 0; q < ts->n; q++) est->wagner |= bem_term_is_wagner(&ts->t[q]);
+    classify_terms(ts, est);
+}
+
+/* Each term's factor common to the step's elements (a shape's envelope),
+ * once per step rather than per element, and the terms live at it. */
+static void terms_step(term_set *ts, bem_element_state *est, const bem_body_state *b, int tau,
+                       int n_t)
+{
+    if (!ts->element) return;
+    bem_element_state_step(est, b, (double)tau / n_t);
+    live_terms(ts, est);
+}
+
+/* A wing's sums at a step zeroed before its elements. */
+static void terms_side_begin(term_set *ts)
+{
+    if (ts->n) memset(ts->xe, 0, (size_t)ts->n * sizeof *ts->xe); /* not in every step without them */
+    for (int a = 0; a < 3; a++)
+        memset(ts->shaped_f + a * ts->n, 0, (size_t)(ts->n_live - ts->n_alone) * sizeof *ts->shaped_f);
+}
+
+/* ... and added to the wing's stroke sums after them: the shapes' sums, and
+ * those of the terms that scale sigma_Pa from the step's sum of it. */
+static void terms_side_end(term_set *ts, const double sum_pa[3], term_fault *bad, int tau, int side)
+{
+    for (int l = ts->n_alone; ts->element && l < ts->n_live; l++)
+        for (int a = 0; a < 3; a++) ts->xe[ts->live[l]][a] = ts->shaped_f[a * ts->n + l - ts->n_alone];
+    for (int l = 0; ts->element && l < ts->n_pa; l++) {
+        const int q = ts->live[ts->n - 1 - l];
+        for (int i = 0; i < 3; i++) ts->xe[q][i] = ts->k_step[q] * sum_pa[i];
+        if (bad->q < 0 && !all_finite(ts->xe[q], 3)) *bad = (term_fault){q, tau, side, 0};
+    }
+    for (int q = 0; q < ts->n; q++)
+        for (int i = 0; i < 3; i++) ts->extra[q][side][i] += ts->xe[q][i];
+}
+
 /* The stroke averages of wb with the quasi-steady point at f_q and the
  * regressors of the terms ts (zeroed here). With visit, at every step the
  * elements of both wings go to visit instead, at their leading edges, and of
@@ -515,19 +562,12 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
 {
     const int n_t = e->opt.n_t;
     double pa[2][3] = {{0}}, d0[2][3] = {{0}}, am[2][3] = {{0}}, acc[3] = {0}, att[3] = {0};
-    if (ts->n) memset(ts->extra, 0, (size_t)ts->n * sizeof *ts->extra);
     const double dr = wb->length / e->opt.n_e;
     term_fault bad = {-1, 0, 0, -1};
     double mean_chord;
     bem_status st = bem_eng_begin(e, wb, &mean_chord, err);
     if (st != BEM_OK) return st;
-    if (ts->n) {
-        bem_element_state_wingbeat(est, wb, mean_chord, n_t);
-        /* The Wagner terms of an element share its two exponentials; a
-         * sweep without them does not form them. */
-        for (int q = 0; q < ts->n; q++) est->wagner |= bem_term_is_wagner(&ts->t[q]);
-        classify_terms(ts, est);
-    }
+    terms_begin(ts, est, wb, mean_chord, n_t);
     bem_kin blk[BEM_SAMPLER_BLOCK];
     for (int tau = 0; tau < n_t; tau++) {
         bem_body_state b;
@@ -535,12 +575,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
         double basis[2][2][3];
         const bem_kin *k = bem_eng_kin_step(e, wb, tau, blk);
         bem_eng_body_prepare(e, k, e->opt.kernel == BEM_KERNEL_REFERENCE || ts->element, &b, &bs);
-        /* Each term's factor common to the step's elements (a shape's
-         * envelope), once per step rather than per element. */
-        if (ts->element) {
-            bem_element_state_step(est, &b, (double)tau / n_t);
-            live_terms(ts, est);
-        }
+        terms_step(ts, est, &b, tau, n_t);
         for (int i = 0; i < 3; i++) {
             acc[i] += k->q[BEM_VAR_X + i][2];
             att[i] += k->q[BEM_VAR_YAW + i][0];
@@ -548,10 +583,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
         for (int side = 0; side < 2; side++) {
             wing_step ws;
             double x[3][3] = {{0}}, u[2][3], sum_pa[3] = {0.0, 0.0, 0.0};
-            if (ts->n) memset(ts->xe, 0, (size_t)ts->n * sizeof *ts->xe); /* not in every step without them */
-            for (int a = 0; a < 3; a++)
-                memset(ts->shaped_f + a * ts->n, 0,
-                       (size_t)(ts->n_live - ts->n_alone) * sizeof *ts->shaped_f);
+            terms_side_begin(ts);
             bem_eng_side(e, (bem_side)side);
             const double *xq = visit ? e->x0 : e->xq;
             bem_eng_step_prepare(e, wb, k, tau, &bs, (bem_side)side, &ws);
@@ -579,16 +611,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
                 bem_eng_chord_elements(e, wb, &b, &ws, (const double(*)[3])u, j0, m, &fl,
                                e->chord + (size_t)side * e->n + j0);
             }
-            for (int l = ts->n_alone; ts->element && l < ts->n_live; l++)
-                for (int a = 0; a < 3; a++)
-                    ts->xe[ts->live[l]][a] = ts->shaped_f[a * ts->n + l - ts->n_alone];
-            for (int l = 0; ts->element && l < ts->n_pa; l++) {
-                const int q = ts->live[ts->n - 1 - l];
-                for (int i = 0; i < 3; i++) ts->xe[q][i] = ts->k_step[q] * sum_pa[i];
-                if (bad.q < 0 && !all_finite(ts->xe[q], 3)) bad = (term_fault){q, tau, side, 0};
-            }
-            for (int q = 0; q < ts->n; q++)
-                for (int i = 0; i < 3; i++) ts->extra[q][side][i] += ts->xe[q][i];
+            terms_side_end(ts, sum_pa, &bad, tau, side);
             frame_add(ws.frame, x, (double *[3]){pa[side], d0[side], am[side]});
         }
         if (visit)
@@ -600,45 +623,70 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
     return BEM_OK;
 }
 
-bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit,
-                         void *ctx, bem_sums *out, bem_error *err)
-{
+/* The storage of a sweep of the engine's own terms, and its term set. */
+typedef struct {
     double extra[BEM_MAX_EXTRA][2][3], xe[BEM_MAX_EXTRA][3], k_step[BEM_MAX_EXTRA];
     double shaped_k[BEM_MAX_EXTRA], shaped_f[3 * BEM_MAX_EXTRA], k_fixed[BEM_MAX_EXTRA];
     int live[BEM_MAX_EXTRA], cls[BEM_MAX_EXTRA], cls_step[BEM_MAX_EXTRA];
-    term_set ts = {e->terms, e->n_effects, e->element_effects, extra, xe, k_step, live, 0, 0, 0, 0,
-                   shaped_k, shaped_f, cls, k_fixed, cls_step};
+} own_terms;
+
+static term_set own_term_set(const bem_engine *e, own_terms *o)
+{
+    return (term_set){e->terms, e->n_effects, e->element_effects, o->extra, o->xe, o->k_step, o->live,
+                      0, 0, 0, 0, o->shaped_k, o->shaped_f, o->cls, o->k_fixed, o->cls_step};
+}
+
+bem_status bem_eng_sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_fn visit,
+                         void *ctx, bem_sums *out, bem_error *err)
+{
+    own_terms store;
+    term_set ts = own_term_set(e, &store);
     term_fault bad;
     bem_element_state est;
     bem_status st = sweep(e, wb, visit, ctx, &ts, out, &bad, &est, err);
     if (st != BEM_OK) return st;
-    effect_finish(e, &est, wb, extra, MN / e->opt.n_t, out, &bad);
+    effect_finish(e, &est, wb, store.extra, MN / e->opt.n_t, out, &bad);
     return check_sums(e, e->terms, out, wb, &bad, err);
 }
 
-bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_term *terms, int n,
-                              double *scratch, double *cols, bem_error *err)
+/* The columns' term set over scratch (BEM_COLUMNS_SCRATCH(n)). */
+static term_set columns_terms(const bem_term *terms, int n, double *scratch)
 {
     term_set ts = {terms, n, 0, (double(*)[2][3])scratch, (double(*)[3])(scratch + 6 * (size_t)n),
                    scratch + 9 * (size_t)n, (int *)(scratch + 10 * (size_t)n), 0, 0, 0, 0,
                    scratch + 11 * (size_t)n, scratch + 12 * (size_t)n, (int *)(scratch + 15 * (size_t)n),
                    scratch + 16 * (size_t)n, (int *)(scratch + 17 * (size_t)n)};
     for (int q = 0; q < n; q++) ts.element |= !bem_term_is_wingbeat(&terms[q]);
+    return ts;
+}
+
+/* A columns sweep's sums into cols, and what is not finite in them. */
+static bem_status columns_done(const bem_engine *e, const bem_wingbeat *wb, term_set *ts,
+                               const bem_element_state *est, bem_sums *out, term_fault *bad,
+                               double *cols, bem_error *err)
+{
+    columns_finish(ts, est, wb, MN / e->opt.n_t, cols, bad);
+    out->n_extra = 0;
+    memset(out->extra, 0, sizeof out->extra);
+    bem_status st = check_sums(e, ts->t, out, wb, bad, err);
+    for (size_t k = 0; st == BEM_OK && k < 3 * (size_t)ts->n; k++)
+        if (!isfinite(cols[k]) || fabs(cols[k]) > BEM_SUMS_LIMIT)
+            st = bem_error_set(err, BEM_ERR_NUMERIC, "term %s: its sum is not finite or beyond %g mN",
+                               ts->t[k / 3].name, BEM_SUMS_LIMIT);
+    return st;
+}
+
+bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_term *terms, int n,
+                              double *scratch, double *cols, bem_error *err)
+{
+    term_set ts = columns_terms(terms, n, scratch);
     term_fault bad;
     bem_element_state est;
     bem_sums out;
     bem_status st = sweep(e, wb, NULL, NULL, &ts, &out, &bad, &est, err);
-    if (st != BEM_OK) return st;
-    columns_finish(&ts, &est, wb, MN / e->opt.n_t, cols, &bad);
-    out.n_extra = 0;
-    memset(out.extra, 0, sizeof out.extra);
-    st = check_sums(e, terms, &out, wb, &bad, err);
-    for (size_t k = 0; st == BEM_OK && k < 3 * (size_t)n; k++)
-        if (!isfinite(cols[k]) || fabs(cols[k]) > BEM_SUMS_LIMIT)
-            st = bem_error_set(err, BEM_ERR_NUMERIC, "term %s: its sum is not finite or beyond %g mN",
-                               terms[k / 3].name, BEM_SUMS_LIMIT);
-    return st;
+    return st == BEM_OK ? columns_done(e, wb, &ts, &est, &out, &bad, cols, err) : st;
 }
+
 
 /* The stroke averages of the step sums (MODEL.md §6), F_meas and the mean
  * attitude into out, from the sums over the steps of the blade-element
@@ -680,47 +728,73 @@ static bem_status freeze(bem_engine *e, const bem_wingbeat *wb, bem_error *err)
     return BEM_OK;
 }
 
-/* Both sweeps of the fast kernel without terms at once: the frozen copy
- * differs from wb in the body translation alone, which enters only the
- * centroid's velocity and acceleration (bem_eng_body_translation), the
- * hinge's (bem_eng_step_translation) and the flow formed from them, so the
- * sampling of the other variables, the rotations and the pitch are done once
- * for both. Every number of each sum goes through the operations of
- * bem_eng_sweep, in its order: both results are bitwise its own. */
+/* Both sweeps of the fast kernel at once: the frozen copy fz differs from
+ * wb in the body translation alone, which enters only the centroid's
+ * velocity and acceleration (bem_eng_body_translation), the hinge's
+ * (bem_eng_step_translation), the flow formed from them and, with terms,
+ * the body state, so the sampling of the other variables, the rotations and
+ * the pitch are done once for both. Every number of each sum goes through
+ * the operations of bem_eng_sweep, in its order: both results are bitwise
+ * its own. ts, est and bad: each sweep's terms (wb's, then fz's). */
 static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_wingbeat *fz,
-                            bem_sums *out, bem_sums *iv)
+                            double mean_chord, term_set ts[2], bem_element_state est[2],
+                            term_fault bad[2], bem_sums *out, bem_sums *iv)
 {
-    const int n_t = e->opt.n_t;
+    const int n_t = e->opt.n_t, element = ts[0].element;
+    const double dr = wb->length / e->opt.n_e;
     double pa[2][2][3] = {{{0}}}, d0[2][2][3] = {{{0}}}, am[2][2][3] = {{{0}}};
     double acc[2][3] = {{0}}, att[2][3] = {{0}};
     bem_kin blk[BEM_SAMPLER_BLOCK], blk_fz[BEM_SAMPLER_BLOCK]; /* of fz, the translation alone */
+    for (int c = 0; c < 2; c++) {
+        bad[c] = (term_fault){-1, 0, 0, -1};
+        terms_begin(&ts[c], &est[c], c ? fz : wb, mean_chord, n_t);
+    }
     for (int tau = 0; tau < n_t; tau++) {
         body_step bs[2];
+        bem_body_state b[2];
+        bem_kin kz; /* fz's whole instant, for the body state its terms see */
         const bem_kin *k = bem_eng_kin_step(e, wb, tau, blk);
         const bem_kin *kf = bem_kin_step(fz, e->sampler, tau, BEM_VAR_X, 3, blk_fz);
-        bem_eng_body_prepare(e, k, 0, NULL, &bs[0]);
+        bem_eng_body_prepare(e, k, element, &b[0], &bs[0]);
         bs[1] = bs[0];
         bem_eng_body_translation(e, kf, &bs[1]);
-        for (int c = 0; c < 2; c++)
+        if (element) {
+            kz = *k;
+            for (int i = 0; i < 3; i++) memcpy(kz.q[BEM_VAR_X + i], kf->q[BEM_VAR_X + i], sizeof kz.q[0]);
+            bem_body_state_from(&kz, e->opt.no_body_motion, &b[1]);
+        }
+        for (int c = 0; c < 2; c++) {
+            terms_step(&ts[c], &est[c], &b[c], tau, n_t);
             for (int i = 0; i < 3; i++) {
                 acc[c][i] += (c ? kf : k)->q[BEM_VAR_X + i][2];
                 att[c][i] += k->q[BEM_VAR_YAW + i][0]; /* fz's attitude is wb's */
             }
+        }
         for (int side = 0; side < 2; side++) {
-            wing_step ws;
-            wing_hinge hf; /* of fz */
-            double x[2][3][3] = {{{0}}};
+            wing_step ws[2]; /* fz's: wb's with its own hinge share */
+            double x[2][3][3] = {{{0}}}, sum_pa[2][3] = {{0}};
+            for (int c = 0; c < 2; c++) terms_side_begin(&ts[c]);
             bem_eng_side(e, (bem_side)side);
-            bem_eng_step_prepare(e, wb, k, tau, &bs[0], (bem_side)side, &ws);
-            bem_eng_step_translation(fz, &bs[1], &ws, &hf);
+            bem_eng_step_prepare(e, wb, k, tau, &bs[0], (bem_side)side, &ws[0]);
+            ws[1] = ws[0];
+            bem_eng_step_translation(fz, &bs[1], &ws[0], &ws[1].h);
+            for (int c = 0; element && c < 2; c++)
+                bem_element_state_wing(&est[c], c ? &kz : k, &b[c], (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl[2];
-                bem_eng_flow_fast_pair(e, &ws, &hf, j0, m, &fl[0], &fl[1]);
-                for (int c = 0; c < 2; c++) sum_elements(e, &fl[c], j0, m, x[c]);
+                bem_eng_flow_fast_pair(e, &ws[0], &ws[1].h, j0, m, &fl[0], &fl[1]);
+                for (int c = 0; c < 2; c++) {
+                    sum_elements(e, &fl[c], j0, m, x[c]);
+                    if (element)
+                        effect_elements(e, &ts[c], &ws[c], &fl[c], j0, m, dr, &est[c], &bad[c], tau,
+                                        side, sum_pa[c]);
+                }
             }
-            for (int c = 0; c < 2; c++)
-                frame_add(ws.frame, x[c], (double *[3]){pa[c][side], d0[c][side], am[c][side]});
+            for (int c = 0; c < 2; c++) {
+                terms_side_end(&ts[c], sum_pa[c], &bad[c], tau, side);
+                frame_add(ws[0].frame, x[c], (double *[3]){pa[c][side], d0[c][side], am[c][side]});
+            }
         }
     }
     sweep_finish(e, wb, (const double(*)[3])pa[0], (const double(*)[3])d0[0],
@@ -736,9 +810,9 @@ bem_status bem_eng_sums_pair(bem_engine *e, const bem_wingbeat *wb, bem_sums *ou
     bem_status st = freeze(e, wb, err);
     if (st != BEM_OK) return st;
     *which = 0;
-    if (e->opt.kernel == BEM_KERNEL_REFERENCE || e->n_effects) {
-        /* Terms see the whole state of the body (and the reference kernel
-         * every point), translation included: two sweeps. */
+    if (e->opt.kernel == BEM_KERNEL_REFERENCE) {
+        /* The reference kernel evaluates every point with the whole state
+         * of the body, translation included: two sweeps. */
         st = bem_eng_sweep(e, wb, NULL, NULL, out, err);
         if (st != BEM_OK) return st;
         *which = 1;
@@ -747,16 +821,51 @@ bem_status bem_eng_sums_pair(bem_engine *e, const bem_wingbeat *wb, bem_sums *ou
     double mean_chord;
     st = bem_eng_begin(e, wb, &mean_chord, err);
     if (st != BEM_OK) return st;
-    sweep_pair_fast(e, wb, &e->frozen, out, iv);
-    term_fault none = {-1, 0, 0, -1};
+    own_terms store[2];
+    term_set ts[2] = {own_term_set(e, &store[0]), own_term_set(e, &store[1])};
+    term_fault bad[2];
+    bem_element_state est[2];
+    sweep_pair_fast(e, wb, &e->frozen, mean_chord, ts, est, bad, out, iv);
     for (int c = 0; c < 2; c++) {
         bem_sums *o = c ? iv : out;
-        effect_finish(e, NULL, c ? &e->frozen : wb, NULL, MN / e->opt.n_t, o, &none);
+        const bem_wingbeat *w = c ? &e->frozen : wb;
+        effect_finish(e, &est[c], w, store[c].extra, MN / e->opt.n_t, o, &bad[c]);
         *which = c;
-        st = check_sums(e, e->terms, o, c ? &e->frozen : wb, &none, err);
+        st = check_sums(e, e->terms, o, w, &bad[c], err);
         if (st != BEM_OK) return st;
     }
     return BEM_OK;
+}
+
+bem_status bem_engine_columns_iv(bem_engine *e, const bem_wingbeat *wb, const bem_term *terms,
+                                 int n, double *scratch, double *cols, double *cols_iv, int *which,
+                                 bem_error *err)
+{
+    *which = 1;
+    bem_status st = freeze(e, wb, err);
+    if (st != BEM_OK) return st;
+    *which = 0;
+    if (e->opt.kernel == BEM_KERNEL_REFERENCE) {
+        st = bem_engine_columns(e, wb, terms, n, scratch, cols, err);
+        if (st != BEM_OK) return st;
+        *which = 1;
+        return bem_engine_columns(e, &e->frozen, terms, n, scratch, cols_iv, err);
+    }
+    double mean_chord;
+    st = bem_eng_begin(e, wb, &mean_chord, err);
+    if (st != BEM_OK) return st;
+    term_set ts[2] = {columns_terms(terms, n, scratch),
+                      columns_terms(terms, n, scratch + BEM_COLUMNS_SCRATCH(n))};
+    term_fault bad[2];
+    bem_element_state est[2];
+    bem_sums out[2];
+    sweep_pair_fast(e, wb, &e->frozen, mean_chord, ts, est, bad, &out[0], &out[1]);
+    for (int c = 0; c < 2 && st == BEM_OK; c++) {
+        *which = c;
+        st = columns_done(e, c ? &e->frozen : wb, &ts[c], &est[c], &out[c], &bad[c],
+                          c ? cols_iv : cols, err);
+    }
+    return st;
 }
 
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err)

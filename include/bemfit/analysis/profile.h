@@ -80,6 +80,11 @@ bem_status bem_profile_eval_wingbeat(bem_profile_eval *pe, const bem_wingbeat *w
  * (docs/statistics.md §2). */
 bem_status bem_profile_eval_frozen(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
                                    double *chord_sums, bem_error *err);
+/* Both at once, wb's and its copy's, the members' columns in one pass over
+ * the steps for the two (bem_engine_columns_iv): bitwise the two calls. */
+bem_status bem_profile_eval_pair(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
+                                 double *chord_sums, double *cols_iv, double *chord_iv,
+                                 bem_error *err);
 void bem_profile_eval_free(bem_profile_eval *pe);
 
 #ifdef __cplusplus

@@ -140,6 +140,13 @@ bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
 #define BEM_COLUMNS_SCRATCH(n) ((size_t)(n) * 18)
 bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_term *terms, int n,
                               double *scratch, double *cols, bem_error *err);
+/* The same of wb into cols and of its frozen-translation copy (its
+ * instruments, as the loader forms them) into cols_iv, in one pass with the
+ * fast kernel; scratch: 2 BEM_COLUMNS_SCRATCH(n) doubles. On an error
+ * *which says whose: 0 wb's, 1 the copy's. */
+bem_status bem_engine_columns_iv(bem_engine *e, const bem_wingbeat *wb, const bem_term *terms,
+                                 int n, double *scratch, double *cols, double *cols_iv, int *which,
+                                 bem_error *err);
 
 /* out[i] = the sums of wb[i], i < n, on the engine's options.threads threads
  * (the engine starts them, and one helper engine per thread, on first use and
