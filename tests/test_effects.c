@@ -568,18 +568,23 @@ static void test_engine(const bem_wing_shape *shape)
         }
     }
 
-    /* The catalogue's chunk path (every live term from the catalogue) against
-     * the element-by-element path the same terms take beside a shape: the
-     * same columns, bitwise, on the fast and the reference kernels. */
+    /* The chunk path (every live term from the catalogue or a stall or
+     * Wagner shape) against the element-by-element path the same terms take
+     * beside a user term: the same columns, bitwise, on the fast and the
+     * reference kernels. */
     {
-        enum { NC = 5 };
-        const bem_effect_id ids[NC] = {BEM_EFFECT_CLAPFLING, BEM_EFFECT_ROTATIONAL, BEM_EFFECT_LEV,
-                                       BEM_EFFECT_WAGNER, BEM_EFFECT_AMSCALE};
+        enum { NC = 7 };
+        const bem_effect_id ids[5] = {BEM_EFFECT_CLAPFLING, BEM_EFFECT_ROTATIONAL, BEM_EFFECT_LEV,
+                                      BEM_EFFECT_WAGNER, BEM_EFFECT_AMSCALE};
         bem_term terms[NC + 1];
         memset(terms, 0, sizeof terms);
-        for (int q = 0; q < NC; q++) terms[q].catalogue = 1, terms[q].effect = ids[q];
-        terms[NC].shape.kind = BEM_SHAPE_STALL;
-        terms[NC].shape.p[0] = 0.3;
+        for (int q = 0; q < 5; q++) terms[q].catalogue = 1, terms[q].effect = ids[q];
+        terms[5].shape.kind = BEM_SHAPE_STALL;
+        terms[5].shape.p[0] = 0.3;
+        terms[6].shape.kind = BEM_SHAPE_WAGNER;
+        terms[6].shape.p[0] = 0.5;
+        CHECK(bem_term_parse("user = rho * U * w_n * c * dr @ normal", &terms[NC], &err) == BEM_OK,
+              "user term: %s", err.msg);
         bem_options ro;
         bem_options_default(&ro);
         ro.kernel = BEM_KERNEL_REFERENCE;
@@ -593,10 +598,11 @@ static void test_engine(const bem_wing_shape *shape)
                           bem_engine_columns(en, &wbs[i], terms, NC + 1, scratch, beside, &err) == BEM_OK,
                       "columns: %s", err.msg);
                 CHECK(!memcmp(alone, beside, sizeof alone),
-                      "%s kernel, wingbeat %d: the catalogue's chunk path is not bitwise its element path",
+                      "%s kernel, wingbeat %d: the chunk path is not bitwise the element path",
                       kern ? "reference" : "fast", i);
             }
         bem_engine_free(ref);
+        bem_term_clear(&terms[NC]);
     }
 
     /* The columns of a wingbeat and of its frozen-translation copy in one

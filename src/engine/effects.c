@@ -385,9 +385,9 @@ double bem_effect_shaped_step(const bem_effect_shape *sh, const bem_element_stat
 /* |w_n| = U sin(alpha): past the stall angle the force is 1/2 rho c dr U
  * (|w_n| - U sin alpha_s) along sign(w_n) n; the gain 1/2 rho c dr U is
  * the element's, common to every angle. */
-static double stall_gain(const bem_element_state *st)
+static double stall_gain(double rho, double c, double dr, double U)
 {
-    return 0.5 * st->rho * st->c * st->dr * st->U;
+    return 0.5 * rho * c * dr * U;
 }
 
 static double stall_factor(const bem_element_state *st, double gain, double sin_as)
@@ -408,7 +408,7 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
         scaled(st->sigma_pa, wagner_factor(wagner_phi(st, sh->p[0], k_step)), f);
         return;
     case BEM_SHAPE_STALL:
-        scaled(st->n, stall_factor(st, stall_gain(st), k_step), f);
+        scaled(st->n, stall_factor(st, stall_gain(st->rho, st->c, st->dr, st->U), k_step), f);
         return;
     case BEM_SHAPE_NONE: break;
     }
@@ -416,40 +416,32 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
 }
 
 /* f[j][i] += k_i v[j] for the stall angles' sines ks[i]: stall_factor's
- * operations, in lanes across the shapes. */
+ * operations, in lanes across the shapes, for an element of stall gain
+ * gain, flow w_n and U and normal v. */
 BEM_CLONES_AVX2
-static void stall_add(const bem_element_state *st, int n, const double *restrict ks,
-                      double *restrict fx, double *restrict fy, double *restrict fz)
+static void stall_add(double gain, double w_n, double U, const double v[3], int n,
+                      const double *restrict ks, double *restrict fx, double *restrict fy,
+                      double *restrict fz)
 {
-    const double gain = stall_gain(st), aw = fabs(st->w_n), u = st->U;
-    const double sgn = st->w_n < 0 ? -1.0 : 1.0, vx = st->n[0], vy = st->n[1], vz = st->n[2];
+    const double aw = fabs(w_n), sgn = w_n < 0 ? -1.0 : 1.0, vx = v[0], vy = v[1], vz = v[2];
     for (int i = 0; i < n; i++) {
-        const double excess = aw - u * ks[i], k = excess > 0.0 ? gain * excess * sgn : 0.0;
+        const double excess = aw - U * ks[i], k = excess > 0.0 ? gain * excess * sgn : 0.0;
         fx[i] += k * vx;
         fy[i] += k * vy;
         fz[i] += k * vz;
     }
 }
 
-/* The same for Wagner shapes k = 2^m, m = ks[i]: every m's Phi from one
- * table of the shared exponentials' powers, each entry formed by the
- * square roots or squarings of wagner_phi_shared, in its order. */
-static void wagner_add(const bem_element_state *st, int n, const double *restrict ks,
+/* The same for Wagner shapes k = 2^m, m = ks[i], of an element whose
+ * sigma_Pa is v and shared exponentials e: every m's Phi from one table of
+ * their powers, each entry formed by the square roots or squarings of
+ * wagner_phi_shared, in its order. */
+static void wagner_add(const double v[3], const double e[2], int n, const double *restrict ks,
                        double *restrict fx, double *restrict fy, double *restrict fz)
 {
-    const double *v = st->sigma_pa;
-    if (!st->wagner) { /* no shared exponentials: k itself */
-        for (int i = 0; i < n; i++) {
-            const double k = wagner_factor(wagner_phi(st, ldexp(1.0, (int)ks[i]), ks[i]));
-            fx[i] += k * v[0];
-            fy[i] += k * v[1];
-            fz[i] += k * v[2];
-        }
-        return;
-    }
     enum { M0 = -WAGNER_M_MIN, NM = WAGNER_M_MAX - WAGNER_M_MIN + 1 };
     double p1[NM], p2[NM];
-    p1[M0] = st->wagner_e[0], p2[M0] = st->wagner_e[1];
+    p1[M0] = e[0], p2[M0] = e[1];
     for (int m = M0 + 1; m < NM; m++) p1[m] = sqrt(p1[m - 1]), p2[m] = sqrt(p2[m - 1]);
     for (int m = M0 - 1; m >= 0; m--) p1[m] = p1[m + 1] * p1[m + 1], p2[m] = p2[m + 1] * p2[m + 1];
     for (int i = 0; i < n; i++) {
@@ -465,8 +457,28 @@ void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int
                            const double *ks, double *restrict fx, double *restrict fy,
                            double *restrict fz)
 {
-    if (kind == BEM_SHAPE_STALL) stall_add(st, n, ks, fx, fy, fz);
-    else wagner_add(st, n, ks, fx, fy, fz);
+    if (kind == BEM_SHAPE_STALL) {
+        stall_add(stall_gain(st->rho, st->c, st->dr, st->U), st->w_n, st->U, st->n, n, ks, fx, fy, fz);
+    } else if (st->wagner) {
+        wagner_add(st->sigma_pa, st->wagner_e, n, ks, fx, fy, fz);
+    } else { /* no shared exponentials: k itself */
+        for (int i = 0; i < n; i++) {
+            const double k = wagner_factor(wagner_phi(st, ldexp(1.0, (int)ks[i]), ks[i]));
+            fx[i] += k * st->sigma_pa[0];
+            fy[i] += k * st->sigma_pa[1];
+            fz[i] += k * st->sigma_pa[2];
+        }
+    }
+}
+
+void bem_effect_shaped_add_fields(bem_shape_kind kind, const bem_element_state *st,
+                                  const bem_shaped_fields *el, int n, const double *ks,
+                                  double *restrict fx, double *restrict fy, double *restrict fz)
+{
+    if (kind == BEM_SHAPE_STALL)
+        stall_add(stall_gain(st->rho, el->c, el->dr, el->U), el->w_n, el->U, el->n, n, ks, fx, fy, fz);
+    else
+        wagner_add(el->sg, el->we, n, ks, fx, fy, fz);
 }
 
 int bem_effect_shape_scales_pa(const bem_effect_shape *sh) { return sh->kind == BEM_SHAPE_CLAPFLING; }

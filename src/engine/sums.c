@@ -244,18 +244,19 @@ static void locate_fault(const bem_engine *e, const term_set *ts, const wing_ste
     }
 }
 
-/* 1 when the step's live terms are all from the catalogue, which
- * catalogue_elements evaluates a chunk at a time (a wingbeat-level one,
- * body drag, has no force per element: its sum stays the +0 it starts at). */
-static int catalogue_only(const term_set *ts)
+/* 1 when block_elements can evaluate the step's live terms a chunk at a
+ * time: those evaluated one by one all from the catalogue (a wingbeat-level
+ * one, body drag, has no force per element: its sum stays the +0 it starts
+ * at), and the shapes' Wagner ones with the shared exponentials. */
+static int by_block(const term_set *ts, const bem_element_state *st)
 {
-    if (ts->n_live != ts->n_alone) return 0;
+    if (ts->n_live - ts->n_alone > ts->n_stall && !st->wagner) return 0;
     for (int l = 0; l < ts->n_alone; l++)
         if (!ts->t[ts->live[l]].catalogue) return 0;
     return 1;
 }
 
-/* The element fields catalogue_elements needs, for elements j0..j0+m-1:
+/* The element fields block_elements needs, for elements j0..j0+m-1:
  * the lab normal n (bem_mat3_vec's products of the frame normal nf, a
  * planar one's zero y component's product kept for the same bits),
  * sigma_Pa (sg), r, c, U and the pitch rate, as bem_element_state_element
@@ -288,13 +289,14 @@ static void catalogue_fields(const bem_engine *e, const wing_step *ws, const win
     }
 }
 
-/* effect_elements for catalogue_only terms: the element fields and each
+/* effect_elements for terms by_block: the element fields and each catalogue
  * term's factor in arrays (bem_effect_factor_block), then each sum over the
- * elements in their order, so that the sums are effect_elements' own
+ * elements in their order, the shapes' from the fields of each element
+ * (bem_effect_shaped_add_fields), so that the sums are effect_elements' own
  * bitwise without a state filled per element. */
-static void catalogue_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
-                               const wing_flow *fl, size_t j0, size_t m, double dr,
-                               const double *we, const bem_element_state *st, double sum_pa[3])
+static void block_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
+                           const wing_flow *fl, size_t j0, size_t m, double dr, const double *we,
+                           const bem_element_state *st, double sum_pa[3])
 {
     double n[3][CHUNK], sg[3][CHUNK], r[CHUNK], c[CHUNK], U[CHUNK], pr[CHUNK];
     double fac[CHUNK];
@@ -317,6 +319,19 @@ static void catalogue_elements(const bem_engine *e, const term_set *ts, const wi
             ts->xe[q][i] = a;
         }
     }
+    const int n_wagner = ts->n_live - ts->n_alone - ts->n_stall, nt = ts->n;
+    double *f = ts->shaped_f;
+    for (size_t k = 0; n_wagner + ts->n_stall && k < m; k++) {
+        const bem_shaped_fields el = {c[k], dr, fl->wn[k], U[k], {n[0][k], n[1][k], n[2][k]},
+                                      {sg[0][k], sg[1][k], sg[2][k]},
+                                      {st->wagner ? we[2 * k] : 0.0, st->wagner ? we[2 * k + 1] : 0.0}};
+        if (ts->n_stall)
+            bem_effect_shaped_add_fields(BEM_SHAPE_STALL, st, &el, ts->n_stall, ts->shaped_k, f, f + nt,
+                                         f + 2 * nt);
+        if (n_wagner)
+            bem_effect_shaped_add_fields(BEM_SHAPE_WAGNER, st, &el, n_wagner, ts->shaped_k + ts->n_stall,
+                                         f + ts->n_stall, f + nt + ts->n_stall, f + 2 * nt + ts->n_stall);
+    }
 }
 
 /* Regressors of elements j0..j0+m-1, added to ts->xe[term][axis] in lab axes
@@ -330,9 +345,9 @@ static void effect_elements(const bem_engine *e, const term_set *ts, const wing_
     double(*acc)[3] = ts->xe;
     double wx[2 * CHUNK], we[2 * CHUNK];
     bem_element_state_wagner(st, e->r_hat + j0, e->c_hat + j0, m, wx, we);
-    const int by_block = catalogue_only(ts);
-    if (by_block) catalogue_elements(e, ts, ws, fl, j0, m, dr, we, st, sum_pa);
-    for (size_t k = 0; k < m && !by_block; k++) {
+    const int block = by_block(ts, st);
+    if (block) block_elements(e, ts, ws, fl, j0, m, dr, we, st, sum_pa);
+    for (size_t k = 0; k < m && !block; k++) {
         element_at(e, ws, fl, k, j0 + k, dr, we, st);
         if (ts->n_pa)
             for (int i = 0; i < 3; i++) sum_pa[i] += st->sigma_pa[i];

@@ -265,6 +265,19 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
 void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int n,
                            const double *ks, double *restrict fx, double *restrict fy,
                            double *restrict fz);
+/* What bem_effect_shaped_add reads of an element's state, for a caller
+ * with a chunk's fields in arrays and no state per element: the chord c
+ * and width dr (m), the flow w_n and U, the lab normal n, sigma_Pa sg and
+ * the two Wagner exponentials we. */
+typedef struct {
+    double c, dr, w_n, U, n[3], sg[3], we[2];
+} bem_shaped_fields;
+/* bem_effect_shaped_add on those fields, st giving the wingbeat layer
+ * (rho); Wagner shapes need st->wagner. Bitwise bem_effect_shaped_add on
+ * the state the fields come from. */
+void bem_effect_shaped_add_fields(bem_shape_kind kind, const bem_element_state *st,
+                                  const bem_shaped_fields *el, int n, const double *ks,
+                                  double *restrict fx, double *restrict fy, double *restrict fz);
 /* 1 when the shape's element regressor is its step factor times sigma_Pa
  * (clap-and-fling), so that a step's sum over the elements is the factor
  * times the step's sum of sigma_Pa: one product instead of one per element. */
