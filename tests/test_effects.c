@@ -585,23 +585,26 @@ static void test_engine(const bem_wing_shape *shape)
         terms[6].shape.p[0] = 0.5;
         CHECK(bem_term_parse("user = rho * U * w_n * c * dr @ normal", &terms[NC], &err) == BEM_OK,
               "user term: %s", err.msg);
-        bem_options ro;
+        bem_options ro, wide;
         bem_options_default(&ro);
         ro.kernel = BEM_KERNEL_REFERENCE;
-        bem_engine *ref = bem_engine_new(&ro, shape, &err);
-        CHECK(ref != NULL, "reference engine: %s", err.msg);
-        for (int kern = 0; ref && kern < 2; kern++)
+        bem_options_default(&wide);
+        wide.n_e = 150; /* chunks longer than a shape block's 64 elements */
+        bem_engine *ref = bem_engine_new(&ro, shape, &err), *many = bem_engine_new(&wide, shape, &err);
+        CHECK(ref != NULL && many != NULL, "engines: %s", err.msg);
+        for (int kern = 0; ref && many && kern < 3; kern++)
             for (int i = 0; i < N; i++) {
-                bem_engine *en = kern ? ref : plain;
+                bem_engine *en = kern == 2 ? many : kern ? ref : plain;
                 double scratch[BEM_COLUMNS_SCRATCH(NC + 1)], alone[3 * NC], beside[3 * (NC + 1)];
                 CHECK(bem_engine_columns(en, &wbs[i], terms, NC, scratch, alone, &err) == BEM_OK &&
                           bem_engine_columns(en, &wbs[i], terms, NC + 1, scratch, beside, &err) == BEM_OK,
                       "columns: %s", err.msg);
                 CHECK(!memcmp(alone, beside, sizeof alone),
-                      "%s kernel, wingbeat %d: the chunk path is not bitwise the element path",
-                      kern ? "reference" : "fast", i);
+                      "%s, wingbeat %d: the chunk path is not bitwise the element path",
+                      kern == 2 ? "150 elements" : kern ? "reference kernel" : "fast kernel", i);
             }
         bem_engine_free(ref);
+        bem_engine_free(many);
         bem_term_clear(&terms[NC]);
     }
 

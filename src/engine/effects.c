@@ -415,41 +415,71 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
     f[0] = f[1] = f[2] = 0.0;
 }
 
-/* f[j][i] += k_i v[j] for the stall angles' sines ks[i]: stall_factor's
- * operations, in lanes across the shapes, for an element of stall gain
- * gain, flow w_n and U and normal v. */
+/* Elements a shape block takes at a time, so that its factors and Wagner
+ * powers fit in arrays on the stack; the sums carry across them in order. */
+enum { SHAPE_SUB = 64 };
+
+/* The stall factors of the elements k < m for the stall angle's sine
+ * sin_as: stall_factor's operations, in lanes across the elements. */
 BEM_CLONES_AVX2
-static void stall_add(double gain, double w_n, double U, const double v[3], int n,
-                      const double *restrict ks, double *restrict fx, double *restrict fy,
-                      double *restrict fz)
+static void stall_factors(double rho, double dr, size_t m, const bem_shape_block *b, double sin_as,
+                          double *restrict fac)
 {
-    const double aw = fabs(w_n), sgn = w_n < 0 ? -1.0 : 1.0, vx = v[0], vy = v[1], vz = v[2];
-    for (int i = 0; i < n; i++) {
-        const double excess = aw - U * ks[i], k = excess > 0.0 ? gain * excess * sgn : 0.0;
-        fx[i] += k * vx;
-        fy[i] += k * vy;
-        fz[i] += k * vz;
+    const double *restrict c = b->c, *restrict w_n = b->w_n, *restrict U = b->U;
+    for (size_t k = 0; k < m; k++) {
+        const double gain = stall_gain(rho, c[k], dr, U[k]), excess = fabs(w_n[k]) - U[k] * sin_as;
+        fac[k] = bem_select(excess > 0.0, gain * excess * bem_select(w_n[k] < 0, -1.0, 1.0), 0.0);
     }
 }
 
-/* The same for Wagner shapes k = 2^m, m = ks[i], of an element whose
- * sigma_Pa is v and shared exponentials e: every m's Phi from one table of
- * their powers, each entry formed by the square roots or squarings of
- * wagner_phi_shared, in its order. */
-static void wagner_add(const double v[3], const double e[2], int n, const double *restrict ks,
-                       double *restrict fx, double *restrict fy, double *restrict fz)
+enum { WAGNER_M0 = -WAGNER_M_MIN, WAGNER_NM = WAGNER_M_MAX - WAGNER_M_MIN + 1 };
+
+/* exp(-B_e tau / 2^m) of the elements k < m, for every m in range, from
+ * their shared exponentials we (pairs): pw[m - WAGNER_M_MIN][e][k], by the
+ * square roots or squarings of wagner_phi_shared, in its order. */
+BEM_CLONES_AVX2
+static void wagner_powers(size_t m, const double *restrict we, double (*restrict pw)[2][SHAPE_SUB])
 {
-    enum { M0 = -WAGNER_M_MIN, NM = WAGNER_M_MAX - WAGNER_M_MIN + 1 };
-    double p1[NM], p2[NM];
-    p1[M0] = e[0], p2[M0] = e[1];
-    for (int m = M0 + 1; m < NM; m++) p1[m] = sqrt(p1[m - 1]), p2[m] = sqrt(p2[m - 1]);
-    for (int m = M0 - 1; m >= 0; m--) p1[m] = p1[m + 1] * p1[m + 1], p2[m] = p2[m + 1] * p2[m + 1];
-    for (int i = 0; i < n; i++) {
-        const int m = (int)ks[i] + M0;
-        const double k = wagner_factor(jones_phi(p1[m], p2[m]));
-        fx[i] += k * v[0];
-        fy[i] += k * v[1];
-        fz[i] += k * v[2];
+    for (size_t k = 0; k < m; k++) pw[WAGNER_M0][0][k] = we[2 * k], pw[WAGNER_M0][1][k] = we[2 * k + 1];
+    for (int l = WAGNER_M0 + 1; l < WAGNER_NM; l++)
+        for (int e = 0; e < 2; e++)
+            for (size_t k = 0; k < m; k++) pw[l][e][k] = sqrt(pw[l - 1][e][k]);
+    for (int l = WAGNER_M0 - 1; l >= 0; l--)
+        for (int e = 0; e < 2; e++)
+            for (size_t k = 0; k < m; k++) pw[l][e][k] = pw[l + 1][e][k] * pw[l + 1][e][k];
+}
+
+BEM_CLONES_AVX2
+static void wagner_factors(size_t m, double (*restrict p)[SHAPE_SUB], double *restrict fac)
+{
+    for (size_t k = 0; k < m; k++) fac[k] = wagner_factor(jones_phi(p[0][k], p[1][k]));
+}
+
+void bem_effect_shaped_block(bem_shape_kind kind, const bem_element_state *st, size_t m,
+                             const bem_shape_block *b, int n, const double *ks, double *restrict fx,
+                             double *restrict fy, double *restrict fz)
+{
+    double *const f[3] = {fx, fy, fz};
+    for (size_t k0 = 0; k0 < m; k0 += SHAPE_SUB) {
+        const size_t mk = m - k0 < SHAPE_SUB ? m - k0 : SHAPE_SUB;
+        const bem_shape_block sub = {b->c + k0, b->w_n + k0, b->U + k0,
+                                     {b->n[0] + k0, b->n[1] + k0, b->n[2] + k0},
+                                     {b->sg[0] + k0, b->sg[1] + k0, b->sg[2] + k0},
+                                     b->we ? b->we + 2 * k0 : NULL, b->dr};
+        double pw[WAGNER_NM][2][SHAPE_SUB], fac[SHAPE_SUB];
+        if (kind == BEM_SHAPE_WAGNER) wagner_powers(mk, sub.we, pw);
+        for (int i = 0; i < n; i++) {
+            if (kind == BEM_SHAPE_STALL) stall_factors(st->rho, b->dr, mk, &sub, ks[i], fac);
+            else wagner_factors(mk, pw[(int)ks[i] + WAGNER_M0], fac);
+            /* Each sum over the elements in their order, as one element at a
+             * time adds to it. */
+            const double *const *v = kind == BEM_SHAPE_STALL ? sub.n : sub.sg;
+            for (int a = 0; a < 3; a++) {
+                double acc = f[a][i];
+                for (size_t k = 0; k < mk; k++) acc += fac[k] * v[a][k];
+                f[a][i] = acc;
+            }
+        }
     }
 }
 
@@ -457,28 +487,19 @@ void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int
                            const double *ks, double *restrict fx, double *restrict fy,
                            double *restrict fz)
 {
-    if (kind == BEM_SHAPE_STALL) {
-        stall_add(stall_gain(st->rho, st->c, st->dr, st->U), st->w_n, st->U, st->n, n, ks, fx, fy, fz);
-    } else if (st->wagner) {
-        wagner_add(st->sigma_pa, st->wagner_e, n, ks, fx, fy, fz);
-    } else { /* no shared exponentials: k itself */
+    if (kind == BEM_SHAPE_WAGNER && !st->wagner) { /* no shared exponentials: k itself */
         for (int i = 0; i < n; i++) {
             const double k = wagner_factor(wagner_phi(st, ldexp(1.0, (int)ks[i]), ks[i]));
             fx[i] += k * st->sigma_pa[0];
             fy[i] += k * st->sigma_pa[1];
             fz[i] += k * st->sigma_pa[2];
         }
+        return;
     }
-}
-
-void bem_effect_shaped_add_fields(bem_shape_kind kind, const bem_element_state *st,
-                                  const bem_shaped_fields *el, int n, const double *ks,
-                                  double *restrict fx, double *restrict fy, double *restrict fz)
-{
-    if (kind == BEM_SHAPE_STALL)
-        stall_add(stall_gain(st->rho, el->c, el->dr, el->U), el->w_n, el->U, el->n, n, ks, fx, fy, fz);
-    else
-        wagner_add(el->sg, el->we, n, ks, fx, fy, fz);
+    const bem_shape_block one = {&st->c, &st->w_n, &st->U, {&st->n[0], &st->n[1], &st->n[2]},
+                                 {&st->sigma_pa[0], &st->sigma_pa[1], &st->sigma_pa[2]},
+                                 st->wagner ? st->wagner_e : NULL, st->dr};
+    bem_effect_shaped_block(kind, st, 1, &one, n, ks, fx, fy, fz);
 }
 
 int bem_effect_shape_scales_pa(const bem_effect_shape *sh) { return sh->kind == BEM_SHAPE_CLAPFLING; }

@@ -291,8 +291,8 @@ static void catalogue_fields(const bem_engine *e, const wing_step *ws, const win
 
 /* effect_elements for terms by_block: the element fields and each catalogue
  * term's factor in arrays (bem_effect_factor_block), then each sum over the
- * elements in their order, the shapes' from the fields of each element
- * (bem_effect_shaped_add_fields), so that the sums are effect_elements' own
+ * elements in their order, the shapes' too (bem_effect_shaped_block), so
+ * that the sums are effect_elements' own
  * bitwise without a state filled per element. */
 static void block_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
                            const wing_flow *fl, size_t j0, size_t m, double dr, const double *we,
@@ -321,17 +321,13 @@ static void block_elements(const bem_engine *e, const term_set *ts, const wing_s
     }
     const int n_wagner = ts->n_live - ts->n_alone - ts->n_stall, nt = ts->n;
     double *f = ts->shaped_f;
-    for (size_t k = 0; n_wagner + ts->n_stall && k < m; k++) {
-        const bem_shaped_fields el = {c[k], dr, fl->wn[k], U[k], {n[0][k], n[1][k], n[2][k]},
-                                      {sg[0][k], sg[1][k], sg[2][k]},
-                                      {st->wagner ? we[2 * k] : 0.0, st->wagner ? we[2 * k + 1] : 0.0}};
-        if (ts->n_stall)
-            bem_effect_shaped_add_fields(BEM_SHAPE_STALL, st, &el, ts->n_stall, ts->shaped_k, f, f + nt,
-                                         f + 2 * nt);
-        if (n_wagner)
-            bem_effect_shaped_add_fields(BEM_SHAPE_WAGNER, st, &el, n_wagner, ts->shaped_k + ts->n_stall,
-                                         f + ts->n_stall, f + nt + ts->n_stall, f + 2 * nt + ts->n_stall);
-    }
+    const bem_shape_block sb = {c, fl->wn, U, {n[0], n[1], n[2]}, {sg[0], sg[1], sg[2]},
+                                st->wagner ? we : NULL, dr};
+    if (ts->n_stall)
+        bem_effect_shaped_block(BEM_SHAPE_STALL, st, m, &sb, ts->n_stall, ts->shaped_k, f, f + nt, f + 2 * nt);
+    if (n_wagner)
+        bem_effect_shaped_block(BEM_SHAPE_WAGNER, st, m, &sb, n_wagner, ts->shaped_k + ts->n_stall,
+                                f + ts->n_stall, f + nt + ts->n_stall, f + 2 * nt + ts->n_stall);
 }
 
 /* Regressors of elements j0..j0+m-1, added to ts->xe[term][axis] in lab axes

@@ -265,19 +265,22 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
 void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int n,
                            const double *ks, double *restrict fx, double *restrict fy,
                            double *restrict fz);
-/* What bem_effect_shaped_add reads of an element's state, for a caller
- * with a chunk's fields in arrays and no state per element: the chord c
- * and width dr (m), the flow w_n and U, the lab normal n, sigma_Pa sg and
- * the two Wagner exponentials we. */
+/* The fields of a chunk of elements that shapes read, for a caller with
+ * them in arrays and no state per element: per element k the chord c (m),
+ * the flow w_n and U, the lab normal n and sigma_Pa sg by axis, the two
+ * Wagner exponentials at we[2 k], we[2 k + 1] (NULL without them); the
+ * elements' width dr (m). */
 typedef struct {
-    double c, dr, w_n, U, n[3], sg[3], we[2];
-} bem_shaped_fields;
-/* bem_effect_shaped_add on those fields, st giving the wingbeat layer
- * (rho); Wagner shapes need st->wagner. Bitwise bem_effect_shaped_add on
- * the state the fields come from. */
-void bem_effect_shaped_add_fields(bem_shape_kind kind, const bem_element_state *st,
-                                  const bem_shaped_fields *el, int n, const double *ks,
-                                  double *restrict fx, double *restrict fy, double *restrict fz);
+    const double *c, *w_n, *U, *n[3], *sg[3], *we;
+    double dr;
+} bem_shape_block;
+/* bem_effect_shaped_add for m elements at once, st giving the wingbeat
+ * layer (rho): each shape's sum over the elements in their order, bitwise
+ * m calls of it on the states the fields come from, with the factors in
+ * lanes across the elements. Wagner shapes need the exponentials. */
+void bem_effect_shaped_block(bem_shape_kind kind, const bem_element_state *st, size_t m,
+                             const bem_shape_block *b, int n, const double *ks, double *restrict fx,
+                             double *restrict fy, double *restrict fz);
 /* 1 when the shape's element regressor is its step factor times sigma_Pa
  * (clap-and-fling), so that a step's sum over the elements is the factor
  * times the step's sum of sigma_Pa: one product instead of one per element. */
