@@ -99,11 +99,13 @@ static int make_set(set *s, const bem_sim_params *p, const bem_wing_shape *shape
                     if (k != hidden) tc[(size_t)k * 3 + (size_t)ax] = ivqd_term(sm, k, ax);
                     else if (!w) sm->fmeas[ax] += hide_strength * ivqd_term(sm, k, ax);
                 }
-            if (pe)
-                ok = (w ? bem_profile_eval_frozen : bem_profile_eval_wingbeat)(
-                         pe, &s->sim.wb[i].wb, tc + BEM_EFFECT_COUNT * 3,
-                         chord ? s->chord + ((size_t)w * n + i) * nc : NULL, &err) == BEM_OK;
         }
+        /* The members of the wingbeat and of its copy, in one pass. */
+        double *tc = s->terms + i * ncol * 3 + BEM_EFFECT_COUNT * 3;
+        if (pe && ok)
+            ok = bem_profile_eval_pair(pe, &s->sim.wb[i].wb, tc, chord ? s->chord + i * nc : NULL,
+                                       tc + n * ncol * 3, chord ? s->chord + (n + i) * nc : NULL,
+                                       &err) == BEM_OK;
     }
     s->prof.chord_sums = s->chord;
     s->prof.chord_iv_sums = s->chord ? s->chord + n * nc : NULL;

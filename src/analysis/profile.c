@@ -281,7 +281,7 @@ struct bem_profile_eval {
     size_t n_chord;
     double chord_f[BEM_FAMILY_MAX];
     double *scratch;
-    bem_wingbeat frozen;    /* bem_profile_eval_frozen's copy, its series in coef */
+    bem_wingbeat frozen;    /* bem_profile_eval_pair's copy, its series in coef */
     double *coef;
     size_t coef_cap;
 };
@@ -350,13 +350,6 @@ static bem_status freeze_copy(bem_profile_eval *pe, const bem_wingbeat *wb, bem_
     }
     bem_wingbeat_frozen(&pe->frozen, pe->coef, wb);
     return BEM_OK;
-}
-
-bem_status bem_profile_eval_frozen(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
-                                   double *chord_sums, bem_error *err)
-{
-    bem_status st = freeze_copy(pe, wb, err);
-    return st == BEM_OK ? bem_profile_eval_wingbeat(pe, &pe->frozen, cols, chord_sums, err) : st;
 }
 
 bem_status bem_profile_eval_pair(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,

@@ -75,13 +75,11 @@ bem_profile_eval *bem_profile_eval_new(const bem_options *o, const bem_wing_shap
                                        bem_error *err);
 bem_status bem_profile_eval_wingbeat(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
                                      double *chord_sums, bem_error *err);
-/* The same of wb's frozen-translation copy (bem_wingbeat_frozen): the
- * instruments of the members' columns and of the chord sums in the ivqd fit
- * (docs/statistics.md §2). */
-bem_status bem_profile_eval_frozen(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
-                                   double *chord_sums, bem_error *err);
-/* Both at once, wb's and its copy's, the members' columns in one pass over
- * the steps for the two (bem_engine_columns_iv): bitwise the two calls. */
+/* The same of wb and, into cols_iv and chord_iv, of its frozen-translation
+ * copy (bem_wingbeat_frozen): the instruments of the members' columns and of
+ * the chord sums in the ivqd fit (docs/statistics.md §2). The members of
+ * both in one pass over the steps (bem_engine_columns_iv), bitwise what
+ * bem_profile_eval_wingbeat gives on each. */
 bem_status bem_profile_eval_pair(bem_profile_eval *pe, const bem_wingbeat *wb, double *cols,
                                  double *chord_sums, double *cols_iv, double *chord_iv,
                                  bem_error *err);
