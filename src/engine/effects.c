@@ -390,10 +390,12 @@ static double stall_gain(double rho, double c, double dr, double U)
     return 0.5 * rho * c * dr * U;
 }
 
-static double stall_factor(const bem_element_state *st, double gain, double sin_as)
+/* The factor of n of an element of flow w_n and U (selects, not branches,
+ * so that a loop of them stays in vector lanes). */
+static double stall_factor(double gain, double w_n, double U, double sin_as)
 {
-    const double excess = fabs(st->w_n) - st->U * sin_as;
-    return excess > 0.0 ? gain * excess * (st->w_n < 0 ? -1.0 : 1.0) : 0.0;
+    const double excess = fabs(w_n) - U * sin_as;
+    return bem_select(excess > 0.0, gain * excess * bem_select(w_n < 0, -1.0, 1.0), 0.0);
 }
 
 /* docs/effects.md "Shapes". */
@@ -408,7 +410,7 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
         scaled(st->sigma_pa, wagner_factor(wagner_phi(st, sh->p[0], k_step)), f);
         return;
     case BEM_SHAPE_STALL:
-        scaled(st->n, stall_factor(st, stall_gain(st->rho, st->c, st->dr, st->U), k_step), f);
+        scaled(st->n, stall_factor(stall_gain(st->rho, st->c, st->dr, st->U), st->w_n, st->U, k_step), f);
         return;
     case BEM_SHAPE_NONE: break;
     }
@@ -420,16 +422,13 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
 enum { SHAPE_SUB = 64 };
 
 /* The stall factors of the elements k < m for the stall angle's sine
- * sin_as: stall_factor's operations, in lanes across the elements. */
+ * sin_as, in lanes across the elements. */
 BEM_CLONES_AVX2
 static void stall_factors(double rho, double dr, size_t m, const bem_shape_block *b, double sin_as,
                           double *restrict fac)
 {
     const double *restrict c = b->c, *restrict w_n = b->w_n, *restrict U = b->U;
-    for (size_t k = 0; k < m; k++) {
-        const double gain = stall_gain(rho, c[k], dr, U[k]), excess = fabs(w_n[k]) - U[k] * sin_as;
-        fac[k] = bem_select(excess > 0.0, gain * excess * bem_select(w_n[k] < 0, -1.0, 1.0), 0.0);
-    }
+    for (size_t k = 0; k < m; k++) fac[k] = stall_factor(stall_gain(rho, c[k], dr, U[k]), w_n[k], U[k], sin_as);
 }
 
 enum { WAGNER_M0 = -WAGNER_M_MIN, WAGNER_NM = WAGNER_M_MAX - WAGNER_M_MIN + 1 };

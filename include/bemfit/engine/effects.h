@@ -260,8 +260,9 @@ void bem_effect_shaped_at(const bem_effect_shape *sh, const bem_element_state *s
 /* The element regressors of n shapes of one kind, stall or Wagner (each
  * with a step factor that is a number), shape i having the step factor
  * ks[i], added to (fx[i], fy[i], fz[i]): bitwise n calls of
- * bem_effect_shaped_at summed, with the element's common factors formed
- * once, no dispatch per shape, and the stall shapes in vector lanes. */
+ * bem_effect_shaped_at summed, without a dispatch per shape (the element's
+ * bem_effect_shaped_block below, or Wagner's direct exponentials without
+ * the shared ones). */
 void bem_effect_shaped_add(bem_shape_kind kind, const bem_element_state *st, int n,
                            const double *ks, double *restrict fx, double *restrict fy,
                            double *restrict fz);
