@@ -262,7 +262,7 @@ static int by_block(const term_set *ts, const bem_element_state *st)
  * sigma_Pa (sg), r, c, U and the pitch rate, as bem_element_state_element
  * forms them. */
 BEM_CLONES_AVX2
-static void catalogue_fields(const bem_engine *e, const wing_step *ws, const wing_flow *fl,
+static void block_fields(const bem_engine *e, const wing_step *ws, const wing_flow *fl,
                              const bem_element_state *st, size_t j0, size_t m, double dr,
                              double (*restrict n)[CHUNK], double (*restrict sg)[CHUNK],
                              double *restrict r, double *restrict c, double *restrict U,
@@ -292,15 +292,15 @@ static void catalogue_fields(const bem_engine *e, const wing_step *ws, const win
 /* effect_elements for terms by_block: the element fields and each catalogue
  * term's factor in arrays (bem_effect_factor_block), then each sum over the
  * elements in their order, the shapes' too (bem_effect_shaped_block), so
- * that the sums are effect_elements' own
- * bitwise without a state filled per element. */
+ * that the sums are effect_elements' own bitwise without a state filled
+ * per element. */
 static void block_elements(const bem_engine *e, const term_set *ts, const wing_step *ws,
                            const wing_flow *fl, size_t j0, size_t m, double dr, const double *we,
                            const bem_element_state *st, double sum_pa[3])
 {
     double n[3][CHUNK], sg[3][CHUNK], r[CHUNK], c[CHUNK], U[CHUNK], pr[CHUNK];
     double fac[CHUNK];
-    catalogue_fields(e, ws, fl, st, j0, m, dr, n, sg, r, c, U, pr);
+    block_fields(e, ws, fl, st, j0, m, dr, n, sg, r, c, U, pr);
     for (int i = 0; ts->n_pa && i < 3; i++) {
         double a = sum_pa[i];
         for (size_t k = 0; k < m; k++) a += sg[i][k];
@@ -698,7 +698,6 @@ bem_status bem_engine_columns(bem_engine *e, const bem_wingbeat *wb, const bem_t
     return st == BEM_OK ? columns_done(e, wb, &ts, &est, &out, &bad, cols, err) : st;
 }
 
-
 /* The stroke averages of the step sums (MODEL.md §6), F_meas and the mean
  * attitude into out, from the sums over the steps of the blade-element
  * terms pa, d0, am (frame-free, lab axes), the body acceleration acc and
@@ -814,24 +813,33 @@ static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_win
                  (const double(*)[3])am[1], acc[1], att[1], iv);
 }
 
-bem_status bem_eng_sums_pair(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_sums *iv,
-                             int *which, bem_error *err)
+/* What a row and its frozen copy start with: the copy in e->frozen and, for
+ * the fast kernel, wb's sweep begun (its mean chord). The reference kernel
+ * evaluates every point with the whole state of the body, translation
+ * included, so its callers sweep twice. *which: whose an error is, 0 wb's,
+ * 1 the copy's. */
+static bem_status pair_begin(bem_engine *e, const bem_wingbeat *wb, double *mean_chord, int *which,
+                             bem_error *err)
 {
     *which = 1;
     bem_status st = freeze(e, wb, err);
     if (st != BEM_OK) return st;
     *which = 0;
+    return e->opt.kernel == BEM_KERNEL_REFERENCE ? BEM_OK : bem_eng_begin(e, wb, mean_chord, err);
+}
+
+bem_status bem_eng_sums_pair(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_sums *iv,
+                             int *which, bem_error *err)
+{
+    double mean_chord;
+    bem_status st = pair_begin(e, wb, &mean_chord, which, err);
+    if (st != BEM_OK) return st;
     if (e->opt.kernel == BEM_KERNEL_REFERENCE) {
-        /* The reference kernel evaluates every point with the whole state
-         * of the body, translation included: two sweeps. */
         st = bem_eng_sweep(e, wb, NULL, NULL, out, err);
         if (st != BEM_OK) return st;
         *which = 1;
         return bem_eng_sweep(e, &e->frozen, NULL, NULL, iv, err);
     }
-    double mean_chord;
-    st = bem_eng_begin(e, wb, &mean_chord, err);
-    if (st != BEM_OK) return st;
     own_terms store[2];
     term_set ts[2] = {own_term_set(e, &store[0]), own_term_set(e, &store[1])};
     term_fault bad[2];
@@ -852,19 +860,15 @@ bem_status bem_engine_columns_iv(bem_engine *e, const bem_wingbeat *wb, const be
                                  int n, double *scratch, double *cols, double *cols_iv, int *which,
                                  bem_error *err)
 {
-    *which = 1;
-    bem_status st = freeze(e, wb, err);
+    double mean_chord;
+    bem_status st = pair_begin(e, wb, &mean_chord, which, err);
     if (st != BEM_OK) return st;
-    *which = 0;
     if (e->opt.kernel == BEM_KERNEL_REFERENCE) {
         st = bem_engine_columns(e, wb, terms, n, scratch, cols, err);
         if (st != BEM_OK) return st;
         *which = 1;
         return bem_engine_columns(e, &e->frozen, terms, n, scratch, cols_iv, err);
     }
-    double mean_chord;
-    st = bem_eng_begin(e, wb, &mean_chord, err);
-    if (st != BEM_OK) return st;
     term_set ts[2] = {columns_terms(terms, n, scratch),
                       columns_terms(terms, n, scratch + BEM_COLUMNS_SCRATCH(n))};
     term_fault bad[2];
