@@ -236,23 +236,6 @@ static bem_design chord_design(const bem_design *d, const bem_profile_spec *prof
     return v;
 }
 
-/* Held-out SSE of fit f over the wingbeats of fold k. */
-static double fold_sse(const bem_design *d, const bem_model *m, const bem_fit *f, const int *fold,
-                       int k)
-{
-    double sse = 0.0;
-    for (size_t i = 0; i < d->n; i++) {
-        if (fold[d->cluster[i]] != k) continue;
-        double pred[3];
-        bem_fit_predict(d, m, f, i, pred);
-        for (int ax = 0; ax < 3; ax++) {
-            const double e = d->sums[i].fmeas[ax] - pred[ax];
-            sse += e * e;
-        }
-    }
-    return sse;
-}
-
 /* Scratch of a family's profile: per member its full fit, whether it left
  * the choice (member_exclude), and per fold the training RSS and the
  * held-out SSE. */
@@ -390,7 +373,7 @@ static bem_status member_fits(const bem_design *cur, const bem_model *m, const b
     if (st == BEM_OK) st = bem_fit_folds(&dg, &mg, fold, K, tr, err);
     for (int k = 0; k < K && st == BEM_OK; k++) {
         w->train[g][k] = tr[k].rss;
-        w->held[g][k] = fold_sse(&dg, &mg, &tr[k], fold, k);
+        w->held[g][k] = bem_fit_fold_sse(&dg, &mg, &tr[k], fold, k);
     }
     free(tr);
     if (st != BEM_OK) return bem_error_prefix(err, st, "family '%s'", fa->name);

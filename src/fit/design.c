@@ -572,6 +572,22 @@ bem_status bem_fit_folds(const bem_design *d, const bem_model *m, const int *fol
     return st;
 }
 
+double bem_fit_fold_sse(const bem_design *d, const bem_model *m, const bem_fit *f, const int *fold,
+                        int k)
+{
+    double sse = 0.0;
+    for (size_t i = 0; i < d->n; i++) {
+        if (fold[d->cluster[i]] != k) continue;
+        double pred[3];
+        bem_fit_predict(d, m, f, i, pred);
+        for (int ax = 0; ax < 3; ax++) {
+            const double e = d->sums[i].fmeas[ax] - pred[ax];
+            sse += e * e;
+        }
+    }
+    return sse;
+}
+
 bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int folds,
                                   uint64_t seed, bem_fit *out, bem_error *err)
 {
@@ -591,16 +607,7 @@ bem_status bem_fit_cross_validate(const bem_design *d, const bem_model *m, int f
     bem_status st = bem_fit_folds(d, m, fold, folds, train, err);
     double sse_total = 0.0;
     for (int k = 0; k < folds && st == BEM_OK; k++) {
-        double sse = 0.0;
-        for (size_t i = 0; i < d->n; i++) {
-            if (fold[d->cluster[i]] != k) continue; /* held out */
-            double pred[3];
-            bem_fit_predict(d, m, &train[k], i, pred);
-            for (int ax = 0; ax < 3; ax++) {
-                double e = d->sums[i].fmeas[ax] - pred[ax];
-                sse += e * e;
-            }
-        }
+        const double sse = bem_fit_fold_sse(d, m, &train[k], fold, k);
         out->cv_fold_sse[k] = sse;
         sse_total += sse;
     }

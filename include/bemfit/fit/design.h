@@ -182,6 +182,10 @@ int *bem_cv_assign_folds(size_t n_clusters, int folds, uint64_t seed);
  * bitwise; a fold they cannot fit gets bem_fit_model itself. */
 bem_status bem_fit_folds(const bem_design *d, const bem_model *m, const int *fold, int folds,
                          bem_fit *train, bem_error *err);
+/* The held-out SSE (mN^2) of fit f, trained without fold k, over the
+ * wingbeats of fold k: the measure of bem_fit_cross_validate. */
+double bem_fit_fold_sse(const bem_design *d, const bem_model *m, const bem_fit *f, const int *fold,
+                        int k);
 
 /* K-fold cross-validation with whole flight sequences held out together,
  * folds assigned by a seeded shuffle of the sequences. Fills out->cv_*. */
