@@ -44,7 +44,7 @@ static void print_text(const char *data, const cli_study *s, const bem_subsample
 {
     char b[2][64];
     printf("bemfit ablate: %s (%s), %zu wingbeats, %zu flight sequences\n",
-           strcmp(data, "-") ? data : "<stdin>",
+           cli_data_name(data),
            s->ds.kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table", s->ds.n, s->ds.n_seq);
     printf("  +/- : s.d. over %ld subsamples of %.3g %% of the flight sequences (seed %llu)\n\n",
            so->draws, 100.0 * so->fraction, (unsigned long long)so->seed);

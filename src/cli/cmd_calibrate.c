@@ -99,7 +99,7 @@ static void print_text(const char *data, const bem_dataset *ds, const bem_calibr
 {
     const bem_noise_model *nm = &r->noise;
     printf("bemfit calibrate: %s, %zu wingbeats, %zu flight sequences\n",
-           strcmp(data, "-") ? data : "<stdin>", ds->n, ds->n_seq);
+           cli_data_name(data), ds->n, ds->n_seq);
     printf("  estimator %s%s%s; %ld replicas (seed %llu)", bem_estimator_name(r->fit.estimator),
            r->fit.fallback ? ": " : "", r->fit.fallback ? r->fit.fallback : "", r->reps,
            (unsigned long long)o->seed);

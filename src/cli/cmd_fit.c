@@ -183,7 +183,7 @@ static void print_summary(const char *data, const bem_dataset *ds, const cli_mod
                           int scale_given)
 {
     char b[4][32];
-    printf("bemfit fit: %s (%s)\n", strcmp(data, "-") ? data : "<stdin>",
+    printf("bemfit fit: %s (%s)\n", cli_data_name(data),
            ds->kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table");
     if (steps) {
         printf("  time-resolved: %s, %zu steps (by %s) of %zu wingbeats, %zu flight sequences, "
@@ -451,7 +451,7 @@ static void print_groups_json(const char *by, const bem_groups_result *r)
 static void print_groups_text(const char *data, const char *by, const bem_groups_result *r)
 {
     char b[2][32];
-    printf("bemfit fit: %s by %s: %zu groups\n\n", strcmp(data, "-") ? data : "<stdin>", by,
+    printf("bemfit fit: %s by %s: %zu groups\n\n", cli_data_name(data), by,
            r->n_groups);
     printf("  %-16s %7s %5s", by, "N", "seq");
     for (int c = 0; c < r->p; c++) printf(" %10s %10s", r->names[c], "s.e.");

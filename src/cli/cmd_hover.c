@@ -166,7 +166,7 @@ static int build(const char *cmd, const cli_opts *o, const hover_own *own)
     snprintf(comment, sizeof comment,
              "bemfit hover --build: the mean of %zu wingbeats (%zu sequences, %zu individuals) "
              "of %s, section 2.3",
-             r.n_used, r.n_sequences, r.n_insects, strcmp(o->p.data, "-") ? o->p.data : "<stdin>");
+             r.n_used, r.n_sequences, r.n_insects, cli_data_name(o->p.data));
     cli_out out;
     if (cli_out_open(cmd, o->out.output, &out)) {
         const bem_status st = bem_hover_build_write(&r, comment, put_bytes, out.fp, &err);

@@ -632,7 +632,7 @@ static int write_page(const char *cmd, const char *dir, const char *data, report
     if (!ok) return 0;
     report_page pg = {cmd, dir, o.fp, 0, 1};
     FILE *fp = o.fp;
-    const char *name = strcmp(data, "-") ? data : "<stdin>";
+    const char *name = cli_data_name(data);
     fprintf(fp, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
                 "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
                 "<meta name=\"generator\" content=\"bemfit %s\">\n<title>bemfit report: ",

@@ -57,7 +57,7 @@ static void print_text(const char *data, const cli_study *s, const bem_subsample
                        const bem_fit *m, const bem_subsample_result *r, const char *steps,
                        const bem_tr_info *tr)
 {
-    printf("bemfit subsample: %s (%s)\n", strcmp(data, "-") ? data : "<stdin>",
+    printf("bemfit subsample: %s (%s)\n", cli_data_name(data),
            s->ds.kind == BEM_INPUT_SUMS ? "sums table" : "wingbeat table");
     if (steps)
         printf("  time-resolved: %s, %zu steps of %zu wingbeats, %zu flight sequences; %ld draws "

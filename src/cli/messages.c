@@ -36,6 +36,8 @@ int cli_fail(const char *cmd, const bem_error *err)
     return CLI_DATA;
 }
 
+const char *cli_data_name(const char *data) { return strcmp(data, "-") ? data : "<stdin>"; }
+
 void cli_warn(void *ctx, const char *msg)
 {
     fprintf(stderr, "bemfit %s: warning: %s\n", (const char *)ctx, msg);

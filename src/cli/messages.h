@@ -14,6 +14,9 @@ void cli_msg(const char *cmd, const char *fmt, ...) __attribute__((format(printf
 int cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /* A library error: its message; returns CLI_DATA. */
 int cli_fail(const char *cmd, const bem_error *err);
+/* The name messages give the data argument DATA: "<stdin>" for "-", as
+ * the library's readers name standard input, else DATA as given. */
+const char *cli_data_name(const char *data);
 /* Warning callback for the library; ctx is the command name. */
 void cli_warn(void *ctx, const char *msg);
 /* At exit: flush stdout and report a write error (full disk) as CLI_DATA. */

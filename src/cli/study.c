@@ -112,7 +112,7 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
         path = spooled;
     }
     int rc = CLI_DATA;
-    spool_names sn = {.path = spooled, .name = strcmp(data, "-") == 0 ? "<stdin>" : data};
+    spool_names sn = {.path = spooled, .name = cli_data_name(data)};
     snprintf(sn.cmd, sizeof sn.cmd, "%s", cmd);
     if (need_kin) { /* one reading, no engine: the analysis computes its own sums */
         if (!cli_wing_shape(cmd, mo, &s->shape)) goto done;

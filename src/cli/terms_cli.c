@@ -136,7 +136,7 @@ int cli_load_design(const char *cmd, const char *data, const cli_model_opts *mo,
     if (tr == &own) bem_tr_info_free(&own);
     if (ts->n && ds->kind == BEM_INPUT_SUMS) {
         cli_msg(cmd, "%s: terms need the kinematics: give the wingbeat table, not a sums table",
-                strcmp(data, "-") ? data : "<stdin>");
+                cli_data_name(data));
         bem_dataset_free(ds);
         return CLI_DATA;
     }
