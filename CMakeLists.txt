@@ -75,7 +75,7 @@ target_compile_options(bem PRIVATE $<$<C_COMPILER_ID:GNU,Clang>:-fno-math-errno 
 add_executable(bemfit
   src/cli/main.c src/cli/messages.c src/cli/options.c src/cli/model_opts.c src/cli/outfile.c
   src/cli/output.c src/cli/progress.c src/cli/forces.c src/cli/groups.c src/cli/single.c src/cli/cmd_sums.c src/cli/cmd_fit.c src/cli/cmd_predict.c src/cli/terms_cli.c src/cli/cmd_diagnose.c src/cli/diagnosis.c src/cli/fig_profile.c src/cli/cmd_compare.c src/cli/cmd_terms.c
-  src/cli/study.c src/cli/figures.c src/cli/fig_data.c src/cli/fig_robustness.c src/cli/fig_wingbeat.c src/cli/cmd_subsample.c src/cli/cmd_calibrate.c src/cli/cmd_ablate.c
+  src/cli/study.c src/cli/source.c src/cli/figures.c src/cli/fig_data.c src/cli/fig_robustness.c src/cli/fig_wingbeat.c src/cli/cmd_subsample.c src/cli/cmd_calibrate.c src/cli/cmd_ablate.c
   src/cli/cmd_chordscan.c src/cli/cmd_converge.c src/cli/cmd_hover.c src/cli/cmd_polar.c
   src/cli/cmd_plot.c src/cli/cmd_report.c src/cli/report_page.c src/cli/report_run.c
   src/cli/cmd_simulate.c src/cli/cmd_power.c src/cli/cmd_harmonics.c src/cli/sim_opts.c

@@ -2,7 +2,8 @@
  * The shared pieces of the bemfit command line, one header for the
  * commands: messages and exit codes (messages.h), the option parser
  * (options.h), the model options (model_opts.h), atomic output files
- * (outfile.h), CSV/JSON writing (output.h), the force table (forces.h),
+ * (outfile.h), the data argument (source.h), CSV/JSON writing (output.h), the
+ * force table (forces.h),
  * and here the command-line terms.
  * Only the front end prints; the library reports through bem_error and
  * callbacks.
@@ -18,6 +19,7 @@
 #include "bemfit/io/steps.h"
 #include "forces.h"
 #include "messages.h"
+#include "source.h"
 #include "model_opts.h"
 #include "options.h"
 #include "outfile.h"
@@ -40,13 +42,13 @@ int cli_terms_add(const char *cmd, cli_terms *ts, const char *spec);
 void cli_terms_add_catalogue(cli_terms *ts);
 void cli_terms_free(cli_terms *ts);
 
-/* Load DATA with an engine carrying the terms, and the design over it
+/* Load the data SRC with an engine carrying the terms, and the design over it
  * (*terms_buf to be freed by the caller). With steps (a step table; NULL:
  * none) the design's rows are DATA's steps (io/steps.h), and *tr (may be
  * NULL otherwise) says what was found; free it with bem_tr_info_free; mom
  * (NULL: forces only) adds the steps' moment rows (bem_tr_moments).
  * Prints errors; CLI_OK or CLI_DATA. */
-int cli_load_design(const char *cmd, const char *data, const cli_model_opts *mo,
+int cli_load_design(const char *cmd, cli_source *src, const cli_model_opts *mo,
                     const cli_terms *ts, const char *steps, const bem_tr_moments *mom, int quiet,
                     bem_dataset *ds, bem_design *d, double **terms_buf, bem_tr_info *tr);
 /* The time-resolved fit of model m by plain least squares, streamed

@@ -22,7 +22,8 @@ static const char usage[] =
     "AIC/BIC, and whether the data can tell it apart from the base terms at all (the\n"
     "share of its signal orthogonal to them, the bias its absence puts into C_Pa and\n"
     "C_D0, and the smallest strength detectable at 5 sigma). DATA must be a wingbeat\n"
-    "table in a file (it is read twice). --term adds a user term to the screen.\n"
+    "table; it is read twice, so '-' (standard input) is copied to a temporary file.\n"
+    "--term adds a user term to the screen.\n"
     "Forward selection then adds the best term while it has strong evidence and screens\n"
     "again on the augmented model; the verdict gives the selected model and its path.\n"
 ;
@@ -613,17 +614,16 @@ int cmd_diagnose(char *cmd, cli_opts *o, void *arg)
     }
     spec.estimator = o->est;
     cli_terms *ts = &o->model.terms;
-    if (!cli_regular_file(data)) {
-        cli_usage_error(cmd, "DATA is read twice: give a regular file, not standard input or a pipe");
-        goto out;
-    }
+    cli_source src;
+    rc = CLI_DATA;
+    if (cli_source_open(cmd, data, 1, &src) != CLI_OK) goto out;
     cli_diagnosis *dg = calloc(1, sizeof *dg);
     if (!dg) {
         cli_msg(cmd, "out of memory");
-        rc = CLI_DATA;
+        cli_source_close(&src);
         goto out;
     }
-    rc = cli_diagnosis_run(cmd, data, &o->mo, &spec, ts, o->tr.steps, (int)folds, seed,
+    rc = cli_diagnosis_run(cmd, &src, &o->mo, &spec, ts, o->tr.steps, (int)folds, seed,
                            own->max_steps, quiet, dg);
     if (rc == CLI_OK && csv_dir && !write_csv(cmd, csv_dir, &dg->d, dg)) rc = CLI_DATA;
     if (rc == CLI_OK) {
@@ -632,6 +632,7 @@ int cmd_diagnose(char *cmd, cli_opts *o, void *arg)
     }
     cli_diagnosis_free(dg);
     free(dg);
+    cli_source_close(&src);
 out:
     return rc;
 }

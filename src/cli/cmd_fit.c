@@ -578,7 +578,9 @@ int cmd_fit(char *cmd, cli_opts *o, void *arg)
         bem_tr_info_free(&tr);
         return rc;
     }
-    int rc = cli_load_design(cmd, data, &o->mo, ts, steps, o->mom.moments ? &tm : NULL, quiet,
+    cli_source src;
+    cli_source_once(cmd, data, &src);
+    int rc = cli_load_design(cmd, &src, &o->mo, ts, steps, o->mom.moments ? &tm : NULL, quiet,
                              &ds, &d, &term_buf, &tr);
     if (rc != CLI_OK) return rc;
     rc = CLI_DATA;

@@ -117,7 +117,7 @@ static void write_summary(report_page *pg, const report_results *r)
     } else {
         card(fp, "Most likely missing effect", "<small>not screened here</small>",
              report_fit_rows(r)->n_seq < 2 ? "the screen's cross-validation needs at least 2 clusters"
-                                    : "the screen needs the kinematics of a wingbeat table in a file",
+                                    : "the screen needs the kinematics of a wingbeat table",
              0);
     }
     fprintf(fp, "</div>\n");

@@ -190,7 +190,9 @@ int cmd_subsample(char *cmd, cli_opts *o, void *arg)
 
     cli_study s;
     bem_tr_info tr = {0};
-    if ((steps ? cli_study_load_steps(cmd, data, steps, &o->mo, quiet, &s, &tr)
+    cli_source src;
+    cli_source_once(cmd, data, &src);
+    if ((steps ? cli_study_load_steps(cmd, &src, steps, &o->mo, quiet, &s, &tr)
                : cli_study_load(cmd, data, &o->mo, CLI_LOAD_SUMS, quiet, &s)) != CLI_OK)
         return CLI_DATA;
     int rc = CLI_DATA, done = 0;

@@ -124,7 +124,7 @@ typedef struct {
 
 /* The rows of DATA from row i on (at most COV_BATCH) into cb; a row beyond
  * the n of the first pass, or too few, mean the table changed. */
-static bem_status cov_read(const char *data, bem_input *in, size_t i, size_t n, cov_batch *cb,
+static bem_status cov_read(const char *name, bem_input *in, size_t i, size_t n, cov_batch *cb,
                            bem_error *err)
 {
     cb->b.n = 0;
@@ -143,13 +143,13 @@ static bem_status cov_read(const char *data, bem_input *in, size_t i, size_t n, 
         if (!bem_wingbeat_batch_push(&cb->b, &row.wb)) return bem_error_set(err, BEM_ERR_NOMEM, "out of memory");
     }
     if (cb->end ? i + cb->b.n != n : i + cb->b.n >= n && cb->b.n < COV_BATCH)
-        return bem_error_set(err, BEM_ERR_FORMAT, "%s changed while it was read", data);
+        return bem_error_set(err, BEM_ERR_FORMAT, "%s changed while it was read", name);
     return BEM_OK;
 }
 
 /* Second pass over DATA: the covariates of every wingbeat, in row order, and
  * the regressors of the shape families' members. */
-static int compute_covariates(const char *cmd, const char *data, const cli_model_opts *mo, double c_pa,
+static int compute_covariates(const char *cmd, cli_source *src, const cli_model_opts *mo, double c_pa,
                               double c_d0, size_t n, double *cov, cli_diagnosis *fam,
                               cli_progress *pr)
 {
@@ -181,11 +181,11 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
         w[k].cv = w[k].pe ? bem_covariates_new(w[k].eng, bem_wing_shape_mean_chord(&shape), &err) : NULL;
         if (!w[k].cv) rc = cli_fail(cmd, &err);
     }
-    if (rc == CLI_OK && !(in = bem_input_open(data, NULL, NULL, &err))) rc = cli_fail(cmd, &err);
+    if (rc == CLI_OK && !(in = bem_input_open(src->path, NULL, NULL, &err))) rc = cli_source_fail(src, &err);
     cov_job job = {w, NULL, 0, n, (size_t)dg->d.n_terms, t0, chord ? (size_t)chord->n * 6 : 0,
                    fam != NULL, dg->d.iv != NULL, c_pa, c_d0, cov, dg->all_terms, dg->chord_sums};
     for (int k = 0; cb && k < 2; k++) cb[k].b.cap = COV_BATCH;
-    if (rc == CLI_OK && cov_read(data, in, 0, n, &cb[0], &err) != BEM_OK) rc = cli_fail(cmd, &err);
+    if (rc == CLI_OK && cov_read(src->name, in, 0, n, &cb[0], &err) != BEM_OK) rc = cli_source_fail(src, &err);
     for (size_t i = 0, cur = 0; rc == CLI_OK && cb[cur].b.n;) {
         /* This batch on the workers while the next one is read; a row that
          * fails in it comes before anything wrong in the next. */
@@ -195,16 +195,16 @@ static int compute_covariates(const char *cmd, const char *data, const cli_model
         bem_workers_start(pool, rows, cov_one, &job);
         bem_status next = BEM_OK;
         cb[1 - cur].b.n = 0;
-        if (!cb[cur].end) next = cov_read(data, in, i + rows, n, &cb[1 - cur], &err);
+        if (!cb[cur].end) next = cov_read(src->name, in, i + rows, n, &cb[1 - cur], &err);
         bem_workers_wait(pool);
         int bad = -1;
         for (int k = 0; k < nth; k++)
             if (w[k].failed != SIZE_MAX && (bad < 0 || w[k].failed < w[bad].failed)) bad = k;
         if (bad >= 0) {
-            cli_msg(cmd, "%s:%ld: %s", bem_input_name(in), cb[cur].line[w[bad].failed - i], w[bad].err.msg);
+            cli_msg(cmd, "%s:%ld: %s", src->name, cb[cur].line[w[bad].failed - i], w[bad].err.msg);
             rc = CLI_DATA;
         } else if (next != BEM_OK) {
-            rc = cli_fail(cmd, &err);
+            rc = cli_source_fail(src, &err);
         }
         i += rows;
         cli_progress_cb(pr, i);
@@ -250,7 +250,7 @@ static void phase_table(cli_diagnosis *dg)
     }
 }
 
-int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *mo,
+int cli_diagnosis_run(const char *cmd, cli_source *src, const cli_model_opts *mo,
                       const bem_model *spec, cli_terms *ts, const char *steps, int folds,
                       uint64_t seed, int max_steps, int quiet, cli_diagnosis *dg)
 {
@@ -260,7 +260,7 @@ int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *m
     for (int k = 0; k < dg->ts.n; k++) dg->ts.names[k] = dg->ts.t[k].name;
     cli_terms_add_catalogue(&dg->ts);
     dg->steps = steps;
-    int rc = cli_load_design(cmd, data, mo, &dg->ts, steps, NULL, quiet, &dg->ds, &dg->d,
+    int rc = cli_load_design(cmd, src, mo, &dg->ts, steps, NULL, quiet, &dg->ds, &dg->d,
                              &dg->term_buf, &dg->tr);
     if (rc != CLI_OK) return rc;
     bem_error err = {0};
@@ -281,14 +281,14 @@ int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *m
     if (steps) { /* per wingbeat of the table, then each step gets its wingbeat's */
         const size_t nt = dg->tr.n_table;
         double *wcov = malloc((nt ? nt : 1) * BEM_NCOV * sizeof *wcov);
-        rc = wcov ? compute_covariates(cmd, data, mo, dg->f0.c_pa, dg->f0.c_d0, nt, wcov, NULL, &pr)
+        rc = wcov ? compute_covariates(cmd, src, mo, dg->f0.c_pa, dg->f0.c_d0, nt, wcov, NULL, &pr)
                   : (cli_msg(cmd, "out of memory"), CLI_DATA);
         for (size_t i = 0; rc == CLI_OK && i < dg->ds.n; i++)
             memcpy(dg->cov + i * BEM_NCOV, wcov + dg->tr.row[i] * BEM_NCOV,
                    BEM_NCOV * sizeof *wcov);
         free(wcov);
     } else {
-        rc = compute_covariates(cmd, data, mo, dg->f0.c_pa, dg->f0.c_d0, dg->ds.n, dg->cov, dg, &pr);
+        rc = compute_covariates(cmd, src, mo, dg->f0.c_pa, dg->f0.c_d0, dg->ds.n, dg->cov, dg, &pr);
     }
     cli_progress_done(&pr);
     if (rc != CLI_OK) return rc;

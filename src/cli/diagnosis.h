@@ -42,13 +42,14 @@ typedef struct {
     bem_tr_info tr;               /* what it held */
 } cli_diagnosis;
 
-/* Run the diagnosis of DATA (a wingbeat table in a file), or with steps of
+/* Run the diagnosis of the data SRC (a wingbeat table, read twice: opened
+ * by cli_source_open with twice set), or with steps of
  * the per-step rows of that step table (docs/time-resolved.md: the screen's
  * orthogonal shares are then those of the time-resolved design, and each
  * step carries its wingbeat's covariates); ts (the user's --term
  * candidates) moves into dg, which receives the catalogue too.
  * Prints errors; CLI_OK or CLI_DATA. Free with cli_diagnosis_free. */
-int cli_diagnosis_run(const char *cmd, const char *data, const cli_model_opts *mo,
+int cli_diagnosis_run(const char *cmd, cli_source *src, const cli_model_opts *mo,
                       const bem_model *spec, cli_terms *ts, const char *steps, int folds,
                       uint64_t seed, int max_steps, int quiet, cli_diagnosis *dg);
 void cli_diagnosis_free(cli_diagnosis *dg);

@@ -19,11 +19,11 @@
 #include "options.h"
 #include "outfile.h"
 
-/* Temporaries of outputs in progress. A signal that ends the run (Ctrl-C,
- * kill, a closed pipe downstream) removes them before the default action;
- * SIGKILL cannot be caught, and then a stray temporary is left, never a
- * half-written target. */
-#define MAX_PENDING 4
+/* Temporaries of outputs in progress, and the run's own (cli_temp_track).
+ * A signal that ends the run (Ctrl-C, kill, a closed pipe downstream)
+ * removes them before the default action; SIGKILL cannot be caught, and
+ * then a stray temporary is left, never a half-written target. */
+#define MAX_PENDING 8
 static char *volatile pending[MAX_PENDING];
 
 /* Directory outputs staged beside their target (cli_outdir): the files
@@ -86,7 +86,7 @@ static void install_handlers(void)
     }
 }
 
-static void pending_add(char *tmp)
+void cli_temp_track(char *tmp)
 {
     install_handlers();
     for (int i = 0; i < MAX_PENDING; i++)
@@ -96,7 +96,7 @@ static void pending_add(char *tmp)
         }
 }
 
-static void pending_remove(const char *tmp)
+void cli_temp_forget(const char *tmp)
 {
     for (int i = 0; i < MAX_PENDING; i++)
         if (pending[i] == tmp) pending[i] = NULL;
@@ -352,7 +352,7 @@ static int open_file(const char *cmd, const char *path, cli_out *o)
         file_msg(cmd, path, "cannot create output file: %s", strerror(errno));
         goto fail;
     }
-    pending_add(o->tmp);
+    cli_temp_track(o->tmp);
     /* mkstemp makes the file 0600; give the result the mode a new file would
      * get, or keep that of the file it replaces. */
     mode_t mask = umask(0);
@@ -361,7 +361,7 @@ static int open_file(const char *cmd, const char *path, cli_out *o)
         !(o->fp = fdopen(fd, "w"))) {
         file_msg(cmd, path, "cannot write: %s", strerror(errno));
         close(fd);
-        pending_remove(o->tmp);
+        cli_temp_forget(o->tmp);
         unlink(o->tmp);
         goto fail;
     }
@@ -400,7 +400,7 @@ int cli_out_close(const char *cmd, cli_out *o, int ok)
     }
     if (o->tmp) {
         if (!ok) unlink(o->tmp);
-        pending_remove(o->tmp);
+        cli_temp_forget(o->tmp);
     }
     free(o->path);
     free(o->tmp);

@@ -68,5 +68,9 @@ int cli_outdirs_finish(const char *cmd, int rc);
 /* 1 when path is a regular file that can be read twice (not "-", a FIFO,
  * a process substitution or a device). */
 int cli_regular_file(const char *path);
+/* A temporary file of the run, removed by a signal that ends it until
+ * cli_temp_forget; otherwise removing it is the caller's. */
+void cli_temp_track(char *path);
+void cli_temp_forget(const char *path);
 
 #endif

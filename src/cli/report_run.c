@@ -49,7 +49,7 @@ int report_run(const char *cmd, const char *data, const cli_model_opts *mo,
     stage(&pr, 1, N, "reading the data", 0);
     if (cli_study_load(cmd, data, mo, CLI_LOAD_BOTH, quiet, &r->s) != CLI_OK) return 0;
     if (r->steps &&
-        cli_study_load_steps(cmd, data, r->steps, mo, quiet, &r->trs, &r->tr) != CLI_OK)
+        cli_study_load_steps(cmd, &r->s.src, r->steps, mo, quiet, &r->trs, &r->tr) != CLI_OK)
         return 0;
     const int kin = cli_study_has_kinematics(&r->s);
     const bem_dataset *rows = report_fit_rows(r);
@@ -105,24 +105,24 @@ int report_run(const char *cmd, const char *data, const cli_model_opts *mo,
     if (bem_convergence_run(wb, &r->s.shape, o, r->fit.c_pa, r->fit.c_d0, bem_conv_elements,
                             BEM_CONV_GRID, bem_conv_steps, BEM_CONV_GRID, r->conv_el, r->conv_st, &err) != BEM_OK)
         goto fail;
-    /* The screen reads the table a second time for the covariates, so it
-     * needs a regular file; standard input, pipes and sums tables skip it,
-     * and say so. */
+    /* The screen reads the table a second time for the covariates, from
+     * the study's source (spooled when it was standard input); a sums table
+     * has no kinematics and skips it, and says so. */
     if (rows->n_seq < 2) {
         /* A single robotic-wing cycle: one cluster, no cross-validation. */
         stage(&pr, 7, N, "screen skipped: its cross-validation needs at least 2 clusters", 0);
-    } else if (kin && cli_regular_file(data)) {
+    } else if (kin) {
         stage(&pr, 7, N, "screening candidate terms (diagnose)", 0);
         cli_terms none = {0};
         const bem_model base = {.estimator = est};
         r->dg = calloc(1, sizeof *r->dg);
-        if (!r->dg || cli_diagnosis_run(cmd, data, mo, &base, &none, r->steps, CLI_CV_FOLDS, CLI_CV_SEED,
+        if (!r->dg || cli_diagnosis_run(cmd, &r->s.src, mo, &base, &none, r->steps, CLI_CV_FOLDS, CLI_CV_SEED,
                                         BEM_STEPWISE_MAX, 1, r->dg) != CLI_OK) {
             cli_progress_done(&pr);
             return 0;
         }
     } else {
-        stage(&pr, 7, N, "screen skipped: it needs the kinematics of a wingbeat table in a file", 0);
+        stage(&pr, 7, N, "screen skipped: it needs the kinematics of a wingbeat table", 0);
     }
     /* Fig. 13 reads the tip separations and amplitudes the screen computed,
      * or computes them when it did not run. */

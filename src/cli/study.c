@@ -1,10 +1,8 @@
 /* Shared pieces of the analysis commands (study.h). */
-#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "bemfit/analysis/study.h"
 #include "bemfit/analysis/subsample.h"
@@ -19,78 +17,11 @@
 #include "bemfit/plot/plot.h"
 #include "study.h"
 
-/* Standard input, a FIFO or a process substitution copied to a temporary
- * file, so that the sums and the kinematics can both be read from it. */
-static char *spool(const char *cmd, const char *data)
-{
-    const char *dir = getenv("TMPDIR");
-    char *path = malloc(4096);
-    if (!path) return NULL;
-    snprintf(path, 4096, "%s/bemfit-stdin-XXXXXX", dir && *dir ? dir : "/tmp");
-    int fd = mkstemp(path);
-    if (fd < 0) {
-        cli_msg(cmd, "cannot create a temporary file for standard input: %s", strerror(errno));
-        free(path);
-        return NULL;
-    }
-    FILE *fp = fdopen(fd, "wb");
-    const int is_stdin = strcmp(data, "-") == 0;
-    FILE *in = is_stdin ? stdin : fopen(data, "rb");
-    char buf[65536];
-    size_t n;
-    int ok = fp != NULL && in != NULL;
-    while (ok && (n = fread(buf, 1, sizeof buf, in)) > 0) ok = fwrite(buf, 1, n, fp) == n;
-    if (in && ferror(in)) ok = 0;
-    if (in && !is_stdin) fclose(in);
-    if (fp ? fclose(fp) != 0 : close(fd) != 0) ok = 0;
-    if (!ok) {
-        cli_msg(cmd, "cannot copy %s to %s: %s", is_stdin ? "standard input" : data, path,
-                strerror(errno));
-        unlink(path);
-        free(path);
-        return NULL;
-    }
-    return path;
-}
-
-/* What the readings of a spooled copy say names the data as the user gave
- * it, "<stdin>" as every reader of standard input does, not the copy. */
-typedef struct {
-    char cmd[64];            /* cli_warn's context */
-    const char *path, *name; /* the copy's path and the data's name; path NULL: not spooled */
-} spool_names;
-
-static void spool_rename(const spool_names *sn, char *msg, size_t size)
-{
-    if (!sn->path) return;
-    const size_t lp = strlen(sn->path), ln = strlen(sn->name);
-    char out[BEM_ERROR_MSG_MAX];
-    size_t o = 0;
-    for (const char *m = msg; *m && o + 1 < sizeof out;) {
-        if (strncmp(m, sn->path, lp) == 0 && o + ln < sizeof out) {
-            memcpy(out + o, sn->name, ln);
-            o += ln, m += lp;
-        } else {
-            out[o++] = *m++;
-        }
-    }
-    out[o] = '\0';
-    snprintf(msg, size, "%s", out);
-}
-
-static void spool_warn(void *ctx, const char *msg)
-{
-    spool_names *sn = ctx;
-    char buf[BEM_ERROR_MSG_MAX];
-    snprintf(buf, sizeof buf, "%s", msg);
-    spool_rename(sn, buf, sizeof buf);
-    cli_warn(sn->cmd, buf);
-}
-
 int cli_study_has_kinematics(const cli_study *s) { return s->set.n > 0; }
 
 void cli_study_free(cli_study *s)
 {
+    cli_source_close(&s->src);
     bem_dataset_free(&s->ds);
     bem_wingbeat_set_free(&s->set);
     bem_wing_shape_free(&s->shape);
@@ -101,24 +32,18 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
 {
     const int need_kin = what == CLI_LOAD_KINEMATICS;
     memset(s, 0, sizeof *s);
-    s->data = data;
     s->mo = *mo;
+    /* Only the two readings of CLI_LOAD_BOTH need a file that can be read
+     * twice; the copy stays for the analyses that read the rows again. */
+    if (cli_source_open(cmd, data, what == CLI_LOAD_BOTH, &s->src) != CLI_OK) return CLI_DATA;
+    cli_source *src = &s->src;
+    bem_log_fn warn = quiet ? NULL : cli_source_warn;
     bem_error err = {0};
-    char *spooled = NULL;
-    const char *path = data;
-    /* Only the two readings below need a file that can be read twice. */
-    if (what == CLI_LOAD_BOTH && !cli_regular_file(data)) {
-        if (!(spooled = spool(cmd, data))) return CLI_DATA;
-        path = spooled;
-    }
     int rc = CLI_DATA;
-    spool_names sn = {.path = spooled, .name = cli_data_name(data)};
-    snprintf(sn.cmd, sizeof sn.cmd, "%s", cmd);
     if (need_kin) { /* one reading, no engine: the analysis computes its own sums */
         if (!cli_wing_shape(cmd, mo, &s->shape)) goto done;
-        if (bem_dataset_load_kinematics(path, quiet ? NULL : spool_warn, &sn, &s->ds, &s->set,
-                                        &err) != BEM_OK) {
-            cli_fail(cmd, &err);
+        if (bem_dataset_load_kinematics(src->path, warn, src, &s->ds, &s->set, &err) != BEM_OK) {
+            cli_source_fail(src, &err);
             goto done;
         }
         rc = CLI_OK;
@@ -130,46 +55,39 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     cli_progress_init(&pr, cmd, quiet);
     cli_progress_begin(&pr, "reading wingbeats", 0);
     bem_status st = what == CLI_LOAD_SUMS
-                        ? bem_dataset_load(path, eng, quiet ? NULL : spool_warn, &sn, cli_progress_cb,
-                                           &pr, &s->ds, &err)
-                        : bem_study_load(path, eng, quiet ? NULL : spool_warn, &sn, cli_progress_cb,
-                                         &pr, &s->ds, &s->set, &err);
+                        ? bem_dataset_load(src->path, eng, warn, src, cli_progress_cb, &pr,
+                                           &s->ds, &err)
+                        : bem_study_load(src->path, eng, warn, src, cli_progress_cb, &pr,
+                                         &s->ds, &s->set, &err);
     cli_progress_done(&pr);
     bem_engine_free(eng);
     if (st != BEM_OK) {
-        spool_rename(&sn, err.msg, sizeof err.msg);
-        cli_fail(cmd, &err);
+        cli_source_fail(src, &err);
         goto done;
     }
     if (s->ds.kind == BEM_INPUT_SUMS && mo->any && !quiet)
-        spool_warn(&sn, "model options (--steps, --chord, ...) have no effect on a sums "
-                       "table: its sums were computed when it was written");
+        cli_source_warn(src, "model options (--steps, --chord, ...) have no effect on a "
+                        "sums table: its sums were computed when it was written");
     rc = CLI_OK;
 done:
-    if (spooled) {
-        unlink(spooled);
-        free(spooled);
-    }
     if (rc != CLI_OK) cli_study_free(s);
     return rc;
 }
 
-int cli_study_load_steps(const char *cmd, const char *data, const char *steps,
+int cli_study_load_steps(const char *cmd, cli_source *src, const char *steps,
                          const cli_model_opts *mo, int quiet, cli_study *s, bem_tr_info *tr)
 {
     memset(s, 0, sizeof *s);
     memset(tr, 0, sizeof *tr);
-    s->data = data;
     s->mo = *mo;
-    char name[64]; /* the warning callback's context */
-    snprintf(name, sizeof name, "%s", cmd);
     bem_engine *eng = cli_engine_wings(cmd, mo);
     if (!eng) return CLI_DATA;
     bem_error err = {0};
-    const bem_status st = bem_tr_dataset_load(data, steps, eng, NULL, quiet ? NULL : cli_warn,
-                                              name, &s->ds, tr, &err);
+    const bem_status st = bem_tr_dataset_load(src->path, steps, eng, NULL,
+                                              quiet ? NULL : cli_source_warn, src, &s->ds,
+                                              tr, &err);
     bem_engine_free(eng);
-    if (st != BEM_OK) return cli_fail(cmd, &err);
+    if (st != BEM_OK) return cli_source_fail(src, &err);
     return CLI_OK;
 }
 

@@ -16,11 +16,12 @@
 #include "cli.h"
 #include "groups.h"
 #include "progress.h"
+#include "source.h"
 
 /* A data set in memory: sums (ds) and, for a wingbeat table, the kinematics
  * of the same rows (set.n == ds.n; set.n == 0 for a sums table). */
 typedef struct {
-    const char *data;   /* as given; "-" is spooled to a temporary file when read twice */
+    cli_source src;     /* the data argument, spooled when read twice */
     cli_model_opts mo;
     bem_wing_shape shape;
     bem_dataset ds;
@@ -33,18 +34,20 @@ typedef struct {
  * ds.sums is NULL), or the sums alone (one reading; set stays empty). */
 typedef enum { CLI_LOAD_BOTH, CLI_LOAD_KINEMATICS, CLI_LOAD_SUMS } cli_load;
 
-/* Load DATA with the model options. quiet: no warnings. Prints its own
- * errors; returns CLI_OK or CLI_DATA. */
+/* Load DATA with the model options. quiet: no warnings. With
+ * CLI_LOAD_BOTH s->src.path can be read again until cli_study_free, also
+ * when DATA was standard input. Prints its own errors; returns CLI_OK or
+ * CLI_DATA. */
 int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, cli_load what,
                    int quiet, cli_study *s);
 void cli_study_free(cli_study *s);
 int cli_study_has_kinematics(const cli_study *s);
-/* The time-resolved rows of DATA and the step table STEPS
+/* The time-resolved rows of the data SRC and the step table STEPS
  * (docs/time-resolved.md): s->ds holds one row per step, its clusters the
  * wingbeats, and s->set is empty (the rows are not wingbeats); *tr says what
  * the step table held (free with bem_tr_info_free). Prints its own errors;
  * CLI_OK or CLI_DATA. */
-int cli_study_load_steps(const char *cmd, const char *data, const char *steps,
+int cli_study_load_steps(const char *cmd, cli_source *src, const char *steps,
                          const cli_model_opts *mo, int quiet, cli_study *s, bem_tr_info *tr);
 
 

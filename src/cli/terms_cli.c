@@ -106,14 +106,11 @@ int cli_fit_streamed(const char *cmd, const char *data, const cli_model_opts *mo
     return CLI_OK;
 }
 
-int cli_load_design(const char *cmd, const char *data, const cli_model_opts *mo,
+int cli_load_design(const char *cmd, cli_source *src, const cli_model_opts *mo,
                     const cli_terms *ts, const char *steps, const bem_tr_moments *mom, int quiet,
                     bem_dataset *ds, bem_design *d, double **terms_buf, bem_tr_info *tr)
 {
-    /* The warning and progress callbacks take the command name as a
-     * mutable context; a copy keeps the caller's string const. */
-    char ctx[32];
-    snprintf(ctx, sizeof ctx, "%s", cmd);
+    bem_log_fn warn = quiet ? NULL : cli_source_warn;
     bem_engine *eng = cli_engine_wings(cmd, mo);
     *terms_buf = NULL;
     if (!eng) return CLI_DATA;
@@ -126,17 +123,16 @@ int cli_load_design(const char *cmd, const char *data, const cli_model_opts *mo,
     if (!tr) tr = &own;
     memset(tr, 0, sizeof *tr);
     if (st == BEM_OK && steps)
-        st = bem_tr_dataset_load(data, steps, eng, mom, quiet ? NULL : cli_warn, ctx, ds, tr, &err);
+        st = bem_tr_dataset_load(src->path, steps, eng, mom, warn, src, ds, tr, &err);
     else if (st == BEM_OK)
-        st = bem_dataset_load(data, eng, quiet ? NULL : cli_warn, ctx, cli_progress_cb, &pr, ds,
-                              &err);
+        st = bem_dataset_load(src->path, eng, warn, src, cli_progress_cb, &pr, ds, &err);
     cli_progress_done(&pr);
     bem_engine_free(eng);
-    if (st != BEM_OK) return cli_fail(cmd, &err);
+    if (st != BEM_OK) return cli_source_fail(src, &err);
     if (tr == &own) bem_tr_info_free(&own);
     if (ts->n && ds->kind == BEM_INPUT_SUMS) {
         cli_msg(cmd, "%s: terms need the kinematics: give the wingbeat table, not a sums table",
-                cli_data_name(data));
+                src->name);
         bem_dataset_free(ds);
         return CLI_DATA;
     }

@@ -12,6 +12,8 @@ check "read twice from stdin: report" 1 "^bemfit report: <stdin>:3:[0-9]+: colum
     --stdout-empty --stdin nonnum.csv -- report - -q -o rep_stdin
 check "read twice from stdin: ablate" 1 "^bemfit ablate: <stdin>:3:[0-9]+: column 'mass_mg': expected a number, got \"abc\"$" \
     --stdout-empty --stdin nonnum.csv -- ablate - -q
+check "read twice from stdin: diagnose" 1 "^bemfit diagnose: <stdin>:3:[0-9]+: column 'mass_mg': expected a number, got \"abc\"$" \
+    --stdout-empty --stdin nonnum.csv -- diagnose - -q
 check "empty harmonic coefficient is zero" 0 "" --accepted -- fit empty_b4.csv
 check_table 1 --stdout-empty <<'EOF'
 nan | ^bemfit fit: nan\.csv:3:[0-9]+: column 'phiR_a1': expected a number, got "nan"$ | fit nan.csv

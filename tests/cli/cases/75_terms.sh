@@ -25,8 +25,14 @@ compare without a model | no --model given | compare wb.csv
 compare: model must start with base | --model 'lev': a model starts with 'base' | compare --model lev wb.csv
 compare: undefined term | --term: term 'mine': unknown catalogue term | compare --model base+mine wb.csv
 EOF
-check "diagnose reads a file twice" 2 "DATA is read twice: give a regular file, not standard input or a pipe" \
-    --stdout-empty --stdin wb.csv -- diagnose -
+# diagnose reads its data twice: standard input is spooled, and the
+# diagnosis is the file's, byte for byte.
+if custom "diagnose of standard input is that of the file"; then
+    run_bemfit diagnose --json -q wb.csv >dg_file.json 2>dg_file.err
+    run_bemfit diagnose --json -q - <wb.csv >dg_stdin.json 2>dg_stdin.err
+    if [ -s dg_file.json ] && cmp -s dg_file.json dg_stdin.json && [ ! -s dg_stdin.err ]; then pass
+    else fail "diagnose -" "$(head -c 300 dg_stdin.err)" "$(cmp dg_file.json dg_stdin.json 2>&1)"; fi
+fi
 check "diagnose --folds out of range" 2 "--folds: expected an integer in 2..64, got '1'" \
     --stdout-empty -- diagnose --folds 1 wb.csv
 check "fit with a user term" 0 "" --accepted --stdout-regex '^  u1 +[-0-9.e]+ ' \

@@ -69,6 +69,19 @@ killed_mid_write() { # NAME SIGNAL
 killed_mid_write "killed by SIGTERM mid-write" TERM
 killed_mid_write "killed by SIGKILL mid-write" KILL
 
+# Killed while it copies standard input (diagnose reads it twice): the copy
+# goes with the run.
+if custom "killed while spooling standard input: the copy is removed"; then
+    rm -rf spool_tmp && mkdir spool_tmp
+    ({ head -n 200 big.csv; sleep 2; tail -n +201 big.csv; } |
+        TMPDIR=$PWD/spool_tmp timeout -s TERM 1 "$BEMFIT" diagnose -q - >/dev/null 2>err) 2>/dev/null
+    rc=$?
+    left=$(ls spool_tmp)
+    if [ "$rc" -eq 124 ] && [ -z "$left" ]; then pass
+    else fail "spool killed by SIGTERM" "exit $rc (124 expected), left in TMPDIR: ${left:-nothing}"; fi
+    rm -rf spool_tmp
+fi
+
 # A closed pipe ends the run quietly: status 0 or 141 (SIGPIPE), no message.
 if custom "closed pipe"; then
     run_bemfit sums big.csv 2>err | head -n 1 >/dev/null
@@ -207,7 +220,7 @@ rm -rf clash_dir clash_dir2 clash_dir3 clash_link.csv clash_ro.csv clash_ro.csv.
 # Two-pass commands and a pipe (FIFO, process substitution): read once into
 # a temporary file, or refused clearly; never a hang.
 if command -v mkfifo >/dev/null; then
-    for fifo_cmd in "plot --svg fifo_svg" "ablate" "subsample --draws 200" "report -o fifo_rep"; do
+    for fifo_cmd in "plot --svg fifo_svg" "ablate" "subsample --draws 200" "report -o fifo_rep" "diagnose"; do
         if custom "FIFO to ${fifo_cmd%% *} is read once" --accepted; then
             rm -rf fifo.csv fifo_svg fifo_rep && mkfifo fifo.csv
             cat wb.csv >fifo.csv & fifo_pid=$!
@@ -219,8 +232,11 @@ if command -v mkfifo >/dev/null; then
             rm -rf fifo.csv fifo_svg fifo_rep
         fi
     done
-    rm -f fifo.csv && mkfifo fifo.csv
-    check "FIFO to diagnose is refused" 2 "^bemfit diagnose: DATA is read twice: give a regular file, not standard input or a pipe$" \
-        --stdout-empty -- diagnose fifo.csv
-    rm -f fifo.csv
+    # The report's screen reads the table again, from the copy of standard input.
+    if custom "report of standard input screens the terms"; then
+        rm -rf rep_stdin_screen
+        run_bemfit report - --draws 200 -o rep_stdin_screen -q <wb.csv >/dev/null 2>err
+        if grep -q 'Selected model (missing effects)' rep_stdin_screen/index.html 2>/dev/null; then pass
+        else fail "report - without its screen" "$(tail -c 300 err)"; fi
+    fi
 fi

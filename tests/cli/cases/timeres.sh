@@ -139,6 +139,16 @@ if custom "report --time-resolved: steps, C_Pa of fit --time-resolved, clustered
         grep -q 's.e. (clustered by wingbeat)' "$h" && grep -q 'of the 100 wingbeats' "$h" &&
         pass || fail "report --time-resolved: the page lacks the time-resolved fit (C_Pa $cpa)"
 fi
+# The table on standard input is read twice (the sums, then the steps'
+# join): the page is the file's but for the data's name.
+if custom "report --time-resolved of standard input"; then
+    rm -rf trsub_rep_stdin
+    run_bemfit report - --steps 20 --time-resolved trsub_steps.csv --draws 200 -o trsub_rep_stdin -q \
+        <trsub.csv >/dev/null 2>trsub_stdin.err
+    if sed 's/&lt;stdin&gt;/trsub.csv/g; s/report - /report trsub.csv /; s/trsub_rep_stdin/trsub_rep/g' \
+        trsub_rep_stdin/index.html 2>/dev/null | cmp -s - trsub_rep/index.html; then pass
+    else fail "report - --time-resolved" "$(head -c 300 trsub_stdin.err)"; fi
+fi
 check "report on one robotic-wing cycle: the screen is skipped" 0 "" -- report \
     "$HERE/../../data/robofly_wingbeat.csv" --time-resolved "$HERE/../../data/robofly_steps.csv" --draws 50 \
     -o robo_rep -q
