@@ -51,6 +51,10 @@ void cli_terms_free(cli_terms *ts);
 int cli_load_design(const char *cmd, cli_source *src, const cli_model_opts *mo,
                     const cli_terms *ts, const char *steps, const bem_tr_moments *mom, int quiet,
                     bem_dataset *ds, bem_design *d, double **terms_buf, bem_tr_info *tr);
+/* The design of the terms ts over ds, whose sums carry them in that order
+ * (*terms_buf to be freed by the caller). Prints errors; CLI_OK or CLI_DATA. */
+int cli_design_of(const char *cmd, const bem_dataset *ds, const cli_terms *ts, bem_design *d,
+                  double **terms_buf);
 /* The time-resolved fit of model m by plain least squares, streamed
  * (fit/stream.h): the rows of DATA's step table STEPS are reduced wingbeat
  * by wingbeat and never held. *counts receives the counts the summary

@@ -623,12 +623,12 @@ int cmd_diagnose(char *cmd, cli_opts *o, void *arg)
         cli_source_close(&src);
         goto out;
     }
-    rc = cli_diagnosis_run(cmd, &src, &o->mo, &spec, ts, o->tr.steps, (int)folds, seed,
+    rc = cli_diagnosis_run(cmd, &src, NULL, &o->mo, &spec, ts, o->tr.steps, (int)folds, seed,
                            own->max_steps, quiet, dg);
     if (rc == CLI_OK && csv_dir && !write_csv(cmd, csv_dir, &dg->d, dg)) rc = CLI_DATA;
     if (rc == CLI_OK) {
-        if (json) print_json(&dg->ds, &dg->d, dg);
-        else print_report(data, &dg->ds, &dg->d, dg);
+        if (json) print_json(dg->ds, &dg->d, dg);
+        else print_report(data, dg->ds, &dg->d, dg);
     }
     cli_diagnosis_free(dg);
     free(dg);

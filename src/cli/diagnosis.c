@@ -67,6 +67,9 @@ static int widen_design(const char *cmd, cli_diagnosis *dg)
     for (int k = 0; k < dg->n_members; k++) dg->all_names[t0 + (size_t)k] = dg->members[k].name;
     dg->prof.chord_sums = dg->chord_sums;
     dg->prof.chord_iv_sums = chord && dg->d.iv ? dg->chord_sums + n * (size_t)chord->n * 6 : NULL;
+    /* The copies replace the design's own columns, which go. */
+    free(dg->term_buf);
+    dg->term_buf = NULL;
     dg->d.terms = dg->all_terms;
     dg->d.iv_terms = dg->d.iv ? dg->all_terms + n * nt * 3 : NULL;
     dg->d.term_names = dg->all_names;
@@ -90,7 +93,7 @@ typedef struct {
 
 typedef struct {
     cov_worker *w;
-    const bem_wingbeat_batch *b;
+    const bem_wingbeat *wb; /* the rows of the batch in progress */
     size_t base, n, nt, t0, nc;
     int fam, iv;
     double c_pa, c_d0;
@@ -102,7 +105,7 @@ static void cov_one(void *ctx, int worker, size_t j)
     const cov_job *job = ctx;
     cov_worker *w = &job->w[worker];
     const size_t i = job->base + j, n = job->n;
-    const bem_wingbeat *wb = &job->b->wb[j];
+    const bem_wingbeat *wb = &job->wb[j];
     bem_error err = {0};
     double *cols = job->terms + (i * job->nt + job->t0) * 3;
     double *chord = job->nc ? job->chord_sums + i * job->nc : NULL;
@@ -147,11 +150,12 @@ static bem_status cov_read(const char *name, bem_input *in, size_t i, size_t n, 
     return BEM_OK;
 }
 
-/* Second pass over DATA: the covariates of every wingbeat, in row order, and
- * the regressors of the shape families' members. */
-static int compute_covariates(const char *cmd, cli_source *src, const cli_model_opts *mo, double c_pa,
-                              double c_d0, size_t n, double *cov, cli_diagnosis *fam,
-                              cli_progress *pr)
+/* Second pass over the rows: the covariates of every wingbeat, in row
+ * order, and the regressors of the shape families' members. The rows are
+ * those of set when given (a study in memory), else SRC's read again. */
+static int compute_covariates(const char *cmd, cli_source *src, const bem_wingbeat_set *set,
+                              const cli_model_opts *mo, double c_pa, double c_d0, size_t n,
+                              double *cov, cli_diagnosis *fam, cli_progress *pr)
 {
     /* fam NULL (time-resolved rows): covariates only, no shape families. */
     cli_diagnosis none = {0}, *dg = fam ? fam : &none;
@@ -181,27 +185,33 @@ static int compute_covariates(const char *cmd, cli_source *src, const cli_model_
         w[k].cv = w[k].pe ? bem_covariates_new(w[k].eng, bem_wing_shape_mean_chord(&shape), &err) : NULL;
         if (!w[k].cv) rc = cli_fail(cmd, &err);
     }
-    if (rc == CLI_OK && !(in = bem_input_open(src->path, NULL, NULL, &err))) rc = cli_source_fail(src, &err);
+    if (rc == CLI_OK && set && set->n != n) {
+        cli_msg(cmd, "%s: %zu wingbeats in memory for %zu rows", src->name, set->n, n);
+        rc = CLI_DATA;
+    }
+    if (rc == CLI_OK && !set && !(in = bem_input_open(src->path, NULL, NULL, &err))) rc = cli_source_fail(src, &err);
     cov_job job = {w, NULL, 0, n, (size_t)dg->d.n_terms, t0, chord ? (size_t)chord->n * 6 : 0,
                    fam != NULL, dg->d.iv != NULL, c_pa, c_d0, cov, dg->all_terms, dg->chord_sums};
     for (int k = 0; cb && k < 2; k++) cb[k].b.cap = COV_BATCH;
-    if (rc == CLI_OK && cov_read(src->name, in, 0, n, &cb[0], &err) != BEM_OK) rc = cli_source_fail(src, &err);
-    for (size_t i = 0, cur = 0; rc == CLI_OK && cb[cur].b.n;) {
+    if (rc == CLI_OK && in && cov_read(src->name, in, 0, n, &cb[0], &err) != BEM_OK) rc = cli_source_fail(src, &err);
+    for (size_t i = 0, cur = 0; rc == CLI_OK && i < n;) {
         /* This batch on the workers while the next one is read; a row that
          * fails in it comes before anything wrong in the next. */
-        const size_t rows = cb[cur].b.n;
-        job.b = &cb[cur].b;
+        const size_t rows = in ? cb[cur].b.n : (n - i < COV_BATCH ? n - i : COV_BATCH);
+        if (!rows) break;
+        job.wb = in ? cb[cur].b.wb : set->wb + i;
         job.base = i;
         bem_workers_start(pool, rows, cov_one, &job);
         bem_status next = BEM_OK;
         cb[1 - cur].b.n = 0;
-        if (!cb[cur].end) next = cov_read(src->name, in, i + rows, n, &cb[1 - cur], &err);
+        if (in && !cb[cur].end) next = cov_read(src->name, in, i + rows, n, &cb[1 - cur], &err);
         bem_workers_wait(pool);
         int bad = -1;
         for (int k = 0; k < nth; k++)
             if (w[k].failed != SIZE_MAX && (bad < 0 || w[k].failed < w[bad].failed)) bad = k;
         if (bad >= 0) {
-            cli_msg(cmd, "%s:%ld: %s", src->name, cb[cur].line[w[bad].failed - i], w[bad].err.msg);
+            if (in) cli_msg(cmd, "%s:%ld: %s", src->name, cb[cur].line[w[bad].failed - i], w[bad].err.msg);
+            else cli_msg(cmd, "%s: wingbeat %zu: %s", src->name, w[bad].failed + 1, w[bad].err.msg);
             rc = CLI_DATA;
         } else if (next != BEM_OK) {
             rc = cli_source_fail(src, &err);
@@ -250,9 +260,10 @@ static void phase_table(cli_diagnosis *dg)
     }
 }
 
-int cli_diagnosis_run(const char *cmd, cli_source *src, const cli_model_opts *mo,
-                      const bem_model *spec, cli_terms *ts, const char *steps, int folds,
-                      uint64_t seed, int max_steps, int quiet, cli_diagnosis *dg)
+int cli_diagnosis_run(const char *cmd, cli_source *src, const cli_study *study,
+                      const cli_model_opts *mo, const bem_model *spec, cli_terms *ts,
+                      const char *steps, int folds, uint64_t seed, int max_steps, int quiet,
+                      cli_diagnosis *dg)
 {
     memset(dg, 0, sizeof *dg);
     dg->ts = *ts;
@@ -260,35 +271,39 @@ int cli_diagnosis_run(const char *cmd, cli_source *src, const cli_model_opts *mo
     for (int k = 0; k < dg->ts.n; k++) dg->ts.names[k] = dg->ts.t[k].name;
     cli_terms_add_catalogue(&dg->ts);
     dg->steps = steps;
-    int rc = cli_load_design(cmd, src, mo, &dg->ts, steps, NULL, quiet, &dg->ds, &dg->d,
-                             &dg->term_buf, &dg->tr);
+    /* The study's sums carry the terms already; step rows are loaded here. */
+    dg->ds = study && !steps ? &study->ds : &dg->own_ds;
+    int rc = study && !steps ? cli_design_of(cmd, dg->ds, &dg->ts, &dg->d, &dg->term_buf)
+                             : cli_load_design(cmd, src, mo, &dg->ts, steps, NULL, quiet,
+                                               &dg->own_ds, &dg->d, &dg->term_buf, &dg->tr);
     if (rc != CLI_OK) return rc;
+    const bem_wingbeat_set *set = study ? &study->set : NULL;
     bem_error err = {0};
-    dg->cov = malloc(dg->ds.n * BEM_NCOV * sizeof *dg->cov);
+    dg->cov = malloc(dg->ds->n * BEM_NCOV * sizeof *dg->cov);
     if (!dg->cov) {
         cli_msg(cmd, "out of memory");
         return CLI_DATA;
     }
     dg->base = *spec;
-    dg->folds = folds < (int)dg->ds.n_seq ? folds : (int)dg->ds.n_seq;
+    dg->folds = folds < (int)dg->ds->n_seq ? folds : (int)dg->ds->n_seq;
     if (bem_fit_model(&dg->d, &dg->base, NULL, &dg->f0, &err) != BEM_OK ||
         bem_fit_cross_validate(&dg->d, &dg->base, dg->folds, seed, &dg->f0, &err) != BEM_OK)
         return cli_fail(cmd, &err);
     /* At paper size each stage takes minutes: lines when one runs long. */
     cli_progress pr;
     cli_progress_init(&pr, cmd, quiet);
-    cli_progress_begin(&pr, "covariates and shape families", steps ? dg->tr.n_table : dg->ds.n);
+    cli_progress_begin(&pr, "covariates and shape families", steps ? dg->tr.n_table : dg->ds->n);
     if (steps) { /* per wingbeat of the table, then each step gets its wingbeat's */
         const size_t nt = dg->tr.n_table;
         double *wcov = malloc((nt ? nt : 1) * BEM_NCOV * sizeof *wcov);
-        rc = wcov ? compute_covariates(cmd, src, mo, dg->f0.c_pa, dg->f0.c_d0, nt, wcov, NULL, &pr)
+        rc = wcov ? compute_covariates(cmd, src, set, mo, dg->f0.c_pa, dg->f0.c_d0, nt, wcov, NULL, &pr)
                   : (cli_msg(cmd, "out of memory"), CLI_DATA);
-        for (size_t i = 0; rc == CLI_OK && i < dg->ds.n; i++)
+        for (size_t i = 0; rc == CLI_OK && i < dg->ds->n; i++)
             memcpy(dg->cov + i * BEM_NCOV, wcov + dg->tr.row[i] * BEM_NCOV,
                    BEM_NCOV * sizeof *wcov);
         free(wcov);
     } else {
-        rc = compute_covariates(cmd, src, mo, dg->f0.c_pa, dg->f0.c_d0, dg->ds.n, dg->cov, dg, &pr);
+        rc = compute_covariates(cmd, src, set, mo, dg->f0.c_pa, dg->f0.c_d0, dg->ds->n, dg->cov, dg, &pr);
     }
     cli_progress_done(&pr);
     if (rc != CLI_OK) return rc;
@@ -322,7 +337,7 @@ void cli_diagnosis_free(cli_diagnosis *dg)
     for (int k = 0; k < dg->n_members; k++) bem_term_clear(&dg->members[k]);
     BEM_FREE(dg->all_terms, dg->chord_sums, dg->term_buf, dg->cov);
     bem_tr_info_free(&dg->tr);
-    bem_dataset_free(&dg->ds);
+    bem_dataset_free(&dg->own_ds);
     cli_terms_free(&dg->ts);
 }
 

@@ -14,10 +14,12 @@
 #include "bemfit/fit/model.h"
 #include "bemfit/io/dataset.h"
 #include "cli.h"
+#include "study.h"
 
 #define CLI_MAX_MEMBERS (64 + CLI_MAX_FAMILY_TERMS * BEM_FAMILY_MAX)
 typedef struct {
-    bem_dataset ds;
+    const bem_dataset *ds;        /* own_ds, or the study's the diagnosis was given */
+    bem_dataset own_ds;
     bem_design d;
     cli_terms ts;                 /* candidates: the catalogue and the user's */
     double *term_buf, *cov;
@@ -42,16 +44,22 @@ typedef struct {
     bem_tr_info tr;               /* what it held */
 } cli_diagnosis;
 
-/* Run the diagnosis of the data SRC (a wingbeat table, read twice: opened
- * by cli_source_open with twice set), or with steps of
+/* Run the diagnosis of the data SRC (a wingbeat table), or with steps of
  * the per-step rows of that step table (docs/time-resolved.md: the screen's
  * orthogonal shares are then those of the time-resolved design, and each
  * step carries its wingbeat's covariates); ts (the user's --term
- * candidates) moves into dg, which receives the catalogue too.
- * Prints errors; CLI_OK or CLI_DATA. Free with cli_diagnosis_free. */
-int cli_diagnosis_run(const char *cmd, cli_source *src, const cli_model_opts *mo,
-                      const bem_model *spec, cli_terms *ts, const char *steps, int folds,
-                      uint64_t seed, int max_steps, int quiet, cli_diagnosis *dg);
+ * candidates) moves into dg, which receives the catalogue too
+ * (cli_terms_add_catalogue). SRC is read twice (open it with twice set),
+ * unless study (NULL: none) holds its rows in memory: then the second pass
+ * takes the study's kinematics, and without steps the design is built on
+ * the study's sums, which must carry the candidates, in their order (load
+ * the study with cli_terms_add_catalogue(ts) applied to the same ts).
+ * Prints errors; CLI_OK or CLI_DATA. Free with cli_diagnosis_free; the
+ * study must outlive dg. */
+int cli_diagnosis_run(const char *cmd, cli_source *src, const cli_study *study,
+                      const cli_model_opts *mo, const bem_model *spec, cli_terms *ts,
+                      const char *steps, int folds, uint64_t seed, int max_steps, int quiet,
+                      cli_diagnosis *dg);
 void cli_diagnosis_free(cli_diagnosis *dg);
 
 extern const char *const cli_evidence_names[3];

@@ -47,7 +47,14 @@ int report_run(const char *cmd, const char *data, const cli_model_opts *mo,
     cli_progress_init(&pr, cmd, quiet);
     const int N = 8;
     stage(&pr, 1, N, "reading the data", 0);
-    if (cli_study_load(cmd, data, mo, CLI_LOAD_BOTH, quiet, &r->s) != CLI_OK) return 0;
+    /* One reading for every section: the sums carry the screen's catalogue
+     * terms, and its second pass takes the kinematics from memory. Step rows
+     * are the screen's own design, loaded there. */
+    cli_terms cand = {0};
+    cli_terms_add_catalogue(&cand);
+    if (cli_study_load_terms(cmd, data, mo, CLI_LOAD_BOTH, r->steps ? NULL : &cand, quiet, &r->s) !=
+        CLI_OK)
+        return 0;
     if (r->steps &&
         cli_study_load_steps(cmd, &r->s.src, r->steps, mo, quiet, &r->trs, &r->tr) != CLI_OK)
         return 0;
@@ -105,19 +112,17 @@ int report_run(const char *cmd, const char *data, const cli_model_opts *mo,
     if (bem_convergence_run(wb, &r->s.shape, o, r->fit.c_pa, r->fit.c_d0, bem_conv_elements,
                             BEM_CONV_GRID, bem_conv_steps, BEM_CONV_GRID, r->conv_el, r->conv_st, &err) != BEM_OK)
         goto fail;
-    /* The screen reads the table a second time for the covariates, from
-     * the study's source (spooled when it was standard input); a sums table
-     * has no kinematics and skips it, and says so. */
+    /* The screen's second pass takes the study's kinematics; a sums table
+     * has none and skips it, and says so. */
     if (rows->n_seq < 2) {
         /* A single robotic-wing cycle: one cluster, no cross-validation. */
         stage(&pr, 7, N, "screen skipped: its cross-validation needs at least 2 clusters", 0);
     } else if (kin) {
         stage(&pr, 7, N, "screening candidate terms (diagnose)", 0);
-        cli_terms none = {0};
         const bem_model base = {.estimator = est};
         r->dg = calloc(1, sizeof *r->dg);
-        if (!r->dg || cli_diagnosis_run(cmd, &r->s.src, mo, &base, &none, r->steps, CLI_CV_FOLDS, CLI_CV_SEED,
-                                        BEM_STEPWISE_MAX, 1, r->dg) != CLI_OK) {
+        if (!r->dg || cli_diagnosis_run(cmd, &r->s.src, &r->s, mo, &base, &cand, r->steps, CLI_CV_FOLDS,
+                                        CLI_CV_SEED, BEM_STEPWISE_MAX, 1, r->dg) != CLI_OK) {
             cli_progress_done(&pr);
             return 0;
         }

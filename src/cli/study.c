@@ -30,6 +30,12 @@ void cli_study_free(cli_study *s)
 int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, cli_load what,
                    int quiet, cli_study *s)
 {
+    return cli_study_load_terms(cmd, data, mo, what, NULL, quiet, s);
+}
+
+int cli_study_load_terms(const char *cmd, const char *data, const cli_model_opts *mo,
+                         cli_load what, const cli_terms *ts, int quiet, cli_study *s)
+{
     const int need_kin = what == CLI_LOAD_KINEMATICS;
     memset(s, 0, sizeof *s);
     s->mo = *mo;
@@ -51,6 +57,11 @@ int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, 
     }
     bem_engine *eng = cli_engine(cmd, mo, &s->shape);
     if (!eng) goto done;
+    if (ts && bem_engine_set_terms(eng, ts->t, ts->n, &err) != BEM_OK) {
+        bem_engine_free(eng);
+        cli_fail(cmd, &err);
+        goto done;
+    }
     cli_progress pr;
     cli_progress_init(&pr, cmd, quiet);
     cli_progress_begin(&pr, "reading wingbeats", 0);

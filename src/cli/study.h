@@ -40,6 +40,10 @@ typedef enum { CLI_LOAD_BOTH, CLI_LOAD_KINEMATICS, CLI_LOAD_SUMS } cli_load;
  * CLI_DATA. */
 int cli_study_load(const char *cmd, const char *data, const cli_model_opts *mo, cli_load what,
                    int quiet, cli_study *s);
+/* cli_study_load with the terms ts (NULL: none) on the engine, so that the
+ * sums carry their regressors, in ts's order. */
+int cli_study_load_terms(const char *cmd, const char *data, const cli_model_opts *mo,
+                         cli_load what, const cli_terms *ts, int quiet, cli_study *s);
 void cli_study_free(cli_study *s);
 int cli_study_has_kinematics(const cli_study *s);
 /* The time-resolved rows of the data SRC and the step table STEPS

@@ -136,14 +136,21 @@ int cli_load_design(const char *cmd, cli_source *src, const cli_model_opts *mo,
         bem_dataset_free(ds);
         return CLI_DATA;
     }
-    if (!family_ok(cmd, ts)) {
-        bem_dataset_free(ds);
-        return CLI_DATA;
-    }
-    if (bem_design_from_dataset(ds, ts->n, ts->names, d, terms_buf, &err) != BEM_OK) {
+    if (cli_design_of(cmd, ds, ts, d, terms_buf) != CLI_OK) {
         bem_dataset_free(ds);
         bem_tr_info_free(tr);
-        return cli_fail(cmd, &err);
+        return CLI_DATA;
     }
+    return CLI_OK;
+}
+
+int cli_design_of(const char *cmd, const bem_dataset *ds, const cli_terms *ts, bem_design *d,
+                  double **terms_buf)
+{
+    *terms_buf = NULL;
+    if (!family_ok(cmd, ts)) return CLI_DATA;
+    bem_error err = {0};
+    if (bem_design_from_dataset(ds, ts->n, ts->names, d, terms_buf, &err) != BEM_OK)
+        return cli_fail(cmd, &err);
     return CLI_OK;
 }
