@@ -454,6 +454,26 @@ static void wagner_factors(size_t m, double (*restrict p)[SHAPE_SUB], double *re
     for (size_t k = 0; k < m; k++) fac[k] = wagner_factor(jones_phi(p[0][k], p[1][k]));
 }
 
+/* Shapes whose sums shape_sums_group forms together. */
+enum { SHAPE_GROUP = 4 };
+
+/* The sums of SHAPE_GROUP shapes from i0 over the elements k < m, each in
+ * the elements' order, as one element at a time adds to it: twelve
+ * independent chains in one loop instead of one chain at a time, whose
+ * latency bound the sums. */
+static void shape_sums_group(size_t m, double (*fac)[SHAPE_SUB], const double *const *v,
+                             double *const f[3], int i0)
+{
+    double acc[SHAPE_GROUP][3];
+    for (int i = 0; i < SHAPE_GROUP; i++)
+        for (int a = 0; a < 3; a++) acc[i][a] = f[a][i0 + i];
+    for (size_t k = 0; k < m; k++)
+        for (int i = 0; i < SHAPE_GROUP; i++)
+            for (int a = 0; a < 3; a++) acc[i][a] += fac[i][k] * v[a][k];
+    for (int i = 0; i < SHAPE_GROUP; i++)
+        for (int a = 0; a < 3; a++) f[a][i0 + i] = acc[i][a];
+}
+
 void bem_effect_shaped_block(bem_shape_kind kind, const bem_element_state *st, size_t m,
                              const bem_shape_block *b, int n, const double *ks, double *restrict fx,
                              double *restrict fy, double *restrict fz)
@@ -465,19 +485,23 @@ void bem_effect_shaped_block(bem_shape_kind kind, const bem_element_state *st, s
                                      {b->n[0] + k0, b->n[1] + k0, b->n[2] + k0},
                                      {b->sg[0] + k0, b->sg[1] + k0, b->sg[2] + k0},
                                      b->we ? b->we + 2 * k0 : NULL, b->dr};
-        double pw[WAGNER_NM][2][SHAPE_SUB], fac[SHAPE_SUB];
+        double pw[WAGNER_NM][2][SHAPE_SUB], fac[SHAPE_GROUP][SHAPE_SUB];
         if (kind == BEM_SHAPE_WAGNER) wagner_powers(mk, sub.we, pw);
-        for (int i = 0; i < n; i++) {
-            if (kind == BEM_SHAPE_STALL) stall_factors(st->rho, b->dr, mk, &sub, ks[i], fac);
-            else wagner_factors(mk, pw[(int)ks[i] + WAGNER_M0], fac);
-            /* Each sum over the elements in their order, as one element at a
-             * time adds to it. */
-            const double *const *v = kind == BEM_SHAPE_STALL ? sub.n : sub.sg;
-            for (int a = 0; a < 3; a++) {
-                double acc = f[a][i];
-                for (size_t k = 0; k < mk; k++) acc += fac[k] * v[a][k];
-                f[a][i] = acc;
+        const double *const *v = kind == BEM_SHAPE_STALL ? sub.n : sub.sg;
+        for (int i0 = 0; i0 < n; i0 += SHAPE_GROUP) {
+            const int g = n - i0 < SHAPE_GROUP ? n - i0 : SHAPE_GROUP;
+            for (int i = 0; i < g; i++) {
+                if (kind == BEM_SHAPE_STALL) stall_factors(st->rho, b->dr, mk, &sub, ks[i0 + i], fac[i]);
+                else wagner_factors(mk, pw[(int)ks[i0 + i] + WAGNER_M0], fac[i]);
             }
+            if (g == SHAPE_GROUP) shape_sums_group(mk, fac, v, f, i0);
+            else
+                for (int i = 0; i < g; i++)
+                    for (int a = 0; a < 3; a++) {
+                        double acc = f[a][i0 + i];
+                        for (size_t k = 0; k < mk; k++) acc += fac[i][k] * v[a][k];
+                        f[a][i0 + i] = acc;
+                    }
         }
     }
 }
