@@ -454,6 +454,17 @@ static void wagner_factors(size_t m, double (*restrict p)[SHAPE_SUB], double *re
     for (size_t k = 0; k < m; k++) fac[k] = wagner_factor(jones_phi(p[0][k], p[1][k]));
 }
 
+void bem_effect_add_block(size_t m, const double *fac, const double *const v[3], double acc[3])
+{
+    double a0 = acc[0], a1 = acc[1], a2 = acc[2];
+    for (size_t k = 0; k < m; k++) {
+        a0 += fac[k] * v[0][k];
+        a1 += fac[k] * v[1][k];
+        a2 += fac[k] * v[2][k];
+    }
+    acc[0] = a0, acc[1] = a1, acc[2] = a2;
+}
+
 /* Shapes whose sums shape_sums_group forms together. */
 enum { SHAPE_GROUP = 4 };
 
@@ -494,14 +505,15 @@ void bem_effect_shaped_block(bem_shape_kind kind, const bem_element_state *st, s
                 if (kind == BEM_SHAPE_STALL) stall_factors(st->rho, b->dr, mk, &sub, ks[i0 + i], fac[i]);
                 else wagner_factors(mk, pw[(int)ks[i0 + i] + WAGNER_M0], fac[i]);
             }
-            if (g == SHAPE_GROUP) shape_sums_group(mk, fac, v, f, i0);
-            else
-                for (int i = 0; i < g; i++)
-                    for (int a = 0; a < 3; a++) {
-                        double acc = f[a][i0 + i];
-                        for (size_t k = 0; k < mk; k++) acc += fac[i][k] * v[a][k];
-                        f[a][i0 + i] = acc;
-                    }
+            if (g == SHAPE_GROUP) {
+                shape_sums_group(mk, fac, v, f, i0);
+                continue;
+            }
+            for (int i = 0; i < g; i++) {
+                double acc[3] = {f[0][i0 + i], f[1][i0 + i], f[2][i0 + i]};
+                bem_effect_add_block(mk, fac[i], v, acc);
+                for (int a = 0; a < 3; a++) f[a][i0 + i] = acc[a];
+            }
         }
     }
 }

@@ -301,10 +301,11 @@ static void block_elements(const bem_engine *e, const term_set *ts, const wing_s
     double n[3][CHUNK], sg[3][CHUNK], r[CHUNK], c[CHUNK], U[CHUNK], pr[CHUNK];
     double fac[CHUNK];
     block_fields(e, ws, fl, st, j0, m, dr, n, sg, r, c, U, pr);
-    for (int i = 0; ts->n_pa && i < 3; i++) {
-        double a = sum_pa[i];
-        for (size_t k = 0; k < m; k++) a += sg[i][k];
-        sum_pa[i] = a;
+    const double *const vn[3] = {n[0], n[1], n[2]}, *const vs[3] = {sg[0], sg[1], sg[2]};
+    if (ts->n_pa) {
+        double a0 = sum_pa[0], a1 = sum_pa[1], a2 = sum_pa[2];
+        for (size_t k = 0; k < m; k++) a0 += sg[0][k], a1 += sg[1][k], a2 += sg[2][k];
+        sum_pa[0] = a0, sum_pa[1] = a1, sum_pa[2] = a2;
     }
     const bem_element_block b = {dr, r, c, U, fl->wn, fl->wc, fl->an, pr, we};
     for (int l = 0; l < ts->n_alone; l++) {
@@ -312,16 +313,11 @@ static void block_elements(const bem_engine *e, const term_set *ts, const wing_s
         const bem_effect_id id = ts->t[q].effect;
         if (!bem_effect_has_block(id)) continue;
         bem_effect_factor_block(id, st, m, &b, fac);
-        double(*v)[CHUNK] = bem_effect_on_sigma_pa(id) ? sg : n;
-        for (int i = 0; i < 3; i++) {
-            double a = ts->xe[q][i];
-            for (size_t k = 0; k < m; k++) a += fac[k] * v[i][k];
-            ts->xe[q][i] = a;
-        }
+        bem_effect_add_block(m, fac, bem_effect_on_sigma_pa(id) ? vs : vn, ts->xe[q]);
     }
     const int n_wagner = ts->n_live - ts->n_alone - ts->n_stall, nt = ts->n;
     double *f = ts->shaped_f;
-    const bem_shape_block sb = {c, fl->wn, U, {n[0], n[1], n[2]}, {sg[0], sg[1], sg[2]},
+    const bem_shape_block sb = {c, fl->wn, U, {vn[0], vn[1], vn[2]}, {vs[0], vs[1], vs[2]},
                                 st->wagner ? we : NULL, dr};
     if (ts->n_stall)
         bem_effect_shaped_block(BEM_SHAPE_STALL, st, m, &sb, ts->n_stall, ts->shaped_k, f, f + nt, f + 2 * nt);

@@ -219,6 +219,10 @@ int bem_effect_has_block(bem_effect_id id);
 int bem_effect_on_sigma_pa(bem_effect_id id);
 void bem_effect_factor_block(bem_effect_id id, const bem_element_state *st, size_t m,
                              const bem_element_block *b, double *restrict fac);
+/* acc[a] += the sum over k < m of fac[k] v[a][k], a = 0, 1, 2: each sum in
+ * the elements' order, as m forces added one at a time, the three advanced
+ * together so that the loop is not bound by one add's latency. */
+void bem_effect_add_block(size_t m, const double *fac, const double *const v[3], double acc[3]);
 /* Body drag from the mean body velocity V of the wingbeat:
  *   F = -1e-3 |V| V  (N for V in m/s);  strength k in mN/(m/s)^2. */
 void bem_effect_bodydrag(const double v_body[3], double f[3]);
