@@ -115,6 +115,22 @@ static double tip_separation(const bem_wingbeat *wb, double s)
     return sqrt(dot3(d, d));
 }
 
+/* The discrete mean of dX_b/dt at s_tau = tau/n_t, like F_meas (MODEL.md
+ * §7), in closed form: a harmonic k averages to zero on the grid unless n_t
+ * divides k (then it sits at s = 0), and the polynomial part needs the grid
+ * means of s and s^2. */
+static void mean_body_velocity(const bem_wingbeat *wb, int n_t, double v[3])
+{
+    const double n = n_t, ms = (n - 1.0) / (2.0 * n), ms2 = (n - 1.0) * (2.0 * n - 1.0) / (6.0 * n * n);
+    for (int i = 0; i < 3; i++) {
+        const bem_series *q = &wb->q[BEM_VAR_X + i];
+        const double *p = q->coef + 1 + 2 * q->order;
+        double d1 = p[0] + 2.0 * p[1] * ms + 3.0 * p[2] * ms2;
+        for (int k = n_t; k <= q->order; k += n_t) d1 += 2.0 * BEM_PI * k * q->coef[2 * k];
+        v[i] = d1 / wb->period;
+    }
+}
+
 void bem_element_state_wingbeat(bem_element_state *st, const bem_wingbeat *wb,
                                 double mean_chord_hat, int n_t)
 {
@@ -135,18 +151,14 @@ void bem_element_state_wingbeat(bem_element_state *st, const bem_wingbeat *wb,
             st->phi_rev[side][k] = phi * BEM_DEG;
         }
     }
-    /* The discrete mean of dX_b/dt at s_tau = tau/n_t, like F_meas (MODEL.md
-     * §7), in closed form: a harmonic k averages to zero on the grid unless
-     * n_t divides k (then it sits at s = 0), and the polynomial part needs
-     * the grid means of s and s^2. */
-    const double n = n_t, ms = (n - 1.0) / (2.0 * n), ms2 = (n - 1.0) * (2.0 * n - 1.0) / (6.0 * n * n);
-    for (int i = 0; i < 3; i++) {
-        const bem_series *q = &wb->q[BEM_VAR_X + i];
-        const double *p = q->coef + 1 + 2 * q->order;
-        double d1 = p[0] + 2.0 * p[1] * ms + 3.0 * p[2] * ms2;
-        for (int k = n_t; k <= q->order; k += n_t) d1 += 2.0 * BEM_PI * k * q->coef[2 * k];
-        st->v_body[i] = d1 / wb->period;
-    }
+    mean_body_velocity(wb, n_t, st->v_body);
+}
+
+void bem_element_state_wingbeat_moved(bem_element_state *st, const bem_element_state *of,
+                                      const bem_wingbeat *wb, int n_t)
+{
+    *st = *of;
+    mean_body_velocity(wb, n_t, st->v_body);
 }
 
 void bem_element_state_step(bem_element_state *st, const bem_body_state *b, double s)

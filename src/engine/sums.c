@@ -515,11 +515,12 @@ static void live_terms(term_set *ts, const bem_element_state *est)
 /* A sweep's terms before its first step: their sums zeroed, the
  * wingbeat's layer of the element state, each term's class. */
 static void terms_begin(term_set *ts, bem_element_state *est, const bem_wingbeat *wb,
-                        double mean_chord, int n_t)
+                        double mean_chord, int n_t, const bem_element_state *moved_of)
 {
     if (!ts->n) return;
     memset(ts->extra, 0, (size_t)ts->n * sizeof *ts->extra);
-    bem_element_state_wingbeat(est, wb, mean_chord, n_t);
+    if (moved_of) bem_element_state_wingbeat_moved(est, moved_of, wb, n_t);
+    else bem_element_state_wingbeat(est, wb, mean_chord, n_t);
     /* The Wagner terms of an element share its two exponentials; a sweep
      * without them does not form them. */
     for (int q = 0; q < ts->n; q++) est->wagner |= bem_term_is_wagner(&ts->t[q]);
@@ -574,7 +575,7 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
     double mean_chord;
     bem_status st = bem_eng_begin(e, wb, &mean_chord, err);
     if (st != BEM_OK) return st;
-    terms_begin(ts, est, wb, mean_chord, n_t);
+    terms_begin(ts, est, wb, mean_chord, n_t, NULL);
     bem_kin blk[BEM_SAMPLER_BLOCK];
     for (int tau = 0; tau < n_t; tau++) {
         bem_body_state b;
@@ -751,24 +752,22 @@ static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_win
     double pa[2][2][3] = {{{0}}}, d0[2][2][3] = {{{0}}}, am[2][2][3] = {{{0}}};
     double acc[2][3] = {{0}}, att[2][3] = {{0}};
     bem_kin blk[BEM_SAMPLER_BLOCK], blk_fz[BEM_SAMPLER_BLOCK]; /* of fz, the translation alone */
+    /* The terms' wingbeat, step and wing layers see the body translation
+     * only through the mean body velocity (effects.h), so fz's are wb's but
+     * for it; its body state is wb's with its own translation. */
     for (int c = 0; c < 2; c++) {
         bad[c] = (term_fault){-1, 0, 0, -1};
-        terms_begin(&ts[c], &est[c], c ? fz : wb, mean_chord, n_t);
+        terms_begin(&ts[c], &est[c], c ? fz : wb, mean_chord, n_t, c ? &est[0] : NULL);
     }
     for (int tau = 0; tau < n_t; tau++) {
         body_step bs[2];
         bem_body_state b[2];
-        bem_kin kz; /* fz's whole instant, for the body state its terms see */
         const bem_kin *k = bem_eng_kin_step(e, wb, tau, blk);
         const bem_kin *kf = bem_kin_step(fz, e->sampler, tau, BEM_VAR_X, 3, blk_fz);
         bem_eng_body_prepare(e, k, element, &b[0], &bs[0]);
         bs[1] = bs[0];
         bem_eng_body_translation(e, kf, &bs[1]);
-        if (element) {
-            kz = *k;
-            for (int i = 0; i < 3; i++) memcpy(kz.q[BEM_VAR_X + i], kf->q[BEM_VAR_X + i], sizeof kz.q[0]);
-            bem_body_state_from(&kz, e->opt.no_body_motion, &b[1]);
-        }
+        if (element) bem_body_state_moved(kf, e->opt.no_body_motion, &b[0], &b[1]);
         for (int c = 0; c < 2; c++) {
             terms_step(&ts[c], &est[c], &b[c], tau, n_t);
             for (int i = 0; i < 3; i++) {
@@ -785,7 +784,7 @@ static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_win
             ws[1] = ws[0];
             bem_eng_step_translation(fz, &bs[1], &ws[0], &ws[1].h);
             for (int c = 0; element && c < 2; c++)
-                bem_element_state_wing(&est[c], c ? &kz : k, &b[c], (bem_side)side);
+                bem_element_state_wing(&est[c], k, &b[c], (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl[2];

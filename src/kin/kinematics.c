@@ -66,13 +66,25 @@ const bem_kin *bem_kin_step(const bem_wingbeat *wb, const bem_sampler *sm, int t
     return &blk[t];
 }
 
-void bem_body_state_from(const bem_kin *k, int no_body_motion, bem_body_state *b)
+static void body_translation(const bem_kin *k, int no_body_motion, bem_body_state *b)
 {
     for (int i = 0; i < 3; i++) {
         b->x[i] = k->q[BEM_VAR_X + i][0];
         b->dx[i] = no_body_motion ? 0.0 : k->q[BEM_VAR_X + i][1];
         b->ddx[i] = no_body_motion ? 0.0 : k->q[BEM_VAR_X + i][2];
     }
+}
+
+void bem_body_state_moved(const bem_kin *k, int no_body_motion, const bem_body_state *of,
+                          bem_body_state *b)
+{
+    b->rb = of->rb;
+    body_translation(k, no_body_motion, b);
+}
+
+void bem_body_state_from(const bem_kin *k, int no_body_motion, bem_body_state *b)
+{
+    body_translation(k, no_body_motion, b);
     double c[3], s[3]; /* the instant's own, as the fast kernel's */
     for (int i = 0; i < 3; i++) bem_kin_sincos(k, BEM_VAR_YAW + i, &s[i], &c[i]);
     bem_rot_body_cs(k->q[BEM_VAR_YAW], k->q[BEM_VAR_PITCH], k->q[BEM_VAR_ROLL], c, s, &b->rb);

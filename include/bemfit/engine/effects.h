@@ -145,6 +145,12 @@ typedef struct {
  * velocity over the n_t samples s = tau/n_t (its discrete mean, as F_meas). */
 void bem_element_state_wingbeat(bem_element_state *st, const bem_wingbeat *wb,
                                 double mean_chord_hat, int n_t);
+/* The same for wb, a wingbeat that differs from the one of the wingbeat
+ * layer of `of` in its body translation alone (such as its frozen copy,
+ * bem_wingbeat_frozen): of's layer with wb's own mean body velocity, which
+ * is all the translation enters; bitwise bem_element_state_wingbeat's. */
+void bem_element_state_wingbeat_moved(bem_element_state *st, const bem_element_state *of,
+                                      const bem_wingbeat *wb, int n_t);
 /* Time-step layer at phase s from the body state b of that step. The body
  * angular velocity is the vector of dR_b/dt R_b^T; under the no-body-motion
  * ablation b carries dR_b/dt = 0, and so does it. */

@@ -59,6 +59,11 @@ typedef struct {
 /* Body state from evaluated kinematics. With no_body_motion the derivatives of
  * X_b and R_b are zero (MODEL.md §5 ablation). */
 void bem_body_state_from(const bem_kin *k, int no_body_motion, bem_body_state *b);
+/* The body state of an instant whose attitude is that of `of` and whose
+ * translation is k's (k needs only the translation's variables): of's
+ * rotation with k's centroid, bitwise bem_body_state_from of that instant. */
+void bem_body_state_moved(const bem_kin *k, int no_body_motion, const bem_body_state *of,
+                          bem_body_state *b);
 
 typedef struct {
     bem_rot stroke;        /* Rz(-phi) Rx(-theta), MODEL.md §2 */
