@@ -138,3 +138,33 @@ if custom "diagnose --csv DIR: a failure half-way leaves the old tables" --accep
         pass
     fi
 fi
+# diagnose reads its table twice; a table that gains or loses rows between
+# the readings (a tracker still writing it) is an error naming it, not a
+# screen of mismatched rows. The change is made once the first reading has
+# said that it ended: the second one (about a second for these 2 400 rows)
+# is still to come or under way, so a cut may also land mid-row.
+for change in appended truncated; do
+    if custom "diagnose: rows $change between the two readings"; then
+        xawk -v c="$(col wingbeat)" 'NR == 1 { print; next } { r[NR] = $0 }
+            END { for (k = 0; k < 5; k++) for (i = 2; i <= NR; i++) { $0 = r[i]; $c = $c + 10000 * k; print } }' \
+            big.csv >grow.csv
+        rm -f grow.fifo && mkfifo grow.fifo
+        BEMFIT_PROGRESS_SECONDS=0 run_bemfit diagnose grow.csv >/dev/null 2>grow.fifo &
+        pid=$!
+        : >grow.err
+        while IFS= read -r line; do
+            printf '%s\n' "$line" >>grow.err
+            case $line in
+            *"reading wingbeats: done"*)
+                if [ "$change" = appended ]; then tail -n 3 big.csv >>grow.csv
+                else head -n 50 big.csv >grow.tmp && cat grow.tmp >grow.csv; fi ;;
+            esac
+        done <grow.fifo
+        wait "$pid"
+        rc=$?
+        if [ "$rc" -eq 1 ] &&
+            grep -Eq '^bemfit diagnose: grow\.csv( changed while it was read$|:[0-9]+: )' grow.err; then pass
+        else fail "diagnose of a table $change between its readings" "exit $rc" "$(tail -c 300 grow.err)"; fi
+        rm -f grow.fifo grow.tmp
+    fi
+done
