@@ -283,12 +283,12 @@ static void print_report(const char *data, const bem_dataset *ds, const bem_desi
     if (r->steps)
         printf("bemfit diagnose: %s, time-resolved: %s\n  %zu steps of %zu wingbeats, %zu flight "
                "sequences, %zu insects; %d-fold cross-validation by wingbeat\n",
-               data, r->steps, r->tr.n_steps, r->tr.n_wingbeats, r->tr.n_sequences, ds->n_insect,
-               r->folds);
+               cli_data_name(data), r->steps, r->tr.n_steps, r->tr.n_wingbeats, r->tr.n_sequences,
+               ds->n_insect, r->folds);
     else
         printf("bemfit diagnose: %s\n  %zu wingbeats, %zu flight sequences, %zu insects; %d-fold "
                "cross-validation by sequence\n",
-               data, ds->n, ds->n_seq, ds->n_insect, r->folds);
+               cli_data_name(data), ds->n, ds->n_seq, ds->n_insect, r->folds);
     printf("  base model: C_Pa %.4f +/- %.4f, C_D0 %.4f; MSE %.5g mN^2, cross-validated %.5g mN^2\n",
            f->c_pa, f->se_cluster[0], f->c_d0, f->mse, f->cv_mse);
     printf("  R^2 x_b %.1f %%, y_b %.1f %%, z_b %.1f %%\n", 100 * f->axis[0].r2, 100 * f->axis[1].r2,

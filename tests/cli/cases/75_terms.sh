@@ -33,6 +33,8 @@ if custom "diagnose of standard input is that of the file"; then
     if [ -s dg_file.json ] && cmp -s dg_file.json dg_stdin.json && [ ! -s dg_stdin.err ]; then pass
     else fail "diagnose -" "$(head -c 300 dg_stdin.err)" "$(cmp dg_file.json dg_stdin.json 2>&1)"; fi
 fi
+check "diagnose of standard input names it <stdin>" 0 "" --accepted --stdout-regex '^bemfit diagnose: <stdin>$' \
+    --stdin wb.csv -- diagnose - -q
 check "diagnose --folds out of range" 2 "--folds: expected an integer in 2..64, got '1'" \
     --stdout-empty -- diagnose --folds 1 wb.csv
 check "fit with a user term" 0 "" --accepted --stdout-regex '^  u1 +[-0-9.e]+ ' \
