@@ -231,7 +231,7 @@ int cmd_calibrate(char *cmd, cli_opts *o, void *arg)
     cli_items it = {0};
     if (!cli_study_has_kinematics(&s)) {
         cli_msg(cmd, "%s: a sums table has no kinematics; calibration needs a wingbeat table",
-                o->p.data);
+                s.src.name);
         goto done;
     }
     bem_fit fit;

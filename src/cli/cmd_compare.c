@@ -65,7 +65,7 @@ static void print_table(const char *data, const bem_dataset *ds, const bem_desig
 {
     printf("bemfit compare: %s\n  %zu wingbeats, %zu flight sequences; %d-fold cross-validation "
            "by sequence\n\n",
-           data, ds->n, ds->n_seq, folds);
+           cli_data_name(data), ds->n, ds->n_seq, folds);
     printf("  %2s  %-30s %2s %11s %8s %11s %8s %10s %10s %6s %6s %6s\n", "#", "model", "k",
            "MSE/mN^2", "change", "CV MSE", "change", "AIC", "BIC", "R2 x_b", "y_b", "z_b");
     for (int r = 0; r < n; r++) {

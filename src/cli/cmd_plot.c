@@ -61,7 +61,7 @@ int cmd_plot(char *cmd, cli_opts *o, void *arg)
     if (!cli_mkdir(cmd, svg)) goto done;
     bem_plot *seqfig = fig_sequence(&s, &m, seq, NULL);
     if (!seqfig && seq) {
-        cli_msg(cmd, "%s: no flight sequence '%s'", data, seq);
+        cli_msg(cmd, "%s: no flight sequence '%s'", s.src.name, seq);
         goto done;
     }
     if (!cli_write_figure(cmd, svg, seqfig) || !cli_write_figure(cmd, svg, fig_forces(&s)) ||

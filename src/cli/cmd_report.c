@@ -697,7 +697,7 @@ int cmd_report(char *cmd, cli_opts *o, void *arg)
         size_t i = 0;
         while (i < r.s.ds.n && strcmp(r.s.ds.sequence[i], seq) != 0) i++;
         if (i == r.s.ds.n) {
-            cli_msg(cmd, "%s: no flight sequence '%s'", data, seq);
+            cli_msg(cmd, "%s: no flight sequence '%s'", r.s.src.name, seq);
             goto done;
         }
     }

@@ -12,6 +12,11 @@ check "read twice from stdin: report" 1 "^bemfit report: <stdin>:3:[0-9]+: colum
     --stdout-empty --stdin nonnum.csv -- report - -q -o rep_stdin
 check "read twice from stdin: ablate" 1 "^bemfit ablate: <stdin>:3:[0-9]+: column 'mass_mg': expected a number, got \"abc\"$" \
     --stdout-empty --stdin nonnum.csv -- ablate - -q
+check "read twice from stdin: an unknown sequence" 1 "^bemfit plot: <stdin>: no flight sequence 'NOPE'$" \
+    --stdout-empty --stdin wb.csv -- plot - --sequence NOPE --svg plot_stdin -q
+check "read twice from stdin: calibrate of a sums table" 1 \
+    "^bemfit calibrate: <stdin>: a sums table has no kinematics; calibration needs a wingbeat table$" \
+    --stdout-empty --stdin sums.csv -- calibrate - -q
 check "read twice from stdin: diagnose" 1 "^bemfit diagnose: <stdin>:3:[0-9]+: column 'mass_mg': expected a number, got \"abc\"$" \
     --stdout-empty --stdin nonnum.csv -- diagnose - -q
 check "empty harmonic coefficient is zero" 0 "" --accepted -- fit empty_b4.csv
