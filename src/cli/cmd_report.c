@@ -687,20 +687,13 @@ int cmd_report(char *cmd, cli_opts *o, void *arg)
     memset(&r, 0, sizeof r);
     r.so = o->sub;
     r.steps = o->tr.steps;
+    r.sequence = own->sequence;
     const char *data = o->p.data, *dir = own->dir, *seq = own->sequence;
     const int quiet = o->p.quiet;
     if (!dir) return cli_usage_error(cmd, "missing -o DIR (where the report goes)");
     if (!cli_mkdir(cmd, dir)) return CLI_DATA;
     int rc = CLI_DATA;
     if (!report_run(cmd, data, &o->mo, &o->wb, own->chord_step, o->est, quiet, &r)) goto done;
-    if (seq) {
-        size_t i = 0;
-        while (i < r.s.ds.n && strcmp(r.s.ds.sequence[i], seq) != 0) i++;
-        if (i == r.s.ds.n) {
-            cli_msg(cmd, "%s: no flight sequence '%s'", r.s.src.name, seq);
-            goto done;
-        }
-    }
     if (!write_page(cmd, dir, data, &r, seq, o->p.argc, o->p.argv)) goto done;
     if (!quiet) cli_msg(cmd, "wrote %s/index.html", dir);
     rc = CLI_OK;

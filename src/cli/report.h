@@ -50,6 +50,7 @@ typedef struct {
      * subsampling and the model ablations use in place of s.ds; s keeps the
      * wingbeat table's stroke averages and kinematics for the rest. */
     const char *steps;
+    const char *sequence; /* of the time-series figure, checked on loading; NULL: the longest */
     cli_study trs;
     bem_tr_info tr;
     bem_fit fit;

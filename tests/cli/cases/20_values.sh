@@ -14,6 +14,14 @@ check "read twice from stdin: ablate" 1 "^bemfit ablate: <stdin>:3:[0-9]+: colum
     --stdout-empty --stdin nonnum.csv -- ablate - -q
 check "read twice from stdin: an unknown sequence" 1 "^bemfit plot: <stdin>: no flight sequence 'NOPE'$" \
     --stdout-empty --stdin wb.csv -- plot - --sequence NOPE --svg plot_stdin -q
+# A mistyped --sequence is found on loading, not after the whole report.
+if custom "report: an unknown sequence before the analyses"; then
+    run_bemfit report wb.csv --sequence NOPE -o rep_noseq >/dev/null 2>err
+    rc=$?
+    if [ "$rc" -eq 1 ] && grep -q "^bemfit report: wb\.csv: no flight sequence 'NOPE'$" err &&
+        ! grep -q '\[2/8\]' err && [ ! -e rep_noseq ]; then pass
+    else fail "report --sequence NOPE" "exit $rc" "$(tail -c 300 err)"; fi
+fi
 check "read twice from stdin: calibrate of a sums table" 1 \
     "^bemfit calibrate: <stdin>: a sums table has no kinematics; calibration needs a wingbeat table$" \
     --stdout-empty --stdin sums.csv -- calibrate - -q
