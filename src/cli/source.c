@@ -19,10 +19,12 @@ static char *spool(const char *cmd, const char *data)
         cli_msg(cmd, "out of memory");
         return NULL;
     }
-    snprintf(path, 4096, "%s/bemfit-stdin-XXXXXX", dir && *dir ? dir : "/tmp");
+    const char *where = dir && *dir ? dir : "/tmp";
+    snprintf(path, 4096, "%s/bemfit-stdin-XXXXXX", where);
     int fd = mkstemp(path);
     if (fd < 0) {
-        cli_msg(cmd, "cannot create a temporary file for standard input: %s", strerror(errno));
+        cli_msg(cmd, "cannot create a temporary file in %s%s to copy %s into: %s", where,
+                dir && *dir ? " (TMPDIR)" : "", cli_data_name(data), strerror(errno));
         free(path);
         return NULL;
     }

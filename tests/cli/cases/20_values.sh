@@ -25,6 +25,9 @@ fi
 check "read twice from stdin: calibrate of a sums table" 1 \
     "^bemfit calibrate: <stdin>: a sums table has no kinematics; calibration needs a wingbeat table$" \
     --stdout-empty --stdin sums.csv -- calibrate - -q
+TMPDIR=$PWD/no_such_dir check "read twice from stdin: no room for the copy" 1 \
+    "^bemfit diagnose: cannot create a temporary file in .*/no_such_dir \(TMPDIR\) to copy <stdin> into: No such file or directory$" \
+    --stdout-empty --stdin wb.csv -- diagnose - -q
 check "read twice from stdin: diagnose" 1 "^bemfit diagnose: <stdin>:3:[0-9]+: column 'mass_mg': expected a number, got \"abc\"$" \
     --stdout-empty --stdin nonnum.csv -- diagnose - -q
 check "empty harmonic coefficient is zero" 0 "" --accepted -- fit empty_b4.csv
