@@ -142,7 +142,8 @@ fi
 # the readings (a tracker still writing it) is an error naming it, not a
 # screen of mismatched rows. The change is made once the first reading has
 # said that it ended: the second one (about a second for these 2 400 rows)
-# is still to come or under way, so a cut may also land mid-row.
+# is still to come or under way, so a cut may also land mid-row, or find
+# the file empty before it is written again; each is an error naming it.
 for change in appended truncated; do
     if custom "diagnose: rows $change between the two readings"; then
         xawk -v c="$(col wingbeat)" 'NR == 1 { print; next } { r[NR] = $0 }
@@ -162,8 +163,7 @@ for change in appended truncated; do
         done <grow.fifo
         wait "$pid"
         rc=$?
-        if [ "$rc" -eq 1 ] &&
-            grep -Eq '^bemfit diagnose: grow\.csv( changed while it was read$|:[0-9]+: )' grow.err; then pass
+        if [ "$rc" -eq 1 ] && grep -Eq '^bemfit diagnose: grow\.csv( changed while it was read$|:)' grow.err; then pass
         else fail "diagnose of a table $change between its readings" "exit $rc" "$(tail -c 300 grow.err)"; fi
         rm -f grow.fifo grow.tmp
     fi
