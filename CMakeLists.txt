@@ -54,7 +54,7 @@ bemfit_embed(data/hover.csv bem_data_hover)
 add_library(bem STATIC
   src/core/array.c src/core/distributions.c src/core/error.c src/core/numbers.c src/core/parallel.c src/core/quote.c src/core/rng.c src/core/shard.c src/core/vecmath.c
   src/kin/harmonic.c src/kin/kinematics.c src/kin/project.c src/kin/segment.c src/kin/rotation.c src/kin/wing.c src/kin/wingbeat.c
-  src/engine/batch.c src/engine/chord_sweep.c src/engine/effects.c src/engine/engine.c src/engine/expr.c src/engine/history.c src/engine/kernel_fast.c src/engine/kernel_reference.c src/engine/span.c src/engine/steps.c src/engine/sums.c src/engine/terms.c
+  src/engine/batch.c src/engine/chord_sweep.c src/engine/effects.c src/engine/engine.c src/engine/expr.c src/engine/history.c src/engine/kernel_fast.c src/engine/kernel_reference.c src/engine/span.c src/engine/steps.c src/engine/sums.c src/engine/kept.c src/engine/element_sums.c src/engine/terms.c
   src/io/csv.c src/io/dataset.c src/io/frames.c src/io/matfile.c src/io/matv5.c src/io/part.c src/io/shipped.c src/io/steps.c src/io/table.c src/io/table_schema.c src/io/table_write.c src/io/trdata.c src/io/wbset.c src/io/wing_table.c
   src/fit/design.c src/fit/ivqd.c src/fit/lsq.c src/fit/model.c src/fit/normeq.c
   src/fit/stream.c

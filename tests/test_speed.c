@@ -286,6 +286,62 @@ static void pool_covers(void)
     CHECK(bem_options_check(&o, &err) == BEM_ERR_RANGE, "too many threads refused");
 }
 
+/* bem_engine_sums_moved against bem_engine_sums on a fresh engine, bitwise:
+ * wingbeats whose translation alone differs from the kept one's (its
+ * frozen copy, and the body's acceleration changed as the simulator's
+ * solver changes it), twice after one keep, with and without terms (every
+ * catalogue effect); options o. */
+static void moved_identical(const char *what, bem_options o, int with_term)
+{
+    enum { N = 12 };
+    bem_wingbeat *w = many(N), var[2];
+    static double vcoef[2][512];
+    bem_effect_id all[BEM_EFFECT_COUNT];
+    for (int q = 0; q < BEM_EFFECT_COUNT; q++) all[q] = (bem_effect_id)q;
+    bem_error err = {0};
+    bem_engine *e = engine(&o), *fresh = engine(&o);
+    if (with_term) {
+        bem_engine_set_effects(e, all, BEM_EFFECT_COUNT, &err);
+        bem_engine_set_effects(fresh, all, BEM_EFFECT_COUNT, &err);
+    }
+    bem_sums kept, got, want;
+    CHECK(bem_engine_sums_moved(e, &w[0], &got, &err) == BEM_ERR_RANGE,
+          "%s: moved sums before any keep refused", what);
+    int differ = 0, same = 1;
+    for (size_t i = 0; i < N; i++) {
+        bem_wingbeat_frozen(&var[0], vcoef[0], &w[i]);
+        bem_wingbeat_copy(&var[1], vcoef[1], &w[i]);
+        for (int a = 0; a < 3; a++) {
+            const bem_series *q = &var[1].q[BEM_VAR_X + a];
+            /* the s^2 term: the acceleration */
+            vcoef[1][(size_t)(q->coef - vcoef[1]) + 2 * (size_t)q->order + 2] += 0.01 * (a + 1);
+        }
+        /* zeroed, so that memcmp sees no padding */
+        memset(&kept, 0, sizeof kept);
+        memset(&want, 0, sizeof want);
+        CHECK(bem_engine_sums_keep(e, &w[i], &kept, &err) == BEM_OK &&
+                  bem_engine_sums(fresh, &w[i], &want, &err) == BEM_OK,
+              "%s: wingbeat %zu: %s", what, i, err.msg);
+        same &= memcmp(&kept, &want, sizeof kept) == 0;
+        for (int v = 0; v < 2; v++) {
+            memset(&got, 0, sizeof got);
+            memset(&want, 0, sizeof want);
+            CHECK(bem_engine_sums_moved(e, &var[v], &got, &err) == BEM_OK &&
+                      bem_engine_sums(fresh, &var[v], &want, &err) == BEM_OK,
+                  "%s: wingbeat %zu, variant %d: %s", what, i, v, err.msg);
+            same &= memcmp(&got, &want, sizeof got) == 0;
+            differ += memcmp(got.pa, kept.pa, sizeof got.pa) != 0;
+        }
+    }
+    CHECK(same, "%s: kept or moved sums differ from a fresh engine's", what);
+    /* The test has teeth: the variants' sums are not the kept wingbeat's. */
+    CHECK(differ >= (o.no_body_motion ? 0 : 2 * N - 1), "%s: %d of %d variants moved Sigma_Pa", what,
+          differ, 2 * N);
+    bem_engine_free(e);
+    bem_engine_free(fresh);
+    free(w);
+}
+
 int main(int argc, char **argv)
 {
     snprintf(dir, sizeof dir, "%s", argc > 1 ? argv[1] : "tests/data");
@@ -328,6 +384,15 @@ int main(int argc, char **argv)
     o.n_e = 300;
     o.n_t = 17;
     pairs_identical("300 elements", o, 0);
+    moved_identical("moved, 300 elements", o, 1);
+    bem_options_default(&o);
+    moved_identical("moved", o, 0);
+    moved_identical("moved, with every catalogue term", o, 1);
+    o.no_body_motion = 1;
+    moved_identical("moved, no body motion, with every catalogue term", o, 1);
+    bem_options_default(&o);
+    o.kernel = BEM_KERNEL_REFERENCE;
+    moved_identical("moved, reference kernel, with every catalogue term", o, 1);
     batches_identical();
     pool_covers();
     bem_wing_shape_free(&shape);

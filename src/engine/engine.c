@@ -66,7 +66,8 @@ void bem_engine_free(bem_engine *e)
     free(e->slots);
     bem_sampler_free(e->sampler);
     names_free(e->names, e->n_names);
-    BEM_FREE(e->mem, e->shape_ok, e->chord, e->frozen_coef, e);
+    BEM_FREE(e->mem, e->shape_ok, e->chord, e->frozen_coef, e->kept, e->kept_bs, e->kept_b,
+             e->kept_ws, e->kept_pitch, e);
 }
 
 /* Per-element arrays of one side for the current wingbeat, in side_mem. */

@@ -49,6 +49,36 @@ typedef struct {
     int shape[2];
 } bem_eng_name;
 
+/* The body at one time step as the fast kernel needs it: R_b, and the
+ * angular velocity, its rate and the centroid's velocity and acceleration in
+ * body axes (all zero under the no-body-motion ablation, MODEL.md §5). */
+typedef struct {
+    double r[9];
+    double om[3], dom[3];
+    double vel[3], acc[3];
+} body_step;
+
+/* The hinge's velocity and acceleration in the pitch frame, x and z rows
+ * (fast kernel, step_prepare): the only part of a wing step that the body
+ * translation enters. */
+typedef struct {
+    double vx0, vz0, ax0, az0;
+} wing_hinge;
+
+typedef struct {
+    bem_side side;
+    bem_wing_state w;   /* reference kernel: all of it; fast kernel: the pitch only */
+    double frame[9];
+    /* fast kernel: see step_prepare */
+    double b[9];                         /* B = Rz(-phi) Rx(-theta) */
+    wing_hinge h;
+    double vxr, vzr, rate;               /* span velocity terms, pitch-axis rate */
+    double axr, azr;                     /* the same for the acceleration */
+    double hxx, hxz, hzx;                /* H_xx - H_zz, H_xz, H_zx */
+    double alpha[5], beta[5]; /* twist recurrence, q = 1..4: 1 - cos(q delta), sin(q delta) */
+    const double *anchor_cs, *anchor_sn; /* the first chunk's, from the engine's block, or NULL */
+} wing_step;
+
 struct bem_engine {
     bem_options opt;
     bem_sampler *sampler;
@@ -101,6 +131,16 @@ struct bem_engine {
     bem_sums *batch_out;
     bem_sums *batch_iv;           /* with the instruments (bem_engine_sums_iv_start), or NULL */
     const history_batch *batch_history; /* histories instead of sums, or NULL */
+    /* bem_engine_sums_keep's wingbeat, for bem_engine_sums_moved: at each
+     * step its sampled kinematics, body, wing steps and pitch; its terms'
+     * wingbeat layer; kept_n its steps, 0 before the first */
+    bem_kin *kept;
+    body_step *kept_bs;
+    bem_body_state *kept_b;
+    wing_step (*kept_ws)[2];
+    double *kept_pitch;  /* fast kernel: n_t x 2 sides x (cos, sin) x n_e */
+    bem_element_state kept_layer;
+    int kept_n;
     /* extra regressors (terms.h), evaluated when n_effects > 0 */
     int n_effects;
     int element_effects;          /* some of them are per element (the rest per wingbeat) */
@@ -129,35 +169,6 @@ void bem_eng_copy_effects(bem_engine *to, const bem_engine *from);
  * and summed in that frame by code shared by both kernels, and turned into
  * lab axes once per step. */
 
-/* The body at one time step as the fast kernel needs it: R_b, and the
- * angular velocity, its rate and the centroid's velocity and acceleration in
- * body axes (all zero under the no-body-motion ablation, MODEL.md §5). */
-typedef struct {
-    double r[9];
-    double om[3], dom[3];
-    double vel[3], acc[3];
-} body_step;
-
-/* The hinge's velocity and acceleration in the pitch frame, x and z rows
- * (fast kernel, step_prepare): the only part of a wing step that the body
- * translation enters. */
-typedef struct {
-    double vx0, vz0, ax0, az0;
-} wing_hinge;
-
-typedef struct {
-    bem_side side;
-    bem_wing_state w;   /* reference kernel: all of it; fast kernel: the pitch only */
-    double frame[9];
-    /* fast kernel: see step_prepare */
-    double b[9];                         /* B = Rz(-phi) Rx(-theta) */
-    wing_hinge h;
-    double vxr, vzr, rate;               /* span velocity terms, pitch-axis rate */
-    double axr, azr;                     /* the same for the acceleration */
-    double hxx, hxz, hzx;                /* H_xx - H_zz, H_xz, H_zx */
-    double alpha[5], beta[5]; /* twist recurrence, q = 1..4: 1 - cos(q delta), sin(q delta) */
-    const double *anchor_cs, *anchor_sn; /* the first chunk's, from the engine's block, or NULL */
-} wing_step;
 
 typedef struct {
     int planar;                 /* e_c = (c, 0, -s), n = (s, 0, c) from the pitch */
@@ -237,6 +248,10 @@ void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_hinge
                             size_t m, wing_flow *fl, wing_flow *flf);
 void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
                        wing_flow *fl);
+/* The same with the pitch's cosines and sines already in e->cs, e->sn (as
+ * bem_eng_flow_fast forms them for this step and chunk). */
+void bem_eng_flow_fast_pitched(bem_engine *e, const wing_step *ws, const double *xq, size_t j0,
+                               size_t m, wing_flow *fl);
 /* d w_n for a change dx of the chord offset at pitch coordinate rh. */
 double bem_eng_flow_fast_dwn(const wing_step *ws, double rh, double dx);
 
@@ -247,6 +262,34 @@ void bem_eng_flow_reference(bem_engine *e, const bem_wingbeat *wb, const bem_bod
 /* The flow by the engine's kernel. */
 void bem_eng_flow_eval(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
                        const wing_step *ws, const double *xq, size_t j0, size_t m, wing_flow *fl);
+
+/* element_sums.c: sigma_Pa, sigma_D0 and sigma_A of elements j0..j0+m-1 of
+ * a flow added to x[0..2] (frame axes), each sum in a fixed order; or
+ * sigma_A alone (a chord sweep's, whose other terms depend on the chord
+ * point). */
+void bem_eng_sum_elements(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
+                          double x[3][3]);
+void bem_eng_sum_added_mass(const bem_engine *e, const wing_flow *fl, size_t j0, size_t m,
+                            double x[3][3]);
+
+/* kept.c: where a sweep's step comes from. BEM_KIN_SAMPLE: sampled and
+ * prepared; BEM_KIN_KEEP: the same, kept in the engine (after
+ * bem_eng_keep_alloc); BEM_KIN_MOVED: the kept step with the translation
+ * of wb (whose other series are the kept wingbeat's) sampled into it and
+ * the parts it enters formed again, bitwise as BEM_KIN_SAMPLE would. The
+ * kinematics of step tau; its body (b formed when full); a wing's step;
+ * the flow of elements j0..j0+m-1 of that wing at chord offsets xq. */
+typedef enum { BEM_KIN_SAMPLE, BEM_KIN_KEEP, BEM_KIN_MOVED } bem_sweep_kin;
+bem_status bem_eng_keep_alloc(bem_engine *e, bem_error *err);
+const bem_kin *bem_eng_step_kin(bem_engine *e, const bem_wingbeat *wb, int tau, bem_sweep_kin mode,
+                                bem_kin blk[BEM_SAMPLER_BLOCK]);
+void bem_eng_step_body(bem_engine *e, const bem_kin *k, int full, int tau, bem_sweep_kin mode,
+                       bem_body_state *b, body_step *bs);
+void bem_eng_step_wing(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, int tau, int side,
+                       const body_step *bs, bem_sweep_kin mode, wing_step *ws);
+void bem_eng_step_flow(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
+                       const wing_step *ws, const double *xq, int tau, int side, size_t j0,
+                       size_t m, bem_sweep_kin mode, wing_flow *fl);
 
 /* sums.c: the stroke averages with the quasi-steady point at f_q; with
  * visit, a chord sweep (chord_sweep.c). */

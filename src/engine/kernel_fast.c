@@ -317,6 +317,12 @@ void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, siz
 {
     pitch_cos_sin(ws, e->rh + j0, m, j0 ? NULL : ws->anchor_cs, j0 ? NULL : ws->anchor_sn, e->cs,
                   e->sn);
+    bem_eng_flow_fast_pitched(e, ws, xq, j0, m, fl);
+}
+
+void bem_eng_flow_fast_pitched(bem_engine *e, const wing_step *ws, const double *xq, size_t j0,
+                               size_t m, wing_flow *fl)
+{
     flow_fast_elements(ws, &ws->h, m, e->cs, e->sn, e->rh + j0, e->r + j0, xq + j0, e->xa + j0,
                        e->wc, e->wn, e->an);
     *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};

@@ -128,6 +128,17 @@ bem_status bem_engine_set_terms(bem_engine *e, const bem_term *terms, int n, bem
 
 /* Sums and measured force of one wingbeat. BEM_ERR_NUMERIC if anything is not finite. */
 bem_status bem_engine_sums(bem_engine *e, const bem_wingbeat *wb, bem_sums *out, bem_error *err);
+/* bem_engine_sums that also keeps what of wb's sweep does not depend on its
+ * body translation (at every step the sampled kinematics, the body's
+ * rotation, the wing steps and the pitch; the terms' wingbeat layer) for ... */
+bem_status bem_engine_sums_keep(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
+                                bem_error *err);
+/* ... bem_engine_sums of a wingbeat whose series are those of the last kept
+ * one but for the body translation's (X, Y, Z; as a solver that moves the
+ * body sees them): only those sampled again, bitwise bem_engine_sums.
+ * BEM_ERR_RANGE before any bem_engine_sums_keep. */
+bem_status bem_engine_sums_moved(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
+                                 bem_error *err);
 
 /* The regressors of any number n of terms (terms.h) on wb, both wings
  * summed, into cols (n x 3, lab, mN per unit strength): bitwise what
