@@ -421,6 +421,7 @@ typedef struct {
     double *rec; /* per replica: BEM_CALIBRATE_NREC(p) */
     bem_progress_fn progress;
     void *progress_ctx;
+    size_t reported; /* the last count the calling thread reported */
 } rep_ctx;
 
 /* The noise history of one replica, body axes drawn and turned into lab:
@@ -474,7 +475,7 @@ static void one_replica(void *vctx, int worker, size_t r)
         q[2] = rec[0] != 0.0 ? f.lo[k] : 0.0;
         q[3] = rec[0] != 0.0 ? f.hi[k] : 0.0;
     }
-    if (c->progress && worker == 0) c->progress(c->progress_ctx, r + 1);
+    if (c->progress && worker == 0) c->progress(c->progress_ctx, c->reported = r + 1);
 }
 
 static int cmp_double(const void *a, const void *b)
@@ -575,6 +576,9 @@ bem_status bem_calibrate_replicas(const bem_dataset *ds, const bem_calib_lin *L,
     if (!ok) st = bem_error_set(err, BEM_ERR_NOMEM, "out of memory for %d replica buffers", nw);
     else if (!(pool = bem_workers_new(nw, err))) st = BEM_ERR_NOMEM;
     if (st == BEM_OK) bem_workers_run(pool, hi - lo, one_replica, &c);
+    /* The calling thread reports the replicas it fitted, and it may have
+     * fitted none: the count at the end is reported whoever fitted them. */
+    if (st == BEM_OK && progress && c.reported != hi - lo) progress(progress_ctx, hi - lo);
     bem_workers_free(pool);
     free_buffers(&c, nw);
     return st;
