@@ -281,15 +281,15 @@ void bem_eng_sum_added_mass(const bem_engine *e, const wing_flow *fl, size_t j0,
  * the flow of elements j0..j0+m-1 of that wing at chord offsets xq. */
 typedef enum { BEM_KIN_SAMPLE, BEM_KIN_KEEP, BEM_KIN_MOVED } bem_sweep_kin;
 bem_status bem_eng_keep_alloc(bem_engine *e, bem_error *err);
-const bem_kin *bem_eng_step_kin(bem_engine *e, const bem_wingbeat *wb, int tau, bem_sweep_kin mode,
-                                bem_kin blk[BEM_SAMPLER_BLOCK]);
-void bem_eng_step_body(bem_engine *e, const bem_kin *k, int full, int tau, bem_sweep_kin mode,
-                       bem_body_state *b, body_step *bs);
-void bem_eng_step_wing(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, int tau, int side,
-                       const body_step *bs, bem_sweep_kin mode, wing_step *ws);
-void bem_eng_step_flow(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
-                       const wing_step *ws, const double *xq, int tau, int side, size_t j0,
-                       size_t m, bem_sweep_kin mode, wing_flow *fl);
+const bem_kin *bem_eng_sweep_kin(bem_engine *e, const bem_wingbeat *wb, int tau,
+                                 bem_sweep_kin mode, bem_kin blk[BEM_SAMPLER_BLOCK]);
+void bem_eng_sweep_body(bem_engine *e, const bem_kin *k, int full, int tau, bem_sweep_kin mode,
+                        bem_body_state *b, body_step *bs);
+void bem_eng_sweep_wing(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, int tau,
+                        int side, const body_step *bs, bem_sweep_kin mode, wing_step *ws);
+void bem_eng_sweep_flow(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
+                        const wing_step *ws, const double *xq, int tau, int side, size_t j0,
+                        size_t m, bem_sweep_kin mode, wing_flow *fl);
 
 /* sums.c: the stroke averages with the quasi-steady point at f_q; with
  * visit, a chord sweep (chord_sweep.c). */

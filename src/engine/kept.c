@@ -24,8 +24,8 @@ bem_status bem_eng_keep_alloc(bem_engine *e, bem_error *err)
 /* The kinematics of step tau of a sweep (BEM_KIN_SAMPLE: sampled; BEM_KIN_KEEP:
  * sampled and kept; BEM_KIN_MOVED: the kept ones with wb's own translation
  * sampled into them, as the paired sweep samples its frozen copy's). */
-const bem_kin *bem_eng_step_kin(bem_engine *e, const bem_wingbeat *wb, int tau, bem_sweep_kin mode,
-                                bem_kin blk[BEM_SAMPLER_BLOCK])
+const bem_kin *bem_eng_sweep_kin(bem_engine *e, const bem_wingbeat *wb, int tau,
+                                 bem_sweep_kin mode, bem_kin blk[BEM_SAMPLER_BLOCK])
 {
     if (mode != BEM_KIN_MOVED) {
         const bem_kin *k = bem_eng_kin_step(e, wb, tau, blk);
@@ -40,8 +40,8 @@ const bem_kin *bem_eng_step_kin(bem_engine *e, const bem_wingbeat *wb, int tau, 
 
 /* The body of step tau: prepared (and kept, BEM_KIN_KEEP), or the kept one with
  * k's translation (BEM_KIN_MOVED), which enters only the centroid's motion. */
-void bem_eng_step_body(bem_engine *e, const bem_kin *k, int full, int tau, bem_sweep_kin mode,
-                      bem_body_state *b, body_step *bs)
+void bem_eng_sweep_body(bem_engine *e, const bem_kin *k, int full, int tau, bem_sweep_kin mode,
+                        bem_body_state *b, body_step *bs)
 {
     if (mode != BEM_KIN_MOVED) {
         bem_eng_body_prepare(e, k, full, b, bs);
@@ -58,8 +58,8 @@ void bem_eng_step_body(bem_engine *e, const bem_kin *k, int full, int tau, bem_s
 
 /* A wing's step likewise: with the fast kernel the translation enters only
  * the hinge's share (the reference kernel's step holds the wing state). */
-void bem_eng_step_wing(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, int tau, int side,
-                      const body_step *bs, bem_sweep_kin mode, wing_step *ws)
+void bem_eng_sweep_wing(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, int tau,
+                        int side, const body_step *bs, bem_sweep_kin mode, wing_step *ws)
 {
     if (mode != BEM_KIN_MOVED) {
         bem_eng_step_prepare(e, wb, k, tau, bs, (bem_side)side, ws);
@@ -72,9 +72,9 @@ void bem_eng_step_wing(bem_engine *e, const bem_wingbeat *wb, const bem_kin *k, 
 
 /* The flow of elements j0..j0+m-1 likewise: with the fast kernel the
  * pitch's cosines and sines are kept, and put back. */
-void bem_eng_step_flow(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
-                      const wing_step *ws, const double *xq, int tau, int side, size_t j0, size_t m,
-                      bem_sweep_kin mode, wing_flow *fl)
+void bem_eng_sweep_flow(bem_engine *e, const bem_wingbeat *wb, const bem_body_state *b,
+                        const wing_step *ws, const double *xq, int tau, int side, size_t j0,
+                        size_t m, bem_sweep_kin mode, wing_flow *fl)
 {
     const int fast = e->opt.kernel != BEM_KERNEL_REFERENCE;
     double *kp = fast && mode != BEM_KIN_SAMPLE

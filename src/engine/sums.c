@@ -443,8 +443,9 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
         bem_body_state b;
         body_step bs;
         double basis[2][2][3];
-        const bem_kin *k = bem_eng_step_kin(e, wb, tau, mode, blk);
-        bem_eng_step_body(e, k, e->opt.kernel == BEM_KERNEL_REFERENCE || ts->element, tau, mode, &b, &bs);
+        const bem_kin *k = bem_eng_sweep_kin(e, wb, tau, mode, blk);
+        bem_eng_sweep_body(e, k, e->opt.kernel == BEM_KERNEL_REFERENCE || ts->element, tau, mode, &b,
+                           &bs);
         terms_step(ts, est, &b, tau, n_t);
         for (int i = 0; i < 3; i++) {
             acc[i] += k->q[BEM_VAR_X + i][2];
@@ -456,12 +457,12 @@ static bem_status sweep(bem_engine *e, const bem_wingbeat *wb, bem_chord_visit_f
             terms_side_begin(ts);
             bem_eng_side(e, (bem_side)side);
             const double *xq = visit ? e->x0 : e->xq;
-            bem_eng_step_wing(e, wb, k, tau, side, &bs, mode, &ws);
+            bem_eng_sweep_wing(e, wb, k, tau, side, &bs, mode, &ws);
             if (ts->element) bem_element_state_wing(est, k, &b, (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl;
-                bem_eng_step_flow(e, wb, &b, &ws, xq, tau, side, j0, m, mode, &fl);
+                bem_eng_sweep_flow(e, wb, &b, &ws, xq, tau, side, j0, m, mode, &fl);
                 if (visit) bem_eng_sum_added_mass(e, &fl, j0, m, x);
                 else bem_eng_sum_elements(e, &fl, j0, m, x);
                 if (ts->element)
