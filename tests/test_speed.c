@@ -334,6 +334,10 @@ static void moved_identical(const char *what, bem_options o, int with_term)
         }
     }
     CHECK(same, "%s: kept or moved sums differ from a fresh engine's", what);
+    /* A keep is for the terms it was made with. */
+    bem_engine_set_effects(e, all, with_term ? 0 : BEM_EFFECT_COUNT, &err);
+    CHECK(bem_engine_sums_moved(e, &var[0], &got, &err) == BEM_ERR_RANGE,
+          "%s: moved sums after the terms changed refused", what);
     /* The test has teeth: the variants' sums are not the kept wingbeat's. */
     CHECK(differ >= (o.no_body_motion ? 0 : 2 * N - 1), "%s: %d of %d variants moved Sigma_Pa", what,
           differ, 2 * N);

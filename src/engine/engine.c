@@ -266,6 +266,7 @@ bem_status bem_engine_set_terms(bem_engine *e, const bem_term *terms, int n, bem
     }
     e->n_effects = n;
     e->element_effects = 0;
+    e->kept_n = 0; /* a kept sweep holds the layers and states of the terms before */
     memset(e->terms, 0, sizeof e->terms);
     for (int q = 0; q < n; q++) {
         e->terms[q] = terms[q];

@@ -136,7 +136,7 @@ bem_status bem_engine_sums_keep(bem_engine *e, const bem_wingbeat *wb, bem_sums 
 /* ... bem_engine_sums of a wingbeat whose series are those of the last kept
  * one but for the body translation's (X, Y, Z; as a solver that moves the
  * body sees them): only those sampled again, bitwise bem_engine_sums.
- * BEM_ERR_RANGE before any bem_engine_sums_keep. */
+ * BEM_ERR_RANGE before any bem_engine_sums_keep, or after the terms changed. */
 bem_status bem_engine_sums_moved(bem_engine *e, const bem_wingbeat *wb, bem_sums *out,
                                  bem_error *err);
 
