@@ -56,23 +56,18 @@ typedef struct {
     size_t first_block;  /* of the current round */
 } scan_ctx;
 
-/* One wing at one step: its Sigma_Pa and Sigma_D0 terms at every f added to
- * pa and d0 (lab axes, SoA by axis). In the basis (u1, u2) of the wing's
- * plane every force term has two components, so the innermost loop keeps
- * four sums at each f instead of six, p = sum q U w_n n and d = sum q U w_c
- * e_c (sigma_D0 = p + d), and the lab vectors are formed once. Innermost
- * over f: every f has its own accumulator, so the loop has no reduction and
- * vectorises without reassociation. Nearly the whole cost of a scan, and
- * about four times faster with 512-bit vectors than with the x86-64
- * baseline's 128-bit ones: compiled for three instruction sets. */
-BEM_CLONES_AVX512
-static void wing_step_sums(size_t ne, const bem_chord_element *el, const double u[2][3],
-                           size_t nf, const double *restrict f, double *restrict plane,
-                           double *restrict pa, double *restrict d0)
+/* f values whose four plane sums stay in registers while the elements of a
+ * step are added: one 512-bit or two 256-bit vectors per sum (more spill
+ * the 256-bit registers). */
+enum { TILE = 8 };
+
+/* The four plane sums of one wing and step (see wing_step_sums) at the nf
+ * (<= TILE) points f, element after element: the order of every f's sums is
+ * the elements' whatever the tiling. */
+static inline void plane_tile(size_t ne, const bem_chord_element *el, size_t nf,
+                              const double *restrict f, double *restrict p1,
+                              double *restrict p2, double *restrict d1, double *restrict d2)
 {
-    double *restrict p1 = plane, *restrict p2 = p1 + nf, *restrict d1 = p2 + nf,
-           *restrict d2 = d1 + nf;
-    memset(plane, 0, 4 * nf * sizeof *plane);
     for (size_t j = 0; j < ne; j++) {
         /* n = (s, c) and w_c e_c = w_c (c, -s), times q: the constant factors
          * of the element, so that each f costs one product per sum. */
@@ -88,6 +83,38 @@ static void wing_step_sums(size_t ne, const bem_chord_element *el, const double 
             d2[i] += U * e2;
         }
     }
+}
+
+/* One wing at one step: its Sigma_Pa and Sigma_D0 terms at every f added to
+ * pa and d0 (lab axes, SoA by axis). In the basis (u1, u2) of the wing's
+ * plane every force term has two components, so the innermost loop keeps
+ * four sums at each f instead of six, p = sum q U w_n n and d = sum q U w_c
+ * e_c (sigma_D0 = p + d), and the lab vectors are formed once. Innermost
+ * over f: every f has its own accumulator, so the loop has no reduction and
+ * vectorises without reassociation; TILE of them at a time, in registers
+ * across the elements, so that the loop is bound by its square roots rather
+ * than by loading and storing the sums. Nearly the whole cost of a scan, and
+ * about four times faster with 512-bit vectors than with the x86-64
+ * baseline's 128-bit ones: compiled for three instruction sets. */
+BEM_CLONES_AVX512
+static void wing_step_sums(size_t ne, const bem_chord_element *el, const double u[2][3],
+                           size_t nf, const double *restrict f, double *restrict plane,
+                           double *restrict pa, double *restrict d0)
+{
+    double *restrict p1 = plane, *restrict p2 = p1 + nf, *restrict d1 = p2 + nf,
+           *restrict d2 = d1 + nf;
+    size_t i0 = 0;
+    for (; i0 + TILE <= nf; i0 += TILE) {
+        double t1[TILE] = {0}, t2[TILE] = {0}, t3[TILE] = {0}, t4[TILE] = {0};
+        plane_tile(ne, el, TILE, f + i0, t1, t2, t3, t4);
+        memcpy(p1 + i0, t1, sizeof t1);
+        memcpy(p2 + i0, t2, sizeof t2);
+        memcpy(d1 + i0, t3, sizeof t3);
+        memcpy(d2 + i0, t4, sizeof t4);
+    }
+    const size_t rest = nf - i0;
+    for (double *p = p1; p <= d2; p += nf) memset(p + i0, 0, rest * sizeof *p);
+    plane_tile(ne, el, rest, f + i0, p1 + i0, p2 + i0, d1 + i0, d2 + i0);
     for (size_t x = 0; x < 3; x++) {
         const double a = u[0][x], b = u[1][x];
         double *restrict px = pa + x * nf, *restrict dx = d0 + x * nf;
