@@ -646,19 +646,26 @@ static void sweep_pair_fast(bem_engine *e, const bem_wingbeat *wb, const bem_win
             }
         }
         for (int side = 0; side < 2; side++) {
-            wing_step ws[2]; /* fz's: wb's with its own hinge share */
+            /* fz's step is wb's with its own hinge share hf: whole, in
+             * ws[1], only for the terms' elements (a copy of a few hundred
+             * bytes per step and wing is a measurable share of a plain fit). */
+            wing_step ws[2];
+            wing_hinge hf;
             double x[2][3][3] = {{{0}}}, sum_pa[2][3] = {{0}};
             for (int c = 0; c < 2; c++) terms_side_begin(&ts[c]);
             bem_eng_side(e, (bem_side)side);
             bem_eng_step_prepare(e, wb, k, tau, &bs[0], (bem_side)side, &ws[0]);
-            ws[1] = ws[0];
-            bem_eng_step_translation(fz, &bs[1], &ws[0], &ws[1].h);
+            bem_eng_step_translation(fz, &bs[1], &ws[0], &hf);
+            if (element) {
+                ws[1] = ws[0];
+                ws[1].h = hf;
+            }
             for (int c = 0; element && c < 2; c++)
                 bem_element_state_wing(&est[c], k, &b[c], (bem_side)side);
             for (size_t j0 = 0; j0 < e->n; j0 += CHUNK) {
                 const size_t m = e->n - j0 < CHUNK ? e->n - j0 : CHUNK;
                 wing_flow fl[2];
-                bem_eng_flow_fast_pair(e, &ws[0], &ws[1].h, j0, m, &fl[0], &fl[1]);
+                bem_eng_flow_fast_pair(e, &ws[0], &hf, j0, m, &fl[0], &fl[1]);
                 for (int c = 0; c < 2; c++) {
                     bem_eng_sum_elements(e, &fl[c], j0, m, x[c]);
                     if (element)
