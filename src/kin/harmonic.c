@@ -97,19 +97,51 @@ double bem_series_value(const bem_series *q, double s)
     return value_turn(q, s, cos(TWO_PI * s), sin(TWO_PI * s));
 }
 
+/* value_turn at the m phases s[i] of one block, the phases innermost: the
+ * operations of each phase are value_turn's, in its order, and the loops
+ * run across phases in vector registers. */
+BEM_CLONES_AVX2
+static void value_turn_block(const bem_series *q, int m, const double *restrict s,
+                             const double *restrict c1, const double *restrict s1,
+                             double *restrict v)
+{
+    enum { M = 64 };
+    const double *c = q->coef;
+    double ck[M], sk[M];
+    for (int i = 0; i < m; i++) {
+        double a1, a2;
+        poly_eval(c + 1 + 2 * q->order, s[i], &v[i], &a1, &a2);
+        v[i] += c[0];
+        ck[i] = c1[i];
+        sk[i] = s1[i];
+    }
+    for (int k = 1; k <= q->order; k++) {
+        const double a = c[2 * k - 1], b = c[2 * k];
+        for (int i = 0; i < m; i++) {
+            v[i] += a * ck[i] + b * sk[i];
+            const double cn = ck[i] * c1[i] - sk[i] * s1[i];
+            sk[i] = sk[i] * c1[i] + ck[i] * s1[i];
+            ck[i] = cn;
+        }
+    }
+}
+
 void bem_series_range(const bem_series *q, int n, double *lo, double *hi)
 {
     enum { CHUNK = 64 }; /* phases whose sines are taken as one block */
-    double x[CHUNK], sn[CHUNK], cs[CHUNK], l = INFINITY, h = -INFINITY;
+    double x[CHUNK], ph[CHUNK], sn[CHUNK], cs[CHUNK], v[CHUNK], l = INFINITY, h = -INFINITY;
     for (int i0 = 0; i0 < n; i0 += CHUNK) {
         const int m = n - i0 < CHUNK ? n - i0 : CHUNK;
-        for (int i = 0; i < m; i++) x[i] = TWO_PI * ((double)(i0 + i) / n);
-        bem_sincos_n(x, (size_t)m, sn, cs);
         for (int i = 0; i < m; i++) {
-            const double v = value_turn(q, (double)(i0 + i) / n, cs[i], sn[i]);
+            ph[i] = (double)(i0 + i) / n;
+            x[i] = TWO_PI * ph[i];
+        }
+        bem_sincos_n(x, (size_t)m, sn, cs);
+        value_turn_block(q, m, ph, cs, sn, v);
+        for (int i = 0; i < m; i++) {
             /* fmin and fmax without their calls: NaN values are skipped alike. */
-            l = v < l ? v : l;
-            h = v > h ? v : h;
+            l = v[i] < l ? v[i] : l;
+            h = v[i] > h ? v[i] : h;
         }
     }
     *lo = l;
