@@ -191,6 +191,38 @@ static void golden_fit(void)
     bem_wing_shape_free(&shape);
 }
 
+/* A data set loaded without instruments (for least squares) has none, and
+ * its sums are bitwise those loaded with them: the single sweep of
+ * bem_engine_sums_start and the pair of bem_engine_sums_iv_start agree. */
+static void golden_no_iv(void)
+{
+    bem_wing_shape shape;
+    bem_engine *e = default_engine(&shape);
+    bem_error err = {0};
+    bem_dataset with, without;
+    CHECK(bem_dataset_load(path("golden_wingbeats.csv"), e, NULL, NULL, NULL, NULL, &with,
+                           &err) == BEM_OK, "%s", err.msg);
+    CHECK(bem_dataset_load_no_iv(path("golden_wingbeats.csv"), e, NULL, NULL, NULL, NULL,
+                                 &without, &err) == BEM_OK, "%s", err.msg);
+    CHECK(with.iv != NULL && without.iv == NULL, "instruments %p, %p", (void *)with.iv,
+          (void *)without.iv);
+    CHECK(with.n == 24 && without.n == with.n, "rows %zu %zu", with.n, without.n);
+    for (size_t i = 0; i < with.n && without.n == with.n; i++) {
+        const bem_sums *a = &with.sums[i], *b = &without.sums[i];
+        /* field by field: the struct's padding is not part of the sums */
+        CHECK(!memcmp(a->pa, b->pa, sizeof a->pa) && !memcmp(a->d0, b->d0, sizeof a->d0) &&
+                  !memcmp(a->am, b->am, sizeof a->am) &&
+                  !memcmp(a->fmeas, b->fmeas, sizeof a->fmeas) &&
+                  !memcmp(a->att_mean, b->att_mean, sizeof a->att_mean) &&
+                  a->fmeas_from_file == b->fmeas_from_file && a->n_extra == b->n_extra,
+              "row %zu: sums differ without the instruments", i);
+    }
+    bem_dataset_free(&with);
+    bem_dataset_free(&without);
+    bem_engine_free(e);
+    bem_wing_shape_free(&shape);
+}
+
 /*
  * --estimator ols is bitwise the fit pinned in ols_pinned_*.json: `bemfit
  * fit --json` on the golden wingbeats (golden wing) and on a small simulated
@@ -342,6 +374,7 @@ int main(int argc, char **argv)
     o.n_e = 11;
     golden_sums("golden_sums_steps37_elements11.csv", &o);
     golden_fit();
+    golden_no_iv();
     pinned_ols("golden_wingbeats.csv", "ols_pinned_golden.json", 1);
     pinned_ols("ols_pinned_ar08.csv.gz", "ols_pinned_ar08.json", 0);
     golden_history();

@@ -46,11 +46,13 @@ void cli_terms_free(cli_terms *ts);
  * (*terms_buf to be freed by the caller). With steps (a step table; NULL:
  * none) the design's rows are DATA's steps (io/steps.h), and *tr (may be
  * NULL otherwise) says what was found; free it with bem_tr_info_free; mom
- * (NULL: forces only) adds the steps' moment rows (bem_tr_moments).
- * Prints errors; CLI_OK or CLI_DATA. */
+ * (NULL: forces only) adds the steps' moment rows (bem_tr_moments). For
+ * est BEM_EST_OLS a wingbeat table's instruments are not computed
+ * (bem_dataset_load_no_iv). Prints errors; CLI_OK or CLI_DATA. */
 int cli_load_design(const char *cmd, cli_source *src, const cli_model_opts *mo,
-                    const cli_terms *ts, const char *steps, const bem_tr_moments *mom, int quiet,
-                    bem_dataset *ds, bem_design *d, double **terms_buf, bem_tr_info *tr);
+                    const cli_terms *ts, bem_estimator est, const char *steps,
+                    const bem_tr_moments *mom, int quiet, bem_dataset *ds, bem_design *d,
+                    double **terms_buf, bem_tr_info *tr);
 /* The design of the terms ts over ds, whose sums carry them in that order
  * (*terms_buf to be freed by the caller). Prints errors; CLI_OK or CLI_DATA. */
 int cli_design_of(const char *cmd, const bem_dataset *ds, const cli_terms *ts, bem_design *d,

@@ -167,7 +167,8 @@ int cmd_compare(char *cmd, cli_opts *o, void *arg)
     double *term_buf = NULL;
     cli_source src;
     cli_source_once(cmd, data, &src);
-    rc = cli_load_design(cmd, &src, &o->mo, ts, o->tr.steps, NULL, quiet, &ds, &d, &term_buf, NULL);
+    rc = cli_load_design(cmd, &src, &o->mo, ts, o->est, o->tr.steps, NULL, quiet, &ds, &d,
+                         &term_buf, NULL);
     if (rc != CLI_OK) goto out;
     rc = CLI_DATA;
     bem_error err = {0};

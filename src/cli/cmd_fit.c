@@ -580,8 +580,8 @@ int cmd_fit(char *cmd, cli_opts *o, void *arg)
     }
     cli_source src;
     cli_source_once(cmd, data, &src);
-    int rc = cli_load_design(cmd, &src, &o->mo, ts, steps, o->mom.moments ? &tm : NULL, quiet,
-                             &ds, &d, &term_buf, &tr);
+    int rc = cli_load_design(cmd, &src, &o->mo, ts, o->est, steps, o->mom.moments ? &tm : NULL,
+                             quiet, &ds, &d, &term_buf, &tr);
     if (rc != CLI_OK) return rc;
     rc = CLI_DATA;
     bem_error err = {0};

@@ -274,8 +274,9 @@ int cli_diagnosis_run(const char *cmd, cli_source *src, const cli_study *study,
     /* The study's sums carry the terms already; step rows are loaded here. */
     dg->ds = study && !steps ? &study->ds : &dg->own_ds;
     int rc = study && !steps ? cli_design_of(cmd, dg->ds, &dg->ts, &dg->d, &dg->term_buf)
-                             : cli_load_design(cmd, src, mo, &dg->ts, steps, NULL, quiet,
-                                               &dg->own_ds, &dg->d, &dg->term_buf, &dg->tr);
+                             : cli_load_design(cmd, src, mo, &dg->ts, spec->estimator, steps,
+                                               NULL, quiet, &dg->own_ds, &dg->d, &dg->term_buf,
+                                               &dg->tr);
     if (rc != CLI_OK) return rc;
     const bem_wingbeat_set *set = study ? &study->set : NULL;
     bem_error err = {0};

@@ -107,8 +107,9 @@ int cli_fit_streamed(const char *cmd, const char *data, const cli_model_opts *mo
 }
 
 int cli_load_design(const char *cmd, cli_source *src, const cli_model_opts *mo,
-                    const cli_terms *ts, const char *steps, const bem_tr_moments *mom, int quiet,
-                    bem_dataset *ds, bem_design *d, double **terms_buf, bem_tr_info *tr)
+                    const cli_terms *ts, bem_estimator est, const char *steps,
+                    const bem_tr_moments *mom, int quiet, bem_dataset *ds, bem_design *d,
+                    double **terms_buf, bem_tr_info *tr)
 {
     bem_log_fn warn = quiet ? NULL : cli_source_warn;
     bem_engine *eng = cli_engine_wings(cmd, mo);
@@ -125,7 +126,8 @@ int cli_load_design(const char *cmd, cli_source *src, const cli_model_opts *mo,
     if (st == BEM_OK && steps)
         st = bem_tr_dataset_load(src->path, steps, eng, mom, warn, src, ds, tr, &err);
     else if (st == BEM_OK)
-        st = bem_dataset_load(src->path, eng, warn, src, cli_progress_cb, &pr, ds, &err);
+        st = (est == BEM_EST_OLS ? bem_dataset_load_no_iv : bem_dataset_load)(
+            src->path, eng, warn, src, cli_progress_cb, &pr, ds, &err);
     cli_progress_done(&pr);
     bem_engine_free(eng);
     if (st != BEM_OK) return cli_source_fail(src, &err);

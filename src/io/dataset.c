@@ -114,7 +114,8 @@ typedef struct {
     hmap seqs, insects, keys;
     int no_sums;  /* bem_dataset_load_kinematics: ds->sums stays NULL */
     int with_iv;  /* a wingbeat table through an engine, or a sums table with
-                   * instrument columns: ds->iv is kept */
+                   * instrument columns, unless bem_dataset_load_no_iv: ds->iv
+                   * is kept */
 } loader;
 
 static int grow(loader *ld)
@@ -222,7 +223,8 @@ static bem_status load_sums(loader *ld, bem_input *in, bem_progress_fn progress,
  * the next row is read, so a batch keeps copies. Each row's sums and those
  * of its frozen-translation copy (bem_wingbeat_frozen), the row's
  * instruments, are evaluated together by one engine, so the instruments too
- * do not depend on the thread count. */
+ * do not depend on the thread count; without instruments, the rows alone
+ * (bem_engine_sums_start). */
 #define LOAD_BATCH 1024
 
 typedef struct {
@@ -279,8 +281,8 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
     for (int k = 0; k < 2; k++) {
         bb[k].line = malloc(LOAD_BATCH * sizeof *bb[k].line);
         bb[k].out = malloc(LOAD_BATCH * sizeof *bb[k].out);
-        bb[k].iv = malloc(LOAD_BATCH * sizeof *bb[k].iv);
-        if (!bb[k].line || !bb[k].out || !bb[k].iv)
+        bb[k].iv = ld->with_iv ? malloc(LOAD_BATCH * sizeof *bb[k].iv) : NULL;
+        if (!bb[k].line || !bb[k].out || (ld->with_iv && !bb[k].iv))
             st = bem_error_set(err, BEM_ERR_NOMEM, "%s: out of memory", bem_input_name(in));
     }
     if (st == BEM_OK) read_batch(ld, in, cur, err);
@@ -289,7 +291,9 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
             st = cur->st;
             break;
         }
-        st = bem_engine_sums_iv_start(engine, cur->wb.n, cur->wb.wb, cur->out, cur->iv, err);
+        st = ld->with_iv
+                 ? bem_engine_sums_iv_start(engine, cur->wb.n, cur->wb.wb, cur->out, cur->iv, err)
+                 : bem_engine_sums_start(engine, cur->wb.n, cur->wb.wb, cur->out, err);
         if (st != BEM_OK) break;
         const int more = cur->st == BEM_OK && !cur->eof;
         if (more) read_batch(ld, in, next, err);
@@ -298,12 +302,13 @@ static bem_status load_wingbeats(loader *ld, bem_input *in, bem_engine *engine,
         bem_status cst = bem_engine_sums_finish(engine, &failed, &cerr);
         if (cst != BEM_OK) {
             st = bem_error_set(err, cst, "%s:%ld: %s%s", bem_input_name(in),
-                               cur->line[failed / 2], failed % 2 ? "instruments: " : "", cerr.msg);
+                               cur->line[ld->with_iv ? failed / 2 : failed],
+                               ld->with_iv && failed % 2 ? "instruments: " : "", cerr.msg);
             break;
         }
         for (size_t k = 0; k < cur->added; k++) {
             ds->sums[cur->base + k] = cur->out[k];
-            ds->iv[cur->base + k] = cur->iv[k];
+            if (ld->with_iv) ds->iv[cur->base + k] = cur->iv[k];
         }
         if (progress && cur->added) progress(progress_ctx, cur->base + cur->added);
         if (!more) {
@@ -361,9 +366,10 @@ static bem_status link_previous(loader *ld, bem_error *err)
 }
 
 /* bem_dataset_load, or with set bem_dataset_load_kinematics. */
-static bem_status load(const char *path, bem_engine *engine, bem_wingbeat_set *set,
-                       bem_log_fn warn, void *warn_ctx, bem_progress_fn progress,
-                       void *progress_ctx, bem_dataset *ds, bem_error *err)
+static bem_status load(const char *path, bem_engine *engine, int instruments,
+                       bem_wingbeat_set *set, bem_log_fn warn, void *warn_ctx,
+                       bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
+                       bem_error *err)
 {
     memset(ds, 0, sizeof *ds);
     if (set) memset(set, 0, sizeof *set);
@@ -397,7 +403,7 @@ static bem_status load(const char *path, bem_engine *engine, bem_wingbeat_set *s
                            bem_input_name(in));
         goto done;
     }
-    ld.with_iv = !set && (ds->kind == BEM_INPUT_WINGBEATS || bem_input_has_iv(in));
+    ld.with_iv = instruments && !set && (ds->kind == BEM_INPUT_WINGBEATS || bem_input_has_iv(in));
     if (set)
         st = load_kinematics(&ld, in, set, err);
     else if (ds->kind == BEM_INPUT_WINGBEATS)
@@ -420,13 +426,20 @@ bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn war
                             bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
                             bem_error *err)
 {
-    return load(path, engine, NULL, warn, warn_ctx, progress, progress_ctx, ds, err);
+    return load(path, engine, 1, NULL, warn, warn_ctx, progress, progress_ctx, ds, err);
+}
+
+bem_status bem_dataset_load_no_iv(const char *path, bem_engine *engine, bem_log_fn warn,
+                                  void *warn_ctx, bem_progress_fn progress, void *progress_ctx,
+                                  bem_dataset *ds, bem_error *err)
+{
+    return load(path, engine, 0, NULL, warn, warn_ctx, progress, progress_ctx, ds, err);
 }
 
 bem_status bem_dataset_load_kinematics(const char *path, bem_log_fn warn, void *warn_ctx,
                                        bem_dataset *ds, bem_wingbeat_set *set, bem_error *err)
 {
-    return load(path, NULL, set, warn, warn_ctx, NULL, NULL, ds, err);
+    return load(path, NULL, 0, set, warn, warn_ctx, NULL, NULL, ds, err);
 }
 
 void bem_dataset_free(bem_dataset *ds)

@@ -53,6 +53,13 @@ typedef void (*bem_progress_fn)(void *ctx, size_t done);
 bem_status bem_dataset_load(const char *path, bem_engine *engine, bem_log_fn warn, void *warn_ctx,
                             bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
                             bem_error *err);
+/* bem_dataset_load without the instruments (ds->iv stays NULL), for an
+ * estimator that does not use them (least squares): a wingbeat table then
+ * costs one engine sweep per wingbeat instead of the instruments' pair, a
+ * quarter less. The sums are bitwise bem_dataset_load's. */
+bem_status bem_dataset_load_no_iv(const char *path, bem_engine *engine, bem_log_fn warn,
+                                  void *warn_ctx, bem_progress_fn progress, void *progress_ctx,
+                                  bem_dataset *ds, bem_error *err);
 void bem_dataset_free(bem_dataset *ds);
 
 /* The row arrays of a data set built in memory rather than loaded: sums,

@@ -68,11 +68,17 @@ check "values giving non-finite sums" 1 \
 check "values giving non-finite sums (sums)" 1 \
     "^bemfit sums: nonfinite_sums\.csv:3: blade-element sums are not finite" \
     -- sums nonfinite_sums.csv
+# Least squares reads the table without instruments: the failing row is
+# numbered among the rows alone, not among rows and their instruments.
+check "values giving non-finite sums (least squares)" 1 \
+    "^bemfit fit: nonfinite_sums\.csv:3: blade-element sums are not finite" --stdout-empty \
+    -- fit --estimator ols nonfinite_sums.csv
 # Finite inputs whose products overflow (issue 16): an error naming the row and
 # the quantity, never "MSE inf" with exit 0; absurd magnitudes warn first.
 check_table 1 --stdout-empty <<'EOF'
 mass of 1e308 mg | ^bemfit fit: huge_mass\.csv:3: F_meas [XYZ] = .* mN is beyond 1e\+100 mN \(mass_mg times the body acceleration\)$ | fit -q huge_mass.csv
 density of 1e308 | ^bemfit fit: huge_rho\.csv:3: Sigma_Pa [XYZ] of the right wing = .* is beyond 1e\+100 mN | fit -q huge_rho.csv
+mass of 1e308 mg, least squares | ^bemfit fit: huge_mass\.csv:3: F_meas [XYZ] = .* mN is beyond 1e\+100 mN | fit -q --estimator ols huge_mass.csv
 EOF
 # sums writes the rows before the failing one, as for any failing row.
 check "mass of 1e308 mg (sums)" 1 "^bemfit sums: huge_mass\.csv:3: F_meas" -- sums -q huge_mass.csv
