@@ -84,6 +84,8 @@ int cli_run(const cli_command *c, int argc, char **argv, const cli_merged *merge
     int rc = CLI_USAGE;
     if (cli_parse(c, argc, argv, own, &o) == CLI_OK) {
         o.merged = merged;
+        /* --threads (model options) serves the subsampling's solves too. */
+        o.sub.threads = o.mo.opt.threads;
         rc = c->run(cmd, &o, own);
     }
     cli_model_free(&o.model);

@@ -224,10 +224,13 @@ static int solve_sums(int p, const double *a, const double *b, double yty, size_
 
 /* Sum the blocks of the selected groups into a, b (and za, zb from the
  * instrument blocks when there are). */
-static void sum_groups(const bem_normeq *ne, const size_t *groups, size_t n_sel, double *a,
-                       double *b, double *za, double *zb, double *yty, size_t *n_obs)
+/* The blocks of the selected groups summed, in their order. Inline, so that
+ * the common p = 2 of subsampling is compiled with its loops unrolled. */
+static inline void sum_groups_p(const bem_normeq *ne, size_t p, const size_t *groups,
+                                size_t n_sel, double *a, double *b, double *za, double *zb,
+                                double *yty, size_t *n_obs)
 {
-    const size_t p = (size_t)ne->p, pp = p * p;
+    const size_t pp = p * p;
     memset(a, 0, pp * sizeof *a);
     memset(b, 0, p * sizeof *b);
     memset(za, 0, pp * sizeof *za);
@@ -246,6 +249,13 @@ static void sum_groups(const bem_normeq *ne, const size_t *groups, size_t n_sel,
         *yty += ne->yty[g];
         *n_obs += ne->n_obs[g];
     }
+}
+
+static void sum_groups(const bem_normeq *ne, const size_t *groups, size_t n_sel, double *a,
+                       double *b, double *za, double *zb, double *yty, size_t *n_obs)
+{
+    if (ne->p == 2) sum_groups_p(ne, 2, groups, n_sel, a, b, za, zb, yty, n_obs);
+    else sum_groups_p(ne, (size_t)ne->p, groups, n_sel, a, b, za, zb, yty, n_obs);
 }
 
 

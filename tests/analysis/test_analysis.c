@@ -171,9 +171,36 @@ static void test_subsample(const data *d)
     bem_subsample_run(&ne, &o, &r3, &err);
     CHECK(memcmp(r1.draw, r2.draw, 500 * 2 * sizeof *r1.draw) == 0, "same seed, same draws");
     CHECK(memcmp(r1.draw, r3.draw, 500 * 2 * sizeof *r1.draw) != 0, "other seed, other draws");
-    bem_subsample_free(&r1);
     bem_subsample_free(&r2);
     bem_subsample_free(&r3);
+
+    /* The draws are solved in chunks on a pool while the next are drawn:
+     * their records do not depend on the thread count, and a shard's are the
+     * whole run's (700 draws: several chunks, the last one short). */
+    o.seed--;
+    o.draws = 700;
+    const size_t nrec = BEM_SUBSAMPLE_NREC(2);
+    double *one = calloc(700 * nrec, sizeof *one), *three = calloc(700 * nrec, sizeof *three);
+    CHECK(one && three, "out of memory");
+    if (one && three) {
+        CHECK(bem_subsample_draws(&ne, &o, 0, 700, one, &err) == BEM_OK, "%s", err.msg);
+        o.threads = 3;
+        CHECK(bem_subsample_draws(&ne, &o, 0, 700, three, &err) == BEM_OK, "%s", err.msg);
+        CHECK(memcmp(one, three, 700 * nrec * sizeof *one) == 0, "records on 1 and 3 threads");
+        CHECK(bem_subsample_draws(&ne, &o, 300, 611, three, &err) == BEM_OK, "%s", err.msg);
+        CHECK(memcmp(one + 300 * nrec, three, 311 * nrec * sizeof *one) == 0,
+              "draws 300..610 on 3 threads are the whole run's");
+        CHECK(bem_subsample_summarise(2, ne.n_groups, &o, one, &r, &err) == BEM_OK, "%s", err.msg);
+        CHECK(memcmp(r.draw, r1.draw, 500 * 2 * sizeof *r.draw) == 0,
+              "bem_subsample_run's draws are the records'");
+        bem_subsample_free(&r);
+        o.threads = 0;
+        CHECK(bem_subsample_draws(&ne, &o, 0, 700, one, &err) == BEM_ERR_RANGE, "0 threads rejected");
+        o.threads = 1;
+    }
+    free(one);
+    free(three);
+    bem_subsample_free(&r1);
 
     /* Bad options are errors, not crashes. */
     o.fraction = 0.0;
@@ -422,7 +449,7 @@ static void progress_count(void *ctx, size_t done) { *(size_t *)ctx = done; }
 static void test_ablation(const data *d)
 {
     bem_error err = {0};
-    bem_ablation_opts o = {d->opt, &d->shape, {2000, 0.2, 3}, 0.75, BEM_EST_IVQD};
+    bem_ablation_opts o = {d->opt, &d->shape, {2000, 0.2, 3, 1}, 0.75, BEM_EST_IVQD};
     bem_ablation_row rows[BEM_ABL_COUNT];
     size_t done = 0;
     CHECK(bem_ablation_run(&d->ds, d->set.wb, &o, progress_count, &done, rows, &err) == BEM_OK,

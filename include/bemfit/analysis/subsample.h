@@ -29,6 +29,7 @@ typedef struct {
     long draws;      /* R >= 1 */
     double fraction; /* of the flight sequences per draw, (0, 1] */
     uint64_t seed;   /* the draws are a function of the seed alone */
+    int threads;     /* solving the draws, 1..BEM_MAX_THREADS; the result does not depend on it */
 } bem_subsample_opts;
 
 void bem_subsample_opts_default(bem_subsample_opts *o);
