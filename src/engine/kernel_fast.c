@@ -278,8 +278,34 @@ static void pitch_cos_sin(const wing_step *ws, const double *rh, size_t m, const
     }
 }
 
-/* w_c, w_n and a.n of MODEL.md §6 by the reduced forms above, the hinge's
- * share from h. */
+/* The step's factors of the reduced forms above, copied out of the wing
+ * step so that the loops below keep them in registers. */
+typedef struct {
+    double vxr, vzr, rate, axr, azr, hxx, hxz, hzx, d1_0, d1_r, d2_0, d2_r;
+} flow_coef;
+
+static inline flow_coef flow_coef_of(const wing_step *ws)
+{
+    return (flow_coef){ws->vxr, ws->vzr, ws->rate, ws->axr, ws->azr, ws->hxx,
+                       ws->hxz, ws->hzx, ws->w.omega0[1], ws->w.omegar[1],
+                       ws->w.omega0[2], ws->w.omegar[2]};
+}
+
+/* w_c, w_n and a.n of MODEL.md §6 by the reduced forms above at one
+ * element: pitch cos c and sin s, radius r, chord offset xq, added-mass
+ * offset xa, pitch rates om1 and om2 there; the hinge's share h. */
+static inline void flow_at(const flow_coef *f, double c, double s, double r, double xq,
+                           double xa, double om1, double om2, const wing_hinge *h, double *wc,
+                           double *wn, double *an)
+{
+    const double vx = h->vx0 + r * f->vxr, vz = h->vz0 + r * f->vzr;
+    const double ax = h->ax0 + r * f->axr, az = h->az0 + r * f->azr;
+    *wc = s * vz - c * vx;
+    *wn = (f->rate + om1) * xq - (s * vx + c * vz);
+    *an = s * ax + c * az + xa * (s * c * f->hxx - s * s * f->hxz + c * c * f->hzx - om2);
+}
+
+/* The flow of a step's m elements, the hinge's share from h (flow_at). */
 BEM_CLONES_AVX2
 static void flow_fast_elements(const wing_step *ws, const wing_hinge *h, size_t m,
                                const double *restrict cs,
@@ -288,19 +314,31 @@ static void flow_fast_elements(const wing_step *ws, const wing_hinge *h, size_t 
                                const double *restrict xa, double *restrict wc,
                                double *restrict wn, double *restrict an)
 {
-    const double vx0 = h->vx0, vxr = ws->vxr, vz0 = h->vz0, vzr = ws->vzr, rate = ws->rate;
-    const double ax0 = h->ax0, axr = ws->axr, az0 = h->az0, azr = ws->azr;
-    const double hxx = ws->hxx, hxz = ws->hxz, hzx = ws->hzx;
-    const double d1_0 = ws->w.omega0[1], d1_r = ws->w.omegar[1];
-    const double d2_0 = ws->w.omega0[2], d2_r = ws->w.omegar[2];
+    const flow_coef f = flow_coef_of(ws);
+    const wing_hinge hh = *h;
     for (size_t k = 0; k < m; k++) {
-        const double c = cs[k], s = sn[k];
-        const double om1 = d1_0 + d1_r * rh[k], om2 = d2_0 + d2_r * rh[k];
-        const double vx = vx0 + r[k] * vxr, vz = vz0 + r[k] * vzr;
-        const double ax = ax0 + r[k] * axr, az = az0 + r[k] * azr;
-        wc[k] = s * vz - c * vx;
-        wn[k] = (rate + om1) * xq[k] - (s * vx + c * vz);
-        an[k] = s * ax + c * az + xa[k] * (s * c * hxx - s * s * hxz + c * c * hzx - om2);
+        const double om1 = f.d1_0 + f.d1_r * rh[k], om2 = f.d2_0 + f.d2_r * rh[k];
+        flow_at(&f, cs[k], sn[k], r[k], xq[k], xa[k], om1, om2, &hh, &wc[k], &wn[k], &an[k]);
+    }
+}
+
+/* The same for two hinge shares at once, h into wc, wn, an and hf into
+ * wc2, wn2, an2: each bitwise flow_fast_elements's, the element's loads and
+ * the parts that do not depend on the hinge taken once. */
+BEM_CLONES_AVX2
+static void flow_fast_elements2(const wing_step *ws, const wing_hinge *h, const wing_hinge *hf,
+                                size_t m, const double *restrict cs, const double *restrict sn,
+                                const double *restrict rh, const double *restrict r,
+                                const double *restrict xq, const double *restrict xa,
+                                double *restrict wc, double *restrict wn, double *restrict an,
+                                double *restrict wc2, double *restrict wn2, double *restrict an2)
+{
+    const flow_coef f = flow_coef_of(ws);
+    const wing_hinge h0 = *h, h1 = *hf;
+    for (size_t k = 0; k < m; k++) {
+        const double om1 = f.d1_0 + f.d1_r * rh[k], om2 = f.d2_0 + f.d2_r * rh[k];
+        flow_at(&f, cs[k], sn[k], r[k], xq[k], xa[k], om1, om2, &h0, &wc[k], &wn[k], &an[k]);
+        flow_at(&f, cs[k], sn[k], r[k], xq[k], xa[k], om1, om2, &h1, &wc2[k], &wn2[k], &an2[k]);
     }
 }
 
@@ -331,9 +369,11 @@ void bem_eng_flow_fast_pitched(bem_engine *e, const wing_step *ws, const double 
 void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_hinge *hf, size_t j0,
                             size_t m, wing_flow *fl, wing_flow *flf)
 {
-    bem_eng_flow_fast(e, ws, e->xq, j0, m, fl);
-    flow_fast_elements(ws, hf, m, e->cs, e->sn, e->rh + j0, e->r + j0, e->xq + j0, e->xa + j0,
-                       e->wc2, e->wn2, e->an2);
+    pitch_cos_sin(ws, e->rh + j0, m, j0 ? NULL : ws->anchor_cs, j0 ? NULL : ws->anchor_sn, e->cs,
+                  e->sn);
+    flow_fast_elements2(ws, &ws->h, hf, m, e->cs, e->sn, e->rh + j0, e->r + j0, e->xq + j0,
+                        e->xa + j0, e->wc, e->wn, e->an, e->wc2, e->wn2, e->an2);
+    *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};
     *flf = (wing_flow){
         .planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc2, .wn = e->wn2, .an = e->an2};
 }
