@@ -190,11 +190,12 @@ bem_status bem_engine_sums_finish(bem_engine *e, size_t *failed, bem_error *err)
 /* The sums of wb[i] into out[i] and, at once, those of its frozen-
  * translation copy (the instruments) into iv[i]: bitwise what
  * bem_engine_sums_batch and bem_engine_sums_frozen_batch give, for any
- * thread count, at about the cost of one of them with the fast kernel and no
- * terms (the copy differs only in the body translation, so the rest of each
- * step is shared). A failure is numbered in the interleaved order (2 i:
- * wb[i]'s sums, 2 i + 1: its instruments); the first in that order is
- * reported. _start/_finish split it as bem_engine_sums_start/_finish. */
+ * thread count, at about 1.3 times the cost of one of them with the fast
+ * kernel and no terms (the copy differs only in the body translation, so
+ * the rest of each step is shared; its flows and sums are the rest). A
+ * failure is numbered in the interleaved order (2 i: wb[i]'s sums, 2 i + 1:
+ * its instruments); the first in that order is reported. _start/_finish
+ * split it as bem_engine_sums_start/_finish. */
 bem_status bem_engine_sums_iv_batch(bem_engine *e, size_t n, const bem_wingbeat *wb,
                                     bem_sums *out, bem_sums *iv, size_t *failed, bem_error *err);
 bem_status bem_engine_sums_iv_start(bem_engine *e, size_t n, const bem_wingbeat *wb,
