@@ -137,8 +137,9 @@ bem_status bem_subsample_draws(const bem_normeq *ne, const bem_subsample_opts *o
         return bem_error_set(err, BEM_ERR_RANGE, "subsample: draws %zu..%zu of %ld", lo, hi,
                              o->draws);
     const size_t k = bem_subsample_k(g, o->fraction);
-    const size_t chunk = SETS_MAX / k < 1 ? 1 : SETS_MAX / k < CHUNK_DRAWS ? SETS_MAX / k
-                                                                           : CHUNK_DRAWS;
+    size_t chunk = SETS_MAX / k;
+    if (chunk > CHUNK_DRAWS) chunk = CHUNK_DRAWS;
+    if (chunk < 1) chunk = 1;
     size_t *idx = malloc(g * sizeof *idx), *sets = malloc(2 * chunk * k * sizeof *sets);
     if (!idx || !sets) {
         BEM_FREE(idx, sets);

@@ -365,7 +365,8 @@ static bem_status link_previous(loader *ld, bem_error *err)
     return BEM_OK;
 }
 
-/* bem_dataset_load, or with set bem_dataset_load_kinematics. */
+/* bem_dataset_load (instruments 1) and bem_dataset_load_no_iv (0), or with
+ * set bem_dataset_load_kinematics. */
 static bem_status load(const char *path, bem_engine *engine, int instruments,
                        bem_wingbeat_set *set, bem_log_fn warn, void *warn_ctx,
                        bem_progress_fn progress, void *progress_ctx, bem_dataset *ds,
