@@ -265,7 +265,9 @@ static int compressed(walk *w, uint32_t bytes)
     int ok = next_tag(w, &t, &most);
     if (ok && (t.type != MI_MATRIX || t.small))
         ok = damaged(w, "compressed data that are not an array");
-    ok = ok && (t.bytes == 0 || matrix(w, t.bytes, 0));
+    if (ok && t.bytes == 0)
+        ok = damaged(w, "a compressed variable of 0 bytes (no flags, dimensions or name)");
+    ok = ok && matrix(w, t.bytes, 0);
     inflateEnd(&w->z);
     w->inflating = 0;
     return ok;
@@ -303,7 +305,11 @@ bem_status bem_matv5_check(const char *path, const char *name, bem_error *err)
         }
         if ((uintmax_t)bytes > (uintmax_t)(size - at - TAG_BYTES))
             damaged(&w, "a variable declares more bytes than the file holds");
-        else if (type == MI_MATRIX && bytes > 0)
+        else if (type == MI_MATRIX && bytes == 0)
+            /* A variable has at least flags, dimensions and a name; libmatio
+             * reads them from the bytes after an empty one, whatever they are. */
+            damaged(&w, "a variable of 0 bytes (no flags, dimensions or name)");
+        else if (type == MI_MATRIX)
             matrix(&w, bytes, 0);
         else if (type == MI_COMPRESSED)
             compressed(&w, bytes);

@@ -49,6 +49,10 @@ else
     cp mat_v5.mat mat_name.mat && cp mat_v5.mat mat_dims.mat
     printf '\377\377\377\177' | dd of=mat_name.mat bs=1 seek=172 conv=notrunc status=none
     printf '\377\377\377\177' | dd of=mat_dims.mat bs=1 seek=160 conv=notrunc status=none
+    # A variable of 0 bytes before the first: libmatio reads the flags,
+    # dimensions and name of the empty one from whatever follows it (a
+    # fuzzer's file had it take 2^34 cells from a later element's data).
+    { head -c 128 mat_v5.mat; printf '\016\000\000\000\000\000\000\000'; tail -c +129 mat_v5.mat; } >mat_empty.mat
     check_table 1 --stdout-empty <<'EOF'
 MAT-file: a struct, past the structure check | ^bemfit fit: mat_struct_v5\.mat: variable 'meta': a struct, expected a vector$ | fit mat_struct_v5.mat
 MAT-file: a compressed struct | ^bemfit fit: mat_struct_v5z\.mat: variable 'meta': a struct, expected a vector$ | fit mat_struct_v5z.mat
@@ -56,6 +60,7 @@ MAT-file: sparse, 2^20 rows in a few bytes | ^bemfit fit: mat_sparse_v5\.mat: va
 MAT-file: compressed sparse | ^bemfit fit: mat_sparse_v5z\.mat: variable 'big': sparse, expected a full vector$ | fit mat_sparse_v5z.mat
 MAT-file: a name longer than its variable | ^bemfit fit: mat_name\.mat: variable 1 \(at byte 128\): an element declares more bytes than its variable holds \(a damaged or truncated MAT-file\)$ | fit mat_name.mat
 MAT-file: a dimension larger than its variable | ^bemfit fit: mat_dims\.mat: variable 1 \(at byte 128\): a dimension larger than its array's bytes \(a damaged or truncated MAT-file\)$ | fit mat_dims.mat
+MAT-file: a variable of 0 bytes | ^bemfit fit: mat_empty\.mat: variable 1 \(at byte 128\): a variable of 0 bytes \(no flags, dimensions or name\) \(a damaged or truncated MAT-file\)$ | fit mat_empty.mat
 MAT-file: unequal lengths | ^bemfit fit: mat_short\.mat: variable 'omegarL_p3' has [0-9]+ elements, others [0-9]+; expected columns of equal length | fit mat_short.mat
 MAT-file: truncated | ^bemfit fit: mat_trunc\.mat: (variable|missing required column) | fit mat_trunc.mat
 MAT-file: a header and garbage | ^bemfit fit: mat_garbage\.mat: a MAT-file header, but not a MAT-file libmatio can read \(damaged or truncated\?\)$ | fit mat_garbage.mat
