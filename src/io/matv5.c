@@ -20,14 +20,20 @@ enum {
     MI_INT8 = 1,
     MI_INT32 = 5,
     MI_UINT32 = 6,
+    MI_SINGLE = 7,
+    MI_DOUBLE = 9,
+    MI_INT64 = 12,
+    MI_UINT64 = 13,
     MI_MATRIX = 14,
     MI_COMPRESSED = 15,
     MX_CELL = 1,
     MX_STRUCT = 2,
     MX_OBJECT = 3,
     MX_CHAR = 4,
+    MX_SPARSE = 5,
     MX_DOUBLE = 6,
     MX_UINT64 = 15,
+    MX_FUNCTION = 16,
     FLAG_COMPLEX = 0x0800,
     TAG_BYTES = 8,
     /* deflate expands by at most 1032:1 (zlib's technical details) */
@@ -44,7 +50,8 @@ typedef struct {
     z_stream z;
     uintmax_t zleft;        /* compressed bytes not yet given to inflate */
     unsigned char in[1 << 14];
-    const char *why;        /* what is damaged, or NULL */
+    const char *why;        /* what is damaged or refused, or NULL */
+    int unsupported;        /* why is a kind of array, not damage */
     char name[NAME_MAX_SHOWN + 1]; /* the variable's, once read */
 } walk;
 
@@ -98,6 +105,13 @@ static int damaged(walk *w, const char *why)
 {
     if (!w->why) w->why = why;
     return 0;
+}
+
+/* An array that no column can be, refused before libmatio reads it. */
+static int refused(walk *w, const char *why)
+{
+    if (!w->why) w->unsupported = 1;
+    return damaged(w, why);
 }
 
 /* The next element's tag, its bytes (with padding) taken from *left. */
@@ -194,6 +208,24 @@ static int parts(walk *w, uintmax_t numel, int complex, uintmax_t *left)
     return 1;
 }
 
+/* A sparse array's row indices, column starts and values (and imaginary
+ * parts), which libmatio reads one after another whatever encloses them:
+ * indices of another type would shift it off the elements' boundaries. */
+static int sparse(walk *w, int complex, uintmax_t *left)
+{
+    for (int k = 0; k < 3 + complex; k++) {
+        tag t;
+        if (!next_tag(w, &t, left)) return 0;
+        const int number = (t.type >= MI_INT8 && t.type <= MI_SINGLE) || t.type == MI_DOUBLE ||
+                           t.type == MI_INT64 || t.type == MI_UINT64;
+        if (k < 2 && t.type != MI_INT32 && t.type != MI_UINT32) /* MATLAB's, libmatio's */
+            return damaged(w, "a sparse array whose indices are not 32-bit integers");
+        if (!number) return damaged(w, "a sparse array whose values are not numbers");
+        if (!take_data(w, &t, left, NULL, 0)) return 0;
+    }
+    return 1;
+}
+
 /* One miMATRIX element's content of left bytes: array flags, dimensions,
  * name, then what its class holds. */
 static int matrix(walk *w, uintmax_t left, int depth)
@@ -237,6 +269,10 @@ static int matrix(walk *w, uintmax_t left, int depth)
         w->name[n] = '\0';
     }
 
+    /* libmatio allocates a pointer for each element of a function handle
+     * as its dimensions say, and does not free what it read into them; no
+     * column is one, so the file is refused before libmatio reads it. */
+    if (klass == MX_FUNCTION) return refused(w, "a function handle, not numbers or text");
     int ok = 1;
     if (klass == MX_CELL) {
         ok = elements(w, numel, &left, depth);
@@ -246,8 +282,10 @@ static int matrix(walk *w, uintmax_t left, int depth)
         ok = ok && fields(w, numel, &left, depth);
     } else if (dense) {
         ok = parts(w, numel, (flags & FLAG_COMPLEX) != 0, &left);
+    } else if (klass == MX_SPARSE) {
+        ok = sparse(w, (flags & FLAG_COMPLEX) != 0, &left);
     } else {
-        /* sparse, function handles, opaque classes: their sub-elements fit */
+        /* opaque classes: their sub-elements fit */
         while (ok && left >= TAG_BYTES) ok = next_tag(w, &t, &left) && take_data(w, &t, &left, NULL, 0);
     }
     return ok && rest(w, left);
@@ -320,12 +358,11 @@ bem_status bem_matv5_check(const char *path, const char *name, bem_error *err)
     if (size < 0 || read_error) return bem_error_set(err, BEM_ERR_IO, "%s: cannot read", name);
     if (!w.why) return BEM_OK;
     char q[BEM_QUOTE_MAX];
+    const char *tail = w.unsupported ? "" : " (a damaged or truncated MAT-file)";
     if (w.name[0])
-        return bem_error_set(err, BEM_ERR_FORMAT,
-                             "%s: variable %zu ('%s', at byte %jd): %s (a damaged or truncated "
-                             "MAT-file)",
-                             name, var, bem_quote(w.name, strlen(w.name), q), (intmax_t)at, w.why);
-    return bem_error_set(err, BEM_ERR_FORMAT,
-                         "%s: variable %zu (at byte %jd): %s (a damaged or truncated MAT-file)",
-                         name, var, (intmax_t)at, w.why);
+        return bem_error_set(err, BEM_ERR_FORMAT, "%s: variable %zu ('%s', at byte %jd): %s%s",
+                             name, var, bem_quote(w.name, strlen(w.name), q), (intmax_t)at, w.why,
+                             tail);
+    return bem_error_set(err, BEM_ERR_FORMAT, "%s: variable %zu (at byte %jd): %s%s", name, var,
+                         (intmax_t)at, w.why, tail);
 }

@@ -53,6 +53,21 @@ else
     # dimensions and name of the empty one from whatever follows it (a
     # fuzzer's file had it take 2^34 cells from a later element's data).
     { head -c 128 mat_v5.mat; printf '\016\000\000\000\000\000\000\000'; tail -c +129 mat_v5.mat; } >mat_empty.mat
+    # The first variable made a function handle (class 16, its flags' low
+    # byte at 144) of 2^31 - 1 elements: libmatio would allocate a pointer
+    # for each before it reads them, and leaks what it reads.
+    cp mat_dims.mat mat_func.mat
+    printf '\020' | dd of=mat_func.mat bs=1 seek=144 conv=notrunc status=none
+    # A sparse 1 x 1 'big' whose row indices are text (miUTF8): libmatio
+    # would read the column starts from inside them.
+    { head -c 128 mat_v5.mat
+      printf '\016\0\0\0\120\0\0\0' # miMATRIX, 80 bytes
+      printf '\006\0\0\0\010\0\0\0\005\0\0\0\0\0\0\0' # flags: sparse
+      printf '\005\0\0\0\010\0\0\0\001\0\0\0\001\0\0\0' # dimensions 1 x 1
+      printf '\001\0\003\0big\0' # the name, a small element
+      printf '\020\0\0\0\010\0\0\0\0\0\0\0\0\0\0\0' # row indices: miUTF8
+      printf '\005\0\0\0\010\0\0\0\0\0\0\0\0\0\0\0' # column starts
+      printf '\011\0\0\0\0\0\0\0'; } >mat_sparse_text.mat # no values
     check_table 1 --stdout-empty <<'EOF'
 MAT-file: a struct, past the structure check | ^bemfit fit: mat_struct_v5\.mat: variable 'meta': a struct, expected a vector$ | fit mat_struct_v5.mat
 MAT-file: a compressed struct | ^bemfit fit: mat_struct_v5z\.mat: variable 'meta': a struct, expected a vector$ | fit mat_struct_v5z.mat
@@ -60,6 +75,8 @@ MAT-file: sparse, 2^20 rows in a few bytes | ^bemfit fit: mat_sparse_v5\.mat: va
 MAT-file: compressed sparse | ^bemfit fit: mat_sparse_v5z\.mat: variable 'big': sparse, expected a full vector$ | fit mat_sparse_v5z.mat
 MAT-file: a name longer than its variable | ^bemfit fit: mat_name\.mat: variable 1 \(at byte 128\): an element declares more bytes than its variable holds \(a damaged or truncated MAT-file\)$ | fit mat_name.mat
 MAT-file: a dimension larger than its variable | ^bemfit fit: mat_dims\.mat: variable 1 \(at byte 128\): a dimension larger than its array's bytes \(a damaged or truncated MAT-file\)$ | fit mat_dims.mat
+MAT-file: a function handle, refused before libmatio reads it | ^bemfit fit: mat_func\.mat: variable 1 \('insect', at byte 128\): a function handle, not numbers or text$ | fit mat_func.mat
+MAT-file: sparse with text indices | ^bemfit fit: mat_sparse_text\.mat: variable 1 \('big', at byte 128\): a sparse array whose indices are not 32-bit integers \(a damaged or truncated MAT-file\)$ | fit mat_sparse_text.mat
 MAT-file: a variable of 0 bytes | ^bemfit fit: mat_empty\.mat: variable 1 \(at byte 128\): a variable of 0 bytes \(no flags, dimensions or name\) \(a damaged or truncated MAT-file\)$ | fit mat_empty.mat
 MAT-file: unequal lengths | ^bemfit fit: mat_short\.mat: variable 'omegarL_p3' has [0-9]+ elements, others [0-9]+; expected columns of equal length | fit mat_short.mat
 MAT-file: truncated | ^bemfit fit: mat_trunc\.mat: (variable|missing required column) | fit mat_trunc.mat
