@@ -169,7 +169,6 @@ void bem_eng_copy_effects(bem_engine *to, const bem_engine *from);
  * and summed in that frame by code shared by both kernels, and turned into
  * lab axes once per step. */
 
-
 typedef struct {
     int planar;                 /* e_c = (c, 0, -s), n = (s, 0, c) from the pitch */
     const double *cs, *sn;      /* planar: c and s */

@@ -92,4 +92,3 @@ void bem_eng_sweep_flow(bem_engine *e, const bem_wingbeat *wb, const bem_body_st
         memcpy(kp + e->n, e->sn, m * sizeof *e->sn);
     }
 }
-

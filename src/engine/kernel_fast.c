@@ -350,11 +350,25 @@ double bem_eng_flow_fast_dwn(const wing_step *ws, double rh, double dx)
     return (ws->rate + (ws->w.omega0[1] + ws->w.omegar[1] * rh)) * dx;
 }
 
-void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
-                      wing_flow *fl)
+/* The pitch's cosines and sines of elements j0..j0+m-1 into e->cs, e->sn;
+ * the first chunk's anchors come from the step's block. */
+static void pitch_chunk(bem_engine *e, const wing_step *ws, size_t j0, size_t m)
 {
     pitch_cos_sin(ws, e->rh + j0, m, j0 ? NULL : ws->anchor_cs, j0 ? NULL : ws->anchor_sn, e->cs,
                   e->sn);
+}
+
+/* A planar flow of the chunk's pitch in e->cs, e->sn. */
+static wing_flow planar_flow(const bem_engine *e, const double *wc, const double *wn,
+                             const double *an)
+{
+    return (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = wc, .wn = wn, .an = an};
+}
+
+void bem_eng_flow_fast(bem_engine *e, const wing_step *ws, const double *xq, size_t j0, size_t m,
+                      wing_flow *fl)
+{
+    pitch_chunk(e, ws, j0, m);
     bem_eng_flow_fast_pitched(e, ws, xq, j0, m, fl);
 }
 
@@ -363,17 +377,15 @@ void bem_eng_flow_fast_pitched(bem_engine *e, const wing_step *ws, const double 
 {
     flow_fast_elements(ws, &ws->h, m, e->cs, e->sn, e->rh + j0, e->r + j0, xq + j0, e->xa + j0,
                        e->wc, e->wn, e->an);
-    *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};
+    *fl = planar_flow(e, e->wc, e->wn, e->an);
 }
 
 void bem_eng_flow_fast_pair(bem_engine *e, const wing_step *ws, const wing_hinge *hf, size_t j0,
                             size_t m, wing_flow *fl, wing_flow *flf)
 {
-    pitch_cos_sin(ws, e->rh + j0, m, j0 ? NULL : ws->anchor_cs, j0 ? NULL : ws->anchor_sn, e->cs,
-                  e->sn);
+    pitch_chunk(e, ws, j0, m);
     flow_fast_elements2(ws, &ws->h, hf, m, e->cs, e->sn, e->rh + j0, e->r + j0, e->xq + j0,
                         e->xa + j0, e->wc, e->wn, e->an, e->wc2, e->wn2, e->an2);
-    *fl = (wing_flow){.planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc, .wn = e->wn, .an = e->an};
-    *flf = (wing_flow){
-        .planar = 1, .cs = e->cs, .sn = e->sn, .wc = e->wc2, .wn = e->wn2, .an = e->an2};
+    *fl = planar_flow(e, e->wc, e->wn, e->an);
+    *flf = planar_flow(e, e->wc2, e->wn2, e->an2);
 }

@@ -2,7 +2,6 @@
  * §6-§7) over both wings and every step, with the hidden-effect regressors
  * (blade.h). */
 #include <math.h>
-#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 

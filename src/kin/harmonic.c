@@ -74,40 +74,20 @@ void bem_series_eval(const bem_series *q, double s, double *val, double *d1, dou
     store(acc, val, d1, d2);
 }
 
-/* The value at s from c1 = cos 2 pi s, s1 = sin 2 pi s, the harmonics of
- * k > 1 by angle addition. */
-static double value_turn(const bem_series *q, double s, double c1, double s1)
-{
-    const double *c = q->coef;
-    double v, a1, a2;
-    poly_eval(c + 1 + 2 * q->order, s, &v, &a1, &a2);
-    v += c[0];
-    double ck = c1, sk = s1;
-    for (int k = 1; k <= q->order; k++) {
-        v += c[2 * k - 1] * ck + c[2 * k] * sk;
-        const double cn = ck * c1 - sk * s1;
-        sk = sk * c1 + ck * s1;
-        ck = cn;
-    }
-    return v;
-}
+/* Phases evaluated together by series_values. */
+enum { PHASE_BLOCK = 64 };
 
-double bem_series_value(const bem_series *q, double s)
-{
-    return value_turn(q, s, cos(TWO_PI * s), sin(TWO_PI * s));
-}
-
-/* value_turn at the m phases s[i] of one block, the phases innermost: the
- * operations of each phase are value_turn's, in its order, and the loops
- * run across phases in vector registers. */
+/* The values at the m <= PHASE_BLOCK phases s[i] from c1 = cos 2 pi s,
+ * s1 = sin 2 pi s, the harmonics of k > 1 by angle addition; the phases
+ * innermost, so that the loops run across them in vector registers (each
+ * phase's operations in the same order whatever m). */
 BEM_CLONES_AVX2
-static void value_turn_block(const bem_series *q, int m, const double *restrict s,
-                             const double *restrict c1, const double *restrict s1,
-                             double *restrict v)
+static void series_values(const bem_series *q, int m, const double *restrict s,
+                          const double *restrict c1, const double *restrict s1,
+                          double *restrict v)
 {
-    enum { M = 64 };
     const double *c = q->coef;
-    double ck[M], sk[M];
+    double ck[PHASE_BLOCK], sk[PHASE_BLOCK];
     for (int i = 0; i < m; i++) {
         double a1, a2;
         poly_eval(c + 1 + 2 * q->order, s[i], &v[i], &a1, &a2);
@@ -126,18 +106,26 @@ static void value_turn_block(const bem_series *q, int m, const double *restrict 
     }
 }
 
+double bem_series_value(const bem_series *q, double s)
+{
+    const double c1 = cos(TWO_PI * s), s1 = sin(TWO_PI * s);
+    double v;
+    series_values(q, 1, &s, &c1, &s1, &v);
+    return v;
+}
+
 void bem_series_range(const bem_series *q, int n, double *lo, double *hi)
 {
-    enum { CHUNK = 64 }; /* phases whose sines are taken as one block */
-    double x[CHUNK], ph[CHUNK], sn[CHUNK], cs[CHUNK], v[CHUNK], l = INFINITY, h = -INFINITY;
-    for (int i0 = 0; i0 < n; i0 += CHUNK) {
-        const int m = n - i0 < CHUNK ? n - i0 : CHUNK;
+    double x[PHASE_BLOCK], ph[PHASE_BLOCK], sn[PHASE_BLOCK], cs[PHASE_BLOCK], v[PHASE_BLOCK];
+    double l = INFINITY, h = -INFINITY;
+    for (int i0 = 0; i0 < n; i0 += PHASE_BLOCK) {
+        const int m = n - i0 < PHASE_BLOCK ? n - i0 : PHASE_BLOCK;
         for (int i = 0; i < m; i++) {
             ph[i] = (double)(i0 + i) / n;
             x[i] = TWO_PI * ph[i];
         }
         bem_sincos_n(x, (size_t)m, sn, cs);
-        value_turn_block(q, m, ph, cs, sn, v);
+        series_values(q, m, ph, cs, sn, v);
         for (int i = 0; i < m; i++) {
             /* fmin and fmax without their calls: NaN values are skipped alike. */
             l = v[i] < l ? v[i] : l;

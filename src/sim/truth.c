@@ -68,7 +68,8 @@ bem_status bem_sim_solve_acceleration(bem_engine *eng, const bem_sim_params *p, 
     for (int it = 0; it < MAX_EVALUATIONS; it++) {
         for (int i = 0; i < 3; i++) coef[bem_sim_var_offset[BEM_VAR_X + i] + 4] = 0.5 * a[i] * T * T;
         /* Only the body translation moves between the evaluations. */
-        bem_status st = it ? bem_engine_sums_moved(eng, wb, s, err) : bem_engine_sums_keep(eng, wb, s, err);
+        bem_status st =
+            it ? bem_engine_sums_moved(eng, wb, s, err) : bem_engine_sums_keep(eng, wb, s, err);
         if (st != BEM_OK) return st;
         bem_sim_truth_force(p, s, f);
         if (it == 0) bem_sim_body_to_lab(s->att_mean, noise_b, noise_lab);
