@@ -216,10 +216,9 @@ bem_plot *fig_sequence(const cli_study *s, const bem_fit *m, const char *seq,
     const bem_dataset *ds = &s->ds;
     size_t g = fig_longest_sequence(ds);
     if (seq) {
-        size_t i = 0;
-        while (i < ds->n && strcmp(ds->sequence[i], seq) != 0) i++;
-        if (i == ds->n) return NULL;
-        g = (size_t)ds->seq_id[i];
+        const long named = bem_dataset_sequence(ds, seq);
+        if (named < 0) return NULL;
+        g = (size_t)named;
     }
     if (chosen) *chosen = g;
     size_t n = 0;

@@ -4,7 +4,6 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
-#include <string.h>
 
 #include "report.h"
 
@@ -59,13 +58,9 @@ int report_run(const char *cmd, const char *data, const cli_model_opts *mo,
     if (r->steps &&
         cli_study_load_steps(cmd, &r->s.src, r->steps, mo, quiet, &r->trs, &r->tr) != CLI_OK)
         return 0;
-    if (r->sequence) { /* before the analyses, not after them */
-        size_t i = 0;
-        while (i < r->s.ds.n && strcmp(r->s.ds.sequence[i], r->sequence) != 0) i++;
-        if (i == r->s.ds.n) {
-            cli_msg(cmd, "%s: no flight sequence '%s'", r->s.src.name, r->sequence);
-            return 0;
-        }
+    if (r->sequence && bem_dataset_sequence(&r->s.ds, r->sequence) < 0) { /* before the analyses */
+        cli_msg(cmd, "%s: no flight sequence '%s'", r->s.src.name, r->sequence);
+        return 0;
     }
     const int kin = cli_study_has_kinematics(&r->s);
     const bem_dataset *rows = report_fit_rows(r);

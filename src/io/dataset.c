@@ -452,6 +452,13 @@ void bem_dataset_free(bem_dataset *ds)
     memset(ds, 0, sizeof *ds);
 }
 
+long bem_dataset_sequence(const bem_dataset *ds, const char *name)
+{
+    for (size_t i = 0; i < ds->n; i++)
+        if (strcmp(ds->sequence[i], name) == 0) return ds->seq_id[i];
+    return -1;
+}
+
 int bem_dataset_alloc_rows(bem_dataset *ds, size_t n, unsigned with)
 {
     ds->n = n;

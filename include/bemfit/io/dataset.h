@@ -62,6 +62,10 @@ bem_status bem_dataset_load_no_iv(const char *path, bem_engine *engine, bem_log_
                                   bem_dataset *ds, bem_error *err);
 void bem_dataset_free(bem_dataset *ds);
 
+/* The index (seq_id) of the flight sequence named name, or -1 when there is
+ * none. */
+long bem_dataset_sequence(const bem_dataset *ds, const char *name);
+
 /* The row arrays of a data set built in memory rather than loaded: sums,
  * wingbeat, seq_id and insect_id for n rows, with the insect and sequence
  * names (BEM_ROWS_NAMES) and the instruments and predecessors, iv and prev
